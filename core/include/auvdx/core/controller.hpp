@@ -1,0 +1,244 @@
+#pragma once
+/// \file controller.hpp
+/// The tracking law of Herman (2024), Appendix B, as read in DESIGN.md: one law, two internal
+/// models. QV runs it on the nominal model with its CG offset (inertial quasi-velocities
+/// ζ = Ŷ⁻¹ν, eqs. (6)–(13)); CL runs it on a nominal model with x_g = z_g = 0 (Ŷ = I, ζ = ν).
+///
+/// Kinematic loop: virtual commands μ_du, μ_dq, μ_dr of (A9)–(A11), differentiated exactly
+/// along the motion with a forward-mode dual number (μ̇ = ∂μ/∂t + ∂μ/∂η·J(η)ν).
+/// Dynamic loop: ζ_1d = μ_du − Ŷ14 μ_dq, ζ_4d = μ_dq, ζ_5d = μ_dr; integral sliding surfaces
+/// S_i = ζ_ie + λ_i∫ζ_ie; τ_u (A36), τ_ζ4 (A45), τ_r (A56), τ_q = τ_ζ4 − Ŷ14 τ_u; robust term
+/// (Π_i + Γ_i) tanh(S_i/φ_i) with Π_i of (A40), (A51), (A61); adaptive laws f̂̇_i = S_i/β_i.
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+#include "auvdx/core/gains.hpp"
+#include "auvdx/core/scalar.hpp"
+#include "auvdx/core/trajectory.hpp"
+#include "auvdx/core/vehicle.hpp"
+
+namespace auvdx {
+
+enum class ControllerKind { kQV, kCL, kOpenLoop };
+const char* to_string(ControllerKind k);
+
+/// How the controller's nominal parameters p̂ differ from the true ones (§4.1, "W = 0.2").
+struct NominalSettings {
+  enum class Rule { kScale, kRandom };
+  double error_W = 0.2;  ///< relative parameter error W, 0 ≤ W < 1
+  Rule rule = Rule::kScale;
+  double sign = 1.0;       ///< kScale: p̂ = (1 + sign·W) p for every inertial/damping parameter
+  std::uint64_t seed = 1;  ///< kRandom: p̂ = (1 + W s_i) p, s_i uniform in [−1, 1], per parameter
+};
+
+/// Per-parameter factors for the nominal model (deterministic for a seed).
+ParamFactors nominal_factors(const NominalSettings& s);
+
+/// The controller's internal model: parameters p̂, the IQV transform Ŷ, N̂ and the
+/// perturbation bounds p̃ = W |p̂| of Assumption 2 used in Π_i.
+template <class T>
+struct NominalModel {
+  Model<T> md;
+  T Y14, Y25, Y34;  ///< Ŷ14 = −m̂14/m̂11, Ŷ25 = −m̂25/m̂22, Ŷ34 = −m̂34/m̂33
+  T N1, N4, N5;  ///< N̂1 = m̂11, N̂4 = m̂44 − m̂14²/m̂11 − m̂34²/m̂33, N̂5 = m̂55 − m̂25²/m̂22
+  T W;  ///< relative error bound
+  T t_m, t_m11, t_m22, t_m33, t_m14, t_m25, t_m34, t_N1, t_N4, t_N5, t_weight;
+};
+
+template <class T>
+NominalModel<T> make_nominal(const VehicleParams& p, const T& x_g, const T& z_g,
+                             ControllerKind kind, const NominalSettings& s) {
+  using std::abs;
+  NominalModel<T> n;
+  const bool coupled = kind == ControllerKind::kQV;
+  n.md = make_model<T>(p, coupled ? x_g : T(0.0), coupled ? z_g : T(0.0), nominal_factors(s));
+  const Model<T>& m = n.md;
+  n.Y14 = -m.m14 / m.m11;
+  n.Y25 = -m.m25 / m.m22;
+  n.Y34 = -m.m34 / m.m33;
+  n.N1 = m.m11;
+  n.N4 = m.m44 - m.m14 * m.m14 / m.m11 - m.m34 * m.m34 / m.m33;
+  n.N5 = m.m55 - m.m25 * m.m25 / m.m22;
+  n.W = T(s.error_W);
+  n.t_m = n.W * abs(m.m);
+  n.t_m11 = n.W * abs(m.m11);
+  n.t_m22 = n.W * abs(m.m22);
+  n.t_m33 = n.W * abs(m.m33);
+  n.t_m14 = n.W * abs(m.m14);
+  n.t_m25 = n.W * abs(m.m25);
+  n.t_m34 = n.W * abs(m.m34);
+  n.t_N1 = n.W * abs(n.N1);
+  n.t_N4 = n.W * abs(n.N4);
+  n.t_N5 = n.W * abs(n.N5);
+  n.t_weight = n.W * abs(m.weight);
+  return n;
+}
+
+/// Actuator limits and their use (DESIGN.md: τ_u saturated first, then τ_q from it).
+struct ActuatorSettings {
+  bool limits_on = true;
+  bool anti_windup = false;  ///< freeze ∫ζ_e and f̂ of a saturated channel
+  std::array<double, 3> limit{1400.0, 1768.0, 350.0};  ///< |τ_u| N, |τ_q| N·m, |τ_r| N·m
+};
+
+/// Everything the law needs at one instant. `eta_dot` is J(η)ν.
+template <class T>
+struct ControlInput {
+  const Vec5<T>* eta;
+  const Vec5<T>* nu;
+  const Vec5<T>* eta_dot;
+  T s_theta, c_theta, s_psi, c_psi;
+  const ReferencePoint* ref;
+  const T* int_e;  ///< ∫ζ_1e, ∫ζ_4e, ∫ζ_5e
+  const T* f_hat;  ///< f̂_u, f̂_ζ4, f̂_ζ5
+};
+
+template <class T>
+struct ControlOutput {
+  std::array<T, 3> tau_cmd;  ///< τ_u, τ_q, τ_r as commanded by the law (τ_q from sat τ_u)
+  std::array<T, 3> tau;      ///< as applied to the plant
+  std::array<bool, 3> saturated{false, false, false};
+  std::array<T, 3> d_int;       ///< time derivative of ∫ζ_e
+  std::array<T, 3> d_fhat;      ///< f̂̇ = S/β
+  std::array<T, 3> mu;          ///< μ_du, μ_dq, μ_dr
+  std::array<T, 3> mu_dot;      ///< exact time derivatives
+  std::array<T, 3> S;           ///< sliding surfaces S_D1..3
+  std::array<T, 3> zeta_e;      ///< ζ_1e, ζ_4e, ζ_5e
+  std::array<T, 3> body_error;  ///< x_e, y_e, z_e of (15)–(17)
+};
+
+/// Virtual commands μ = (μ_du, μ_dq, μ_dr) of (A9)–(A11) as dual numbers (value, exact time
+/// derivative), plus the body-frame errors (15)–(17).
+template <class T>
+struct VirtualCommands {
+  Dual<T> mu_u, mu_q, mu_r;
+  T x_e, y_e, z_e;
+};
+
+template <class T>
+VirtualCommands<T> virtual_commands(const Gains<T>& g, const ControlInput<T>& in) {
+  using D = Dual<T>;
+  const Vec5<T>& eta = *in.eta;
+  const Vec5<T>& eta_dot = *in.eta_dot;
+  const Vec5<T>& nu = *in.nu;
+  const ReferencePoint& ref = *in.ref;
+  const D st(in.s_theta, in.c_theta * nu[3]);
+  const D ct(in.c_theta, -in.s_theta * nu[3]);
+  const D sp(in.s_psi, in.c_psi * eta_dot[4]);
+  const D cp(in.c_psi, -in.s_psi * eta_dot[4]);
+  const D ex(eta[0] - T(ref.p[0]), eta_dot[0] - T(ref.dp[0]));
+  const D ey(eta[1] - T(ref.p[1]), eta_dot[1] - T(ref.dp[1]));
+  const D ez(eta[2] - T(ref.p[2]), eta_dot[2] - T(ref.dp[2]));
+  // Reference velocity and acceleration as duals (derivatives p̈_d, p⃛_d).
+  const D xd1(T(ref.dp[0]), T(ref.ddp[0])), yd1(T(ref.dp[1]), T(ref.ddp[1])),
+      zd1(T(ref.dp[2]), T(ref.ddp[2]));
+  const D xd2(T(ref.ddp[0]), T(ref.dddp[0])), yd2(T(ref.ddp[1]), T(ref.dddp[1])),
+      zd2(T(ref.ddp[2]), T(ref.dddp[2]));
+  const D h2 = xd1 * xd1 + yd1 * yd1;
+  const D h = sqrt(h2);
+  const D ud2 = h2 + zd1 * zd1;
+  const D ud = sqrt(ud2);
+  // (14) without atan2: cos θ_d = h/u_d, sin θ_d = −ż_d/u_d, cos ψ_d = ẋ_d/h, sin ψ_d = ẏ_d/h.
+  const D ctd = h / ud, std_ = -zd1 / ud, cpd = xd1 / h, spd = yd1 / h;
+  const D hdot = (xd1 * xd2 + yd1 * yd2) / h;
+  const D qd = -(zd2 * h - zd1 * hdot) / ud2;  // θ̇_d
+  const D rd = (xd1 * yd2 - yd1 * xd2) / h2;   // ψ̇_d
+  // (15)–(17)
+  const D xe = cp * ct * ex + sp * ct * ey - st * ez;
+  const D ye = -sp * ex + cp * ey;
+  const D ze = cp * st * ex + sp * st * ey + ct * ez;
+  const D s_te = st * ctd - ct * std_;  // sin(θ − θ_d)
+  const D c_pe = cp * cpd + sp * spd;   // cos(ψ − ψ_d)
+  const D s_pe = sp * cpd - cp * spd;   // sin(ψ − ψ_d)
+  VirtualCommands<T> vc;
+  vc.mu_u = ud * (c_pe * ct * ctd + st * std_) - g.k_x * xe;   // (A9)
+  vc.mu_q = qd + ud * ze * c_pe - g.k_theta * s_te;            // (A10)
+  vc.mu_r = (rd / ctd - ud * ye * ctd - g.k_psi * s_pe) * ct;  // (A11)
+  vc.x_e = xe.v;
+  vc.y_e = ye.v;
+  vc.z_e = ze.v;
+  return vc;
+}
+
+/// One evaluation of the law: τ and the controller-state derivatives.
+template <class T>
+ControlOutput<T> control(const NominalModel<T>& n, const Gains<T>& g, const ActuatorSettings& act,
+                         const ControlInput<T>& in) {
+  using std::abs;
+  using std::tanh;
+  const Vec5<T>& nu = *in.nu;
+  const T &u = nu[0], &v = nu[1], &w = nu[2], &q = nu[3], &r = nu[4];
+  const VirtualCommands<T> vc = virtual_commands(g, in);
+
+  ControlOutput<T> out;
+  out.mu = {vc.mu_u.v, vc.mu_q.v, vc.mu_r.v};
+  out.mu_dot = {vc.mu_u.d, vc.mu_q.d, vc.mu_r.d};
+  out.body_error = {vc.x_e, vc.y_e, vc.z_e};
+
+  // Velocity references and IQV errors (A33) with ζ_d built from μ.
+  const T zeta1 = u - n.Y14 * q;
+  const T zeta1d = vc.mu_u.v - n.Y14 * vc.mu_q.v;
+  const T zeta1d_dot = vc.mu_u.d - n.Y14 * vc.mu_q.d;
+  out.zeta_e = {zeta1 - zeta1d, q - vc.mu_q.v, r - vc.mu_r.v};
+  const std::array<T, 3> zd_dot{zeta1d_dot, vc.mu_q.d, vc.mu_r.d};
+  for (int i = 0; i < 3; ++i) out.S[i] = out.zeta_e[i] + g.lambda[i] * in.int_e[i];
+
+  // Nominal generalised forces F̂ (§2.1 with p̂).
+  const Vec5<T> F = generalised_forces(n.md, nu, in.s_theta, in.c_theta);
+  const T F1 = F[0];
+  const T F4 = n.Y14 * F[0] + n.Y34 * F[2] + F[3];
+  const T F5 = n.Y25 * F[1] + F[4];
+
+  // Robust gains Π_i, (A40), (A51), (A61), with p̃ = W|p̂|.
+  const DampingCoeffs<T> d = damping_coeffs(n.md, nu);
+  const T W = n.W;
+  const T B1 = n.t_m22 * abs(v * r) + n.t_m33 * abs(w * q) + n.t_m34 * q * q + n.t_m25 * r * r +
+               W * abs(d.d11) * abs(u) + W * abs(d.d14) * abs(q);
+  const T B2 =
+      n.t_m11 * abs(u * q) + n.t_m14 * q * q + W * abs(d.d33) * abs(w) + W * abs(d.d34) * abs(q);
+  const T B3 = n.t_m * abs(n.md.z_g) * abs(v * r) + abs(n.t_m33 - n.t_m11) * abs(u * w) +
+               n.t_m34 * abs(u * q) + n.t_m14 * abs(w * q) + W * abs(d.d41) * abs(u) +
+               W * abs(d.d43) * abs(w) + W * abs(d.d44) * abs(q) +
+               n.t_weight * abs(n.md.z_g * in.s_theta + n.md.x_g * in.c_theta);
+  const T B4 = n.t_m * abs(n.md.z_g) * abs(q * r) + n.t_m11 * abs(u * r) + W * abs(d.d22) * abs(v) +
+               W * abs(d.d25) * abs(r);
+  const T B5 = n.t_m25 * abs(u * r) + abs(n.t_m11 - n.t_m22) * abs(u * v) +
+               W * abs(d.d52) * abs(v) + W * abs(d.d55) * abs(r);
+  const std::array<T, 3> Pi{
+      B1 + n.t_N1 * abs(zd_dot[0]) + g.lambda[0] * n.t_N1 * abs(out.zeta_e[0]),
+      B1 * abs(n.Y14) + B2 * abs(n.Y34) + B3 + n.t_N4 * abs(zd_dot[1]) +
+          g.lambda[1] * n.t_N4 * abs(out.zeta_e[1]),
+      B4 * abs(n.Y25) + B5 + n.t_N5 * abs(zd_dot[2]) + g.lambda[2] * n.t_N5 * abs(out.zeta_e[2])};
+  const std::array<T, 3> Nh{n.N1, n.N4, n.N5};
+  const std::array<T, 3> Fh{F1, F4, F5};
+  std::array<T, 3> law;
+  for (int i = 0; i < 3; ++i) {
+    law[i] = -Fh[i] + Nh[i] * zd_dot[i] - Nh[i] * g.lambda[i] * out.zeta_e[i] - in.f_hat[i] -
+             (Pi[i] + g.Gamma[i]) * tanh(out.S[i] / g.phi[i]);
+  }
+  // law = (τ_u, τ_ζ4, τ_r). Saturate τ_u first, then τ_q = τ_ζ4 − Ŷ14 sat(τ_u).
+  // `saturated` records a command beyond the limit whether or not limits are applied, so a
+  // run with limits off still tells how long each channel would have saturated.
+  auto sat = [&](const T& x, int i, bool& flag) {
+    const double lim = act.limit[i];
+    const double xv = value_of(x);
+    flag = xv > lim || xv < -lim;
+    if (!act.limits_on || !flag) return x;
+    return T(xv > 0 ? lim : -lim);
+  };
+  out.tau_cmd[0] = law[0];
+  out.tau[0] = sat(law[0], 0, out.saturated[0]);
+  out.tau_cmd[1] = law[1] - n.Y14 * out.tau[0];
+  out.tau[1] = sat(out.tau_cmd[1], 1, out.saturated[1]);
+  out.tau_cmd[2] = law[2];
+  out.tau[2] = sat(law[2], 2, out.saturated[2]);
+  for (int i = 0; i < 3; ++i) {
+    const bool frozen = act.anti_windup && act.limits_on && out.saturated[i];
+    out.d_int[i] = frozen ? T(0.0) : out.zeta_e[i];
+    out.d_fhat[i] = frozen ? T(0.0) : out.S[i] / g.beta[i];
+  }
+  return out;
+}
+
+}  // namespace auvdx

@@ -1,0 +1,104 @@
+#pragma once
+/// \file gains.hpp
+/// Controller gains of Appendix B, with units:
+///  k_x, k_θ, k_ψ (A9)–(A11) and λ_1..3 (A34), (A43), (A54): 1/s;
+///  Γ_1 (reaching margin ρ_1 of (A40)): N; Γ_2, Γ_3 (ρ_2, ρ_3 of (A51), (A61)): N·m;
+///  β_1 (adaptive law f̂̇_u = S_1/β_1): m/N; β_2, β_3: rad/(N·m);
+///  φ_u: m/s; φ_q, φ_r: rad/s (boundary layer of tanh(S_i/φ_i), Assumption 5).
+#include <array>
+#include <string>
+
+namespace auvdx {
+
+template <class T>
+struct Gains {
+  T k_x, k_theta, k_psi;
+  std::array<T, 3> lambda;
+  std::array<T, 3> Gamma;
+  std::array<T, 3> beta;
+  std::array<T, 3> phi;
+
+  template <class U>
+  Gains<U> cast() const {
+    Gains<U> g;
+    g.k_x = U(k_x);
+    g.k_theta = U(k_theta);
+    g.k_psi = U(k_psi);
+    for (int i = 0; i < 3; ++i) {
+      g.lambda[i] = U(lambda[i]);
+      g.Gamma[i] = U(Gamma[i]);
+      g.beta[i] = U(beta[i]);
+      g.phi[i] = U(phi[i]);
+    }
+    return g;
+  }
+};
+
+/// A gain set as loaded from a gains file.
+struct GainSet {
+  std::string name;
+  std::string source;
+  Gains<double> gains{
+      0.2, 1.0, 1.0, {0.1, 0.1, 0.1}, {1.0, 1.0, 1.0}, {1.0, 1.0, 1.0}, {0.05, 0.05, 0.05}};
+};
+
+/// Names of the 15 gains as used by search spaces and gains files (key without unit) and the
+/// key with unit used in gains files, in a fixed order.
+struct GainInfo {
+  const char* name;      ///< e.g. "k_x", "lambda1", "Gamma2", "beta3", "phi_u"
+  const char* file_key;  ///< e.g. "k_x_per_s"
+  const char* unit;
+};
+inline constexpr std::array<GainInfo, 15> kGainInfo{{
+    {"k_x", "k_x_per_s", "1/s"},
+    {"k_theta", "k_theta_per_s", "1/s"},
+    {"k_psi", "k_psi_per_s", "1/s"},
+    {"lambda1", "lambda1_per_s", "1/s"},
+    {"lambda2", "lambda2_per_s", "1/s"},
+    {"lambda3", "lambda3_per_s", "1/s"},
+    {"Gamma1", "Gamma1_N", "N"},
+    {"Gamma2", "Gamma2_N_m", "N m"},
+    {"Gamma3", "Gamma3_N_m", "N m"},
+    {"beta1", "beta1_m_per_N", "m/N"},
+    {"beta2", "beta2_rad_per_N_m", "rad/(N m)"},
+    {"beta3", "beta3_rad_per_N_m", "rad/(N m)"},
+    {"phi_u", "phi_u_m_s", "m/s"},
+    {"phi_q", "phi_q_rad_s", "rad/s"},
+    {"phi_r", "phi_r_rad_s", "rad/s"},
+}};
+
+/// Gain by index into kGainInfo.
+template <class T>
+T& gain_ref(Gains<T>& g, int i) {
+  switch (i) {
+    case 0:
+      return g.k_x;
+    case 1:
+      return g.k_theta;
+    case 2:
+      return g.k_psi;
+    case 3:
+    case 4:
+    case 5:
+      return g.lambda[i - 3];
+    case 6:
+    case 7:
+    case 8:
+      return g.Gamma[i - 6];
+    case 9:
+    case 10:
+    case 11:
+      return g.beta[i - 9];
+    default:
+      return g.phi[i - 12];
+  }
+}
+template <class T>
+const T& gain_ref(const Gains<T>& g, int i) {
+  return gain_ref(const_cast<Gains<T>&>(g), i);
+}
+
+/// Index of a gain name in kGainInfo, or -1.
+int gain_index(const std::string& name);
+
+}  // namespace auvdx

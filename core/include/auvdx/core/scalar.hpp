@@ -1,0 +1,92 @@
+#pragma once
+/// \file scalar.hpp
+/// Scalar-generic helpers. Every model and controller in auvdx is templated on the scalar T so
+/// that a whole closed-loop run can be evaluated in `double` or in `ceres::Jet` (exact
+/// Jacobians for the tuner). Core does not include Ceres: Jets are recognised by their `.a`
+/// member (the real part).
+#include <cmath>
+#include <type_traits>
+
+namespace auvdx {
+
+template <class T>
+concept HasRealPart = requires(const T& x) {
+  x.a;
+};
+
+/// Real (value) part of a scalar: the double itself, or the `.a` of a Jet, recursively.
+inline double value_of(double x) {
+  return x;
+}
+template <HasRealPart T>
+double value_of(const T& x) {
+  return value_of(x.a);
+}
+
+template <class T>
+bool is_finite_value(const T& x) {
+  return std::isfinite(value_of(x));
+}
+
+/// Forward-mode dual number over any scalar T: v + d·ε with ε² = 0. Used for exact time
+/// derivatives along the motion (μ̇ = ∂μ/∂t + ∂μ/∂η·J(η)ν); because T may itself be a Jet,
+/// the exact μ̇ is also differentiable with respect to the tuned parameters.
+template <class T>
+struct Dual {
+  T v{};  ///< value
+  T d{};  ///< time derivative
+  Dual() = default;
+  Dual(const T& value, const T& deriv) : v(value), d(deriv) {}
+  explicit Dual(const T& value) : v(value), d(T(0.0)) {}
+};
+
+template <class T>
+Dual<T> operator+(const Dual<T>& a, const Dual<T>& b) {
+  return {a.v + b.v, a.d + b.d};
+}
+template <class T>
+Dual<T> operator-(const Dual<T>& a, const Dual<T>& b) {
+  return {a.v - b.v, a.d - b.d};
+}
+template <class T>
+Dual<T> operator-(const Dual<T>& a) {
+  return {-a.v, -a.d};
+}
+template <class T>
+Dual<T> operator*(const Dual<T>& a, const Dual<T>& b) {
+  return {a.v * b.v, a.d * b.v + a.v * b.d};
+}
+template <class T>
+Dual<T> operator/(const Dual<T>& a, const Dual<T>& b) {
+  const T inv = T(1.0) / b.v;
+  const T q = a.v * inv;
+  return {q, (a.d - q * b.d) * inv};
+}
+template <class T>
+Dual<T> operator*(const Dual<T>& a, const T& s) {
+  return {a.v * s, a.d * s};
+}
+template <class T>
+Dual<T> operator*(const T& s, const Dual<T>& a) {
+  return {a.v * s, a.d * s};
+}
+template <class T>
+Dual<T> operator+(const Dual<T>& a, const T& s) {
+  return {a.v + s, a.d};
+}
+template <class T>
+Dual<T> operator-(const Dual<T>& a, const T& s) {
+  return {a.v - s, a.d};
+}
+template <class T>
+Dual<T> operator-(const T& s, const Dual<T>& a) {
+  return {s - a.v, -a.d};
+}
+template <class T>
+Dual<T> sqrt(const Dual<T>& a) {
+  using std::sqrt;
+  const T r = sqrt(a.v);
+  return {r, a.d / (T(2.0) * r)};
+}
+
+}  // namespace auvdx

@@ -1,0 +1,266 @@
+#pragma once
+/// \file simulate.hpp
+/// One closed-loop (or open-loop) run, in any scalar T. The state is
+/// y = [η (5), ν (5), ∫ζ_e (3), f̂ (3)]; the plant uses the true, coupled M; the controller is
+/// continuous-time and is evaluated at every integrator stage. At each sample time
+/// t_k = kΔt (k = 0..N) the observer receives a Sample built from the first stage.
+#include <Eigen/Core>
+#include <cmath>
+#include <string>
+
+#include "auvdx/core/controller.hpp"
+#include "auvdx/core/integrator.hpp"
+#include "auvdx/core/scenario.hpp"
+
+namespace auvdx {
+
+template <class T>
+using SimState = Eigen::Matrix<T, 16, 1>;
+
+/// Everything recorded at one sample instant.
+template <class T>
+struct Sample {
+  double t;
+  Vec5<T> eta, nu;
+  Vec5<T> zeta;            ///< controller's quasi-velocities ζ = Ŷ⁻¹ν (ν for CL)
+  std::array<T, 5> error;  ///< x_e, y_e, z_e (body, (15)–(17)), θ_e, ψ_e (wrapped)
+  std::array<T, 3> mu, tau_cmd, tau, S, f_hat, int_e;
+  std::array<bool, 3> saturated;
+  T kinetic_energy;     ///< ½ νᵀMν with the true M
+  Eigen::Vector3d p_d;  ///< desired position
+  double theta_d, psi_d;
+};
+
+struct SimStatus {
+  bool diverged = false;
+  double diverged_at_s = 0.0;
+  std::string reason;  ///< why it diverged
+  long steps = 0;      ///< steps completed
+  double end_time_s = 0.0;
+};
+
+/// The assembled closed loop in scalar T: true plant, controller model, gains.
+template <class T>
+struct ClosedLoop {
+  const RunSetup* setup;
+  Model<T> plant;
+  NominalModel<T> nominal;
+  Gains<T> gains;
+};
+
+template <class T>
+ClosedLoop<T> make_closed_loop(const RunSetup& s, const Gains<T>& gains, const T& x_g,
+                               const T& z_g) {
+  ClosedLoop<T> cl{&s, make_model<T>(s.vehicle, x_g, z_g),
+                   make_nominal<T>(s.vehicle, x_g, z_g, s.controller, s.scenario.nominal), gains};
+  return cl;
+}
+
+template <class T>
+ClosedLoop<T> make_closed_loop(const RunSetup& s) {
+  return make_closed_loop<T>(s, s.gains.gains.template cast<T>(), T(s.x_g_m), T(s.z_g_m));
+}
+
+namespace detail {
+
+inline double wrap_angle(double a) {
+  constexpr double kTwoPi = 6.283185307179586;
+  return a - kTwoPi * std::floor((a + 3.141592653589793) / kTwoPi);
+}
+
+template <class T>
+struct Rhs {
+  const ClosedLoop<T>& cl;
+  Sample<T>* sample = nullptr;  ///< filled when non-null
+
+  void operator()(double t, const SimState<T>& y, SimState<T>& dy) {
+    using std::cos;
+    using std::sin;
+    const RunSetup& s = *cl.setup;
+    const Vec5<T> eta = y.template segment<5>(0);
+    const Vec5<T> nu = y.template segment<5>(5);
+    const T st = sin(eta[3]), ct = cos(eta[3]), sp = sin(eta[4]), cp = cos(eta[4]);
+    const Vec5<T> eta_dot = kinematics(nu, st, ct, sp, cp);
+    const ReferencePoint ref = s.scenario.trajectory.eval(t);
+    const Vec5d f = s.scenario.disturbance.eval(t);
+
+    std::array<T, 3> tau;
+    ControlOutput<T> co;
+    if (s.controller == ControllerKind::kOpenLoop) {
+      const auto ol = s.scenario.open_loop.eval(t);
+      for (int i = 0; i < 3; ++i) {
+        const double lim = s.actuators.limit[i];
+        co.saturated[i] = std::abs(ol[i]) > lim;
+        const double a = s.actuators.limits_on ? std::clamp(ol[i], -lim, lim) : ol[i];
+        tau[i] = T(a);
+        co.tau[i] = T(a);
+        co.tau_cmd[i] = T(ol[i]);
+        co.d_int[i] = co.d_fhat[i] = co.mu[i] = co.mu_dot[i] = co.S[i] = co.zeta_e[i] = T(0.0);
+      }
+      co.body_error = {T(0.0), T(0.0), T(0.0)};
+      dy.template segment<6>(10).setZero();
+    } else {
+      ControlInput<T> in{&eta, &nu, &eta_dot, st, ct, sp, cp, &ref, y.data() + 10, y.data() + 13};
+      co = control(cl.nominal, cl.gains, s.actuators, in);
+      tau = co.tau;
+      for (int i = 0; i < 3; ++i) {
+        dy[10 + i] = co.d_int[i];
+        dy[13 + i] = co.d_fhat[i];
+      }
+    }
+    Vec5<T> gen = generalised_forces(cl.plant, nu, st, ct);
+    gen[0] += tau[0] + T(f[0]);
+    gen[1] += T(f[1]);
+    gen[2] += T(f[2]);
+    gen[3] += tau[1] + T(f[3]);
+    gen[4] += tau[2] + T(f[4]);
+    dy.template segment<5>(0) = eta_dot;
+    dy.template segment<5>(5) = plant_acceleration(cl.plant, gen);
+
+    if (sample != nullptr) fill_sample(t, y, eta, nu, ref, co);
+  }
+
+  void fill_sample(double t, const SimState<T>& y, const Vec5<T>& eta, const Vec5<T>& nu,
+                   const ReferencePoint& ref, const ControlOutput<T>& co) {
+    Sample<T>& sm = *sample;
+    const AttitudeReference att = attitude_reference(ref);
+    sm.t = t;
+    sm.eta = eta;
+    sm.nu = nu;
+    sm.zeta = nu;
+    sm.zeta[0] = nu[0] - cl.nominal.Y14 * nu[3];
+    sm.zeta[1] = nu[1] - cl.nominal.Y25 * nu[4];
+    sm.zeta[2] = nu[2] - cl.nominal.Y34 * nu[3];
+    if (cl.setup->controller == ControllerKind::kOpenLoop) {
+      using std::cos;
+      using std::sin;
+      // Body-frame errors (15)–(17) are still defined against the scenario's trajectory.
+      const T st = sin(eta[3]), ct = cos(eta[3]), sp = sin(eta[4]), cp = cos(eta[4]);
+      const T ex = eta[0] - T(ref.p[0]), ey = eta[1] - T(ref.p[1]), ez = eta[2] - T(ref.p[2]);
+      sm.error[0] = cp * ct * ex + sp * ct * ey - st * ez;
+      sm.error[1] = -sp * ex + cp * ey;
+      sm.error[2] = cp * st * ex + sp * st * ey + ct * ez;
+    } else {
+      for (int i = 0; i < 3; ++i) sm.error[i] = co.body_error[i];
+    }
+    sm.error[3] = eta[3] - T(att.theta_d);
+    const double raw = value_of(eta[4]) - att.psi_d;
+    sm.error[4] = eta[4] - T(att.psi_d) + T(wrap_angle(raw) - raw);
+    sm.mu = co.mu;
+    sm.tau_cmd = co.tau_cmd;
+    sm.tau = co.tau;
+    sm.S = co.S;
+    sm.saturated = co.saturated;
+    for (int i = 0; i < 3; ++i) {
+      sm.int_e[i] = y[10 + i];
+      sm.f_hat[i] = y[13 + i];
+    }
+    sm.kinetic_energy = kinetic_energy(cl.plant, nu);
+    sm.p_d = ref.p;
+    sm.theta_d = att.theta_d;
+    sm.psi_d = att.psi_d;
+  }
+};
+
+template <class T>
+bool all_finite(const SimState<T>& y) {
+  for (int i = 0; i < 16; ++i) {
+    if (!is_finite_value(y[i])) return false;
+  }
+  return true;
+}
+
+template <class T>
+bool check_divergence(const RunSetup& s, double t, const SimState<T>& y, std::string& reason) {
+  for (int i = 0; i < 16; ++i) {
+    if (!is_finite_value(y[i])) {
+      reason = "non-finite state";
+      return true;
+    }
+  }
+  const DivergenceBounds& b = s.scenario.divergence;
+  const ReferencePoint ref = s.scenario.trajectory.eval(t);
+  const double ex = value_of(y[0]) - ref.p[0], ey = value_of(y[1]) - ref.p[1],
+               ez = value_of(y[2]) - ref.p[2];
+  const double pos_err = std::sqrt(ex * ex + ey * ey + ez * ez);
+  if (pos_err > b.max_position_error_m) {
+    reason = "position error " + std::to_string(pos_err) + " m beyond " +
+             std::to_string(b.max_position_error_m) + " m";
+    return true;
+  }
+  if (std::abs(value_of(y[3])) > b.max_pitch_rad) {
+    reason = "pitch beyond " + std::to_string(b.max_pitch_rad) + " rad";
+    return true;
+  }
+  const double speed = std::sqrt(value_of(y[5]) * value_of(y[5]) + value_of(y[6]) * value_of(y[6]) +
+                                 value_of(y[7]) * value_of(y[7]));
+  if (speed > b.max_speed_m_s) {
+    reason = "speed beyond " + std::to_string(b.max_speed_m_s) + " m/s";
+    return true;
+  }
+  if (std::abs(value_of(y[8])) > b.max_rate_rad_s || std::abs(value_of(y[9])) > b.max_rate_rad_s) {
+    reason = "angular rate beyond " + std::to_string(b.max_rate_rad_s) + " rad/s";
+    return true;
+  }
+  return false;
+}
+
+}  // namespace detail
+
+/// Initial state: vehicle at the scenario's pose and velocity, controller states zero.
+template <class T>
+SimState<T> initial_state(const RunSetup& s) {
+  SimState<T> y;
+  for (int i = 0; i < 16; ++i) y[i] = T(0.0);
+  for (int i = 0; i < 5; ++i) {
+    y[i] = T(s.scenario.initial_pose[i]);
+    y[5 + i] = T(s.scenario.initial_velocity[i]);
+  }
+  return y;
+}
+
+/// Runs the loop; `observer(const Sample<T>&)` is called at t_0..t_N (or up to divergence).
+template <class T, class Observer>
+SimStatus simulate(const ClosedLoop<T>& cl, Observer&& observer) {
+  const RunSetup& s = *cl.setup;
+  const double h = s.scenario.time_step_s;
+  const long n = static_cast<long>(std::llround(s.scenario.duration_s / h));
+  detail::Rhs<T> rhs{cl};
+  Sample<T> sample;
+  SimState<T> y = initial_state<T>(s);
+  SimState<T> k1;
+  SimStatus st;
+  rhs.sample = &sample;
+  rhs(0.0, y, k1);
+  observer(static_cast<const Sample<T>&>(sample));
+  for (long i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) * h;
+    const double t_next = static_cast<double>(i + 1) * h;
+    rhs.sample = nullptr;
+    SimState<T> y_next = bs3_step(rhs, t, y, k1, h);
+    if (detail::check_divergence(s, t_next, y_next, st.reason)) {
+      st.diverged = true;
+      st.diverged_at_s = t_next;
+      st.steps = i;
+      st.end_time_s = t;
+      return st;
+    }
+    y = y_next;
+    rhs.sample = &sample;
+    rhs(t_next, y, k1);
+    if (!detail::all_finite(k1)) {
+      st.diverged = true;
+      st.diverged_at_s = t_next;
+      st.reason = "non-finite state derivative";
+      st.steps = i + 1;
+      st.end_time_s = t_next;
+      return st;
+    }
+    observer(static_cast<const Sample<T>&>(sample));
+  }
+  st.steps = n;
+  st.end_time_s = static_cast<double>(n) * h;
+  return st;
+}
+
+}  // namespace auvdx

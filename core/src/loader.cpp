@@ -1,0 +1,373 @@
+#include "auvdx/core/loader.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "auvdx/core/errors.hpp"
+#include "yaml_reader.hpp"
+
+namespace auvdx {
+
+using detail::Reader;
+namespace fs = std::filesystem;
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+VehicleParams read_vehicle(Reader& r) {
+  VehicleParams p;
+  p.name = r.string("name", std::string("unnamed vehicle"));
+  p.source = r.string("source", std::string());
+  std::map<std::string, Reader> sections;
+  const auto table = vehicle_param_table();
+  for (const ParamInfo& info : table) {
+    const std::string sec = info.section;
+    if (sec.empty()) {
+      const double def = info.member == &VehicleParams::gravity_m_s2 ? 9.81 : 0.0;
+      p.*info.member = info.required ? r.number(info.key, info.lo, info.hi)
+                                     : r.number(info.key, info.lo, info.hi, def);
+      continue;
+    }
+    auto it = sections.find(sec);
+    if (it == sections.end()) {
+      bool any_required = false;
+      for (const ParamInfo& o : table) any_required |= (sec == o.section && o.required);
+      auto c = r.child(sec, !any_required);
+      if (!c) {
+        for (const ParamInfo& o : table) {
+          if (sec == o.section) p.*o.member = 0.0;
+        }
+        continue;
+      }
+      it = sections.emplace(sec, *c).first;
+    }
+    p.*info.member = info.required ? it->second.number(info.key, info.lo, info.hi)
+                                   : it->second.number(info.key, info.lo, info.hi, 0.0);
+  }
+  for (const auto& kv : sections) kv.second.finish();
+  r.finish();
+  check_vehicle_physics(p, r.file());
+  return p;
+}
+
+GainSet read_gains(Reader& r) {
+  GainSet g;
+  g.name = r.string("name", std::string("unnamed gain set"));
+  g.source = r.string("source", std::string());
+  for (std::size_t i = 0; i < kGainInfo.size(); ++i) {
+    const std::string name = kGainInfo[i].name;
+    const bool is_gamma = name.rfind("Gamma", 0) == 0;
+    const bool is_phi = name.rfind("phi", 0) == 0;
+    double& dst = gain_ref(g.gains, static_cast<int>(i));
+    const std::optional<double> def = is_phi ? std::optional<double>(0.05) : std::nullopt;
+    dst = is_gamma ? r.number(kGainInfo[i].file_key, 0.0, 1e7, def)
+                   : r.positive(kGainInfo[i].file_key, 1e7, def);
+  }
+  r.finish();
+  return g;
+}
+
+std::string resolve(const std::string& base_dir, const std::string& rel) {
+  if (rel.empty()) return rel;
+  const fs::path p(rel);
+  if (p.is_absolute() || base_dir.empty()) return p.lexically_normal().string();
+  return (fs::path(base_dir) / p).lexically_normal().string();
+}
+
+Signal read_signal(Reader& r, const std::string& value_key, const std::string& amp_key,
+                   bool allow_sinusoids, bool polynomial) {
+  Signal s;
+  if (polynomial) {
+    if (r.has("polynomial"))
+      s.polynomial = r.numbers("polynomial", 1, 8);
+    else
+      r.accept("polynomial");
+  } else {
+    s.polynomial = {r.number(value_key, -1e7, 1e7, 0.0)};
+  }
+  if (allow_sinusoids) {
+    for (Reader& t : r.children("sinusoids", true)) {
+      Sinusoid sn;
+      sn.amplitude = t.number(amp_key, -1e7, 1e7);
+      sn.omega_rad_s = t.number("omega_rad_s", 0.0, 1e4);
+      sn.phase_rad = t.number("phase_rad", -1e3, 1e3, 0.0);
+      t.finish();
+      s.sinusoids.push_back(sn);
+    }
+  }
+  r.finish();
+  return s;
+}
+
+Disturbance read_disturbance(Reader& r) {
+  Disturbance d;
+  d.kind = r.choice("kind", {"zero", "constant", "sinusoidal"});
+  d.scale = r.number("scale", -1e3, 1e3, 1.0);
+  if (d.kind != "zero") {
+    static const char* ch[5] = {"u", "v", "w", "q", "r"};
+    for (int i = 0; i < 5; ++i) {
+      const bool force = i < 3;
+      auto c = r.child(ch[i], true);
+      if (!c) continue;
+      d.channel[i] =
+          read_signal(*c, force ? "constant_N" : "constant_N_m",
+                      force ? "amplitude_N" : "amplitude_N_m", d.kind == "sinusoidal", false);
+    }
+  }
+  r.finish();
+  return d;
+}
+
+Trajectory read_trajectory(Reader& r) {
+  const std::string kind = r.choice("kind", {"linear", "complex", "terms"});
+  Trajectory tr;
+  if (kind == "linear") {
+    const auto s = r.numbers("start_m", 3, 3);
+    const auto v = r.numbers("velocity_m_s", 3, 3);
+    tr = Trajectory::linear({s[0], s[1], s[2]}, {v[0], v[1], v[2]});
+  } else if (kind == "complex") {
+    tr = Trajectory::complex(r.number("forward_speed_m_s", -100, 100),
+                             r.number("radius_m", -1e4, 1e4), r.number("omega_rad_s", 0, 100),
+                             r.number("heave_rate_m_s", -100, 100));
+  } else {
+    tr.kind = "terms";
+    static const char* ax[3] = {"x", "y", "z"};
+    for (int i = 0; i < 3; ++i) {
+      auto c = r.child(ax[i], true);
+      if (c) tr.axis[i] = read_signal(*c, "", "amplitude_m", true, true);
+    }
+  }
+  r.finish();
+  // The attitude reference (14) needs a non-zero horizontal speed at every instant.
+  for (double t = 0; t <= 3600.0; t += 0.5) {
+    const ReferencePoint p = tr.eval(t);
+    if (std::hypot(p.dp[0], p.dp[1]) < 1e-6) {
+      r.fail("", "the trajectory's horizontal speed vanishes at t = " + std::to_string(t) +
+                     " s; (14) needs √(ẋ_d² + ẏ_d²) > 0 at every instant");
+    }
+  }
+  return tr;
+}
+
+Scenario read_scenario(Reader& r, const std::string& base_dir) {
+  Scenario sc;
+  sc.file = r.file();
+  sc.name = r.string("name", fs::path(r.file()).stem().string());
+  sc.description = r.string("description", std::string());
+  sc.vehicle_file = resolve(base_dir, r.string("vehicle", std::string()));
+  sc.gains_file = resolve(base_dir, r.string("gains", std::string()));
+  const std::string c = r.choice("controller", {"qv", "cl", "open-loop"}, std::string("qv"));
+  sc.controller = c == "qv"   ? ControllerKind::kQV
+                  : c == "cl" ? ControllerKind::kCL
+                              : ControllerKind::kOpenLoop;
+  sc.duration_s = r.positive("duration_s", 1e6);
+  sc.time_step_s = r.positive("time_step_s", 10.0, 0.05);
+  if (sc.time_step_s > sc.duration_s) r.fail("time_step_s", "must not exceed duration_s");
+  if (auto p = r.child("initial_pose", true)) {
+    sc.initial_pose << p->number("x_m", -1e6, 1e6, 0.0), p->number("y_m", -1e6, 1e6, 0.0),
+        p->number("z_m", -1e6, 1e6, 0.0), p->number("theta_rad", -1.4, 1.4, 0.0),
+        p->number("psi_rad", -M_PI, M_PI, 0.0);
+    p->finish();
+  }
+  if (auto v = r.child("initial_velocity", true)) {
+    sc.initial_velocity << v->number("u_m_s", -20, 20, 0.0), v->number("v_m_s", -20, 20, 0.0),
+        v->number("w_m_s", -20, 20, 0.0), v->number("q_rad_s", -10, 10, 0.0),
+        v->number("r_rad_s", -10, 10, 0.0);
+    v->finish();
+  }
+  if (auto cg = r.child("centre_of_gravity", true)) {
+    if (cg->has("x_g_m"))
+      sc.x_g_m = cg->number("x_g_m", -50, 50);
+    else
+      cg->accept("x_g_m");
+    if (cg->has("z_g_m"))
+      sc.z_g_m = cg->number("z_g_m", -50, 50);
+    else
+      cg->accept("z_g_m");
+    cg->finish();
+  }
+  {
+    auto t = r.child("trajectory");
+    sc.trajectory = read_trajectory(*t);
+  }
+  if (auto d = r.child("disturbance", true)) {
+    if (d->has("file")) {
+      const std::string f = resolve(base_dir, d->string("file"));
+      d->finish();
+      sc.disturbance = load_disturbance(f);
+    } else {
+      sc.disturbance = read_disturbance(*d);
+    }
+  }
+  if (auto n = r.child("nominal_model", true)) {
+    sc.nominal.error_W = n->number("error_W", 0.0, 0.95, 0.2);
+    const std::string rule = n->choice("rule", {"scale", "random"}, std::string("scale"));
+    sc.nominal.rule =
+        rule == "scale" ? NominalSettings::Rule::kScale : NominalSettings::Rule::kRandom;
+    sc.nominal.sign = n->number("sign", -1, 1, 1.0);
+    if (sc.nominal.sign != 1.0 && sc.nominal.sign != -1.0) n->fail("sign", "allowed: 1 or -1");
+    sc.nominal.seed = static_cast<std::uint64_t>(n->number("seed", 0, 4294967295.0, 1.0));
+    n->finish();
+  }
+  sc.actuator_limits = r.boolean("actuator_limits", true);
+  sc.anti_windup = r.boolean("anti_windup", false);
+  if (auto d = r.child("divergence", true)) {
+    sc.divergence.max_position_error_m = d->positive("max_position_error_m", 1e7, 100.0);
+    sc.divergence.max_speed_m_s = d->positive("max_speed_m_s", 1e4, 20.0);
+    sc.divergence.max_rate_rad_s = d->positive("max_rate_rad_s", 1e3, 10.0);
+    sc.divergence.max_pitch_rad = d->positive("max_pitch_rad", 1.5, 1.4);
+    d->finish();
+  }
+  if (auto o = r.child("open_loop", true)) {
+    if (o->has("table")) {
+      sc.open_loop.table.clear();
+      for (Reader& row : o->children("table")) {
+        OpenLoopInput::Row rw{row.number("t_s", 0, 1e7), row.number("tau_u_N", -1e8, 1e8, 0.0),
+                              row.number("tau_q_N_m", -1e8, 1e8, 0.0),
+                              row.number("tau_r_N_m", -1e8, 1e8, 0.0)};
+        row.finish();
+        if (!sc.open_loop.table.empty() && rw.t_s <= sc.open_loop.table.back().t_s) {
+          o->fail("table", "rows must have strictly increasing t_s");
+        }
+        sc.open_loop.table.push_back(rw);
+      }
+      if (sc.open_loop.table.empty()) o->fail("table", "needs at least one row");
+      o->accept("tau_u_N");
+      o->accept("tau_q_N_m");
+      o->accept("tau_r_N_m");
+    } else {
+      sc.open_loop.table = {{0.0, o->number("tau_u_N", -1e8, 1e8, 0.0),
+                             o->number("tau_q_N_m", -1e8, 1e8, 0.0),
+                             o->number("tau_r_N_m", -1e8, 1e8, 0.0)}};
+      o->accept("table");
+    }
+    o->finish();
+  }
+  r.finish();
+  return sc;
+}
+
+std::string parent_dir(const std::string& path) {
+  return fs::path(path).parent_path().string();
+}
+
+}  // namespace
+
+VehicleParams parse_vehicle(const std::string& text, const std::string& name) {
+  Reader r(detail::load_yaml_string(text, name), name, "");
+  return read_vehicle(r);
+}
+VehicleParams load_vehicle(const std::string& path) {
+  Reader r(detail::load_yaml_file(path), path, "");
+  return read_vehicle(r);
+}
+
+GainSet parse_gains(const std::string& text, const std::string& name) {
+  Reader r(detail::load_yaml_string(text, name), name, "");
+  return read_gains(r);
+}
+GainSet load_gains(const std::string& path) {
+  Reader r(detail::load_yaml_file(path), path, "");
+  return read_gains(r);
+}
+
+Scenario parse_scenario(const std::string& text, const std::string& name,
+                        const std::string& base_dir) {
+  Reader r(detail::load_yaml_string(text, name), name, "");
+  return read_scenario(r, base_dir);
+}
+Scenario load_scenario(const std::string& path) {
+  Reader r(detail::load_yaml_file(path), path, "");
+  return read_scenario(r, parent_dir(path));
+}
+
+Disturbance load_disturbance(const std::string& path) {
+  Reader r(detail::load_yaml_file(path), path, "");
+  return read_disturbance(r);
+}
+
+void save_gains(const GainSet& g, const std::string& path) {
+  std::ostringstream os;
+  os << std::setprecision(17);
+  os << "name: \"" << g.name << "\"\n";
+  os << "source: \"" << g.source << "\"\n";
+  for (std::size_t i = 0; i < kGainInfo.size(); ++i) {
+    os << kGainInfo[i].file_key << ": " << gain_ref(g.gains, static_cast<int>(i)) << "\n";
+  }
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    if (!out) throw InputError(path, "", "cannot be written");
+    out << os.str();
+    if (!out) throw InputError(path, "", "write failed");
+  }
+  fs::rename(tmp, path);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+std::array<double, 3> OpenLoopInput::eval(double t) const {
+  if (table.empty()) return {0, 0, 0};
+  if (t <= table.front().t_s)
+    return {table.front().tau_u_N, table.front().tau_q_N_m, table.front().tau_r_N_m};
+  for (std::size_t i = 1; i < table.size(); ++i) {
+    if (t < table[i].t_s) {
+      const Row& a = table[i - 1];
+      const Row& b = table[i];
+      const double s = (t - a.t_s) / (b.t_s - a.t_s);
+      return {a.tau_u_N + s * (b.tau_u_N - a.tau_u_N),
+              a.tau_q_N_m + s * (b.tau_q_N_m - a.tau_q_N_m),
+              a.tau_r_N_m + s * (b.tau_r_N_m - a.tau_r_N_m)};
+    }
+  }
+  return {table.back().tau_u_N, table.back().tau_q_N_m, table.back().tau_r_N_m};
+}
+
+void RunSetup::validate() const {
+  VehicleParams v = vehicle;
+  v.x_g_m = x_g_m;
+  v.z_g_m = z_g_m;
+  check_vehicle_physics(v, scenario.file.empty() ? vehicle.name : scenario.file);
+}
+
+RunSetup make_run_setup(const Scenario& sc, const RunOverrides& ov) {
+  RunSetup s;
+  s.scenario = sc;
+  const std::string vfile = ov.vehicle_file.empty() ? sc.vehicle_file : ov.vehicle_file;
+  if (vfile.empty()) {
+    throw InputError(sc.file, "vehicle",
+                     "no vehicle given: set 'vehicle' in the scenario or pass --vehicle FILE");
+  }
+  s.vehicle = load_vehicle(vfile);
+  s.controller = ov.controller.value_or(sc.controller);
+  const std::string gfile = ov.gains_file.empty() ? sc.gains_file : ov.gains_file;
+  if (gfile.empty()) {
+    if (s.controller != ControllerKind::kOpenLoop) {
+      throw InputError(
+          sc.file, "gains",
+          "no gains given for a closed-loop run: set 'gains' in the scenario or pass --gains FILE");
+    }
+  } else {
+    s.gains = load_gains(gfile);
+  }
+  s.x_g_m = ov.x_g_m.value_or(sc.x_g_m.value_or(s.vehicle.x_g_m));
+  s.z_g_m = ov.z_g_m.value_or(sc.z_g_m.value_or(s.vehicle.z_g_m));
+  s.actuators.limits_on = sc.actuator_limits && !ov.no_limits;
+  s.actuators.anti_windup = sc.anti_windup;
+  s.actuators.limit = {s.vehicle.tau_u_limit_N, s.vehicle.tau_q_limit_N_m,
+                       s.vehicle.tau_r_limit_N_m};
+  VehicleParams v = s.vehicle;
+  v.x_g_m = s.x_g_m;
+  v.z_g_m = s.z_g_m;
+  check_vehicle_physics(v, ov.x_g_m || ov.z_g_m ? std::string("--xg/--zg")
+                                                : (sc.x_g_m || sc.z_g_m ? sc.file : vfile));
+  s.vehicle = v;
+  return s;
+}
+
+}  // namespace auvdx

@@ -1,0 +1,128 @@
+#include "auvdx/core/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace auvdx {
+
+MetricsAccumulator::MetricsAccumulator(double dt, long expected_samples, SettlingRule rule)
+    : dt_(dt), rule_(rule) {
+  if (expected_samples > 0) {
+    t_.reserve(expected_samples);
+    for (auto& s : series_) s.reserve(expected_samples);
+  }
+}
+
+void MetricsAccumulator::add(double t, const std::array<double, 5>& e,
+                             const std::array<double, 3>& tau, const std::array<bool, 3>& sat,
+                             double kinetic_energy) {
+  ++n_;
+  for (int i = 0; i < 5; ++i) {
+    const double a = std::abs(e[i]);
+    sum_abs_[i] += a;
+    sum_[i] += e[i];
+    sum_sq_[i] += e[i] * e[i];
+    peak_[i] = std::max(peak_[i], a);
+    series_[i].push_back(e[i]);
+  }
+  t_.push_back(t);
+  for (int i = 0; i < 3; ++i) {
+    sum_abs_tau_[i] += std::abs(tau[i]);
+    if (sat[i]) ++sat_count_[i];
+  }
+  sum_eL2_ += e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+  sum_eA2_ += e[3] * e[3] + e[4] * e[4];
+  sum_K_ += kinetic_energy;
+}
+
+Indices MetricsAccumulator::finish() const {
+  Indices ix;
+  ix.samples = n_;
+  if (n_ == 0) return ix;
+  const double n = static_cast<double>(n_);
+  for (int i = 0; i < 5; ++i) {
+    ix.miae[i] = sum_abs_[i] / n;
+    ix.mean[i] = sum_[i] / n;
+    ix.std[i] = std::sqrt(std::max(0.0, sum_sq_[i] / n - ix.mean[i] * ix.mean[i]));
+    ix.peak[i] = peak_[i];
+    // Settling time against the final value (mean of the last 10 % of samples).
+    const auto& s = series_[i];
+    const std::size_t tail = std::max<std::size_t>(1, s.size() / 10);
+    double ef = 0;
+    for (std::size_t k = s.size() - tail; k < s.size(); ++k) ef += s[k];
+    ef /= static_cast<double>(tail);
+    double dev_peak = 0;
+    for (double x : s) dev_peak = std::max(dev_peak, std::abs(x - ef));
+    const double floor = i < 3 ? rule_.floor_m : rule_.floor_rad;
+    const double band = std::max(rule_.fraction * dev_peak, floor);
+    long last_out = -1;
+    for (long k = static_cast<long>(s.size()) - 1; k >= 0; --k) {
+      if (std::abs(s[k] - ef) > band) {
+        last_out = k;
+        break;
+      }
+    }
+    // Settled only if it stays inside the band for at least the final 10 % of the run.
+    if (last_out < 0) {
+      ix.settling_s[i] = t_.front();
+    } else if (static_cast<std::size_t>(last_out + 1) < s.size() - tail) {
+      ix.settling_s[i] = t_[last_out + 1];
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    ix.miac[i] = sum_abs_tau_[i] / n;
+    ix.saturated_s[i] = static_cast<double>(sat_count_[i]) * dt_;
+  }
+  ix.rms_e_L = std::sqrt(sum_eL2_ / n);
+  ix.rms_e_A = std::sqrt(sum_eA2_ / n);
+  ix.mean_K = sum_K_ / n;
+  return ix;
+}
+
+std::vector<std::pair<std::string, double>> Indices::named() const {
+  std::vector<std::pair<std::string, double>> v;
+  v.reserve(40);
+  for (int i = 0; i < 5; ++i) v.emplace_back(std::string("MIAE_") + kErrorNames[i], miae[i]);
+  for (int i = 0; i < 5; ++i) v.emplace_back(std::string("mean_") + kErrorNames[i], mean[i]);
+  for (int i = 0; i < 5; ++i) v.emplace_back(std::string("std_") + kErrorNames[i], std[i]);
+  for (int i = 0; i < 3; ++i) v.emplace_back(std::string("MIAC_") + kTauNames[i], miac[i]);
+  v.emplace_back("RMS_e_L", rms_e_L);
+  v.emplace_back("RMS_e_A", rms_e_A);
+  v.emplace_back("mean_K", mean_K);
+  for (int i = 0; i < 3; ++i) {
+    v.emplace_back(std::string("saturated_s_") + kTauNames[i], saturated_s[i]);
+  }
+  for (int i = 0; i < 5; ++i) v.emplace_back(std::string("peak_") + kErrorNames[i], peak[i]);
+  return v;
+}
+
+double Indices::get(const std::string& name) const {
+  for (const auto& [k, v] : named()) {
+    if (k == name) return v;
+  }
+  throw std::out_of_range("unknown index '" + name + "'");
+}
+
+std::vector<std::string> Indices::names() {
+  std::vector<std::string> out;
+  for (const auto& kv : Indices{}.named()) out.push_back(kv.first);
+  return out;
+}
+
+RunResult run(const RunSetup& setup, bool keep_timeseries) {
+  const ClosedLoop<double> cl = make_closed_loop<double>(setup);
+  const double dt = setup.scenario.time_step_s;
+  const long n = static_cast<long>(std::llround(setup.scenario.duration_s / dt)) + 1;
+  MetricsAccumulator acc(dt, n);
+  RunResult res;
+  if (keep_timeseries) res.timeseries.reserve(n);
+  res.status = simulate(cl, [&](const Sample<double>& s) {
+    acc(s);
+    if (keep_timeseries) res.timeseries.push_back(s);
+  });
+  res.indices = acc.finish();
+  return res;
+}
+
+}  // namespace auvdx

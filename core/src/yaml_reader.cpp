@@ -1,0 +1,227 @@
+#include "yaml_reader.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "auvdx/core/errors.hpp"
+
+namespace auvdx::detail {
+
+namespace {
+std::string fmt(double x) {
+  std::ostringstream os;
+  os << x;
+  return os.str();
+}
+std::string type_name(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Null:
+      return "nothing (null)";
+    case YAML::NodeType::Scalar:
+      return "'" + n.Scalar() + "'";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    default:
+      return "an undefined value";
+  }
+}
+}  // namespace
+
+YAML::Node load_yaml_file(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    throw InputError(path, "", "file not found");
+  }
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError(path, "", "is a directory, expected a YAML file");
+  }
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot be opened for reading");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return load_yaml_string(ss.str(), path);
+}
+
+YAML::Node load_yaml_string(const std::string& text, const std::string& name) {
+  try {
+    YAML::Node n = YAML::Load(text);
+    if (!n.IsMap()) {
+      throw InputError(name, "",
+                       "expected a YAML mapping of keys at the top level, got " + type_name(n));
+    }
+    return n;
+  } catch (const YAML::Exception& e) {
+    throw InputError(name, "", std::string("is not valid YAML: ") + e.what());
+  }
+}
+
+Reader::Reader(YAML::Node node, std::string file, std::string path)
+    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {
+  if (!node_.IsMap()) fail("", "expected a mapping of keys, got " + type_name(node_));
+}
+
+std::string Reader::key_path(const std::string& key) const {
+  if (path_.empty()) return key;
+  if (key.empty()) return path_;
+  return path_ + "." + key;
+}
+
+void Reader::fail(const std::string& key, const std::string& problem) const {
+  throw InputError(file_, key_path(key), problem);
+}
+
+bool Reader::has(const std::string& key) const {
+  return static_cast<bool>(node_[key]);
+}
+
+YAML::Node Reader::get(const std::string& key) const {
+  return node_[key];
+}
+
+void Reader::accept(const std::string& key) {
+  read_.insert(key);
+}
+
+double Reader::number(const std::string& key, double lo, double hi, std::optional<double> def) {
+  read_.insert(key);
+  const YAML::Node n = get(key);
+  if (!n) {
+    if (def) return *def;
+    fail(key, "missing; required, a number in [" + fmt(lo) + ", " + fmt(hi) + "]");
+  }
+  if (!n.IsScalar()) fail(key, "expected a number, got " + type_name(n));
+  double x = 0;
+  try {
+    x = n.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(key, "expected a plain number in SI units (the unit is part of the key name), got " +
+                  type_name(n));
+  }
+  if (!std::isfinite(x)) fail(key, "expected a finite number, got " + type_name(n));
+  if (x < lo || x > hi) {
+    fail(key, "value " + fmt(x) + " is out of range; allowed: [" + fmt(lo) + ", " + fmt(hi) + "]");
+  }
+  return x;
+}
+
+double Reader::positive(const std::string& key, double hi, std::optional<double> def) {
+  const double x = number(key, -INFINITY, INFINITY, def);
+  if (!(x > 0.0) || x > hi) {
+    fail(key, "value " + fmt(x) + " is out of range; allowed: (0, " + fmt(hi) + "]");
+  }
+  return x;
+}
+
+std::string Reader::string(const std::string& key, std::optional<std::string> def) {
+  read_.insert(key);
+  const YAML::Node n = get(key);
+  if (!n) {
+    if (def) return *def;
+    fail(key, "missing; required, a string");
+  }
+  if (!n.IsScalar()) fail(key, "expected a string, got " + type_name(n));
+  return n.Scalar();
+}
+
+std::string Reader::choice(const std::string& key, const std::vector<std::string>& allowed,
+                           std::optional<std::string> def) {
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+  read_.insert(key);
+  if (!get(key) && !def) fail(key, "missing; required, one of: " + list);
+  const std::string s = string(key, def);
+  for (const auto& a : allowed) {
+    if (s == a) return s;
+  }
+  fail(key, "'" + s + "' is not allowed; allowed: " + list);
+}
+
+bool Reader::boolean(const std::string& key, std::optional<bool> def) {
+  read_.insert(key);
+  const YAML::Node n = get(key);
+  if (!n) {
+    if (def) return *def;
+    fail(key, "missing; required, true or false");
+  }
+  if (n.IsScalar()) {
+    const std::string& s = n.Scalar();
+    if (s == "true" || s == "on" || s == "yes") return true;
+    if (s == "false" || s == "off" || s == "no") return false;
+  }
+  fail(key, "expected true or false, got " + type_name(n));
+}
+
+std::vector<double> Reader::numbers(const std::string& key, std::size_t min_size,
+                                    std::size_t max_size) {
+  read_.insert(key);
+  const YAML::Node n = get(key);
+  const std::string want = min_size == max_size
+                               ? "a list of " + std::to_string(min_size) + " numbers"
+                               : "a list of " + std::to_string(min_size) + " to " +
+                                     std::to_string(max_size) + " numbers";
+  if (!n) fail(key, "missing; required, " + want);
+  if (!n.IsSequence() || n.size() < min_size || n.size() > max_size) {
+    fail(key, "expected " + want + ", got " + type_name(n));
+  }
+  std::vector<double> v;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    double x = 0;
+    try {
+      x = n[i].as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, "element " + std::to_string(i) + ": expected a number, got " + type_name(n[i]));
+    }
+    if (!std::isfinite(x)) fail(key, "element " + std::to_string(i) + " is not finite");
+    v.push_back(x);
+  }
+  return v;
+}
+
+std::optional<Reader> Reader::child(const std::string& key, bool optional) {
+  read_.insert(key);
+  const YAML::Node n = get(key);
+  if (!n) {
+    if (optional) return std::nullopt;
+    fail(key, "missing; required, a mapping");
+  }
+  if (!n.IsMap()) fail(key, "expected a mapping of keys, got " + type_name(n));
+  return Reader(n, file_, key_path(key));
+}
+
+std::vector<Reader> Reader::children(const std::string& key, bool optional) {
+  read_.insert(key);
+  const YAML::Node n = get(key);
+  std::vector<Reader> out;
+  if (!n) {
+    if (optional) return out;
+    fail(key, "missing; required, a list of mappings");
+  }
+  if (!n.IsSequence()) fail(key, "expected a list of mappings, got " + type_name(n));
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    out.emplace_back(n[i], file_, key_path(key) + "[" + std::to_string(i) + "]");
+  }
+  return out;
+}
+
+void Reader::finish() const {
+  for (const auto& kv : node_) {
+    const std::string k = kv.first.as<std::string>();
+    if (read_.count(k)) continue;
+    std::string allowed;
+    std::string hint;
+    for (const auto& a : read_) {
+      allowed += (allowed.empty() ? "" : ", ") + a;
+      if (a.rfind(k + "_", 0) == 0) hint = a;
+    }
+    if (!hint.empty()) {
+      fail(k, "has no unit; write it with its unit as '" + hint + "'");
+    }
+    fail(k, "unknown key; allowed here: " + allowed);
+  }
+}
+
+}  // namespace auvdx::detail

@@ -1,0 +1,39 @@
+#pragma once
+/// \file output.hpp
+/// Output helpers shared by every subcommand: atomic file writes (temp file + rename, so an
+/// interrupted or failed command never leaves a half-written output), the summary.json and
+/// timeseries.csv formats of `auvdx simulate`, and a plain-text table.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "auvdx/core/metrics.hpp"
+#include "auvdx/core/scenario.hpp"
+
+namespace auvdx::studies {
+
+/// Writes `content` to `path` atomically (creates parent directories).
+void write_file_atomic(const std::string& path, const std::string& content);
+
+/// Creates an output directory (and parents); InputError if it is a file or not writable.
+void ensure_output_dir(const std::string& dir);
+
+/// A JSON number, or null for a non-finite value (JSON has no NaN).
+nlohmann::json finite_or_null(double x);
+
+/// The summary.json of one run: status, diverged_at_s, run description, indices.
+nlohmann::json summary_json(const RunSetup& setup, const RunResult& r);
+
+/// The indices object {"MIAE_x_e": …, …} of one run.
+nlohmann::json indices_json(const Indices& ix);
+
+/// timeseries.csv: one row per sample t_k (header row names every column with its unit).
+std::string timeseries_csv(const std::vector<Sample<double>>& samples);
+
+/// A short human-readable table of a run's status and main indices.
+std::string run_table(const RunSetup& setup, const RunResult& r);
+
+/// Number formatting used in tables: 4 significant digits for small values, fixed otherwise.
+std::string fmt_num(double x, int significant = 4);
+
+}  // namespace auvdx::studies

@@ -1,0 +1,37 @@
+// auvdx: design exploration for underactuated underwater vehicles with a shifted CG.
+#include <CLI/CLI.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+#include "auvdx/core/errors.hpp"
+#include "auvdx/studies/commands.hpp"
+
+namespace auvdx::studies {
+std::string data_dir() {
+  if (const char* d = std::getenv("AUVDX_DATA_DIR")) return d;
+  if (std::filesystem::exists("data/paper/table2.yaml")) return "data";
+  return AUVDX_DATA_DIR;
+}
+}  // namespace auvdx::studies
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "auvdx — closed-loop simulation, reproduction, auto-tuning and coupling sweeps for\n"
+      "underactuated underwater vehicles with a shifted centre of gravity (Herman 2024)."};
+  app.footer("Run 'auvdx SUBCOMMAND --help' for the options and examples of each subcommand.");
+  app.require_subcommand(1);
+  auvdx::studies::register_simulate(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const auvdx::InputError& e) {
+    std::cerr << "auvdx: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "auvdx: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
