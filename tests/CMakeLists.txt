@@ -8,3 +8,9 @@ function(auvdx_add_test name)
   target_compile_definitions(${name} PRIVATE AUVDX_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
+
+if(AUVDX_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# Core suites (issue 2).
