@@ -1,0 +1,18 @@
+find_package(NLopt REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(TBB REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+add_library(auvdx_tuning
+  src/space.cpp
+  src/cost.cpp
+  src/tuner.cpp
+  src/ceres.cpp)
+add_library(auvdx::tuning ALIAS auvdx_tuning)
+target_compile_features(auvdx_tuning PUBLIC cxx_std_20)
+target_include_directories(auvdx_tuning PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+# Ceres (and its Eigen/glog headers) are private to the library and included as SYSTEM.
+target_link_libraries(auvdx_tuning
+  PUBLIC auvdx::core
+  PRIVATE NLopt::nlopt Ceres::ceres TBB::tbb yaml-cpp auvdx_warnings)

@@ -1,0 +1,61 @@
+#pragma once
+/// \file space.hpp
+/// A search space for tuning: which parameters are free (any gain of kGainInfo, or the CG
+/// offset x_g, z_g of the vehicle — CG co-design), their bounds and scale, and the cost
+/// weights and aggregation over scenarios. Loaded from a YAML file (format in README.md):
+///
+///   free:
+///     - {name: k_x, lo: 0.02, hi: 2.0, scale: log}
+///     - {name: x_g, lo: -0.1, hi: 0.1}              # scale: linear by default
+///   weights: {rms_e_L: 1, rms_e_A: 1, effort: 0.05, saturation: 0.5, divergence_penalty: 100}
+///   aggregate: mean                                  # or worst
+#include <string>
+#include <vector>
+
+namespace auvdx::tuning {
+
+/// One free parameter: a gain name of kGainInfo ("k_x", …, "phi_r") or "x_g", "z_g" (m).
+/// Bounds in the parameter's physical unit; `log` searches ln p (requires lo > 0).
+struct ParamSpec {
+  std::string name;
+  double lo, hi;
+  bool log;
+};
+
+/// Weights of the scalar cost of one run (all dimensionless multipliers):
+///   J = rms_e_L·RMS‖e_L‖ [m] + rms_e_A·RMS‖e_A‖ [rad]
+///     + effort·Σ_i MIAC(τ_i)/τ_i,max + saturation·Σ_i t_sat,i / T.
+/// A run that diverges at t_div of a horizon T costs
+///   J(samples so far) + divergence_penalty·(1 + (T − t_div)/T),
+/// finite and larger the earlier it diverged, so a search can climb out of the region.
+struct CostWeights {
+  double rms_e_L = 1.0;
+  double rms_e_A = 1.0;
+  double effort = 0.05;
+  double saturation = 0.5;
+  double divergence_penalty = 100.0;
+};
+
+struct SearchSpace {
+  std::string file;
+  std::vector<ParamSpec> free;
+  CostWeights weights;
+  std::string aggregate = "mean";  ///< "mean" | "worst" over the scenario cases
+};
+
+/// Names a space may free: the 15 gains of kGainInfo, then "x_g", "z_g".
+std::vector<std::string> free_parameter_names();
+
+/// Loads and validates a space file. Throws auvdx::InputError(file, key, "…; allowed: …") on
+/// an unknown or repeated parameter, inverted or non-finite bounds, a log scale with a
+/// non-positive bound, an unknown key, weight or aggregate.
+SearchSpace load_space(const std::string& path);
+/// As load_space, from text (`name` is used as the file name in messages).
+SearchSpace parse_space(const std::string& yaml_text, const std::string& name);
+
+/// Maps between physical parameters x and the unit box u ∈ [0, 1]^n used by the searches:
+/// linear: x = lo + u (hi − lo); log: x = lo (hi/lo)^u.
+double to_unit(const ParamSpec& p, double x);
+double from_unit(const ParamSpec& p, double u);
+
+}  // namespace auvdx::tuning

@@ -1,0 +1,97 @@
+#pragma once
+/// \file tuner.hpp
+/// Auto-tuning of the controller gains and the CG offset (x_g, z_g): the closed loop of
+/// core/simulate.hpp wrapped as a cost over the free parameters of a SearchSpace, evaluated
+/// over one or several scenario cases and searched by
+///  - NLopt ("nlopt:ALG" or "nlopt:ALG+LOCAL", derivative-free, in the unit box of the space),
+///  - Ceres ("ceres": Levenberg–Marquardt on the error time series, exact Jacobians by running
+///    the whole simulation in ceres::Jet; log-scaled parameters are searched in ln p),
+///  - the role-ranked heuristic ("heuristic": groups k → λ → Γ → β → φ → CG, each parameter
+///    tuned by a 1-D log-grid search with the others fixed, passes until no improvement).
+/// Every method returns the best point it evaluated by the same scalar cost (space.hpp).
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "auvdx/core/metrics.hpp"
+#include "auvdx/core/scenario.hpp"
+#include "auvdx/tuning/space.hpp"
+
+namespace auvdx::tuning {
+
+struct TuneOptions {
+  std::string method = "nlopt:LN_BOBYQA";  ///< nlopt:ALG[+LOCAL] | ceres | heuristic
+  long budget = 200;                       ///< max cost evaluations (all starts together)
+  std::uint64_t seed = 1;
+  int jobs = 0;           ///< threads; 0 = all cores; 1 = strictly serial (no TBB)
+  double max_wall_s = 0;  ///< per start; 0 = none (a wall limit makes results time-dependent)
+  int starts = 1;  ///< multi-start: start 0 is the given point, the others uniform in the box
+  bool show_progress = true;
+  /// Called after each evaluation with (evaluations so far in this start, best cost so far)
+  /// when show_progress is set; may be called from several threads at once.
+  std::function<void(long, double)> on_evaluation;
+};
+
+struct TuneResult {
+  GainSet gains;
+  double x_g_m, z_g_m;
+  double start_cost, final_cost;
+  long evaluations;
+  double wall_s;
+  std::string termination;
+  std::vector<double> history_cost;                 ///< every evaluation, starts in order
+  std::vector<std::vector<double>> history_params;  ///< physical units, ordered as space.free
+  // Extensions.
+  std::string method;
+  int best_start = 0;
+  std::vector<double> start_params, final_params;     ///< physical units, ordered as space.free
+  long jacobian_evaluations = 0;                      ///< ceres only
+  double ceres_start_cost = 0, ceres_final_cost = 0;  ///< ½‖r‖² (ceres only)
+};
+
+/// Tunes the free parameters of `space` starting from each case's gains/CG (cases[0] gives the
+/// start point). Throws InputError on an unknown method or NLopt algorithm name, a point of
+/// the space outside what the vehicle allows (|x_g| ≤ L/2, |z_g| ≤ h/2), or "worst" with
+/// ceres. Safe to call concurrently (no global mutable state; NLopt's RNG is thread-local and
+/// seeded per start); with jobs = 1 it runs serially in the calling thread.
+TuneResult tune(const std::vector<RunSetup>& cases, const SearchSpace& space,
+                const TuneOptions& opt);
+
+/// The cost at a point (x in physical units, ordered as space.free), aggregated over cases.
+double cost(const std::vector<RunSetup>& cases, const SearchSpace& space,
+            const std::vector<double>& x);
+
+/// Cost and outcome of one case at one point.
+struct CaseCost {
+  double cost = 0;
+  bool diverged = false;
+  double diverged_at_s = 0;
+  Indices indices;
+};
+/// Per-case costs at a point (the aggregate of cost() is mean or max of these).
+std::vector<CaseCost> case_costs(const std::vector<RunSetup>& cases, const SearchSpace& space,
+                                 const std::vector<double>& x, bool parallel = true);
+
+/// The start point of the space: each free parameter's value in cases[0] (clamped to bounds).
+std::vector<double> start_point(const std::vector<RunSetup>& cases, const SearchSpace& space);
+
+/// The cases with the point applied (gains and CG in each RunSetup), e.g. to re-run them.
+std::vector<RunSetup> apply_point(const std::vector<RunSetup>& cases, const SearchSpace& space,
+                                  const std::vector<double>& x);
+
+/// Ceres' objective ½‖r‖² at x and its exact gradient Jᵀr with respect to x (physical units,
+/// through the Jet simulation), for checking the Jacobian. Residuals per sample t_k of each
+/// case c (of n_c cases, N_c + 1 samples):
+///   √(2w_L/((N_c+1) n_c))·(x_e, y_e, z_e), √(2w_A/((N_c+1) n_c))·(θ_e, ψ_e),
+///   √(2w_u/((N_c+1) n_c))·τ_i/τ_i,max,
+/// so ½‖r‖² = mean over cases of w_L·MS‖e_L‖ + w_A·MS‖e_A‖ + w_u·Σ_i MS(τ_i/τ_i,max) — the
+/// mean-square counterpart of the RMS cost. After a divergence at t_div the remaining samples
+/// carry a constant residual with ½Σr² = P·(1 + (T − t_div)/T).
+double least_squares_cost(const std::vector<RunSetup>& cases, const SearchSpace& space,
+                          const std::vector<double>& x, std::vector<double>* gradient);
+
+/// Names of the NLopt algorithms usable here (derivative-free: GN_*, LN_*, G_MLSL*, AUGLAG…).
+std::vector<std::string> nlopt_algorithm_names();
+
+}  // namespace auvdx::tuning

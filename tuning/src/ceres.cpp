@@ -1,0 +1,200 @@
+// The ceres method: Levenberg–Marquardt on the sampled error/effort residuals of every case,
+// with exact Jacobians from running the closed loop in ceres::Jet (no numeric differences).
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#include <ceres/ceres.h>
+#include <ceres/jet.h>
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+
+#include <algorithm>
+#include <cmath>
+
+#include "evaluate.hpp"
+
+namespace auvdx::tuning {
+
+namespace detail {
+namespace {
+
+/// Residuals (and, if `jac` is non-null, their row-major Jacobian, one column per entry of v)
+/// of all cases at v, in Jet<double, N>. With `log_vars`, v holds ln p for log-scaled
+/// parameters (the change of variables of the ceres search); otherwise v = p. Fills `cc`.
+template <int N>
+void jet_residuals(const std::vector<RunSetup>& cases, const SearchSpace& sp,
+                   const std::vector<double>& v, bool log_vars, double* res, double* jac,
+                   std::vector<CaseCost>& cc, bool parallel) {
+  using J = ceres::Jet<double, N>;
+  const std::size_t n = sp.free.size();
+  std::vector<J> x(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const J yi(v[i], static_cast<int>(i));
+    x[i] = log_vars && sp.free[i].log ? exp(yi) : yi;
+  }
+  std::vector<long> offset(cases.size() + 1, 0);
+  for (std::size_t c = 0; c < cases.size(); ++c)
+    offset[c + 1] = offset[c] + residual_count(cases[c]);
+  const double scale = 1.0 / std::sqrt(static_cast<double>(cases.size()));
+  cc.resize(cases.size());
+  for_each_index(cases.size(), parallel, [&](std::size_t c) {
+    std::vector<J> r(static_cast<std::size_t>(offset[c + 1] - offset[c]));
+    cc[c] = run_case<J>(cases[c], sp, x, scale, r.data());
+    for (std::size_t k = 0; k < r.size(); ++k) {
+      const long row = offset[c] + static_cast<long>(k);
+      res[row] = r[k].a;
+      if (jac != nullptr) {
+        for (std::size_t j = 0; j < n; ++j) jac[row * static_cast<long>(n) + j] = r[k].v[j];
+      }
+    }
+  });
+}
+
+/// Dispatch on the number of free parameters (≤ 17: 15 gains and x_g, z_g).
+void residuals_with_jacobian(const std::vector<RunSetup>& cases, const SearchSpace& sp,
+                             const std::vector<double>& v, bool log_vars, double* res, double* jac,
+                             std::vector<CaseCost>& cc, bool parallel) {
+  const std::size_t n = sp.free.size();
+  if (n <= 4) {
+    jet_residuals<4>(cases, sp, v, log_vars, res, jac, cc, parallel);
+  } else {
+    jet_residuals<17>(cases, sp, v, log_vars, res, jac, cc, parallel);
+  }
+}
+
+void residuals_double(const std::vector<RunSetup>& cases, const SearchSpace& sp,
+                      const std::vector<double>& x, double* res, std::vector<CaseCost>& cc,
+                      bool parallel) {
+  std::vector<long> offset(cases.size() + 1, 0);
+  for (std::size_t c = 0; c < cases.size(); ++c)
+    offset[c + 1] = offset[c] + residual_count(cases[c]);
+  const double scale = 1.0 / std::sqrt(static_cast<double>(cases.size()));
+  cc.resize(cases.size());
+  for_each_index(cases.size(), parallel, [&](std::size_t c) {
+    cc[c] = run_case<double>(cases[c], sp, x, scale, res + offset[c]);
+  });
+}
+
+long total_residuals(const std::vector<RunSetup>& cases) {
+  long t = 0;
+  for (const auto& s : cases) t += residual_count(s);
+  return t;
+}
+
+/// ½‖r‖² over the search variables y (ln p for log-scaled parameters, p otherwise).
+class RunCost : public ceres::CostFunction {
+ public:
+  RunCost(Objective& obj, long* jacobians) : obj_(obj), jacobians_(jacobians) {
+    set_num_residuals(static_cast<int>(total_residuals(obj.cases())));
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(obj.space().free.size()));
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const auto& sp = obj_.space().free;
+    const std::size_t n = sp.size();
+    std::vector<double> y(parameters[0], parameters[0] + n), x(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      x[i] = std::clamp(sp[i].log ? std::exp(y[i]) : y[i], sp[i].lo, sp[i].hi);
+    }
+    std::vector<CaseCost> cc;
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      residuals_with_jacobian(obj_.cases(), obj_.space(), y, true, residuals, jacobians[0], cc,
+                              obj_.parallel());
+      ++*jacobians_;
+    } else {
+      residuals_double(obj_.cases(), obj_.space(), x, residuals, cc, obj_.parallel());
+    }
+    obj_.record(x, aggregate(obj_.space(), cc));
+    return true;
+  }
+
+ private:
+  Objective& obj_;
+  long* jacobians_;
+};
+
+class BudgetCallback : public ceres::IterationCallback {
+ public:
+  explicit BudgetCallback(const Objective& obj) : obj_(obj) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return obj_.exhausted() ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const Objective& obj_;
+};
+
+}  // namespace
+
+StartResult ceres_search(Objective& obj, const std::vector<double>& x0) {
+  const auto& sp = obj.space().free;
+  const std::size_t n = sp.size();
+  std::vector<double> y(n);
+  for (std::size_t i = 0; i < n; ++i) y[i] = sp[i].log ? std::log(x0[i]) : x0[i];
+  StartResult out;
+  ceres::Problem::Options po;
+  po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  problem.AddResidualBlock(new RunCost(obj, &out.jacobian_evaluations), nullptr, y.data());
+  for (std::size_t i = 0; i < n; ++i) {
+    const int j = static_cast<int>(i);
+    problem.SetParameterLowerBound(y.data(), j, sp[i].log ? std::log(sp[i].lo) : sp[i].lo);
+    problem.SetParameterUpperBound(y.data(), j, sp[i].log ? std::log(sp[i].hi) : sp[i].hi);
+  }
+  BudgetCallback cb(obj);
+  ceres::Solver::Options o;
+  o.minimizer_type = ceres::TRUST_REGION;
+  o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  o.linear_solver_type = ceres::DENSE_QR;
+  o.max_num_iterations = static_cast<int>(std::min<long>(obj.remaining(), 1L << 30));
+  o.function_tolerance = 1e-8;
+  o.gradient_tolerance = 1e-10;
+  o.parameter_tolerance = 1e-8;
+  o.num_threads = 1;
+  o.logging_type = ceres::SILENT;
+  o.minimizer_progress_to_stdout = false;
+  o.callbacks.push_back(&cb);
+  o.update_state_every_iteration = false;
+  ceres::Solver::Summary summary;
+  ceres::Solve(o, &problem, &summary);
+  out.ceres_start_cost = summary.initial_cost;
+  out.ceres_final_cost = summary.final_cost;
+  if (summary.termination_type == ceres::USER_SUCCESS) {
+    out.termination = "evaluation budget reached (ceres, " +
+                      std::to_string(summary.iterations.size()) + " iterations)";
+  } else {
+    out.termination = std::string("ceres ") +
+                      ceres::TerminationTypeToString(summary.termination_type) + ": " +
+                      summary.message;
+  }
+  return out;
+}
+
+}  // namespace detail
+
+double least_squares_cost(const std::vector<RunSetup>& cases, const SearchSpace& space,
+                          const std::vector<double>& x, std::vector<double>* gradient) {
+  const long m = detail::total_residuals(cases);
+  const std::size_t n = space.free.size();
+  std::vector<double> r(static_cast<std::size_t>(m));
+  std::vector<CaseCost> cc;
+  if (gradient == nullptr) {
+    detail::residuals_double(cases, space, x, r.data(), cc, true);
+  } else {
+    std::vector<double> jac(static_cast<std::size_t>(m) * n);
+    detail::residuals_with_jacobian(cases, space, x, false, r.data(), jac.data(), cc, true);
+    gradient->assign(n, 0.0);
+    for (long k = 0; k < m; ++k) {
+      for (std::size_t j = 0; j < n; ++j) (*gradient)[j] += jac[k * n + j] * r[k];
+    }
+  }
+  double s = 0;
+  for (double v : r) s += v * v;
+  return 0.5 * s;
+}
+
+}  // namespace auvdx::tuning

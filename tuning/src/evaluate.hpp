@@ -1,0 +1,182 @@
+#pragma once
+// Private to tuning: one case evaluated at one point in any scalar T (double or ceres::Jet),
+// the scalar cost of space.hpp and the least-squares residuals of tuner.hpp, plus the
+// per-start objective that counts evaluations and keeps the history and the best point.
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <vector>
+
+#include "auvdx/core/metrics.hpp"
+#include "auvdx/core/simulate.hpp"
+#include "auvdx/tuning/space.hpp"
+#include "auvdx/tuning/tuner.hpp"
+
+namespace auvdx::tuning::detail {
+
+/// Residuals per sample: x_e, y_e, z_e, θ_e, ψ_e, τ_u, τ_q, τ_r.
+inline constexpr int kResidualsPerSample = 8;
+
+inline long sample_count(const RunSetup& s) {
+  return std::llround(s.scenario.duration_s / s.scenario.time_step_s) + 1;
+}
+inline long residual_count(const RunSetup& s) {
+  return kResidualsPerSample * sample_count(s);
+}
+
+/// Scalar cost of one run from its indices (space.hpp, CostWeights).
+inline double run_cost(const RunSetup& s, const CostWeights& w, const Indices& ix,
+                       const SimStatus& st) {
+  const double horizon = s.scenario.duration_s;
+  double j = w.rms_e_L * ix.rms_e_L + w.rms_e_A * ix.rms_e_A;
+  for (int i = 0; i < 3; ++i) {
+    const double lim = s.actuators.limit[i] > 0 ? s.actuators.limit[i] : 1.0;
+    j += w.effort * ix.miac[i] / lim + w.saturation * ix.saturated_s[i] / horizon;
+  }
+  if (st.diverged) {
+    j += w.divergence_penalty * (1.0 + (horizon - st.diverged_at_s) / horizon);
+  }
+  return std::isfinite(j) ? j : w.divergence_penalty * 2.0 + 1e6;
+}
+
+/// Runs case `s` with the free parameters `x` (physical units, ordered as sp.free) in scalar
+/// T. When `residuals` is non-null it receives residual_count(s) values (tuner.hpp), each
+/// multiplied by `scale` (1/√n_cases). Returns the scalar cost from the value parts.
+template <class T>
+CaseCost run_case(const RunSetup& s, const SearchSpace& sp, const std::vector<T>& x, double scale,
+                  T* residuals) {
+  Gains<T> g = s.gains.gains.template cast<T>();
+  T xg = T(s.x_g_m), zg = T(s.z_g_m);
+  for (std::size_t i = 0; i < sp.free.size(); ++i) {
+    const std::string& n = sp.free[i].name;
+    if (n == "x_g") {
+      xg = x[i];
+    } else if (n == "z_g") {
+      zg = x[i];
+    } else {
+      gain_ref(g, gain_index(n)) = x[i];
+    }
+  }
+  const ClosedLoop<T> cl = make_closed_loop<T>(s, g, xg, zg);
+  const long n_samples = sample_count(s);
+  MetricsAccumulator acc(s.scenario.time_step_s, n_samples);
+  const CostWeights& w = sp.weights;
+  const double nrm = 2.0 / static_cast<double>(n_samples);
+  const double c_l = std::sqrt(nrm * w.rms_e_L) * scale;
+  const double c_a = std::sqrt(nrm * w.rms_e_A) * scale;
+  const double c_u = std::sqrt(nrm * w.effort) * scale;
+  std::array<double, 3> inv_lim;
+  for (int i = 0; i < 3; ++i) {
+    inv_lim[i] = 1.0 / (s.actuators.limit[i] > 0 ? s.actuators.limit[i] : 1.0);
+  }
+  long k = 0;
+  const SimStatus st = simulate(cl, [&](const Sample<T>& sm) {
+    acc(sm);
+    if (residuals != nullptr && k < n_samples) {
+      T* r = residuals + kResidualsPerSample * k;
+      for (int i = 0; i < 3; ++i) r[i] = T(c_l) * sm.error[i];
+      for (int i = 3; i < 5; ++i) r[i] = T(c_a) * sm.error[i];
+      for (int i = 0; i < 3; ++i) r[5 + i] = T(c_u * inv_lim[i]) * sm.tau[i];
+    }
+    ++k;
+  });
+  CaseCost out;
+  out.indices = acc.finish();
+  out.diverged = st.diverged;
+  out.diverged_at_s = st.diverged_at_s;
+  out.cost = run_cost(s, w, out.indices, st);
+  if (residuals != nullptr && k < n_samples) {
+    // After a divergence: ½Σr² over the remaining samples = P·(1 + (T − t_div)/T)·scale².
+    const double horizon = s.scenario.duration_s;
+    const double pen = w.divergence_penalty * (1.0 + (horizon - st.diverged_at_s) / horizon);
+    const double each = std::sqrt(2.0 * pen / static_cast<double>(n_samples - k)) * scale;
+    for (long j = k; j < n_samples; ++j) {
+      T* r = residuals + kResidualsPerSample * j;
+      for (int i = 0; i < kResidualsPerSample; ++i) r[i] = T(0.0);
+      r[0] = T(each);
+    }
+  }
+  return out;
+}
+
+/// Aggregates per-case costs: mean or worst.
+inline double aggregate(const SearchSpace& sp, const std::vector<CaseCost>& c) {
+  double s = 0, m = -std::numeric_limits<double>::infinity();
+  for (const auto& e : c) {
+    s += e.cost;
+    m = std::max(m, e.cost);
+  }
+  return sp.aggregate == "worst" ? m : s / static_cast<double>(c.size());
+}
+
+/// Runs `n` independent jobs f(i): in parallel (TBB, isolated so a waiting thread never picks
+/// up an unrelated outer task) or serially. Results must be written by index.
+void for_each_index(std::size_t n, bool parallel, const std::function<void(std::size_t)>& f);
+
+/// The objective of one start: evaluates points (x physical), counts evaluations, records the
+/// history and keeps the best point. Not shared between starts.
+class Objective {
+ public:
+  Objective(const std::vector<RunSetup>& cases, const SearchSpace& space, bool parallel,
+            long budget, double max_wall_s, const TuneOptions& opt)
+      : cases_(cases),
+        space_(space),
+        parallel_(parallel),
+        budget_(budget),
+        max_wall_s_(max_wall_s),
+        opt_(opt),
+        t0_(std::chrono::steady_clock::now()) {}
+
+  /// Cost at x (one evaluation).
+  double operator()(const std::vector<double>& x) {
+    const double c = aggregate(space_, case_costs(cases_, space_, x, parallel_));
+    record(x, c);
+    return c;
+  }
+  /// Costs at several points, evaluated in parallel, recorded in order. Truncated to the
+  /// remaining budget.
+  std::vector<double> batch(const std::vector<std::vector<double>>& xs);
+  /// Records an evaluation made elsewhere (ceres).
+  void record(const std::vector<double>& x, double c);
+
+  bool exhausted() const { return evaluations_ >= budget_ || out_of_time(); }
+  bool out_of_time() const { return max_wall_s_ > 0 && elapsed_s() >= max_wall_s_; }
+  double elapsed_s() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+  long remaining() const { return budget_ - evaluations_; }
+  long evaluations() const { return evaluations_; }
+  double best_cost() const { return best_cost_; }
+  const std::vector<double>& best_x() const { return best_x_; }
+  bool parallel() const { return parallel_; }
+  const std::vector<RunSetup>& cases() const { return cases_; }
+  const SearchSpace& space() const { return space_; }
+
+  std::vector<double> history_cost;
+  std::vector<std::vector<double>> history_params;
+
+ private:
+  const std::vector<RunSetup>& cases_;
+  const SearchSpace& space_;
+  bool parallel_;
+  long budget_;
+  double max_wall_s_;
+  const TuneOptions& opt_;
+  std::chrono::steady_clock::time_point t0_;
+  long evaluations_ = 0;
+  double best_cost_ = std::numeric_limits<double>::infinity();
+  std::vector<double> best_x_;
+};
+
+/// Outcome of one start of one method.
+struct StartResult {
+  std::string termination;
+  long jacobian_evaluations = 0;
+  double ceres_start_cost = 0, ceres_final_cost = 0;
+};
+
+/// Ceres Levenberg–Marquardt from x0 (physical), on `obj`.
+StartResult ceres_search(Objective& obj, const std::vector<double>& x0);
+
+}  // namespace auvdx::tuning::detail

@@ -1,0 +1,390 @@
+// tune(): method dispatch, multi-start, NLopt and the role-ranked heuristic.
+#include "auvdx/tuning/tuner.hpp"
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlopt.hpp>
+#include <random>
+#include <sstream>
+
+#include "auvdx/core/errors.hpp"
+#include "evaluate.hpp"
+
+namespace auvdx::tuning {
+
+using detail::Objective;
+using detail::StartResult;
+
+namespace {
+
+/// Parsed method string.
+struct Method {
+  enum Kind { kNlopt, kCeres, kHeuristic } kind = kNlopt;
+  nlopt::algorithm alg = nlopt::LN_BOBYQA;
+  bool has_local = false;
+  nlopt::algorithm local = nlopt::LN_BOBYQA;
+};
+
+std::string joined_algorithms() {
+  std::string s;
+  for (const auto& n : nlopt_algorithm_names()) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+nlopt::algorithm parse_algorithm(const std::string& name, const std::string& method) {
+  const auto names = nlopt_algorithm_names();
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    throw InputError("--method", "method",
+                     "unknown NLopt algorithm '" + name + "' in '" + method +
+                         "'; allowed (derivative-free): " + joined_algorithms());
+  }
+  return static_cast<nlopt::algorithm>(nlopt_algorithm_from_string(name.c_str()));
+}
+
+Method parse_method(const std::string& m) {
+  Method out;
+  if (m == "ceres") {
+    out.kind = Method::kCeres;
+  } else if (m == "heuristic") {
+    out.kind = Method::kHeuristic;
+  } else if (m.rfind("nlopt:", 0) == 0) {
+    std::string rest = m.substr(6);
+    const auto plus = rest.find('+');
+    if (plus != std::string::npos) {
+      out.has_local = true;
+      out.local = parse_algorithm(rest.substr(plus + 1), m);
+      rest = rest.substr(0, plus);
+    }
+    out.alg = parse_algorithm(rest, m);
+    const std::string n = rest;
+    const bool needs_local = n.find("MLSL") != std::string::npos || n.rfind("AUGLAG", 0) == 0;
+    if (needs_local && !out.has_local) {
+      throw InputError("--method", "method",
+                       "'" + n + "' needs a local optimiser; allowed: nlopt:" + n +
+                           "+LN_BOBYQA (or another LN_* algorithm)");
+    }
+    if (out.has_local && !needs_local) {
+      throw InputError("--method", "method",
+                       "'" + n +
+                           "' takes no local optimiser; allowed: +LOCAL only with "
+                           "GN_MLSL, GN_MLSL_LDS, G_MLSL, G_MLSL_LDS, AUGLAG");
+    }
+  } else {
+    throw InputError("--method", "method",
+                     "'" + m + "' is not a method; allowed: nlopt:ALG[+LOCAL], ceres, heuristic");
+  }
+  return out;
+}
+
+std::string nlopt_result_name(nlopt::result r) {
+  switch (r) {
+    case nlopt::SUCCESS:
+      return "success";
+    case nlopt::STOPVAL_REACHED:
+      return "stopval reached";
+    case nlopt::FTOL_REACHED:
+      return "ftol reached (relative cost change < 1e-7)";
+    case nlopt::XTOL_REACHED:
+      return "xtol reached (step < 1e-5 of the box)";
+    case nlopt::MAXEVAL_REACHED:
+      return "evaluation budget reached";
+    case nlopt::MAXTIME_REACHED:
+      return "wall-time budget reached";
+    case nlopt::ROUNDOFF_LIMITED:
+      return "roundoff limited";
+    case nlopt::FORCED_STOP:
+      return "forced stop";
+    default:
+      return "failure " + std::to_string(static_cast<int>(r));
+  }
+}
+
+/// NLopt in the unit box u ∈ [0,1]^n of the space.
+StartResult nlopt_search(Objective& obj, const Method& m, const std::vector<double>& x0,
+                         std::uint64_t seed) {
+  const auto& sp = obj.space().free;
+  const unsigned n = static_cast<unsigned>(sp.size());
+  StartResult out;
+  if (obj.remaining() <= 0) {
+    out.termination = "evaluation budget reached";
+    return out;
+  }
+  nlopt::opt o(m.alg, n);
+  o.set_lower_bounds(std::vector<double>(n, 0.0));
+  o.set_upper_bounds(std::vector<double>(n, 1.0));
+  o.set_maxeval(static_cast<int>(std::min<long>(obj.remaining(), 1L << 30)));
+  if (obj.out_of_time()) {
+    out.termination = "wall-time budget reached";
+    return out;
+  }
+  o.set_ftol_rel(1e-7);
+  o.set_xtol_abs(1e-5);
+  o.set_initial_step(0.1);
+  if (m.has_local) {
+    nlopt::opt local(m.local, n);
+    local.set_ftol_rel(1e-7);
+    local.set_xtol_abs(1e-5);
+    local.set_initial_step(0.1);
+    o.set_local_optimizer(local);
+  }
+  struct Ctx {
+    Objective* obj;
+    const std::vector<ParamSpec>* sp;
+  } ctx{&obj, &sp};
+  o.set_min_objective(
+      [](unsigned nn, const double* u, double*, void* data) -> double {
+        auto* c = static_cast<Ctx*>(data);
+        std::vector<double> x(nn);
+        for (unsigned i = 0; i < nn; ++i) {
+          x[i] = from_unit((*c->sp)[i], std::clamp(u[i], 0.0, 1.0));
+        }
+        if (c->obj->exhausted()) throw nlopt::forced_stop();
+        return (*c->obj)(x);
+      },
+      &ctx);
+  std::vector<double> u(n);
+  for (unsigned i = 0; i < n; ++i) u[i] = std::clamp(to_unit(sp[i], x0[i]), 0.0, 1.0);
+  nlopt::srand(static_cast<unsigned long>(seed));  // NLopt's RNG is thread-local
+  double f = 0;
+  try {
+    out.termination = nlopt_result_name(o.optimize(u, f));
+  } catch (const nlopt::forced_stop&) {
+    out.termination = obj.out_of_time() ? "wall-time budget reached" : "evaluation budget reached";
+  } catch (const nlopt::roundoff_limited&) {
+    out.termination = "roundoff limited";
+  } catch (const std::runtime_error& e) {
+    // NLopt failure codes (e.g. an algorithm that cannot handle the setting) end this start.
+    out.termination = std::string("nlopt failure: ") + e.what();
+  }
+  if (obj.out_of_time() && out.termination.find("budget") == std::string::npos) {
+    out.termination = "wall-time budget reached";
+  }
+  return out;
+}
+
+/// Role of a parameter in the hand-tuning order: kinematic k → sliding λ → robust Γ →
+/// adaptive β → boundary layer φ → CG offset.
+int role_rank(const std::string& n) {
+  if (n[0] == 'k') return 0;
+  if (n.rfind("lambda", 0) == 0) return 1;
+  if (n.rfind("Gamma", 0) == 0) return 2;
+  if (n.rfind("beta", 0) == 0) return 3;
+  if (n.rfind("phi", 0) == 0) return 4;
+  return 5;
+}
+
+/// The role-ranked heuristic: parameters in role order, each by a 1-D search with the others
+/// fixed — a 9-point grid over its whole range (log grid for a log-scaled parameter), then two
+/// refinements of 4 points around the best at half and quarter grid spacing; a move is kept
+/// only if it lowers the cost. Passes repeat until a pass improves the cost by less than
+/// 1e-4 relative, or the budget runs out.
+StartResult heuristic_search(Objective& obj, const std::vector<double>& x0) {
+  const auto& sp = obj.space().free;
+  const std::size_t n = sp.size();
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return role_rank(sp[a].name) < role_rank(sp[b].name);
+  });
+  StartResult out;
+  std::vector<double> x = x0;
+  double fx = obj(x);  // the start point is always evaluated first
+  constexpr int kGrid = 9;
+  int passes = 0;
+  while (true) {
+    ++passes;
+    const double f_pass = fx;
+    for (std::size_t idx : order) {
+      if (obj.exhausted()) break;
+      const ParamSpec& p = sp[idx];
+      double u_best = std::clamp(to_unit(p, x[idx]), 0.0, 1.0);
+      auto try_units = [&](const std::vector<double>& us) {
+        std::vector<std::vector<double>> pts;
+        std::vector<double> kept;
+        for (double u : us) {
+          u = std::clamp(u, 0.0, 1.0);
+          if (std::abs(u - u_best) < 1e-12) continue;
+          std::vector<double> xt = x;
+          xt[idx] = from_unit(p, u);
+          pts.push_back(std::move(xt));
+          kept.push_back(u);
+        }
+        const std::vector<double> c = obj.batch(pts);
+        for (std::size_t i = 0; i < c.size(); ++i) {
+          if (c[i] < fx) {
+            fx = c[i];
+            u_best = kept[i];
+            x[idx] = pts[i][idx];
+          }
+        }
+      };
+      std::vector<double> grid(kGrid);
+      for (int i = 0; i < kGrid; ++i) grid[i] = static_cast<double>(i) / (kGrid - 1);
+      try_units(grid);
+      double h = 1.0 / (kGrid - 1);
+      for (int level = 0; level < 2 && !obj.exhausted(); ++level) {
+        const double c = u_best;
+        try_units({c - 0.5 * h, c - 0.25 * h, c + 0.25 * h, c + 0.5 * h});
+        h *= 0.5;
+      }
+    }
+    if (obj.exhausted()) {
+      out.termination = (obj.out_of_time() ? "wall-time budget reached after "
+                                           : "evaluation budget reached after ") +
+                        std::to_string(passes) + " pass(es)";
+      break;
+    }
+    if (f_pass - fx <= 1e-4 * std::abs(f_pass)) {
+      out.termination = "no improvement in pass " + std::to_string(passes) + " (< 1e-4 relative)";
+      break;
+    }
+  }
+  return out;
+}
+
+/// Checks the space against each case's vehicle (CG within the hull, M ≻ 0 at the corners).
+void validate_space(const std::vector<RunSetup>& cases, const SearchSpace& space) {
+  if (space.free.empty()) {
+    throw InputError(space.file, "free", "no free parameters; allowed: at least one");
+  }
+  for (std::size_t i = 0; i < space.free.size(); ++i) {
+    const ParamSpec& p = space.free[i];
+    if (p.name != "x_g" && p.name != "z_g") continue;
+    for (const RunSetup& s : cases) {
+      const double half = p.name == "x_g" ? 0.5 * s.vehicle.length_m : 0.5 * s.vehicle.height_m;
+      if (std::abs(p.lo) > half || std::abs(p.hi) > half) {
+        std::ostringstream m;
+        m << "bounds [" << p.lo << ", " << p.hi << "] m of " << p.name << " leave the hull of "
+          << s.vehicle.name << "; allowed: |" << p.name << "| <= " << half << " m ("
+          << (p.name == "x_g" ? "L/2" : "h/2") << ")";
+        throw InputError(space.file, "free[" + std::to_string(i) + "]", m.str());
+      }
+      for (double v : {p.lo, p.hi}) {
+        VehicleParams vp = s.vehicle;
+        (p.name == "x_g" ? vp.x_g_m : vp.z_g_m) = v;
+        check_vehicle_physics(vp, space.file);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> nlopt_algorithm_names() {
+  std::vector<std::string> v;
+  for (int a = 0; a < NLOPT_NUM_ALGORITHMS; ++a) {
+    const char* s = nlopt_algorithm_to_string(static_cast<nlopt_algorithm>(a));
+    if (s == nullptr) continue;
+    const std::string n = s;
+    // Gradient-based algorithms (LD_*, GD_*, and the _NOSCAL/_ORIG variants of those) need
+    // ∇J, which only the ceres method provides.
+    if (n.rfind("LD_", 0) == 0 || n.rfind("GD_", 0) == 0) continue;
+    v.push_back(n);
+  }
+  return v;
+}
+
+TuneResult tune(const std::vector<RunSetup>& cases, const SearchSpace& space,
+                const TuneOptions& opt) {
+  if (cases.empty()) throw std::invalid_argument("tune: no cases");
+  const Method method = parse_method(opt.method);
+  if (method.kind == Method::kCeres && space.aggregate != "mean") {
+    throw InputError(
+        space.file, "aggregate",
+        "'" + space.aggregate + "' is not a sum of squares; allowed with --method ceres: mean");
+  }
+  if (opt.budget < 1) {
+    throw InputError("--budget", "budget", "must be at least 1; allowed: an integer >= 1");
+  }
+  if (opt.starts < 1) {
+    throw InputError("--starts", "starts", "must be at least 1; allowed: an integer >= 1");
+  }
+  validate_space(cases, space);
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t n = space.free.size();
+  const int starts = opt.starts;
+  const bool parallel = opt.jobs != 1;
+
+  // Start points: start 0 is the given point, the others uniform in the unit box from a
+  // generator seeded by (seed, start) alone, so they do not depend on the thread count.
+  std::vector<std::vector<double>> x0(starts);
+  x0[0] = start_point(cases, space);
+  for (int k = 1; k < starts; ++k) {
+    std::seed_seq seq{static_cast<std::uint32_t>(opt.seed),
+                      static_cast<std::uint32_t>(opt.seed >> 32), static_cast<std::uint32_t>(k)};
+    std::mt19937_64 rng(seq);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+      x0[k].push_back(from_unit(space.free[i], u));
+    }
+  }
+  std::vector<std::unique_ptr<Objective>> objs(starts);
+  std::vector<StartResult> res(starts);
+  auto run_start = [&](std::size_t k) {
+    const long share = opt.budget / starts + (static_cast<long>(k) < opt.budget % starts ? 1 : 0);
+    objs[k] = std::make_unique<Objective>(cases, space, parallel, std::max<long>(share, 1),
+                                          opt.max_wall_s, opt);
+    Objective& obj = *objs[k];
+    const std::uint64_t seed = opt.seed * 1000003ULL + k;
+    switch (method.kind) {
+      case Method::kNlopt:
+        obj(x0[k]);  // the start point is always evaluated first
+        res[k] = nlopt_search(obj, method, x0[k], seed);
+        break;
+      case Method::kCeres:
+        res[k] = detail::ceres_search(obj, x0[k]);
+        break;
+      case Method::kHeuristic:
+        res[k] = heuristic_search(obj, x0[k]);
+        break;
+    }
+  };
+  if (!parallel) {
+    for (int k = 0; k < starts; ++k) run_start(k);
+  } else {
+    tbb::task_arena arena(opt.jobs > 0 ? opt.jobs : tbb::task_arena::automatic);
+    arena.execute([&] { detail::for_each_index(starts, true, run_start); });
+  }
+
+  TuneResult r;
+  r.method = opt.method;
+  int best = 0;
+  for (int k = 1; k < starts; ++k) {
+    if (objs[k]->best_cost() < objs[best]->best_cost()) best = k;
+  }
+  r.best_start = best;
+  r.start_cost = objs[0]->history_cost.front();
+  r.final_cost = objs[best]->best_cost();
+  r.final_params = objs[best]->best_x();
+  r.start_params = x0[0];
+  r.evaluations = 0;
+  for (int k = 0; k < starts; ++k) {
+    r.evaluations += objs[k]->evaluations();
+    r.history_cost.insert(r.history_cost.end(), objs[k]->history_cost.begin(),
+                          objs[k]->history_cost.end());
+    r.history_params.insert(r.history_params.end(), objs[k]->history_params.begin(),
+                            objs[k]->history_params.end());
+    r.jacobian_evaluations += res[k].jacobian_evaluations;
+  }
+  r.termination =
+      (starts > 1 ? "start " + std::to_string(best) + " of " + std::to_string(starts) + ": "
+                  : std::string()) +
+      res[best].termination;
+  r.ceres_start_cost = res[0].ceres_start_cost;
+  r.ceres_final_cost = res[best].ceres_final_cost;
+  const RunSetup tuned = apply_point({cases.front()}, space, r.final_params).front();
+  r.gains = tuned.gains;
+  r.gains.name = "tuned (" + opt.method + ")";
+  r.gains.source = "auvdx tune --method " + opt.method + " from '" + cases.front().gains.name +
+                   "', cost " + std::to_string(r.start_cost) + " -> " +
+                   std::to_string(r.final_cost);
+  r.x_g_m = tuned.x_g_m;
+  r.z_g_m = tuned.z_g_m;
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace auvdx::tuning
