@@ -6,7 +6,8 @@ add_library(auvdx_core
   src/metrics.cpp
   src/loader.cpp
   src/yaml_reader.cpp
-  src/controller.cpp)
+  src/controller.cpp
+  src/exogenous.cpp)
 add_library(auvdx::core ALIAS auvdx_core)
 target_compile_features(auvdx_core PUBLIC cxx_std_20)
 target_include_directories(auvdx_core PUBLIC

@@ -4,7 +4,7 @@ namespace auvdx {
 
 Vec5d Disturbance::eval(double t) const {
   Vec5d f;
-  for (int i = 0; i < 5; ++i) f[i] = scale * channel[i].eval(t)[0];
+  for (int i = 0; i < 5; ++i) f[i] = scale * channel[i].value(t);
   return f;
 }
 

@@ -199,6 +199,10 @@ Scenario read_scenario(Reader& r, const std::string& base_dir) {
     if (d->has("file")) {
       const std::string f = resolve(base_dir, d->string("file"));
       d->finish();
+      if (!fs::exists(f))
+        d->fail("file",
+                "'" + f +
+                    "' not found; allowed: a disturbance file path relative to the scenario file");
       sc.disturbance = load_disturbance(f);
     } else {
       sc.disturbance = read_disturbance(*d);
@@ -343,6 +347,11 @@ RunSetup make_run_setup(const Scenario& sc, const RunOverrides& ov) {
     throw InputError(sc.file, "vehicle",
                      "no vehicle given: set 'vehicle' in the scenario or pass --vehicle FILE");
   }
+  if (ov.vehicle_file.empty() && !fs::exists(vfile)) {
+    throw InputError(
+        sc.file, "vehicle",
+        "'" + vfile + "' not found; allowed: a vehicle file path relative to the scenario file");
+  }
   s.vehicle = load_vehicle(vfile);
   s.controller = ov.controller.value_or(sc.controller);
   const std::string gfile = ov.gains_file.empty() ? sc.gains_file : ov.gains_file;
@@ -353,6 +362,11 @@ RunSetup make_run_setup(const Scenario& sc, const RunOverrides& ov) {
           "no gains given for a closed-loop run: set 'gains' in the scenario or pass --gains FILE");
     }
   } else {
+    if (ov.gains_file.empty() && !fs::exists(gfile)) {
+      throw InputError(
+          sc.file, "gains",
+          "'" + gfile + "' not found; allowed: a gains file path relative to the scenario file");
+    }
     s.gains = load_gains(gfile);
   }
   s.x_g_m = ov.x_g_m.value_or(sc.x_g_m.value_or(s.vehicle.x_g_m));

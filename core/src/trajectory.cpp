@@ -32,6 +32,13 @@ std::array<double, 4> Signal::eval(double t) const {
   return out;
 }
 
+double Signal::value(double t) const {
+  double v = 0.0;
+  for (auto it = polynomial.rbegin(); it != polynomial.rend(); ++it) v = v * t + *it;
+  for (const Sinusoid& s : sinusoids) v += s.amplitude * std::sin(s.omega_rad_s * t + s.phase_rad);
+  return v;
+}
+
 ReferencePoint Trajectory::eval(double t) const {
   ReferencePoint r;
   for (int i = 0; i < 3; ++i) {

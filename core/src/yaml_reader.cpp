@@ -91,6 +91,12 @@ double Reader::number(const std::string& key, double lo, double hi, std::optiona
   const YAML::Node n = get(key);
   if (!n) {
     if (def) return *def;
+    // A unit-less spelling of this key ("mass" for "mass_kg") gets a pointed message.
+    for (const auto& kv : node_) {
+      const std::string k = kv.first.as<std::string>();
+      if (key.rfind(k + "_", 0) == 0)
+        fail(k, "has no unit; write it with its unit as '" + key + "'");
+    }
     fail(key, "missing; required, a number in [" + fmt(lo) + ", " + fmt(hi) + "]");
   }
   if (!n.IsScalar()) fail(key, "expected a number, got " + type_name(n));

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "auvdx/core/controller.hpp"
+#include "auvdx/core/exogenous.hpp"
 #include "auvdx/core/integrator.hpp"
 #include "auvdx/core/scenario.hpp"
 
@@ -71,6 +72,7 @@ inline double wrap_angle(double a) {
 template <class T>
 struct Rhs {
   const ClosedLoop<T>& cl;
+  Exogenous& exo;
   Sample<T>* sample = nullptr;  ///< filled when non-null
 
   void operator()(double t, const SimState<T>& y, SimState<T>& dy) {
@@ -81,8 +83,14 @@ struct Rhs {
     const Vec5<T> nu = y.template segment<5>(5);
     const T st = sin(eta[3]), ct = cos(eta[3]), sp = sin(eta[4]), cp = cos(eta[4]);
     const Vec5<T> eta_dot = kinematics(nu, st, ct, sp, cp);
-    const ReferencePoint ref = s.scenario.trajectory.eval(t);
-    const Vec5d f = s.scenario.disturbance.eval(t);
+    ReferencePoint ref;
+    Vec5d f;
+    int stage = exo.stage_of(t);
+    if (stage < 0) {
+      exo.set_base(t);
+      stage = 0;
+    }
+    exo.eval(stage, ref, f);
 
     std::array<T, 3> tau;
     ControlOutput<T> co;
@@ -170,8 +178,11 @@ bool all_finite(const SimState<T>& y) {
   return true;
 }
 
+/// Checks the state at a sample instant against the bounds; `p_d` is the desired position
+/// there (from the sample, so the trajectory is not evaluated twice).
 template <class T>
-bool check_divergence(const RunSetup& s, double t, const SimState<T>& y, std::string& reason) {
+bool check_divergence(const RunSetup& s, const SimState<T>& y, const Eigen::Vector3d& p_d,
+                      std::string& reason) {
   for (int i = 0; i < 16; ++i) {
     if (!is_finite_value(y[i])) {
       reason = "non-finite state";
@@ -179,9 +190,8 @@ bool check_divergence(const RunSetup& s, double t, const SimState<T>& y, std::st
     }
   }
   const DivergenceBounds& b = s.scenario.divergence;
-  const ReferencePoint ref = s.scenario.trajectory.eval(t);
-  const double ex = value_of(y[0]) - ref.p[0], ey = value_of(y[1]) - ref.p[1],
-               ez = value_of(y[2]) - ref.p[2];
+  const double ex = value_of(y[0]) - p_d[0], ey = value_of(y[1]) - p_d[1],
+               ez = value_of(y[2]) - p_d[2];
   const double pos_err = std::sqrt(ex * ex + ey * ey + ez * ez);
   if (pos_err > b.max_position_error_m) {
     reason = "position error " + std::to_string(pos_err) + " m beyond " +
@@ -225,7 +235,8 @@ SimStatus simulate(const ClosedLoop<T>& cl, Observer&& observer) {
   const RunSetup& s = *cl.setup;
   const double h = s.scenario.time_step_s;
   const long n = static_cast<long>(std::llround(s.scenario.duration_s / h));
-  detail::Rhs<T> rhs{cl};
+  Exogenous exo(s.scenario, h);
+  detail::Rhs<T> rhs{cl, exo};
   Sample<T> sample;
   SimState<T> y = initial_state<T>(s);
   SimState<T> k1;
@@ -237,23 +248,16 @@ SimStatus simulate(const ClosedLoop<T>& cl, Observer&& observer) {
     const double t = static_cast<double>(i) * h;
     const double t_next = static_cast<double>(i + 1) * h;
     rhs.sample = nullptr;
-    SimState<T> y_next = bs3_step(rhs, t, y, k1, h);
-    if (detail::check_divergence(s, t_next, y_next, st.reason)) {
+    y = bs3_step(rhs, t, y, k1, h);
+    rhs.sample = &sample;
+    exo.set_base(t_next);
+    rhs(t_next, y, k1);  // first stage of the next step; fills the sample at t_next
+    if (detail::check_divergence(s, y, sample.p_d, st.reason) || !detail::all_finite(k1)) {
+      if (st.reason.empty()) st.reason = "non-finite state derivative";
       st.diverged = true;
       st.diverged_at_s = t_next;
       st.steps = i;
       st.end_time_s = t;
-      return st;
-    }
-    y = y_next;
-    rhs.sample = &sample;
-    rhs(t_next, y, k1);
-    if (!detail::all_finite(k1)) {
-      st.diverged = true;
-      st.diverged_at_s = t_next;
-      st.reason = "non-finite state derivative";
-      st.steps = i + 1;
-      st.end_time_s = t_next;
       return st;
     }
     observer(static_cast<const Sample<T>&>(sample));

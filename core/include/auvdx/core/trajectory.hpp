@@ -25,6 +25,8 @@ struct Signal {
 
   /// Value and derivatives d^k/dt^k for k = 0..3.
   std::array<double, 4> eval(double t) const;
+  /// Value only (disturbances need no derivatives).
+  double value(double t) const;
 };
 
 /// The desired position and its first three time derivatives at one instant.

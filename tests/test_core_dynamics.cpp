@@ -1,0 +1,253 @@
+// Integrator order, trajectory and attitude references, exact μ̇, QV/CL equivalence without a
+// CG offset, divergence as a result.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "auvdx/core/controller.hpp"
+#include "auvdx/core/integrator.hpp"
+#include "test_support.hpp"
+
+namespace auvdx {
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Bogacki–Shampine is third order: halving Δt divides the global error by ≈ 2³ = 8.
+TEST(Integrator, ThirdOrderConvergenceOnKnownSolution) {
+  // y' = y cos t, y(0) = 1  →  y = exp(sin t); a 2-D linear rotation checks vector states.
+  using State = Eigen::Vector3d;
+  auto f = [](double t, const State& y, State& dy) {
+    dy[0] = y[0] * std::cos(t);
+    dy[1] = -y[2];
+    dy[2] = y[1];
+  };
+  const double T = 5.0;
+  double prev = 0.0;
+  for (int k = 0; k < 5; ++k) {
+    const long n = 20L << k;
+    const State y = bs3_integrate(f, 0.0, State(1.0, 1.0, 0.0), T / n, n);
+    const double err = std::abs(y[0] - std::exp(std::sin(T))) + std::abs(y[1] - std::cos(T)) +
+                       std::abs(y[2] - std::sin(T));
+    if (k > 0) {
+      const double ratio = prev / err;
+      EXPECT_GT(ratio, 7.0) << "n = " << n;
+      EXPECT_LT(ratio, 9.0) << "n = " << n;
+    }
+    prev = err;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+void expect_derivatives_match(const Trajectory& tr, double t) {
+  const double h = 1e-4;
+  const ReferencePoint a = tr.eval(t + h), b = tr.eval(t - h), c = tr.eval(t);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR((a.p[i] - b.p[i]) / (2 * h), c.dp[i], 1e-7 * (1 + std::abs(c.dp[i])));
+    EXPECT_NEAR((a.dp[i] - b.dp[i]) / (2 * h), c.ddp[i], 1e-7 * (1 + std::abs(c.ddp[i])));
+    EXPECT_NEAR((a.ddp[i] - b.ddp[i]) / (2 * h), c.dddp[i], 1e-7 * (1 + std::abs(c.dddp[i])));
+  }
+}
+
+TEST(Trajectory, DerivativesMatchFiniteDifferences) {
+  const Trajectory lin = Trajectory::linear({1, 2, 3}, {0.3, 0.1, 0.15});
+  const Trajectory cpx = Trajectory::complex(0.5, 5, 0.025, -0.1);
+  Trajectory terms;
+  terms.axis[0].polynomial = {1.0, 0.5, -0.01, 2e-4};
+  terms.axis[1].sinusoids = {{3.0, 0.1, 0.3}, {0.5, 0.7, -1.0}};
+  terms.axis[2].polynomial = {0.0, -0.05};
+  terms.axis[2].sinusoids = {{0.2, 0.05, 0.0}};
+  for (double t : {0.0, 13.7, 100.0, 251.3}) {
+    expect_derivatives_match(lin, t);
+    expect_derivatives_match(cpx, t);
+    expect_derivatives_match(terms, t);
+  }
+  // (24) itself at t = 0: p = [0, −5, 0].
+  const ReferencePoint p0 = cpx.eval(0.0);
+  EXPECT_NEAR(p0.p[1], -5.0, 1e-12);
+  EXPECT_NEAR(p0.dp[0], 0.625, 1e-12);
+}
+
+TEST(AttitudeReference, HandComputedPoints) {
+  // Linear (23): ṗ = (0.3, 0.1, 0.15): θ_d = −atan2(0.15, √0.1), ψ_d = atan2(0.1, 0.3).
+  const Trajectory lin = Trajectory::linear({0, 0, 0}, {0.3, 0.1, 0.15});
+  AttitudeReference a = attitude_reference(lin.eval(42.0));
+  EXPECT_NEAR(a.theta_d, -0.442911, 1e-6);
+  EXPECT_NEAR(a.psi_d, 0.32175, 1e-5);
+  EXPECT_NEAR(a.u_d, std::sqrt(0.09 + 0.01 + 0.0225), 1e-12);
+  EXPECT_NEAR(a.q_d, 0.0, 1e-15);
+  EXPECT_NEAR(a.r_d, 0.0, 1e-15);
+  // Complex (24) at t = 0: ṗ = (0.625, 0, −0.1) → θ_d = atan(0.1/0.625), ψ_d = 0.
+  const Trajectory cpx = Trajectory::complex(0.5, 5, 0.025, -0.1);
+  a = attitude_reference(cpx.eval(0.0));
+  EXPECT_NEAR(a.theta_d, 0.15865, 1e-5);
+  EXPECT_NEAR(a.psi_d, 0.0, 1e-15);
+  // At 0.025 t = π/2: ṗ = (0.5, 0.125, −0.1) → ψ_d = atan2(0.125, 0.5), θ_d = atan(0.1/0.515388).
+  const double t1 = M_PI / 2 / 0.025;
+  a = attitude_reference(cpx.eval(t1));
+  EXPECT_NEAR(a.psi_d, 0.24498, 1e-5);
+  EXPECT_NEAR(a.theta_d, 0.191647, 1e-6);
+  // q_d = θ̇_d and r_d = ψ̇_d against finite differences of (14).
+  const double h = 1e-4;
+  for (double t : {3.0, t1, 200.0}) {
+    const AttitudeReference p = attitude_reference(cpx.eval(t + h)),
+                            m = attitude_reference(cpx.eval(t - h)),
+                            c = attitude_reference(cpx.eval(t));
+    EXPECT_NEAR((p.theta_d - m.theta_d) / (2 * h), c.q_d, 1e-9);
+    EXPECT_NEAR((p.psi_d - m.psi_d) / (2 * h), c.r_d, 1e-9);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// μ̇ computed by the controller (forward-mode duals) against central differences of μ along the
+// motion: d/ds μ(t + s, η + s J(η)ν) at s = 0, at states sampled from a closed-loop run.
+TEST(VirtualCommands, ExactDerivativeMatchesFiniteDifferencesAlongARun) {
+  for (const char* scenario : {"qv-complex-1.yaml", "qv-linear.yaml", "cl-linear.yaml"}) {
+    const RunSetup s = test::setup(scenario);
+    const RunResult r = run(s, true);
+    ASSERT_FALSE(r.status.diverged);
+    const Gains<double>& g = s.gains.gains;
+    int checked = 0;
+    for (std::size_t k = 7; k < r.timeseries.size(); k += 211) {
+      const Sample<double>& sm = r.timeseries[k];
+      auto mu_at = [&](double ds, VirtualCommands<double>* full) {
+        const Vec5d eta_dot = kinematics(sm.nu, std::sin(sm.eta[3]), std::cos(sm.eta[3]),
+                                         std::sin(sm.eta[4]), std::cos(sm.eta[4]));
+        const Vec5d eta = sm.eta + ds * eta_dot;
+        const Vec5d ed = kinematics(sm.nu, std::sin(eta[3]), std::cos(eta[3]), std::sin(eta[4]),
+                                    std::cos(eta[4]));
+        const ReferencePoint ref = s.scenario.trajectory.eval(sm.t + ds);
+        ControlInput<double> in{&eta,
+                                &sm.nu,
+                                &ed,
+                                std::sin(eta[3]),
+                                std::cos(eta[3]),
+                                std::sin(eta[4]),
+                                std::cos(eta[4]),
+                                &ref,
+                                sm.int_e.data(),
+                                sm.f_hat.data()};
+        const VirtualCommands<double> vc = virtual_commands(g, in);
+        if (full) *full = vc;
+        return Eigen::Vector3d(vc.mu_u.v, vc.mu_q.v, vc.mu_r.v);
+      };
+      VirtualCommands<double> exact;
+      mu_at(0.0, &exact);
+      // Richardson-extrapolated central difference: O(h⁴) truncation error.
+      const double h = 1e-3;
+      const Eigen::Vector3d d1 = (mu_at(h, nullptr) - mu_at(-h, nullptr)) / (2 * h);
+      const Eigen::Vector3d d2 = (mu_at(2 * h, nullptr) - mu_at(-2 * h, nullptr)) / (4 * h);
+      const Eigen::Vector3d fd = (4 * d1 - d2) / 3;
+      const Eigen::Vector3d ex(exact.mu_u.d, exact.mu_q.d, exact.mu_r.d);
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_LT(std::abs(fd[i] - ex[i]), 1e-6 * std::max(std::abs(ex[i]), 1e-3))
+            << scenario << " t = " << sm.t << " component " << i << " exact " << ex[i] << " fd "
+            << fd[i];
+      }
+      // The recorded μ is the value of the same function.
+      EXPECT_DOUBLE_EQ(exact.mu_u.v, sm.mu[0]);
+      ++checked;
+    }
+    EXPECT_GE(checked, 10);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+TEST(Controllers, QvAndClAreIdenticalWithoutCgOffset) {
+  for (const char* scenario : {"qv-linear.yaml", "qv-complex-1.yaml"}) {
+    RunOverrides qv, cl;
+    qv.x_g_m = cl.x_g_m = 0.0;
+    qv.z_g_m = cl.z_g_m = 0.0;
+    qv.controller = ControllerKind::kQV;
+    cl.controller = ControllerKind::kCL;
+    const RunResult a = run(test::setup(scenario, qv), true);
+    const RunResult b = run(test::setup(scenario, cl), true);
+    ASSERT_EQ(a.timeseries.size(), b.timeseries.size());
+    for (std::size_t k = 0; k < a.timeseries.size(); ++k) {
+      for (int i = 0; i < 5; ++i) {
+        ASSERT_EQ(a.timeseries[k].eta[i], b.timeseries[k].eta[i]) << scenario << " k=" << k;
+        ASSERT_EQ(a.timeseries[k].nu[i], b.timeseries[k].nu[i]) << scenario << " k=" << k;
+      }
+      for (int i = 0; i < 3; ++i) ASSERT_EQ(a.timeseries[k].tau[i], b.timeseries[k].tau[i]);
+    }
+  }
+  // With the CG offset the two laws differ (the test above is not vacuous).
+  RunOverrides cl;
+  cl.controller = ControllerKind::kCL;
+  const RunResult a = run(test::setup("qv-linear.yaml"), false);
+  const RunResult b = run(test::setup("qv-linear.yaml", cl), false);
+  EXPECT_GT(std::abs(a.indices.miae[2] - b.indices.miae[2]), 1e-3);
+}
+
+TEST(Controllers, NominalModelScalesInertiaAndDampingByOnePlusW) {
+  const VehicleParams p = load_vehicle(test::data("vehicles/ropos.yaml"));
+  NominalSettings ns;  // W = 0.2, scale rule
+  const NominalModel<double> qv = make_nominal<double>(p, 0.05, 0.1, ControllerKind::kQV, ns);
+  const NominalModel<double> cl = make_nominal<double>(p, 0.05, 0.1, ControllerKind::kCL, ns);
+  EXPECT_NEAR(qv.md.m11, 1.2 * (2268 + 4380), 1e-9);
+  EXPECT_NEAR(qv.md.m14, 1.2 * 226.8, 1e-9);
+  EXPECT_NEAR(qv.md.X_u, 1.2 * 725, 1e-9);
+  EXPECT_NEAR(qv.Y14, -226.8 / (2268 + 4380), 1e-12);
+  EXPECT_EQ(cl.md.m14, 0.0);
+  EXPECT_EQ(cl.Y14, 0.0);
+  EXPECT_EQ(cl.md.x_g, 0.0);
+  // Random rule: deterministic for a seed, within ±W, different across seeds.
+  ns.rule = NominalSettings::Rule::kRandom;
+  ns.seed = 3;
+  const ParamFactors f1 = nominal_factors(ns), f2 = nominal_factors(ns);
+  ns.seed = 4;
+  const ParamFactors f3 = nominal_factors(ns);
+  EXPECT_EQ(f1, f2);
+  EXPECT_NE(f1, f3);
+  for (double x : f1) {
+    EXPECT_GE(x, 0.8);
+    EXPECT_LE(x, 1.2);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+TEST(Divergence, UnstableRunIsReportedNotNaN) {
+  // Δt = 1.5 s is far beyond the stability region of the stiff closed loop with gains (28).
+  RunSetup s = test::setup("cl-linear.yaml");
+  s.scenario.time_step_s = 1.5;
+  s.actuators.limits_on = false;
+  const RunResult r = run(s, true);
+  ASSERT_TRUE(r.status.diverged);
+  EXPECT_GT(r.status.diverged_at_s, 0.0);
+  EXPECT_LE(r.status.diverged_at_s, s.scenario.duration_s);
+  EXPECT_FALSE(r.status.reason.empty());
+  for (const auto& [name, v] : r.indices.named()) EXPECT_TRUE(std::isfinite(v)) << name;
+  for (const auto& sm : r.timeseries) {
+    for (int i = 0; i < 5; ++i) ASSERT_TRUE(std::isfinite(sm.error[i]));
+    for (int i = 0; i < 3; ++i) ASSERT_TRUE(std::isfinite(sm.tau[i]));
+  }
+}
+
+TEST(Metrics, IndicesOnHandMadeSeries) {
+  MetricsAccumulator acc(0.5, 4);
+  acc.add(0.0, {1, -2, 0, 0.1, 0}, {10, -20, 1}, {true, false, false}, 4.0);
+  acc.add(0.5, {-1, 2, 0, -0.1, 0}, {-30, 20, 3}, {true, true, false}, 6.0);
+  const Indices ix = acc.finish();
+  EXPECT_DOUBLE_EQ(ix.miae[0], 1.0);
+  EXPECT_DOUBLE_EQ(ix.mean[0], 0.0);
+  EXPECT_DOUBLE_EQ(ix.std[1], 2.0);  // population std
+  EXPECT_DOUBLE_EQ(ix.miac[0], 20.0);
+  EXPECT_DOUBLE_EQ(ix.miac[1], 20.0);
+  EXPECT_DOUBLE_EQ(ix.saturated_s[0], 1.0);
+  EXPECT_DOUBLE_EQ(ix.saturated_s[1], 0.5);
+  EXPECT_DOUBLE_EQ(ix.rms_e_L, std::sqrt(5.0));
+  EXPECT_DOUBLE_EQ(ix.rms_e_A, 0.1);
+  EXPECT_DOUBLE_EQ(ix.mean_K, 5.0);
+  EXPECT_DOUBLE_EQ(ix.get("MIAC_tau_u"), 20.0);
+  EXPECT_THROW(ix.get("MIAC_tau_v"), std::out_of_range);
+}
+
+TEST(Metrics, LinearCasesSettleWithinThePapersTimes) {
+  // §4.2: linear errors settle in about 60 s and angular ones in about 80 s (QV, linear).
+  const RunResult r = run(test::setup("qv-linear.yaml"), false);
+  ASSERT_TRUE(r.indices.settling_s[0].has_value());
+  EXPECT_GT(*r.indices.settling_s[0], 10.0);
+  EXPECT_LT(*r.indices.settling_s[0], 150.0);
+}
+
+}  // namespace
+}  // namespace auvdx
