@@ -12,5 +12,6 @@ std::string data_dir();
 
 void register_simulate(CLI::App& app);
 void register_tune(CLI::App& app);
+void register_sweep(CLI::App& app);
 
 }  // namespace auvdx::studies

@@ -1,0 +1,202 @@
+#pragma once
+/// \file sweep.hpp
+/// Coupling sweeps: a grid over the CG offset (x_g, z_g) and any other vehicle or scenario
+/// parameter by name, one closed-loop run per grid point and controller (QV, CL), run in
+/// parallel with TBB, checkpointed so that an interrupted sweep resumes where it stopped, and
+/// summarised per controller as a performance envelope.
+///
+/// Grid. Axis k has values v_k[0..n_k−1]; a point p has coordinates (c_0, …, c_{K−1}) in
+/// mixed radix with the LAST axis fastest: p = ((c_0 n_1 + c_1) n_2 + c_2)…; axis 0 is x_g,
+/// axis 1 is z_g, then the --param axes in the order given. A row is (point, controller):
+/// row = p · (number of controllers) + controller position; sweep.csv is written in row order.
+///
+/// Envelope (per controller). The set E of grid points whose run has status ok and whose
+/// chosen index is ≤ the threshold value. Its fraction is |E| / (number of grid points).
+/// Its boundary ∂E is the set of points in E that have at least one grid neighbour — one
+/// step (±1) along any axis, points outside the grid do not count — that is not in E. So the
+/// boundary marks where, inside the swept region, the threshold stops being met.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "auvdx/core/controller.hpp"
+#include "auvdx/core/gains.hpp"
+#include "auvdx/core/scenario.hpp"
+
+namespace auvdx::tuning {
+struct SearchSpace;
+}
+
+namespace auvdx::studies {
+
+/// Parses a range "a:b:n" into n evenly spaced values a, a + (b−a)/(n−1), …, b (both ends
+/// exact), or a single value "a". n must be an integer ≥ 1; n = 1 needs a = b. `what` names
+/// the option in the InputError (e.g. "--xg").
+std::vector<double> parse_range(const std::string& spec, const std::string& what);
+
+/// What a sweep parameter sets.
+enum class ParamTarget {
+  kCgX,          ///< x_g (setup.x_g_m and setup.vehicle.x_g_m), m
+  kCgZ,          ///< z_g, m, positive down
+  kVehicle,      ///< a vehicle-file field (vehicle_param_table())
+  kErrorW,       ///< scenario.nominal.error_W, relative model error W ∈ [0, 1)
+  kDisturbance,  ///< scenario.disturbance.scale, factor ≥ 0 on every channel of f(t)
+  kInitialPose,  ///< offset added to one component of scenario.initial_pose
+  kDuration,     ///< scenario.duration_s, s
+};
+
+/// A parameter bound by name, with its allowed (inclusive) range.
+struct ParamBinding {
+  std::string name;  ///< as written by the user ("x_g", "W", "damping_linear.X_u_Ns_per_m", …)
+  ParamTarget target = ParamTarget::kVehicle;
+  const void* vehicle_field = nullptr;  ///< the ParamInfo* for kVehicle
+  int pose_component = 0;               ///< 0..4 (x, y, z, θ, ψ) for kInitialPose
+  double lo = 0, hi = 0;
+  std::string unit;
+};
+
+/// Binds a name; throws InputError("--param", name, "unknown …; allowed: …") listing every
+/// allowed name, or refusing x_g_m/z_g_m (use --xg/--zg) and roll fields (not modelled).
+ParamBinding bind_param(const std::string& name);
+
+/// The scenario parameter names (the vehicle fields come from vehicle_param_table()).
+std::vector<std::string> scenario_param_names();
+
+/// One grid axis: a bound parameter and its values (each checked against the range).
+struct Axis {
+  ParamBinding param;
+  std::string spec;  ///< as given, e.g. "-0.3:0.3:21"
+  std::vector<double> values;
+};
+
+/// Parses "NAME=a:b:n" (a --param argument) into a checked axis.
+Axis parse_param_axis(const std::string& arg);
+/// Builds the x_g or z_g axis from a range spec (name "x_g" or "z_g").
+Axis make_cg_axis(const std::string& name, const std::string& spec);
+
+/// The envelope criterion: status ok and INDEX ≤ VALUE.
+struct Threshold {
+  std::string index = "RMS_e_L";
+  double value = 1.5;
+};
+/// Parses "INDEX=VALUE"; the index must be one of Indices::names().
+Threshold parse_threshold(const std::string& arg);
+
+/// Sets one parameter on a run setup. Scenario offsets are added to the value already in
+/// `setup` (so apply each parameter once to a fresh copy of the base setup).
+void apply_param(RunSetup& setup, const ParamBinding& p, double value);
+
+/// Grid geometry: sizes of each axis and point ↔ coordinates.
+std::vector<std::size_t> grid_dims(const std::vector<Axis>& axes);
+std::size_t grid_size(const std::vector<std::size_t>& dims);
+std::vector<std::size_t> point_coords(const std::vector<std::size_t>& dims, std::size_t point);
+std::size_t point_index(const std::vector<std::size_t>& dims,
+                        const std::vector<std::size_t>& coords);
+
+enum class RowStatus { kOk, kDiverged, kInfeasible };
+const char* to_string(RowStatus s);
+/// Parses "ok" | "diverged" | "infeasible"; throws InputError otherwise.
+RowStatus parse_row_status(const std::string& s, const std::string& file);
+
+/// The result of one (point, controller) run.
+struct RowResult {
+  RowStatus status = RowStatus::kOk;
+  double diverged_at_s = 0;
+  std::string reason;           ///< divergence or infeasibility reason
+  std::vector<double> indices;  ///< Indices::names() order; empty when infeasible
+  // With --retune: the tuned gains (kGainInfo order) and the tuner's summary.
+  bool tuned = false;
+  std::vector<double> tuned_gains;
+  double tune_start_cost = 0, tune_final_cost = 0;
+  long tune_evaluations = 0;
+  std::string tune_termination;
+};
+
+/// Envelope of one controller (see the file comment).
+struct Envelope {
+  std::vector<char> inside;    ///< per grid point
+  std::vector<char> boundary;  ///< per grid point, ⊆ inside
+  std::size_t count = 0;
+  double fraction = 0;
+};
+
+/// The envelope of a mask of points meeting the criterion, on a grid of `dims`.
+Envelope compute_envelope(const std::vector<std::size_t>& dims, const std::vector<char>& meets);
+
+/// True when a row meets the threshold (status ok and index ≤ value).
+bool meets_threshold(const RowResult& r, std::size_t index_pos, const Threshold& t);
+
+/// Settings of --retune (used only when the tuning library is built in).
+struct RetuneSettings {
+  std::string space_file;
+  long budget = 60;
+  std::string method = "nlopt:LN_BOBYQA";
+  std::uint64_t seed = 1;
+};
+
+/// True when this build can retune (the auvdx::tuning library was found at configure time).
+bool retune_available();
+
+/// Everything that defines a sweep's results (the checkpoint fingerprint covers all of it).
+struct SweepConfig {
+  std::string scenario_file;
+  std::vector<std::string> gains_files;  ///< "" = scenario's; one per controller (or one for all)
+  std::vector<ControllerKind> controllers{ControllerKind::kQV, ControllerKind::kCL};
+  std::vector<Axis> axes;  ///< x_g, z_g, then the --param axes
+  Threshold threshold;
+  bool no_limits = false;
+  std::optional<RetuneSettings> retune;
+};
+
+/// How to run (does not change the results).
+struct SweepRunOptions {
+  std::string out_dir;
+  int jobs = 0;                ///< 0: all cores
+  long max_points = -1;        ///< stop after this many newly computed rows (−1: no limit)
+  bool show_progress = true;   ///< Progress on stderr (on a TTY)
+  bool handle_signals = true;  ///< SIGINT/SIGTERM stop scheduling and flush the checkpoint
+  /// Called after each newly finished row (from a worker thread), e.g. by tests.
+  std::function<void(std::size_t row)> on_row_done;
+};
+
+struct SweepOutcome {
+  bool complete = false;
+  bool interrupted_by_signal = false;
+  std::size_t rows_total = 0, rows_resumed = 0, rows_computed = 0;
+  double wall_s = 0;
+};
+
+/// The loaded inputs of a sweep: one base setup per controller (scenario, vehicle and gains
+/// files loaded) and, with --retune, the search space (its free parameters must not include
+/// x_g or z_g: the sweep sets the CG).
+struct SweepInputs {
+  std::vector<RunSetup> base;
+  std::shared_ptr<const tuning::SearchSpace> space;
+};
+SweepInputs load_inputs(const SweepConfig& cfg);
+
+/// Runs row `row` of the grid from the base setups: applies the axis values, sets the CG,
+/// marks an infeasible vehicle (M not positive definite, CG outside the hull), retunes when
+/// asked, and runs.
+RowResult run_row(const SweepConfig& cfg, const SweepInputs& in, std::size_t row);
+
+/// Runs (or resumes) a sweep into `opt.out_dir`: writes DIR/command.json (fingerprint),
+/// appends DIR/checkpoint.jsonl, and when every row is done writes DIR/sweep.csv,
+/// DIR/summary.json and DIR/envelope-<controller>.csv. Throws InputError when DIR holds a
+/// different sweep.
+SweepOutcome run_sweep(const SweepConfig& cfg, const SweepRunOptions& opt);
+
+/// sweep.csv text for complete results (rows in grid order, numbers as %.17g).
+std::string sweep_csv(const SweepConfig& cfg, const std::vector<RowResult>& rows);
+
+/// Number formatted with round-trip precision (%.17g).
+std::string fmt_exact(double x);
+
+/// The canonical fingerprint of a config (command options and input file contents).
+std::string sweep_fingerprint_json(const SweepConfig& cfg);
+
+}  // namespace auvdx::studies
