@@ -122,12 +122,12 @@ StartResult nlopt_search(Objective& obj, const Method& m, const std::vector<doub
   }
   o.set_ftol_rel(1e-7);
   o.set_xtol_abs(1e-5);
-  o.set_initial_step(0.1);
+  o.set_initial_step(0.25);
   if (m.has_local) {
     nlopt::opt local(m.local, n);
     local.set_ftol_rel(1e-7);
     local.set_xtol_abs(1e-5);
-    local.set_initial_step(0.1);
+    local.set_initial_step(0.25);
     o.set_local_optimizer(local);
   }
   struct Ctx {

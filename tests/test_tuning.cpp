@@ -1,0 +1,314 @@
+// Tuning: the Ceres Jacobian against central differences, each method lowering the cost from
+// a poor start, determinism across thread counts and concurrent calls, bad space files.
+#include <gtest/gtest.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <string>
+
+#include "auvdx/core/errors.hpp"
+#include "auvdx/core/loader.hpp"
+#include "auvdx/tuning/space.hpp"
+#include "auvdx/tuning/tuner.hpp"
+
+namespace {
+
+using namespace auvdx;
+using namespace auvdx::tuning;
+
+const std::string kData = AUVDX_DATA_DIR;
+
+RunSetup setup_for(const std::string& scenario, double duration_s, bool limits = true) {
+  Scenario sc = load_scenario(kData + "/scenarios/" + scenario);
+  sc.duration_s = duration_s;
+  RunOverrides ov;
+  ov.no_limits = !limits;
+  return make_run_setup(sc, ov);
+}
+
+/// A deliberately poor start: slow kinematic loop, weak sliding gains, sluggish adaptation.
+void make_poor(RunSetup& s) {
+  Gains<double>& g = s.gains.gains;
+  g.k_x = 0.03;
+  g.k_theta = 0.3;
+  g.k_psi = 0.15;
+  g.lambda = {0.02, 0.02, 0.02};
+  g.beta = {60.0, 5.0, 60.0};
+}
+
+SearchSpace small_space() {
+  return parse_space(R"(
+free:
+  - {name: k_x,     lo: 0.02, hi: 2,   scale: log}
+  - {name: k_psi,   lo: 0.08, hi: 8,   scale: log}
+  - {name: lambda1, lo: 0.01, hi: 1,   scale: log}
+  - {name: beta1,   lo: 0.1,  hi: 100, scale: log}
+)",
+                     "small-space");
+}
+
+/// Central differences of ½‖r‖² with step h_i = 1e-5·max(|x_i|, 1e-2) (truncation error
+/// O(h²) ≈ 1e-10 relative, round-off ε·f/h ≈ 1e-11/1e-5: both far below the 1e-4 bound).
+std::vector<double> central_gradient(const std::vector<RunSetup>& cases, const SearchSpace& sp,
+                                     const std::vector<double>& x) {
+  std::vector<double> g(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double h = 1e-5 * std::max(std::abs(x[i]), 1e-2);
+    std::vector<double> xp = x, xm = x;
+    xp[i] += h;
+    xm[i] -= h;
+    g[i] =
+        (least_squares_cost(cases, sp, xp, nullptr) - least_squares_cost(cases, sp, xm, nullptr)) /
+        (2 * h);
+  }
+  return g;
+}
+
+void expect_gradient_matches(const std::vector<RunSetup>& cases, const SearchSpace& sp,
+                             const std::vector<double>& x) {
+  std::vector<double> g_ad;
+  const double f_ad = least_squares_cost(cases, sp, x, &g_ad);
+  EXPECT_DOUBLE_EQ(f_ad, least_squares_cost(cases, sp, x, nullptr));
+  const std::vector<double> g_fd = central_gradient(cases, sp, x);
+  double num = 0, den = 0, gmax = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    num += (g_ad[i] - g_fd[i]) * (g_ad[i] - g_fd[i]);
+    den += g_fd[i] * g_fd[i];
+    gmax = std::max(gmax, std::abs(g_fd[i]));
+  }
+  ASSERT_GT(den, 0.0);
+  EXPECT_LT(std::sqrt(num / den), 1e-4);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    EXPECT_NEAR(g_ad[i], g_fd[i], 1e-4 * gmax) << sp.free[i].name;
+  }
+}
+
+TEST(TuningJacobian, JetGradientMatchesCentralDifferencesFewParameters) {
+  // Limits off and the start at the paper's gains: the run is smooth in the parameters.
+  const std::vector<RunSetup> cases{setup_for("qv-linear.yaml", 40, false)};
+  const SearchSpace sp = small_space();
+  expect_gradient_matches(cases, sp, start_point(cases, sp));
+}
+
+TEST(TuningJacobian, JetGradientMatchesCentralDifferencesGainsAndCg) {
+  // Seven parameters (the Jet<17> path), CG included, two cases averaged.
+  const std::vector<RunSetup> cases{setup_for("qv-linear.yaml", 40, false),
+                                    setup_for("qv-complex-1.yaml", 40, false)};
+  const SearchSpace sp = parse_space(R"(
+free:
+  - {name: k_theta, lo: 0.1,  hi: 10,  scale: log}
+  - {name: lambda2, lo: 0.01, hi: 1,   scale: log}
+  - {name: lambda3, lo: 0.01, hi: 1,   scale: log}
+  - {name: Gamma3,  lo: 0.01, hi: 100, scale: log}
+  - {name: beta3,   lo: 0.1,  hi: 100, scale: log}
+  - {name: x_g,     lo: -0.2, hi: 0.2}
+  - {name: z_g,     lo: 0.0,  hi: 0.3}
+weights: {rms_e_L: 1, rms_e_A: 2, effort: 0.1}
+)",
+                                     "cg-space");
+  expect_gradient_matches(cases, sp, start_point(cases, sp));
+}
+
+TEST(TuningCost, LeastSquaresIsTheMeanSquareCounterpartOfTheRmsCost) {
+  // With only the position weight, ½‖r‖² = MS‖e_L‖ = RMS‖e_L‖² of the double run.
+  const std::vector<RunSetup> cases{setup_for("qv-linear.yaml", 40)};
+  const SearchSpace sp = parse_space(R"(
+free: [{name: k_x, lo: 0.02, hi: 2, scale: log}]
+weights: {rms_e_L: 1, rms_e_A: 0, effort: 0, saturation: 0}
+)",
+                                     "rms-only");
+  const std::vector<double> x = start_point(cases, sp);
+  const double rms = cost(cases, sp, x);
+  EXPECT_NEAR(least_squares_cost(cases, sp, x, nullptr), rms * rms, 1e-9 * rms * rms);
+  const CaseCost c = case_costs(cases, sp, x).front();
+  EXPECT_DOUBLE_EQ(c.cost, c.indices.rms_e_L);
+}
+
+TEST(TuningCost, DivergedRunCostsMoreTheEarlierItDiverged) {
+  // A tight position-error bound makes the poor start diverge; the earlier bound trips
+  // earlier and must cost more; both costs are finite.
+  auto at = [](double bound) {
+    RunSetup s = setup_for("qv-linear.yaml", 60);
+    make_poor(s);
+    s.scenario.divergence.max_position_error_m = bound;
+    const SearchSpace sp = small_space();
+    return case_costs({s}, sp, start_point({s}, sp)).front();
+  };
+  const CaseCost early = at(4.8), late = at(5.4);
+  ASSERT_TRUE(early.diverged);
+  ASSERT_TRUE(late.diverged);
+  ASSERT_LT(early.diverged_at_s, late.diverged_at_s);
+  EXPECT_TRUE(std::isfinite(early.cost));
+  EXPECT_GT(early.cost, late.cost);
+  EXPECT_GT(late.cost, 100.0);  // the penalty P = 100 at least
+}
+
+struct MethodCase {
+  std::string method;
+  long budget;
+};
+class TuningMethods : public ::testing::TestWithParam<MethodCase> {};
+
+TEST_P(TuningMethods, LowersTheCostFromAPoorStartOnQvLinear) {
+  RunSetup s = setup_for("qv-linear.yaml", 60);
+  make_poor(s);
+  const std::vector<RunSetup> cases{s};
+  const SearchSpace sp = small_space();
+  TuneOptions o;
+  o.method = GetParam().method;
+  o.budget = GetParam().budget;
+  o.jobs = 1;
+  const TuneResult r = tune(cases, sp, o);
+  EXPECT_DOUBLE_EQ(r.start_cost, cost(cases, sp, start_point(cases, sp)));
+  EXPECT_LT(r.final_cost, 0.85 * r.start_cost) << r.termination;
+  EXPECT_LE(r.evaluations, o.budget + 2);  // ceres may finish its current iteration
+  ASSERT_EQ(r.history_cost.size(), static_cast<std::size_t>(r.evaluations));
+  // The reported best is reproducible and is what the returned gains give.
+  EXPECT_DOUBLE_EQ(cost(cases, sp, r.final_params), r.final_cost);
+  EXPECT_DOUBLE_EQ(r.gains.gains.k_x, r.final_params[0]);
+  EXPECT_DOUBLE_EQ(r.gains.gains.beta[0], r.final_params[3]);
+  EXPECT_DOUBLE_EQ(r.gains.gains.k_theta, 0.3);  // fixed parameters keep the start value
+}
+
+INSTANTIATE_TEST_SUITE_P(All, TuningMethods,
+                         ::testing::Values(MethodCase{"nlopt:LN_BOBYQA", 60},
+                                           MethodCase{"nlopt:LN_SBPLX", 80},
+                                           MethodCase{"nlopt:GN_CRS2_LM", 80},
+                                           MethodCase{"nlopt:GN_MLSL_LDS+LN_BOBYQA", 80},
+                                           MethodCase{"ceres", 25}, MethodCase{"heuristic", 80}),
+                         [](const auto& info) {
+                           std::string n = info.param.method;
+                           for (char& c : n) {
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           }
+                           return n;
+                         });
+
+TuneResult tune_with(const std::string& method, int jobs) {
+  RunSetup a = setup_for("qv-linear.yaml", 30), b = setup_for("cl-linear.yaml", 30);
+  make_poor(a);
+  TuneOptions o;
+  o.method = method;
+  o.budget = 60;
+  o.seed = 42;
+  o.starts = 3;
+  o.jobs = jobs;
+  return tune({a, b}, small_space(), o);
+}
+
+TEST(TuningDeterminism, SameSeedSameResultForOneAndTwoThreads) {
+  for (const std::string m : {"nlopt:GN_CRS2_LM", "heuristic"}) {
+    const TuneResult r1 = tune_with(m, 1), r2 = tune_with(m, 2);
+    EXPECT_EQ(r1.history_cost, r2.history_cost) << m;
+    EXPECT_EQ(r1.history_params, r2.history_params) << m;
+    EXPECT_EQ(r1.final_params, r2.final_params) << m;
+    EXPECT_EQ(r1.best_start, r2.best_start) << m;
+    EXPECT_LT(r1.final_cost, r1.start_cost) << m;
+  }
+  // A different seed moves the random starts.
+  RunSetup a = setup_for("qv-linear.yaml", 30);
+  TuneOptions o;
+  o.method = "nlopt:LN_BOBYQA";
+  o.budget = 4;
+  o.starts = 2;
+  o.jobs = 1;
+  o.seed = 1;
+  const TuneResult s1 = tune({a}, small_space(), o);
+  o.seed = 2;
+  const TuneResult s2 = tune({a}, small_space(), o);
+  EXPECT_NE(s1.history_params[2], s2.history_params[2]);
+}
+
+TEST(TuningDeterminism, ConcurrentCallsWithOneJobMatchSerial) {
+  // The sweep calls tune(jobs = 1) from several TBB tasks at once.
+  RunSetup s = setup_for("qv-linear.yaml", 30);
+  make_poor(s);
+  const std::vector<RunSetup> cases{s};
+  const SearchSpace sp = small_space();
+  TuneOptions o;
+  o.method = "nlopt:GN_CRS2_LM";
+  o.budget = 40;
+  o.jobs = 1;
+  o.seed = 5;
+  const TuneResult serial = tune(cases, sp, o);
+  std::vector<TuneResult> par(4);
+  tbb::parallel_for(0, 4, [&](int i) { par[i] = tune(cases, sp, o); });
+  for (const auto& r : par) EXPECT_EQ(r.history_cost, serial.history_cost);
+}
+
+/// Expects an InputError naming the file, the key and what is allowed.
+void expect_space_error(const std::string& text, const std::string& key,
+                        const std::string& must_contain) {
+  try {
+    parse_space(text, "bad-space.yaml");
+    FAIL() << "accepted: " << text;
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(e.file(), "bad-space.yaml");
+    EXPECT_EQ(e.key(), key) << msg;
+    EXPECT_NE(msg.find("bad-space.yaml"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(key), std::string::npos) << msg;
+    EXPECT_NE(msg.find("allowed"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(must_contain), std::string::npos) << msg;
+  }
+}
+
+TEST(TuningSpaceFile, BadFilesFailWithClearMessages) {
+  expect_space_error("free: [{name: k_y, lo: 0.1, hi: 1}]", "free[0].name", "lambda1");
+  expect_space_error("free: [{name: k_x, lo: 0.1, hi: 1}, {name: beta1, lo: 2, hi: 1}]",
+                     "free[1].lo", "lo < hi");
+  expect_space_error("free: [{name: x_g, lo: -0.1, hi: 0.1, scale: log}]", "free[0].lo",
+                     "0 < lo < hi");
+  expect_space_error("free: [{name: x_g, lo: 0, hi: 0.1, scale: log}]", "free[0].lo",
+                     "0 < lo < hi");
+  expect_space_error("free: [{name: k_x, lo: 0.1, hi: 1, scale: cubic}]", "free[0].scale",
+                     "linear, log");
+  expect_space_error("free: [{name: k_x, lo: 0.1, hi: 1}]\naggregate: median", "aggregate",
+                     "mean, worst");
+  expect_space_error("free: [{name: k_x, lo: 0.1, hi: 1}]\nweights: {rms_e_X: 1}",
+                     "weights.rms_e_X", "rms_e_L");
+  expect_space_error("free: []", "free", "k_x");
+  expect_space_error("free: [{name: k_x, lo: 0.1, hi: 1}, {name: k_x, lo: 0.2, hi: 1}]",
+                     "free[1].name", "once");
+}
+
+TEST(TuningSpaceFile, BundledSpacesLoad) {
+  const SearchSpace a = load_space(kData + "/spaces/gains-qv.yaml");
+  EXPECT_EQ(a.free.size(), 12u);
+  const SearchSpace b = load_space(kData + "/spaces/gains-and-cg.yaml");
+  EXPECT_EQ(b.free.back().name, "z_g");
+  EXPECT_FALSE(b.free.back().log);
+}
+
+TEST(TuningOptions, UnknownMethodOrAlgorithmFailsWithClearMessage) {
+  const std::vector<RunSetup> cases{setup_for("qv-linear.yaml", 10)};
+  TuneOptions o;
+  o.jobs = 1;
+  for (const std::string m :
+       {"nlopt:LN_BOBYQUA", "nlopt:GN_MLSL_LDS+LN_FOO", "simplex", "nlopt:GN_MLSL_LDS"}) {
+    o.method = m;
+    try {
+      tune(cases, small_space(), o);
+      FAIL() << "accepted method " << m;
+    } catch (const InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("allowed"), std::string::npos) << msg;
+      if (m.find("BOBYQUA") != std::string::npos) {
+        EXPECT_NE(msg.find("LN_BOBYQUA"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("GN_CRS2_LM"), std::string::npos) << msg;  // the list of names
+      }
+    }
+  }
+  // CG bounds beyond the hull of the vehicle.
+  const SearchSpace wide = parse_space("free: [{name: z_g, lo: 0, hi: 0.9}]", "wide.yaml");
+  o.method = "heuristic";
+  try {
+    tune(cases, wide, o);
+    FAIL() << "accepted z_g beyond h/2";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "wide.yaml");
+    EXPECT_NE(std::string(e.what()).find("h/2"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
