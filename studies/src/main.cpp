@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   auvdx::studies::register_simulate(app);
   auvdx::studies::register_tune(app);
+  auvdx::studies::register_reproduce(app);
   auvdx::studies::register_sweep(app);
   try {
     app.parse(argc, argv);

@@ -12,6 +12,7 @@ std::string data_dir();
 
 void register_simulate(CLI::App& app);
 void register_tune(CLI::App& app);
+void register_reproduce(CLI::App& app);
 void register_sweep(CLI::App& app);
 
 }  // namespace auvdx::studies

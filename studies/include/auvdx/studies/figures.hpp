@@ -1,0 +1,61 @@
+#pragma once
+/// \file figures.hpp
+/// Time-series figures of one or more runs, laid out like the panels of Herman (2024),
+/// Figures 2–7: desired vs actual trajectory (3-D and plan view), linear errors x_e, y_e, z_e
+/// (15)–(17), angular errors θ_e, ψ_e, linear velocities u, v, w, angular velocities q, r,
+/// applied τ_u, τ_q, τ_r with the actuator limits drawn, kinetic energy K = ½νᵀMν, and the
+/// velocity deformation Δζ_i = ζ_i − ν_i (i = 1, 2, 3). Several runs of the same scenario are
+/// overlaid (e.g. limits on solid, limits off dashed). Rendered by gnuplot to SVG and PNG.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "auvdx/core/simulate.hpp"
+
+namespace auvdx::studies {
+
+/// One run to draw: its samples (not owned) and its legend label.
+struct FigureRun {
+  std::string label;
+  const std::vector<Sample<double>>* samples = nullptr;
+};
+
+struct RunFigureInput {
+  std::string title;                                    ///< e.g. "QV, linear t."
+  std::vector<FigureRun> runs;                          ///< first solid, then dashed, dotted
+  std::array<double, 3> limits{1400.0, 1768.0, 350.0};  ///< |τ_u| N, |τ_q| N·m, |τ_r| N·m
+  int max_points = 1500;  ///< samples per series drawn (evenly decimated; the data is exact)
+};
+
+/// A figure written to disk: `stem.svg` and `stem.png` exist in the output directory.
+struct FigureFile {
+  std::string key;      ///< "trajectory_3d", "plan", "errors_linear", …
+  std::string stem;     ///< file stem relative to the output directory
+  std::string caption;  ///< what it shows, with units
+};
+
+/// The figure keys write_run_figures produces, in order (Figure 2 panel order).
+const std::vector<std::string>& run_figure_keys();
+
+/// Writes `prefix_runN.dat` (gnuplot data, one row per drawn sample) and renders every figure
+/// of run_figure_keys() as `prefix_KEY.svg/.png` into `dir` with one gnuplot process.
+/// Returns the figures whose SVG and PNG both exist; empty (with `error` filled) when gnuplot
+/// is missing or fails. Never throws for a rendering failure; throws InputError when `dir`
+/// cannot be written.
+std::vector<FigureFile> write_run_figures(const RunFigureInput& in, const std::string& dir,
+                                          const std::string& prefix, std::string* error);
+
+/// One figure to render: stem and gnuplot body (commands after `set terminal/output`).
+struct FigureJob {
+  std::string stem;
+  std::string body;
+  int width = 900, height = 600;
+};
+
+/// Renders every job to `stem.svg` and `stem.png` in `dir` with a single gnuplot process,
+/// through temporary names renamed on success, so no partial figure is left. Returns the
+/// stems whose two files were written.
+std::vector<std::string> render_figure_batch(const std::vector<FigureJob>& jobs,
+                                             const std::string& dir, std::string* error);
+
+}  // namespace auvdx::studies

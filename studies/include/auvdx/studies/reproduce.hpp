@@ -1,0 +1,192 @@
+#pragma once
+/// \file reproduce.hpp
+/// Reproduction of Herman (2024), Table 2: the five cases run as the paper states them
+/// (actuator limits on) and with the limits off, every index beside the paper's value, and
+/// verdicts computed from the numbers. The pure parts (paper table, comparison rows, verdicts,
+/// tables, HTML) work on plain structs so they can be checked on hand-made inputs.
+#include <array>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "auvdx/core/metrics.hpp"
+#include "auvdx/core/simulate.hpp"
+#include "auvdx/studies/figures.hpp"
+
+namespace auvdx::studies {
+
+/// The 21 indices of Table 2 in the paper's row order, as summary.json key names:
+/// MIAE_*, mean_*, std_* of x_e, y_e, z_e, θ_e, ψ_e; MIAC_tau_u/q/r; RMS_e_L, RMS_e_A, mean_K.
+const std::vector<std::string>& table2_index_names();
+
+/// Display label of a Table 2 index with its unit, e.g. "MIAE y_e [m]".
+std::string table2_index_label(const std::string& index);
+
+/// One column of Table 2 (data/paper/table2.yaml).
+struct PaperCase {
+  std::string id;                        ///< e.g. "qv-linear"
+  std::string label;                     ///< e.g. "QV, linear t."
+  std::string scenario_file;             ///< resolved path of the scenario reproducing it
+  std::map<std::string, double> values;  ///< every index of table2_index_names()
+};
+
+struct PaperTable {
+  std::string source;
+  std::string file;
+  std::vector<PaperCase> cases;
+  /// The case with this id, or nullptr.
+  const PaperCase* find(const std::string& id) const;
+};
+
+/// Loads data/paper/table2.yaml; InputError (file, key, what is allowed) on a missing case
+/// field, a missing or unknown index, a non-finite value or a duplicate id. Scenario paths
+/// are resolved relative to the file's directory.
+PaperTable load_paper_table(const std::string& path);
+PaperTable parse_paper_table(const std::string& yaml_text, const std::string& name,
+                             const std::string& base_dir);
+
+/// What the comparison and the verdicts need from one run, as plain data.
+struct RunSummary {
+  bool diverged = false;
+  double diverged_at_s = 0;
+  std::string reason;
+  double end_time_s = 0;
+  std::map<std::string, double> indices;  ///< Indices::named(): Table 2 + saturated_s_* + peak_*
+  std::vector<double> t_s, e_L_m;         ///< ‖e_L(t)‖ series (may be empty)
+};
+
+RunSummary summarize_run(const RunResult& r);
+
+/// One case run both ways. The time series are kept only for figures (may be empty).
+struct CaseResult {
+  std::string id, label;
+  RunSummary limits_on, limits_off;
+  std::array<double, 3> limits{1400.0, 1768.0, 350.0};  ///< |τ_u| N, |τ_q| N·m, |τ_r| N·m
+  std::vector<Sample<double>> series_on, series_off;
+};
+
+/// One line of table2.csv.
+struct ComparisonRow {
+  std::string case_id;
+  std::string limits;  ///< "on" | "off"
+  std::string index;
+  double paper = 0, auvdx = 0;
+  double ratio = 0;  ///< auvdx / paper (NaN when paper = 0)
+};
+
+/// Rows in order case × limits (on, off) × index; every case of `results` must be in `paper`.
+std::vector<ComparisonRow> comparison_rows(const PaperTable& paper,
+                                           const std::vector<CaseResult>& results);
+
+/// Thresholds of the verdicts; the HTML states them.
+struct VerdictRules {
+  /// An index "differs from the paper" when |auvdx − paper| > tolerance·|paper|.
+  double tolerance = 0.25;
+  /// The trajectory is lost with limits on when that run diverges, or when
+  /// RMS‖e_L‖(limits on) > lost_rms_factor · RMS‖e_L‖(limits off).
+  double lost_rms_factor = 3.0;
+  /// Time it is lost: the divergence time, or the first t with
+  /// ‖e_L(t)‖(limits on) > lost_error_factor · max_t ‖e_L(t)‖(limits off).
+  double lost_error_factor = 2.0;
+  /// Human-readable statement of the rules (for the HTML and MD).
+  std::string describe() const;
+};
+
+struct Deviation {
+  std::string index;
+  double paper = 0, auvdx = 0, ratio = 0;
+};
+
+/// Whether |auvdx − paper| > tolerance·|paper| (and auvdx ≠ paper when paper = 0).
+bool differs(double paper, double auvdx, double tolerance);
+
+struct CaseVerdict {
+  std::string id, label;
+  std::string status_on, status_off;  ///< "ok" or "diverged at T s (reason)"
+  std::array<double, 3> saturated_on_s{}, saturated_off_s{};
+  bool lost_with_limits = false;
+  std::optional<double> lost_at_s;  ///< when it was lost (if the series allows telling)
+  std::string lost_because;         ///< which part of the rule fired
+  std::vector<Deviation> deviations_on, deviations_off;
+  int compared = 0;               ///< indices compared per setting
+  bool within_tolerance = false;  ///< limits on: no index differs by more than the tolerance
+  std::string text;               ///< the verdict paragraph (from the numbers above)
+};
+
+CaseVerdict case_verdict(const PaperCase& paper, const CaseResult& result,
+                         const VerdictRules& rules = {});
+
+/// A comparison the paper makes between QV and CL (§4.4): "QV's MIAE y_e below CL's on the
+/// linear trajectory" etc. Evaluated on the auvdx numbers and on the paper's own.
+struct Claim {
+  std::string text;
+  std::string qv_id, cl_id, index;
+  std::string limits;  ///< "on" | "off"
+  double qv = 0, cl = 0;
+  bool holds = false;
+  bool holds_in_paper = false;
+};
+
+/// The §4.4 claims that QV's MIAE y_e and z_e are below CL's on the linear and the complex (1)
+/// trajectories, for both limit settings; a claim is skipped when one of its cases is absent.
+std::vector<Claim> paper_claims(const PaperTable& paper, const std::vector<CaseResult>& results);
+
+/// Everything one reproduction produced.
+struct Reproduction {
+  PaperTable paper;
+  VerdictRules rules;
+  std::vector<CaseResult> cases;
+  std::vector<ComparisonRow> rows;
+  std::vector<CaseVerdict> verdicts;
+  std::vector<Claim> claims;
+  std::map<std::string, std::vector<FigureFile>> figures;  ///< case id → figures written
+  std::string figures_note;                                ///< why figures are missing, if they are
+};
+
+/// table2.csv: header `case,limits,index,paper,auvdx,ratio`, one row per ComparisonRow.
+std::string table2_csv(const std::vector<ComparisonRow>& rows);
+
+/// table2.md: per case, paper | limits on | limits off | ratio on | ratio off for every index,
+/// then the status lines.
+std::string table2_markdown(const Reproduction& r);
+
+/// The stdout table: rows = indices, per case columns paper, on, off, on/paper.
+std::string table2_text(const Reproduction& r);
+
+/// report.html: the table, the claims, a verdict per case and the figures; `figure_dir` is the
+/// path of the figures relative to the HTML file. Only figures listed in r.figures are
+/// referenced.
+std::string report_html(const Reproduction& r, const std::string& figure_dir);
+
+/// Fills rows, verdicts and claims from paper + cases.
+void evaluate(Reproduction& r);
+
+struct ReproduceOptions {
+  std::string data_dir;               ///< contains paper/table2.yaml
+  std::vector<std::string> case_ids;  ///< empty: every case of the table
+  int jobs = 0;                       ///< worker threads, 0 = all cores
+  bool keep_series = true;            ///< keep time series (for figures)
+  bool show_progress = true;
+};
+
+/// Runs every selected case twice (limits on, off) in parallel with TBB; results are stored
+/// by index, so the output is identical for any thread count. InputError on an unknown case id
+/// or a bad file.
+Reproduction run_reproduction(const ReproduceOptions& o);
+
+/// Writes table2.csv, table2.md, figures (when gnuplot is available and `figures`) and
+/// report.html into `out_dir`. Fills r.figures / r.figures_note. Returns the files written.
+std::vector<std::string> write_reproduction(Reproduction& r, const std::string& out_dir,
+                                            bool figures, int jobs);
+
+/// The figure copied for the README: the plan view of this case, limits on vs off.
+inline constexpr const char* kReadmeFigureCase = "qv-complex-1";
+inline constexpr const char* kReadmeFigureKey = "plan";
+
+/// Copies table2.md and the README figure (SVG + PNG) from `out_dir` into `assets_dir`.
+/// Returns the files written.
+std::vector<std::string> copy_readme_assets(const Reproduction& r, const std::string& out_dir,
+                                            const std::string& assets_dir);
+
+}  // namespace auvdx::studies

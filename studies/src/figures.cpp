@@ -1,0 +1,301 @@
+#include "auvdx/studies/figures.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+
+#include "auvdx/studies/gnuplot.hpp"
+#include "auvdx/studies/output.hpp"
+
+namespace auvdx::studies {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Columns of the .dat files (gnuplot is 1-based).
+enum Col {
+  kT = 1,
+  kX,
+  kY,
+  kZ,
+  kTheta,
+  kPsi,
+  kU,
+  kV,
+  kW,
+  kQ,
+  kR,
+  kXe,
+  kYe,
+  kZe,
+  kThetaE,
+  kPsiE,
+  kTauU,
+  kTauQ,
+  kTauR,
+  kK,
+  kDz1,
+  kDz2,
+  kDz3,
+  kXd,
+  kYd,
+  kZd
+};
+
+const char* kRunStyles[] = {"lc rgb '#1f77b4' lw 1.6 dt 1", "lc rgb '#d62728' lw 1.3 dt 2",
+                            "lc rgb '#2ca02c' lw 1.3 dt 3", "lc rgb '#9467bd' lw 1.3 dt 4"};
+
+std::string run_style(std::size_t i) {
+  return kRunStyles[i % 4];
+}
+
+/// Quotes a string for a gnuplot single-quoted literal.
+std::string gq(const std::string& s) {
+  std::string o = "'";
+  for (char c : s) o += c == '\'' ? std::string("''") : std::string(1, c);
+  return o + "'";
+}
+
+std::string dat_file(const std::string& prefix, std::size_t i) {
+  return prefix + "_run" + std::to_string(i + 1) + ".dat";
+}
+
+/// One row per drawn sample; every `stride`-th sample plus the last one.
+std::string dat_content(const std::vector<Sample<double>>& s, int max_points) {
+  std::ostringstream os;
+  os << std::setprecision(7);
+  os << "# t x y z theta psi u v w q r x_e y_e z_e theta_e psi_e tau_u tau_q tau_r K dzeta1"
+        " dzeta2 dzeta3 x_d y_d z_d   (SI units: s, m, rad, m/s, rad/s, N, N m, J)\n";
+  const std::size_t n = s.size();
+  const std::size_t stride =
+      std::max<std::size_t>(1, (n + static_cast<std::size_t>(max_points) - 1) /
+                                   static_cast<std::size_t>(std::max(1, max_points)));
+  for (std::size_t k = 0; k < n; ++k) {
+    if (k % stride != 0 && k + 1 != n) continue;
+    const Sample<double>& x = s[k];
+    os << x.t;
+    for (int i = 0; i < 5; ++i) os << ' ' << x.eta[i];
+    for (int i = 0; i < 5; ++i) os << ' ' << x.nu[i];
+    for (int i = 0; i < 5; ++i) os << ' ' << x.error[i];
+    for (int i = 0; i < 3; ++i) os << ' ' << x.tau[i];
+    os << ' ' << x.kinetic_energy;
+    // Δζ_i = ζ_i − ν_i, i = 1, 2, 3 (zero for ζ_4, ζ_5 by construction).
+    for (int i = 0; i < 3; ++i) os << ' ' << (x.zeta[i] - x.nu[i]);
+    for (int i = 0; i < 3; ++i) os << ' ' << x.p_d[i];
+    os << '\n';
+  }
+  return os.str();
+}
+
+struct Panel {
+  int col;
+  std::string ylabel;
+  double limit = 0;  ///< > 0: draw ±limit
+};
+
+class BodyBuilder {
+ public:
+  BodyBuilder(const RunFigureInput& in, const std::string& prefix, double t_end)
+      : in_(in), prefix_(prefix), t_end_(t_end) {}
+
+  /// Stacked panels sharing the time axis, one line per run.
+  std::string stacked(const std::string& title, const std::vector<Panel>& panels) const {
+    std::ostringstream os;
+    os << "set multiplot layout " << panels.size() << ",1 title " << gq(title) << "\n";
+    os << "set grid\nset key outside right top font ',9'\nset xrange [0:" << t_end_ << "]\n";
+    os << "set lmargin 12\n";
+    for (std::size_t p = 0; p < panels.size(); ++p) {
+      os << "set ylabel " << gq(panels[p].ylabel) << "\n";
+      if (p + 1 == panels.size())
+        os << "set xlabel 't [s]'\n";
+      else
+        os << "unset xlabel\n";
+      os << "plot ";
+      for (std::size_t r = 0; r < in_.runs.size(); ++r) {
+        if (r) os << ", ";
+        os << gq(dat_file(prefix_, r)) << " using " << kT << ":" << panels[p].col << " with lines "
+           << run_style(r) << " title " << gq(in_.runs[r].label);
+      }
+      if (panels[p].limit > 0) {
+        os << ", " << panels[p].limit << " with lines lc rgb '#444444' dt 3 lw 1 title 'limit'"
+           << ", " << -panels[p].limit << " with lines lc rgb '#444444' dt 3 lw 1 notitle";
+      }
+      os << "\n";
+    }
+    os << "unset multiplot\n";
+    return os.str();
+  }
+
+  /// One panel with one line per (run, column).
+  std::string single(const std::string& title, const std::string& ylabel, int col) const {
+    std::ostringstream os;
+    os << "set title " << gq(title) << "\nset grid\nset key top right\n";
+    os << "set xrange [0:" << t_end_ << "]\nset xlabel 't [s]'\nset ylabel " << gq(ylabel) << "\n";
+    os << "plot ";
+    for (std::size_t r = 0; r < in_.runs.size(); ++r) {
+      if (r) os << ", ";
+      os << gq(dat_file(prefix_, r)) << " using " << kT << ":" << col << " with lines "
+         << run_style(r) << " title " << gq(in_.runs[r].label);
+    }
+    os << "\n";
+    return os.str();
+  }
+
+  std::string trajectory_3d(const std::string& title) const {
+    std::ostringstream os;
+    os << "set title " << gq(title) << "\nset grid\nset key top left\n";
+    os << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset zlabel 'z [m] (down)' rotate parallel\n";
+    os << "set zrange [*:*] reverse\nset view 60,30\nset xyplane relative 0\n";
+    os << "splot " << gq(dat_file(prefix_, 0)) << " using " << kXd << ":" << kYd << ":" << kZd
+       << " with lines lc rgb '#000000' lw 2 dt 1 title 'p_d (desired)'";
+    for (std::size_t r = 0; r < in_.runs.size(); ++r) {
+      os << ", " << gq(dat_file(prefix_, r)) << " using " << kX << ":" << kY << ":" << kZ
+         << " with lines " << run_style(r) << " title " << gq("p, " + in_.runs[r].label);
+    }
+    os << "\n";
+    return os.str();
+  }
+
+  std::string plan(const std::string& title) const {
+    std::ostringstream os;
+    os << "set title " << gq(title) << "\nset grid\nset key top left\n";
+    os << "set xlabel 'x [m]'\nset ylabel 'y [m]'\n";
+    os << "plot " << gq(dat_file(prefix_, 0)) << " using " << kXd << ":" << kYd
+       << " with lines lc rgb '#000000' lw 2 dt 1 title 'p_d (desired)'";
+    for (std::size_t r = 0; r < in_.runs.size(); ++r) {
+      os << ", " << gq(dat_file(prefix_, r)) << " using " << kX << ":" << kY << " with lines "
+         << run_style(r) << " title " << gq("p, " + in_.runs[r].label);
+    }
+    os << "\n";
+    return os.str();
+  }
+
+ private:
+  const RunFigureInput& in_;
+  std::string prefix_;
+  double t_end_;
+};
+
+}  // namespace
+
+const std::vector<std::string>& run_figure_keys() {
+  static const std::vector<std::string> keys{
+      "trajectory_3d",      "plan",   "errors_linear", "errors_angular", "velocities_linear",
+      "velocities_angular", "forces", "energy",        "dzeta"};
+  return keys;
+}
+
+std::vector<std::string> render_figure_batch(const std::vector<FigureJob>& jobs,
+                                             const std::string& dir, std::string* error) {
+  if (jobs.empty()) return {};
+  std::ostringstream script;
+  for (const FigureJob& j : jobs) {
+    const std::string size = std::to_string(j.width) + "," + std::to_string(j.height);
+    script << "reset\nset terminal svg size " << size
+           << " dynamic enhanced font 'Sans,11' background '#ffffff'\n"
+           << "set output " << gq(j.stem + ".svg.tmp") << "\n"
+           << j.body << "\nunset output\n"
+           << "reset\nset terminal pngcairo size " << size << " enhanced font 'Sans,10'\n"
+           << "set output " << gq(j.stem + ".png.tmp") << "\n"
+           << j.body << "\nunset output\n";
+  }
+  const bool ok = run_gnuplot(script.str(), dir, error);
+  std::vector<std::string> done;
+  for (const FigureJob& j : jobs) {
+    bool both = ok;
+    for (const char* ext : {".svg", ".png"}) {
+      const fs::path tmp = fs::path(dir) / (j.stem + ext + ".tmp");
+      std::error_code ec;
+      if (!ok) {
+        fs::remove(tmp, ec);
+        continue;
+      }
+      if (fs::exists(tmp, ec) && fs::file_size(tmp, ec) > 0) {
+        fs::rename(tmp, fs::path(dir) / (j.stem + ext), ec);
+        if (ec) both = false;
+      } else {
+        fs::remove(tmp, ec);
+        both = false;
+      }
+    }
+    if (both) done.push_back(j.stem);
+  }
+  return done;
+}
+
+std::vector<FigureFile> write_run_figures(const RunFigureInput& in, const std::string& dir,
+                                          const std::string& prefix, std::string* error) {
+  if (!gnuplot_available()) {
+    if (error) *error = "gnuplot not found on PATH (install Debian package gnuplot-nox)";
+    return {};
+  }
+  double t_end = 0;
+  for (const FigureRun& r : in.runs) {
+    if (r.samples && !r.samples->empty()) t_end = std::max(t_end, r.samples->back().t);
+  }
+  if (in.runs.empty() || t_end <= 0 || !in.runs.front().samples ||
+      in.runs.front().samples->empty()) {
+    if (error) *error = "no samples to draw";
+    return {};
+  }
+  ensure_output_dir(dir);
+  static const std::vector<Sample<double>> kEmpty;
+  for (std::size_t r = 0; r < in.runs.size(); ++r) {
+    const auto& s = in.runs[r].samples ? *in.runs[r].samples : kEmpty;
+    write_file_atomic((fs::path(dir) / dat_file(prefix, r)).string(),
+                      dat_content(s, in.max_points));
+  }
+  const BodyBuilder b(in, prefix, t_end);
+  const std::string& T = in.title;
+  struct Spec {
+    std::string key, caption, body;
+    int w, h;
+  };
+  const std::vector<Spec> specs{
+      {"trajectory_3d", "Desired p_d and actual p trajectory in 3-D (z down), m",
+       b.trajectory_3d(T + ": trajectory p_d vs p"), 800, 650},
+      {"plan", "Desired and actual trajectory, plan view x–y, m", b.plan(T + ": plan view"), 1000,
+       520},
+      {"errors_linear", "Linear position errors x_e, y_e, z_e (body frame, (15)–(17)), m",
+       b.stacked(T + ": linear errors", {{kXe, "x_e [m]"}, {kYe, "y_e [m]"}, {kZe, "z_e [m]"}}),
+       900, 750},
+      {"errors_angular", "Angular position errors θ_e, ψ_e, rad",
+       b.stacked(T + ": angular errors",
+                 {{kThetaE, "{/Symbol q}_e [rad]"}, {kPsiE, "{/Symbol y}_e [rad]"}}),
+       900, 560},
+      {"velocities_linear", "Linear velocities u, v, w, m/s",
+       b.stacked(T + ": linear velocities", {{kU, "u [m/s]"}, {kV, "v [m/s]"}, {kW, "w [m/s]"}}),
+       900, 750},
+      {"velocities_angular", "Angular velocities q, r, rad/s",
+       b.stacked(T + ": angular velocities", {{kQ, "q [rad/s]"}, {kR, "r [rad/s]"}}), 900, 560},
+      {"forces",
+       "Applied force τ_u (N) and torques τ_q, τ_r (N·m), actuator limits dotted (with "
+       "limits off the applied value is the command)",
+       b.stacked(T + ": force and torques applied", {{kTauU, "{/Symbol t}_u [N]", in.limits[0]},
+                                                     {kTauQ, "{/Symbol t}_q [N m]", in.limits[1]},
+                                                     {kTauR, "{/Symbol t}_r [N m]", in.limits[2]}}),
+       900, 750},
+      {"energy", "Kinetic energy K = ½νᵀMν (true M), J",
+       b.single(T + ": kinetic energy", "K [J]", kK), 900, 450},
+      {"dzeta", "Velocity deformation Δζ_i = ζ_i − ν_i (i = 1, 2, 3), m/s",
+       b.stacked(T + ": {/Symbol D}{/Symbol z}_i = {/Symbol z}_i - {/Symbol n}_i",
+                 {{kDz1, "{/Symbol D}{/Symbol z}_1 [m/s]"},
+                  {kDz2, "{/Symbol D}{/Symbol z}_2 [m/s]"},
+                  {kDz3, "{/Symbol D}{/Symbol z}_3 [m/s]"}}),
+       900, 750},
+  };
+  std::vector<FigureJob> jobs;
+  for (const Spec& s : specs) jobs.push_back({prefix + "_" + s.key, s.body, s.w, s.h});
+  const std::vector<std::string> done = render_figure_batch(jobs, dir, error);
+  std::vector<FigureFile> out;
+  for (const Spec& s : specs) {
+    const std::string stem = prefix + "_" + s.key;
+    if (std::find(done.begin(), done.end(), stem) != done.end())
+      out.push_back({s.key, stem, s.caption});
+  }
+  return out;
+}
+
+}  // namespace auvdx::studies

@@ -1,0 +1,104 @@
+// `auvdx reproduce`: Table 2 of Herman (2024) beside the paper, figures like Figures 2–7 and
+// an HTML report, from the bundled data.
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "auvdx/core/errors.hpp"
+#include "auvdx/studies/commands.hpp"
+#include "auvdx/studies/reproduce.hpp"
+
+namespace auvdx::studies {
+
+namespace {
+
+struct ReproduceCliOptions {
+  std::string out = "out/reproduce";
+  std::string data;
+  std::string cases;
+  std::string readme_assets;
+  int jobs = 0;
+  bool no_figures = false;
+};
+
+std::vector<std::string> split_ids(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto b = item.find_first_not_of(" \t");
+    const auto e = item.find_last_not_of(" \t");
+    if (b != std::string::npos) out.push_back(item.substr(b, e - b + 1));
+  }
+  return out;
+}
+
+void run_reproduce_cmd(const ReproduceCliOptions& o) {
+  ReproduceOptions ro;
+  ro.data_dir = o.data.empty() ? data_dir() : o.data;
+  ro.case_ids = split_ids(o.cases);
+  if (!o.cases.empty() && ro.case_ids.empty())
+    throw InputError("", "--cases", "empty list; allowed: comma-separated case ids");
+  ro.jobs = o.jobs;
+  ro.keep_series = !o.no_figures;
+  Reproduction r = run_reproduction(ro);
+  write_reproduction(r, o.out, !o.no_figures, o.jobs);
+  std::cout << table2_text(r);
+  if (!r.figures_note.empty() && !o.no_figures) {
+    std::cerr << "auvdx reproduce: figures " << r.figures_note
+              << "; table2.csv, table2.md and report.html were written without them\n";
+  }
+  std::cout << "wrote " << o.out << "/table2.csv, " << o.out << "/table2.md, " << o.out
+            << "/report.html";
+  std::size_t nfig = 0;
+  for (const auto& kv : r.figures) nfig += kv.second.size();
+  if (nfig) std::cout << " and " << nfig << " figures (SVG + PNG) in " << o.out << "/figures";
+  std::cout << "\n";
+  if (!o.readme_assets.empty()) {
+    const auto files = copy_readme_assets(r, o.out, o.readme_assets);
+    std::cout << "README assets:";
+    for (const auto& f : files) std::cout << " " << f;
+    std::cout << "\n";
+    if (files.size() < 3) {
+      std::cerr << "auvdx reproduce: the README figure (" << kReadmeFigureCase << " "
+                << kReadmeFigureKey << ") was not rendered; only table2.md was copied\n";
+    }
+  }
+}
+
+}  // namespace
+
+void register_reproduce(CLI::App& app) {
+  auto opt = std::make_shared<ReproduceCliOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "reproduce", "Reproduce Table 2 of the paper beside its values, with figures and a report");
+  sub->footer(
+      "Runs the five Table 2 cases (data/paper/table2.yaml) twice each, with the actuator limits\n"
+      "on (as the paper states them) and off, in parallel; prints every index beside the\n"
+      "paper's value and writes DIR/table2.csv (case,limits,index,paper,auvdx,ratio),\n"
+      "DIR/table2.md, DIR/figures/CASE/*.svg|png (like the paper's Figures 2-7, limits on solid,\n"
+      "off dashed) and DIR/report.html with a verdict per case computed from the numbers.\n"
+      "Without gnuplot the tables and the HTML are still written (without figures).\n\n"
+      "Examples:\n"
+      "  auvdx reproduce\n"
+      "  auvdx reproduce --out out/repro --jobs 2\n"
+      "  auvdx reproduce --cases qv-linear,cl-linear --no-figures\n"
+      "  auvdx reproduce --readme-assets studies/results");
+  sub->add_option("--out", opt->out, "Output directory")->capture_default_str();
+  sub->add_option("--jobs", opt->jobs, "Worker threads (0 = all cores)")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+  sub->add_option("--cases", opt->cases,
+                  "Comma-separated case ids (default: all): qv-linear, qv-complex-1, "
+                  "qv-complex-2, cl-linear, cl-complex-1");
+  sub->add_option("--data", opt->data,
+                  "Data directory holding paper/table2.yaml (default: bundled)")
+      ->check(CLI::ExistingDirectory);
+  sub->add_option("--readme-assets", opt->readme_assets,
+                  "Also copy table2.md and the README figure (complex trajectory (1), plan view, "
+                  "limits on vs off) into this directory");
+  sub->add_flag("--no-figures", opt->no_figures, "Do not render figures");
+  sub->callback([opt] { run_reproduce_cmd(*opt); });
+}
+
+}  // namespace auvdx::studies
