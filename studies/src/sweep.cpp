@@ -107,7 +107,7 @@ std::vector<double> parse_range(const std::string& spec, const std::string& what
                      "count '" + parts[2] + "' is not an integer in [1, 100000]; " + allowed);
   }
   if (n == 1) {
-    if (a != b) throw InputError(what, spec, "n = 1 needs a = b (or give a single value a)");
+    if (a != b) throw InputError(what, spec, "n = 1 needs a = b; " + allowed);
     return {a};
   }
   if (!(b > a)) throw InputError(what, spec, "needs a < b; " + allowed);

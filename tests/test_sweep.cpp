@@ -1,0 +1,309 @@
+// Coupling sweeps: range parsing, parameter binding, the envelope on a hand-checkable grid,
+// 1 vs 2 threads bit-identical, interruption (point budget, signal, torn checkpoint line) and
+// resume equal to an uninterrupted run, and a different command on the same DIR refused.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "auvdx/core/errors.hpp"
+#include "auvdx/core/loader.hpp"
+#include "auvdx/core/metrics.hpp"
+#include "auvdx/studies/sweep.hpp"
+
+namespace fs = std::filesystem;
+using namespace auvdx;
+using namespace auvdx::studies;
+
+namespace {
+
+std::string data(const std::string& rel) {
+  return std::string(AUVDX_DATA_DIR) + "/" + rel;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("auvdx-test-sweep-" + name);
+  fs::remove_all(d);
+  return d.string();
+}
+
+// Message of the InputError thrown by f ("" if none).
+template <class F>
+std::string input_error(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// 3 × 3 (x_g, z_g) grid on the linear trajectory, 40 s per run, QV and CL with gains (26).
+SweepConfig small_config() {
+  SweepConfig cfg;
+  cfg.scenario_file = data("scenarios/qv-linear.yaml");
+  cfg.axes.push_back(make_cg_axis("x_g", "-0.1:0.1:3"));
+  cfg.axes.push_back(make_cg_axis("z_g", "0:0.3:3"));
+  cfg.axes.push_back(parse_param_axis("duration_s=40"));
+  cfg.threshold = parse_threshold("RMS_e_L=1.0");
+  return cfg;
+}
+
+SweepRunOptions quiet(const std::string& dir, int jobs) {
+  SweepRunOptions o;
+  o.out_dir = dir;
+  o.jobs = jobs;
+  o.show_progress = false;
+  return o;
+}
+
+}  // namespace
+
+TEST(SweepRange, EvenlySpacedWithExactEnds) {
+  const std::vector<double> v = parse_range("-0.3:0.3:21", "--xg");
+  ASSERT_EQ(v.size(), 21u);
+  EXPECT_EQ(v.front(), -0.3);
+  EXPECT_EQ(v.back(), 0.3);
+  EXPECT_NEAR(v[10], 0.0, 1e-16);
+  EXPECT_NEAR(v[1] - v[0], 0.03, 1e-15);
+  EXPECT_EQ(parse_range("0:1:3", "--zg"), (std::vector<double>{0.0, 0.5, 1.0}));
+  EXPECT_EQ(parse_range("0.25", "--zg"), (std::vector<double>{0.25}));
+  EXPECT_EQ(parse_range("2:2:1", "--zg"), (std::vector<double>{2.0}));
+}
+
+TEST(SweepRange, BadRangesFailClearly) {
+  for (const char* bad :
+       {"0:1", "0:1:0", "0:1:x", "0:1:2.5", "1:0:3", "a:1:3", "0:1:3:4", "", "0:1:1", "nan:1:3"}) {
+    const std::string msg = input_error([&] { parse_range(bad, "--xg"); });
+    EXPECT_NE(msg.find("--xg"), std::string::npos) << bad << ": " << msg;
+    EXPECT_NE(msg.find("a:b:n"), std::string::npos) << bad << ": " << msg;
+  }
+}
+
+TEST(SweepParams, BindsScenarioAndVehicleNames) {
+  EXPECT_EQ(bind_param("W").target, ParamTarget::kErrorW);
+  EXPECT_EQ(bind_param("disturbance_scale").target, ParamTarget::kDisturbance);
+  EXPECT_EQ(bind_param("initial_y_m").pose_component, 1);
+  EXPECT_EQ(bind_param("X_u_Ns_per_m").target, ParamTarget::kVehicle);
+  EXPECT_EQ(bind_param("damping_linear.X_u_Ns_per_m").vehicle_field,
+            bind_param("X_u_Ns_per_m").vehicle_field);
+
+  RunSetup s = make_run_setup(load_scenario(data("scenarios/qv-complex-1.yaml")));
+  const double x0 = s.scenario.initial_pose[0];
+  apply_param(s, bind_param("tau_r_N_m"), 500.0);
+  EXPECT_EQ(s.vehicle.tau_r_limit_N_m, 500.0);
+  EXPECT_EQ(s.actuators.limit[2], 500.0);  // what the plant actually saturates at
+  apply_param(s, bind_param("initial_x_m"), 1.5);
+  EXPECT_EQ(s.scenario.initial_pose[0], x0 + 1.5);
+  apply_param(s, bind_param("W"), 0.1);
+  EXPECT_EQ(s.scenario.nominal.error_W, 0.1);
+  apply_param(s, bind_param("x_g"), -0.2);
+  EXPECT_EQ(s.x_g_m, -0.2);
+  EXPECT_EQ(s.vehicle.x_g_m, -0.2);
+}
+
+TEST(SweepParams, BadNamesAndValuesFailClearly) {
+  const std::string unknown = input_error([] { parse_param_axis("foo=0:1:3"); });
+  EXPECT_NE(unknown.find("unknown parameter"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("disturbance_scale"), std::string::npos) << unknown;  // lists allowed
+  EXPECT_NE(unknown.find("actuator_limits.tau_r_N_m"), std::string::npos) << unknown;
+  EXPECT_NE(input_error([] { parse_param_axis("x_g_m=0:1:3"); }).find("--xg"), std::string::npos);
+  EXPECT_NE(input_error([] { parse_param_axis("x_g=0:1:3"); }).find("--xg"), std::string::npos);
+  EXPECT_NE(input_error([] { parse_param_axis("K_p_Nms=0:1:3"); }).find("not used"),
+            std::string::npos);
+  EXPECT_NE(input_error([] { parse_param_axis("W"); }).find("NAME=a:b:n"), std::string::npos);
+  const std::string range = input_error([] { parse_param_axis("tau_r_N_m=0:100:3"); });
+  EXPECT_NE(range.find("outside the allowed range"), std::string::npos) << range;
+  EXPECT_NE(input_error([] { parse_param_axis("W=0:1.5:4"); }).find("outside"), std::string::npos);
+  EXPECT_NE(input_error([] { parse_threshold("RMS_e_X=1"); }).find("RMS_e_L"), std::string::npos);
+  EXPECT_NE(input_error([] { parse_threshold("RMS_e_L=abc"); }).find("not a number"),
+            std::string::npos);
+  const Threshold t = parse_threshold("MIAE_y_e=0.25");
+  EXPECT_EQ(t.index, "MIAE_y_e");
+  EXPECT_EQ(t.value, 0.25);
+}
+
+TEST(SweepGrid, LastAxisFastest) {
+  const std::vector<std::size_t> dims{3, 4, 2};
+  EXPECT_EQ(grid_size(dims), 24u);
+  EXPECT_EQ(point_coords(dims, 1), (std::vector<std::size_t>{0, 0, 1}));
+  EXPECT_EQ(point_coords(dims, 2), (std::vector<std::size_t>{0, 1, 0}));
+  EXPECT_EQ(point_coords(dims, 23), (std::vector<std::size_t>{2, 3, 1}));
+  for (std::size_t p = 0; p < 24; ++p) EXPECT_EQ(point_index(dims, point_coords(dims, p)), p);
+}
+
+// Hand-checkable 4 × 5 grid (rows = x_g index, columns = z_g index); 1 = meets the threshold:
+//   x0: 0 1 1 1 0        boundary:  0 1 0 1 0
+//   x1: 0 1 1 1 1                   0 1 0 0 1
+//   x2: 0 1 1 1 1                   0 1 1 0 0
+//   x3: 0 0 0 1 1                   0 0 0 1 0
+// A point of E is on the boundary when a 4-neighbour inside the grid is not in E; the grid's
+// own edge does not count: (0,2), (2,4) and (3,4) touch the edge but all their in-grid
+// neighbours are in E, so they are interior.
+TEST(SweepEnvelope, HandCheckedGrid) {
+  const std::vector<std::size_t> dims{4, 5};
+  const std::vector<char> meets{0, 1, 1, 1, 0,  //
+                                0, 1, 1, 1, 1,  //
+                                0, 1, 1, 1, 1,  //
+                                0, 0, 0, 1, 1};
+  const Envelope e = compute_envelope(dims, meets);
+  EXPECT_EQ(e.count, 13u);
+  EXPECT_DOUBLE_EQ(e.fraction, 13.0 / 20.0);
+  const std::vector<char> boundary{0, 1, 0, 1, 0,  //
+                                   0, 1, 0, 0, 1,  //
+                                   0, 1, 1, 0, 0,  //
+                                   0, 0, 0, 1, 0};
+  for (std::size_t p = 0; p < 20; ++p) {
+    EXPECT_EQ(e.inside[p], meets[p]) << "point " << p;
+    EXPECT_EQ(e.boundary[p], boundary[p]) << "point " << p;
+  }
+}
+
+TEST(SweepEnvelope, OneDimensionalAndThreshold) {
+  const Envelope e = compute_envelope({5}, {1, 1, 0, 1, 1});
+  EXPECT_EQ(e.boundary, (std::vector<char>{0, 1, 0, 1, 0}));
+  RowResult ok;
+  ok.indices = {0.5};
+  EXPECT_TRUE(meets_threshold(ok, 0, Threshold{"x", 0.5}));
+  EXPECT_FALSE(meets_threshold(ok, 0, Threshold{"x", 0.49}));
+  ok.status = RowStatus::kDiverged;  // a diverged run never meets it, whatever its index
+  EXPECT_FALSE(meets_threshold(ok, 0, Threshold{"x", 10.0}));
+}
+
+TEST(SweepRun, OneAndTwoThreadsBitIdenticalAndEnvelopeMatchesCsv) {
+  const SweepConfig cfg = small_config();
+  const std::string d1 = fresh_dir("j1"), d2 = fresh_dir("j2");
+  const SweepOutcome r1 = run_sweep(cfg, quiet(d1, 1));
+  const SweepOutcome r2 = run_sweep(cfg, quiet(d2, 2));
+  ASSERT_TRUE(r1.complete && r2.complete);
+  EXPECT_EQ(r1.rows_computed, 18u);
+  const std::string csv = slurp(d1 + "/sweep.csv");
+  EXPECT_EQ(csv, slurp(d2 + "/sweep.csv"));
+  EXPECT_EQ(slurp(d1 + "/summary.json"), slurp(d2 + "/summary.json"));
+  EXPECT_EQ(slurp(d1 + "/envelope-qv.csv"), slurp(d2 + "/envelope-qv.csv"));
+
+  // Recompute the QV envelope fraction from the CSV text alone.
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  {
+    std::stringstream hs(line);
+    std::string h;
+    while (std::getline(hs, h, ',')) header.push_back(h);
+  }
+  const auto col = [&](const std::string& name) {
+    return std::find(header.begin(), header.end(), name) - header.begin();
+  };
+  long rows = 0, qv_in = 0, statuses_ok = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    std::string x;
+    while (std::getline(ls, x, ',')) f.push_back(x);
+    ++rows;
+    if (f[col("status")] == "ok") ++statuses_ok;
+    if (f[col("controller")] == "qv" && f[col("status")] == "ok" &&
+        std::stod(f[col("RMS_e_L")]) <= 1.0)
+      ++qv_in;
+  }
+  EXPECT_EQ(rows, 18);
+  EXPECT_GT(statuses_ok, 0);
+  const auto sum = nlohmann::json::parse(slurp(d1 + "/summary.json"));
+  EXPECT_EQ(sum["controllers"]["qv"]["envelope_points"].get<long>(), qv_in);
+  EXPECT_DOUBLE_EQ(sum["controllers"]["qv"]["envelope_fraction"].get<double>(), qv_in / 9.0);
+}
+
+TEST(SweepRun, InterruptedByBudgetTornLineAndSignalResumesIdentically) {
+  const SweepConfig cfg = small_config();
+  const std::string ref = fresh_dir("ref"), d = fresh_dir("resume");
+  ASSERT_TRUE(run_sweep(cfg, quiet(ref, 2)).complete);
+
+  // 1) a point budget: 5 new rows, no final outputs yet.
+  SweepRunOptions o = quiet(d, 2);
+  o.max_points = 5;
+  SweepOutcome r = run_sweep(cfg, o);
+  EXPECT_FALSE(r.complete);
+  EXPECT_EQ(r.rows_computed, 5u);
+  EXPECT_FALSE(fs::exists(d + "/sweep.csv"));
+
+  // 2) a torn last line, as after kill -9 in the middle of a write.
+  {
+    std::ofstream app(d + "/checkpoint.jsonl", std::ios::app);
+    app << "{\"row\":17,\"status\":\"ok\",\"diverged_at_s\":0,\"reas";
+  }
+
+  // 3) a signal after 3 more rows: stops scheduling, keeps what finished.
+  o.max_points = -1;
+  long seen = 0;
+  o.on_row_done = [&](std::size_t) {
+    if (++seen == 3) std::raise(SIGINT);
+  };
+  r = run_sweep(cfg, o);
+  EXPECT_FALSE(r.complete);
+  EXPECT_TRUE(r.interrupted_by_signal);
+  EXPECT_EQ(r.rows_resumed, 5u);  // the torn line was dropped
+  EXPECT_GE(r.rows_computed, 3u);
+  const std::size_t after_signal = r.rows_resumed + r.rows_computed;
+
+  // 4) resume to the end: nothing finished is recomputed; result identical.
+  o.on_row_done = nullptr;
+  r = run_sweep(cfg, o);
+  ASSERT_TRUE(r.complete);
+  EXPECT_EQ(r.rows_resumed, after_signal);
+  EXPECT_EQ(r.rows_resumed + r.rows_computed, 18u);
+  EXPECT_EQ(slurp(d + "/sweep.csv"), slurp(ref + "/sweep.csv"));
+  EXPECT_EQ(slurp(d + "/summary.json"), slurp(ref + "/summary.json"));
+
+  // 5) running again computes nothing.
+  r = run_sweep(cfg, o);
+  EXPECT_EQ(r.rows_computed, 0u);
+  EXPECT_EQ(r.rows_resumed, 18u);
+}
+
+TEST(SweepRun, DifferentCommandOnSameDirRefused) {
+  const std::string d = fresh_dir("refuse");
+  SweepConfig cfg = small_config();
+  SweepRunOptions o = quiet(d, 1);
+  o.max_points = 2;
+  run_sweep(cfg, o);
+  SweepConfig other = cfg;
+  other.axes[1] = make_cg_axis("z_g", "0:0.3:4");
+  const std::string msg = input_error([&] { run_sweep(other, o); });
+  EXPECT_NE(msg.find("different sweep"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("axes"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(d), std::string::npos) << msg;
+  SweepConfig no_limits = cfg;
+  no_limits.no_limits = true;
+  EXPECT_NE(input_error([&] { run_sweep(no_limits, o); }).find("no_limits"), std::string::npos);
+  // --jobs and --max-points are not part of the command: the same sweep resumes.
+  o.jobs = 2;
+  o.max_points = -1;
+  EXPECT_TRUE(run_sweep(cfg, o).complete);
+}
+
+TEST(SweepRun, CgOutsideTheHullIsAnInfeasiblePoint) {
+  SweepConfig cfg = small_config();
+  const VehicleParams v = load_vehicle(data("vehicles/ropos.yaml"));
+  const double outside = 0.5 * v.length_m + 0.1;
+  cfg.axes[0] = make_cg_axis("x_g", "0:" + fmt_exact(outside) + ":2");
+  const SweepInputs in = load_inputs(cfg);
+  // Rows: point 0 = (x_g 0, z_g 0) …; point 3 = (x_g outside, z_g 0).
+  const RowResult inside = run_row(cfg, in, 0);
+  const RowResult out = run_row(cfg, in, 3 * 2);
+  EXPECT_NE(inside.status, RowStatus::kInfeasible);
+  EXPECT_EQ(out.status, RowStatus::kInfeasible);
+  EXPECT_TRUE(out.indices.empty());
+  EXPECT_NE(out.reason.find("x_g"), std::string::npos) << out.reason;
+  EXPECT_FALSE(meets_threshold(out, 0, Threshold{"RMS_e_L", 1e9}));
+}
