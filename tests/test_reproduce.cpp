@@ -413,6 +413,37 @@ TEST(ReproduceCli, WithoutGnuplotWritesTablesAndHtmlAndSaysSoOnStderr) {
   fs::remove(err);
 }
 
+TEST(ReproduceCli, RelativeOutputDirectoryGetsFiguresAndReadmeAssets) {
+  if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not installed";
+  const fs::path work = fresh_dir("relative");
+  fs::create_directories(work);
+  const fs::path err = work / "stderr.txt";
+  // The default --out is relative (out/reproduce); run from a scratch directory.
+  const std::string cmd = "cd " + work.string() + " && " + std::string(AUVDX_BIN) +
+                          " reproduce --data " + AUVDX_DATA_DIR +
+                          " --cases qv-complex-1 --readme-assets assets > /dev/null 2> " +
+                          err.string();
+  const int st = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(st));
+  ASSERT_EQ(WEXITSTATUS(st), 0) << read_all(err);
+  EXPECT_EQ(read_all(err).find("gnuplot"), std::string::npos) << read_all(err);
+  const fs::path figs = work / "out/reproduce/figures/qv-complex-1";
+  for (const std::string& k : run_figure_keys()) {
+    EXPECT_TRUE(fs::exists(figs / ("qv-complex-1_" + k + ".svg"))) << k;
+    EXPECT_TRUE(fs::exists(figs / ("qv-complex-1_" + k + ".png"))) << k;
+  }
+  EXPECT_TRUE(fs::exists(work / "assets/table2.md"));
+  EXPECT_TRUE(fs::exists(work / "assets/reproduce-qv-complex-1_plan.png"));
+  EXPECT_TRUE(fs::exists(work / "assets/reproduce-qv-complex-1_plan.svg"));
+  // No scratch or temporary files are left next to the figures.
+  for (const auto& e : fs::directory_iterator(figs)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_EQ(name.find(".tmp"), std::string::npos) << name;
+    EXPECT_NE(name.rfind(".plot.", 0), 0u) << name;
+  }
+  fs::remove_all(work);
+}
+
 TEST(ReproduceCli, BadCaseIdExitsWithCode2AndWritesNothing) {
   const fs::path out = fresh_dir("badcase");
   const std::string cmd = std::string(AUVDX_BIN) + " reproduce --cases nope --out " + out.string() +

@@ -188,8 +188,11 @@ const std::vector<std::string>& run_figure_keys() {
 }
 
 std::vector<std::string> render_figure_batch(const std::vector<FigureJob>& jobs,
-                                             const std::string& dir, std::string* error) {
+                                             const std::string& dir_in, std::string* error) {
   if (jobs.empty()) return {};
+  // run_gnuplot changes into the directory and names its script by path: make it absolute so
+  // a relative output directory (e.g. the default out/reproduce) works.
+  const std::string dir = fs::absolute(dir_in).lexically_normal().string();
   std::ostringstream script;
   for (const FigureJob& j : jobs) {
     const std::string size = std::to_string(j.width) + "," + std::to_string(j.height);
