@@ -9,3 +9,4 @@ function(auvdx_add_benchmark name)
 endfunction()
 
 auvdx_add_benchmark(bench_simulate bench_simulate.cpp)
+auvdx_add_benchmark(bench_tuning bench_tuning.cpp)

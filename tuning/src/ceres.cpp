@@ -53,13 +53,16 @@ void jet_residuals(const std::vector<RunSetup>& cases, const SearchSpace& sp,
   });
 }
 
-/// Dispatch on the number of free parameters (≤ 17: 15 gains and x_g, z_g).
+/// Dispatch on the number of free parameters (≤ 17: 15 gains and x_g, z_g): Jet sizes 4, 12
+/// (the twelve k/λ/Γ/β gains) and 17; unused derivative slots stay zero.
 void residuals_with_jacobian(const std::vector<RunSetup>& cases, const SearchSpace& sp,
                              const std::vector<double>& v, bool log_vars, double* res, double* jac,
                              std::vector<CaseCost>& cc, bool parallel) {
   const std::size_t n = sp.free.size();
   if (n <= 4) {
     jet_residuals<4>(cases, sp, v, log_vars, res, jac, cc, parallel);
+  } else if (n <= 12) {
+    jet_residuals<12>(cases, sp, v, log_vars, res, jac, cc, parallel);
   } else {
     jet_residuals<17>(cases, sp, v, log_vars, res, jac, cc, parallel);
   }

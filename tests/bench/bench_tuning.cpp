@@ -1,0 +1,54 @@
+// Cost of the tuner's evaluations on the 300-s QV complex case: one scalar cost (double run),
+// and ½‖r‖² with its exact gradient through the Jet simulation — Jet<double, 4> for ≤ 4 free
+// parameters, Jet<double, 12> for the 12 gains of gains-qv.yaml, Jet<double, 17> beyond
+// (gains and CG).
+#include <benchmark/benchmark.h>
+
+#include "auvdx/core/loader.hpp"
+#include "auvdx/tuning/space.hpp"
+#include "auvdx/tuning/tuner.hpp"
+
+namespace {
+
+std::vector<auvdx::RunSetup> cases() {
+  return {auvdx::make_run_setup(
+      auvdx::load_scenario(std::string(AUVDX_DATA_DIR) + "/scenarios/qv-complex-1.yaml"))};
+}
+
+auvdx::tuning::SearchSpace space(int n) {
+  auvdx::tuning::SearchSpace sp =
+      auvdx::tuning::load_space(std::string(AUVDX_DATA_DIR) + "/spaces/gains-qv.yaml");
+  if (n > 12) {
+    sp.free.push_back({"x_g", -0.2, 0.2, false});
+    sp.free.push_back({"z_g", 0.0, 0.3, false});
+  }
+  sp.free.resize(static_cast<std::size_t>(n));
+  return sp;
+}
+
+void BM_CostDouble(benchmark::State& state) {
+  const auto c = cases();
+  const auto sp = space(12);
+  const auto x = auvdx::tuning::start_point(c, sp);
+  for (auto _ : state) benchmark::DoNotOptimize(auvdx::tuning::cost(c, sp, x));
+  state.SetLabel("one 300-s run, 12 free parameters");
+}
+BENCHMARK(BM_CostDouble)->Unit(benchmark::kMillisecond);
+
+void BM_LeastSquaresGradient(benchmark::State& state) {
+  const auto c = cases();
+  const auto sp = space(static_cast<int>(state.range(0)));
+  const auto x = auvdx::tuning::start_point(c, sp);
+  std::vector<double> g;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(auvdx::tuning::least_squares_cost(c, sp, x, &g));
+  }
+  state.SetLabel(state.range(0) <= 4    ? "Jet<double,4>"
+                 : state.range(0) <= 12 ? "Jet<double,12>"
+                                        : "Jet<double,17>");
+}
+BENCHMARK(BM_LeastSquaresGradient)->Arg(3)->Arg(12)->Arg(14)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
