@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   auvdx::studies::register_tune(app);
   auvdx::studies::register_reproduce(app);
   auvdx::studies::register_sweep(app);
+  auvdx::studies::register_report(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

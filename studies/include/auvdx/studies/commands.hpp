@@ -14,5 +14,6 @@ void register_simulate(CLI::App& app);
 void register_tune(CLI::App& app);
 void register_reproduce(CLI::App& app);
 void register_sweep(CLI::App& app);
+void register_report(CLI::App& app);
 
 }  // namespace auvdx::studies

@@ -1,0 +1,61 @@
+// `auvdx report DIR`: the coupling-sensitivity report of a finished sweep (heat maps over
+// (x_g, z_g) for QV, CL and QV − CL, envelope boundaries, line plots for 1-D sweeps, a computed
+// summary), as one HTML page with SVG/PNG figures from gnuplot.
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "auvdx/studies/commands.hpp"
+#include "auvdx/studies/sweep_report.hpp"
+
+namespace auvdx::studies {
+
+namespace {
+struct ReportCmdOptions {
+  std::string dir, index, out;
+  std::optional<double> threshold;
+};
+
+void run_report(const ReportCmdOptions& o) {
+  const SweepTable t = read_sweep(o.dir);
+  ReportOptions ro;
+  ro.index = o.index;
+  ro.threshold = o.threshold;
+  ro.out_html = o.out;
+  const std::string index = o.index.empty() ? t.threshold.index : o.index;
+  std::optional<double> thr = o.threshold;
+  if (!thr && index == t.threshold.index) thr = t.threshold.value;
+  for (const std::string& s : summary_sentences(t, index, thr)) std::cout << s << "\n";
+  const std::string html = write_report(t, ro);
+  std::cout << "wrote " << html << "\n";
+}
+}  // namespace
+
+void register_report(CLI::App& app) {
+  auto opt = std::make_shared<ReportCmdOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "report", "Render the coupling-sensitivity report of a finished sweep (HTML + figures)");
+  sub->footer(
+      "Reads DIR/sweep.csv and DIR/summary.json (written by 'auvdx sweep --out DIR') and\n"
+      "writes DIR/report.html with heat maps of the index over the first two swept axes\n"
+      "(x_g, z_g) for each controller and for QV − CL, diverged points as black crosses,\n"
+      "infeasible CG points as grey squares and the envelope boundary as a line; a 1-D sweep\n"
+      "gets line plots. The summary sentences are also printed.\n"
+      "The envelope uses the sweep's --threshold unless --index/--threshold say otherwise.\n\n"
+      "Examples:\n"
+      "  auvdx report out/sweep-complex\n"
+      "  auvdx report out/sweep-complex --index MIAC_tau_q\n"
+      "  auvdx report out/sweep-complex --index RMS_e_A --threshold 0.2 --out out/rms-e-a.html");
+  sub->add_option("dir", opt->dir, "Sweep output directory")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  sub->add_option("--index", opt->index,
+                  "Index to map (a sweep.csv column, e.g. RMS_e_L, MIAC_tau_q; default: the "
+                  "sweep's threshold index)");
+  sub->add_option("--threshold", opt->threshold,
+                  "Envelope threshold for --index (default: the sweep's, for its index)");
+  sub->add_option("--out", opt->out, "HTML file (default DIR/report.html; figures beside it)");
+  sub->callback([opt] { run_report(*opt); });
+}
+
+}  // namespace auvdx::studies
