@@ -5,6 +5,7 @@
 #include <random>
 
 #include "auvdx/core/controller.hpp"
+#include "auvdx/core/integrator.hpp"
 #include "test_support.hpp"
 
 namespace auvdx {
@@ -76,53 +77,61 @@ TEST_P(EveryVehicle, CoriolisDoesNoWork) {
   }
 }
 
-// Open-loop run from a non-zero velocity with every component non-zero.
-RunSetup free_motion(const std::string& vehicle_file, bool damping) {
-  RunOverrides ov;
-  ov.vehicle_file = vehicle_file;
-  ov.controller = ControllerKind::kOpenLoop;
-  RunSetup s = test::setup("qv-linear.yaml", ov);
+// Free motion of ν alone (with W = 0 the body-frame dynamics do not depend on η), integrated
+// with the simulator's own BS3 step, from a velocity with every component non-zero.
+struct FreeMotion {
+  std::vector<double> K;  ///< ½νᵀMν at every step
+  Vec5d nu_end;
+};
+
+FreeMotion free_motion(const std::string& vehicle_file, bool damping) {
+  VehicleParams p = load_vehicle(vehicle_file);
   if (!damping) {
     for (const ParamInfo& info : vehicle_param_table()) {
-      if (info.role == ParamRole::kDamping) s.vehicle.*info.member = 0.0;
+      if (info.role == ParamRole::kDamping) p.*info.member = 0.0;
     }
   }
-  s.vehicle.gravity_m_s2 = 0.0;  // W = 0: no restoring moment
-  s.scenario.disturbance = Disturbance{};
-  s.scenario.open_loop.table = {{0.0, 0.0, 0.0, 0.0}};
-  s.scenario.initial_velocity << 0.4, -0.2, 0.15, 0.004, -0.03;
-  s.scenario.divergence.max_pitch_rad = 1.55;
-  s.scenario.duration_s = 100.0;
-  s.scenario.time_step_s = 0.01;
-  s.scenario.divergence.max_position_error_m = 1e6;
-  return s;
+  p.gravity_m_s2 = 0.0;  // W = 0: no restoring moment
+  const Model<double> md = make_model<double>(p);
+  auto f = [&](double, const Vec5d& nu, Vec5d& dnu) {
+    dnu = plant_acceleration(md, Vec5d(generalised_forces(md, nu, 0.0, 1.0)));
+  };
+  // Scale the initial velocity to the vehicle: ~0.4 m/s and ~0.1 rad/s for a 2 m vehicle.
+  const double L = p.length_m;
+  Vec5d nu;
+  nu << 0.2 * L, -0.1 * L, 0.08 * L, 0.05, -0.08;
+  FreeMotion fm;
+  const double h = 0.01;
+  Vec5d k1;
+  f(0.0, nu, k1);
+  fm.K.push_back(kinetic_energy(md, nu));
+  const Vec5d nu0 = nu;
+  for (int i = 0; i < 10000; ++i) {  // 100 s
+    nu = bs3_step(f, i * h, nu, k1, h);
+    f((i + 1) * h, nu, k1);
+    fm.K.push_back(kinetic_energy(md, nu));
+  }
+  fm.nu_end = nu;
+  EXPECT_GT((nu - nu0).norm(), 1e-3) << "the motion is trivial (Coriolis did not act)";
+  return fm;
 }
 
 TEST_P(EveryVehicle, KineticEnergyConservedWithoutDampingRestoringOrInput) {
-  const RunSetup s = free_motion(GetParam(), false);
-  const RunResult r = run(s, true);
-  ASSERT_FALSE(r.status.diverged) << r.status.reason;
-  const double K0 = r.timeseries.front().kinetic_energy;
+  const FreeMotion fm = free_motion(GetParam(), false);
+  const double K0 = fm.K.front();
   ASSERT_GT(K0, 0.0);
   double worst = 0.0;
-  for (const auto& sm : r.timeseries)
-    worst = std::max(worst, std::abs(sm.kinetic_energy - K0) / K0);
+  for (double K : fm.K) worst = std::max(worst, std::abs(K - K0) / K0);
   EXPECT_LT(worst, 1e-6);
-  // And the motion is not trivial: the velocity direction changes (Coriolis acts).
-  const Vec5d nu_end = r.timeseries.back().nu;
-  EXPECT_GT((nu_end - r.timeseries.front().nu).norm(), 1e-3);
 }
 
 TEST_P(EveryVehicle, KineticEnergyNeverRisesWithDampingAndNoInput) {
-  const RunSetup s = free_motion(GetParam(), true);
-  const RunResult r = run(s, true);
-  ASSERT_FALSE(r.status.diverged) << r.status.reason;
-  const double K0 = r.timeseries.front().kinetic_energy;
-  for (std::size_t k = 1; k < r.timeseries.size(); ++k) {
-    ASSERT_LE(r.timeseries[k].kinetic_energy, r.timeseries[k - 1].kinetic_energy + 1e-12 * K0)
-        << "at t = " << r.timeseries[k].t;
+  const FreeMotion fm = free_motion(GetParam(), true);
+  const double K0 = fm.K.front();
+  for (std::size_t k = 1; k < fm.K.size(); ++k) {
+    ASSERT_LE(fm.K[k], fm.K[k - 1] + 1e-12 * K0) << "at step " << k;
   }
-  EXPECT_LT(r.timeseries.back().kinetic_energy, 0.5 * K0);
+  EXPECT_LT(fm.K.back(), 0.5 * K0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Bundled, EveryVehicle, ::testing::ValuesIn(test::vehicle_files()),
@@ -143,6 +152,49 @@ TEST(Restoring, PitchMomentMatchesDesignNote) {
   const double th = 0.2;
   EXPECT_NEAR(restoring_pitch(md, std::sin(th), std::cos(th)),
               2268 * 9.81 * (0.1 * std::sin(th) + 0.05 * std::cos(th)), 1e-9);
+}
+
+}  // namespace
+}  // namespace auvdx
+
+namespace auvdx {
+namespace {
+
+TEST(OpenLoop, SteadySurgeSpeedBalancesThrustAndDamping) {
+  // CG on the z axis (x_g = 0): θ = 0 is an equilibrium; τ_u = 500 N alone gives the steady
+  // speed of X_u u + X_|u|u u² = τ_u: u = (−725 + √(725² + 4·1000·500)) / 2000 m/s.
+  RunOverrides ov;
+  ov.x_g_m = 0.0;
+  RunSetup s = test::setup("ropos-open-loop.yaml", ov);
+  s.scenario.open_loop.table = {{0.0, 500.0, 0.0, 0.0}};
+  s.scenario.duration_s = 300.0;
+  const RunResult r = run(s, true);
+  ASSERT_FALSE(r.status.diverged) << r.status.reason;
+  const double u_expected = (-725.0 + std::sqrt(725.0 * 725.0 + 4.0 * 1000.0 * 500.0)) / 2000.0;
+  EXPECT_NEAR(r.timeseries.back().nu[0], u_expected, 1e-6);
+  EXPECT_NEAR(r.timeseries.back().eta[3], 0.0, 1e-9);
+  EXPECT_NEAR(r.timeseries.back().eta[1], 0.0, 1e-9);
+}
+
+TEST(OpenLoop, TimeTableIsInterpolatedAndLimited) {
+  const RunSetup s = test::setup("ropos-open-loop.yaml");
+  const RunResult r = run(s, true);
+  ASSERT_FALSE(r.status.diverged) << r.status.reason;
+  const auto at = [&](double t) { return r.timeseries[static_cast<std::size_t>(t / 0.05 + 0.5)]; };
+  EXPECT_DOUBLE_EQ(at(30).tau[2], 0.0);
+  EXPECT_NEAR(at(60.5).tau[2], 75.0, 1e-9);  // halfway up the ramp from 60 s to 61 s
+  EXPECT_DOUBLE_EQ(at(100).tau[2], 150.0);
+  EXPECT_DOUBLE_EQ(at(200).tau[2], -150.0);
+  // The yaw torque turns the vehicle; the held pitch torque keeps θ near 0 against W x_g.
+  EXPECT_GT(at(150).eta[4], 0.5);
+  EXPECT_LT(std::abs(at(100).eta[3]), 0.05);
+  // With limits on, a command beyond |τ_r| ≤ 350 N m is clipped and counted.
+  RunSetup big = s;
+  big.scenario.open_loop.table = {{0.0, 0.0, 1112.5, 500.0}};
+  big.scenario.duration_s = 10.0;
+  const RunResult rb = run(big, true);
+  EXPECT_DOUBLE_EQ(rb.timeseries.back().tau[2], 350.0);
+  EXPECT_NEAR(rb.indices.saturated_s[2], 10.05, 1e-9);
 }
 
 }  // namespace

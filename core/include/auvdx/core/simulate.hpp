@@ -64,9 +64,10 @@ ClosedLoop<T> make_closed_loop(const RunSetup& s) {
 
 namespace detail {
 
+/// Wraps an angle to (−π, π].
 inline double wrap_angle(double a) {
   constexpr double kTwoPi = 6.283185307179586;
-  return a - kTwoPi * std::floor((a + 3.141592653589793) / kTwoPi);
+  return a - kTwoPi * std::ceil((a - 3.141592653589793) / kTwoPi);
 }
 
 template <class T>
