@@ -206,6 +206,40 @@ TEST(Reproduce, SameNumbersForOneAndTwoThreads) {
   EXPECT_EQ(table2_csv(a.rows), table2_csv(b.rows));
 }
 
+TEST(Reproduce, ReadingSwitchesReachTheRuns) {
+  ReproduceOptions o;
+  o.data_dir = AUVDX_DATA_DIR;
+  o.show_progress = false;
+  o.keep_series = false;
+  o.case_ids = {"qv-complex-1"};
+  // Limits too large to bind: the limits-on run is the limits-off run, sample for sample.
+  o.reading.limits = std::array<double, 3>{1e9, 1e9, 1e9};
+  const Reproduction wide = run_reproduction(o);
+  const CaseResult& c = wide.cases.at(0);
+  for (const std::string& k : table2_index_names())
+    EXPECT_DOUBLE_EQ(c.limits_on.indices.at(k), c.limits_off.indices.at(k)) << k;
+  EXPECT_FALSE(wide.verdicts.at(0).lost_with_limits);
+  EXPECT_NE(table2_markdown(wide).find("actuator limits"), std::string::npos);
+  // W = 0: exact nominal model, no robust bounds; the numbers differ from W = 0.2.
+  o.reading = {};
+  o.reading.nominal_error_W = 0.0;
+  const Reproduction w0 = run_reproduction(o);
+  o.reading = {};
+  const Reproduction base = run_reproduction(o);
+  EXPECT_TRUE(base.reading.empty());
+  EXPECT_NE(w0.reading.find("W = 0"), std::string::npos) << w0.reading;
+  EXPECT_NE(w0.cases[0].limits_off.indices.at("MIAC_tau_r"),
+            base.cases[0].limits_off.indices.at("MIAC_tau_r"));
+  // Invalid switches name the option.
+  o.reading.nominal_sign = 0.5;
+  try {
+    run_reproduction(o);
+    FAIL() << "expected InputError";
+  } catch (const auvdx::InputError& e) {
+    EXPECT_EQ(e.key(), "--nominal-sign");
+  }
+}
+
 TEST(Reproduce, UnknownCaseIdIsAnInputErrorNamingTheAllowedIds) {
   ReproduceOptions o;
   o.data_dir = AUVDX_DATA_DIR;

@@ -422,6 +422,7 @@ std::string claims_lines(const Reproduction& r, bool markdown) {
 std::string table2_text(const Reproduction& r) {
   std::ostringstream os;
   constexpr std::size_t kLab = 17, kW = 9;
+  if (!r.reading.empty()) os << "reading changed from the bundled scenarios: " << r.reading << "\n";
   os << pad("", kLab, true);
   for (const CaseResult& c : r.cases) os << " | " << pad(c.label, 4 * kW, true);
   os << "\n" << pad("index", kLab, true);
@@ -462,6 +463,8 @@ std::string table2_markdown(const Reproduction& r) {
         "actuator limits on (as in the paper) and off; in parentheses auvdx/paper. **Bold**: "
         "differs from the paper by more than "
      << fmt_pct(r.rules.tolerance) << ".\n\n";
+  if (!r.reading.empty())
+    os << "**Reading changed from the bundled scenarios:** " << r.reading << ".\n\n";
   os << "| index |";
   for (const CaseResult& c : r.cases) os << " " << c.label << " paper | on | off |";
   os << "\n|---|";
@@ -515,6 +518,9 @@ std::string report_html(const Reproduction& r, const std::string& figure_dir) {
      << "). Every case was run as the paper states it (actuator "
         "limits |τ_u| ≤ 1400 N, |τ_q| ≤ 1768 N·m, |τ_r| ≤ 350 N·m on) and with the limits off. "
         "Every verdict on this page is computed from the numbers.</p>\n";
+  if (!r.reading.empty())
+    os << "<p><b>Reading changed from the bundled scenarios:</b> " << html_escape(r.reading)
+       << ".</p>\n";
   os << "<p><b>Rules.</b> " << html_escape(r.rules.describe()) << "</p>\n";
 
   os << "<h2>Table 2</h2>\n<div class=\"scroll\"><table>\n<tr><th rowspan=\"2\">index</th>";
@@ -599,8 +605,51 @@ std::string report_html(const Reproduction& r, const std::string& figure_dir) {
 // ---------------------------------------------------------------------------------------------
 // Running and writing
 
+bool ReadingOverrides::any() const {
+  return nominal_error_W || nominal_sign || nominal_random_seed || anti_windup || limits;
+}
+
+std::string ReadingOverrides::describe() const {
+  std::vector<std::string> parts;
+  if (nominal_error_W) parts.push_back("nominal error W = " + fmt_num(*nominal_error_W));
+  if (nominal_sign)
+    parts.push_back(std::string("nominal p̂ = (1 ") + (*nominal_sign > 0 ? "+" : "−") + " W)p");
+  if (nominal_random_seed)
+    parts.push_back("nominal p̂ = (1 + W s_i)p, random s_i, seed " +
+                    std::to_string(*nominal_random_seed));
+  if (anti_windup) parts.push_back("anti-windup on");
+  if (limits) {
+    parts.push_back("actuator limits " + fmt_num((*limits)[0]) + " N, " + fmt_num((*limits)[1]) +
+                    " N·m, " + fmt_num((*limits)[2]) + " N·m");
+  }
+  return joined(parts, "; ");
+}
+
+void ReadingOverrides::validate() const {
+  if (nominal_error_W && !(*nominal_error_W >= 0 && *nominal_error_W <= 0.95))
+    throw InputError("", "--nominal-error",
+                     "W = " + fmt_num(*nominal_error_W) + "; allowed: 0 ≤ W ≤ 0.95");
+  if (nominal_sign && *nominal_sign != 1.0 && *nominal_sign != -1.0)
+    throw InputError("", "--nominal-sign",
+                     "sign = " + fmt_num(*nominal_sign) + "; allowed: 1 or -1");
+  if (nominal_sign && nominal_random_seed)
+    throw InputError("", "--nominal-sign",
+                     "the sign applies to the scale rule; allowed: "
+                     "--nominal-sign or --nominal-seed, not both");
+  if (limits) {
+    for (double x : *limits) {
+      if (!(x > 0) || !std::isfinite(x))
+        throw InputError(
+            "", "--limits",
+            "limit " + fmt_num(x) + "; allowed: three finite values > 0 (N, N·m, N·m)");
+    }
+  }
+}
+
 Reproduction run_reproduction(const ReproduceOptions& o) {
+  o.reading.validate();
   Reproduction r;
+  r.reading = o.reading.describe();
   const std::string table_file = (fs::path(o.data_dir) / "paper" / "table2.yaml").string();
   r.paper = load_paper_table(table_file);
   std::vector<const PaperCase*> selected;
@@ -620,11 +669,24 @@ Reproduction run_reproduction(const ReproduceOptions& o) {
   // Setups are built serially (file loading, validation); the runs go in parallel.
   std::vector<RunSetup> setups;
   for (const PaperCase* c : selected) {
-    const Scenario sc = load_scenario(c->scenario_file);
+    Scenario sc = load_scenario(c->scenario_file);
+    const ReadingOverrides& ro = o.reading;
+    if (ro.nominal_error_W) sc.nominal.error_W = *ro.nominal_error_W;
+    if (ro.nominal_sign) {
+      sc.nominal.rule = NominalSettings::Rule::kScale;
+      sc.nominal.sign = *ro.nominal_sign;
+    }
+    if (ro.nominal_random_seed) {
+      sc.nominal.rule = NominalSettings::Rule::kRandom;
+      sc.nominal.seed = *ro.nominal_random_seed;
+    }
+    if (ro.anti_windup) sc.anti_windup = true;
     for (bool no_limits : {false, true}) {
       RunOverrides ov;
       ov.no_limits = no_limits;
-      setups.push_back(make_run_setup(sc, ov));
+      RunSetup s = make_run_setup(sc, ov);
+      if (ro.limits) s.actuators.limit = *ro.limits;
+      setups.push_back(std::move(s));
     }
   }
   std::vector<RunResult> results(setups.size());

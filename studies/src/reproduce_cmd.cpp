@@ -1,7 +1,10 @@
 // `auvdx reproduce`: Table 2 of Herman (2024) beside the paper, figures like Figures 2–7 and
 // an HTML report, from the bundled data.
+#include <array>
+#include <cstdint>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "auvdx/core/errors.hpp"
@@ -19,6 +22,10 @@ struct ReproduceCliOptions {
   std::string readme_assets;
   int jobs = 0;
   bool no_figures = false;
+  std::optional<double> nominal_error, nominal_sign;
+  std::optional<std::uint64_t> nominal_seed;
+  bool anti_windup = false;
+  std::vector<double> limits;
 };
 
 std::vector<std::string> split_ids(const std::string& s) {
@@ -40,6 +47,15 @@ void run_reproduce_cmd(const ReproduceCliOptions& o) {
   if (!o.cases.empty() && ro.case_ids.empty())
     throw InputError("", "--cases", "empty list; allowed: comma-separated case ids");
   ro.jobs = o.jobs;
+  ro.reading.nominal_error_W = o.nominal_error;
+  ro.reading.nominal_sign = o.nominal_sign;
+  ro.reading.nominal_random_seed = o.nominal_seed;
+  ro.reading.anti_windup = o.anti_windup;
+  if (!o.limits.empty()) {
+    if (o.limits.size() != 3)
+      throw InputError("", "--limits", "expected three values; allowed: TAU_U_N,TAU_Q_NM,TAU_R_NM");
+    ro.reading.limits = std::array<double, 3>{o.limits[0], o.limits[1], o.limits[2]};
+  }
   ro.keep_series = !o.no_figures;
   Reproduction r = run_reproduction(ro);
   write_reproduction(r, o.out, !o.no_figures, o.jobs);
@@ -83,7 +99,11 @@ void register_reproduce(CLI::App& app) {
       "  auvdx reproduce\n"
       "  auvdx reproduce --out out/repro --jobs 2\n"
       "  auvdx reproduce --cases qv-linear,cl-linear --no-figures\n"
-      "  auvdx reproduce --readme-assets studies/results");
+      "  auvdx reproduce --readme-assets studies/results\n"
+      "  auvdx reproduce --nominal-error 0 --no-figures --out out/repro-w0\n"
+      "  auvdx reproduce --limits 1400,1768,1e6 --no-figures --out out/repro-no-yaw-limit\n\n"
+      "The reading switches change how the paper is read for every case (DESIGN.md), so one can\n"
+      "measure what moves in table2.csv; outputs then say which reading was used.");
   sub->add_option("--out", opt->out, "Output directory")->capture_default_str();
   sub->add_option("--jobs", opt->jobs, "Worker threads (0 = all cores)")
       ->check(CLI::Range(0, 1024))
@@ -98,6 +118,20 @@ void register_reproduce(CLI::App& app) {
                   "Also copy table2.md and the README figure (complex trajectory (1), plan view, "
                   "limits on vs off) into this directory");
   sub->add_flag("--no-figures", opt->no_figures, "Do not render figures");
+  sub->add_option("--nominal-error", opt->nominal_error,
+                  "Reading switch: nominal-model error W (default: the scenarios', 0.2); also "
+                  "scales the bounds p~ = W|p^| of the robust term");
+  sub->add_option("--nominal-sign", opt->nominal_sign,
+                  "Reading switch: p^ = (1 + sign W) p with sign 1 or -1 (default: 1)");
+  sub->add_option("--nominal-seed", opt->nominal_seed,
+                  "Reading switch: random per-parameter errors p^ = (1 + W s_i) p with this seed");
+  sub->add_flag("--anti-windup", opt->anti_windup,
+                "Reading switch: freeze the integral and adaptive states of a saturated channel");
+  sub->add_option(
+         "--limits", opt->limits,
+         "Reading switch: actuator limits TAU_U_N,TAU_Q_NM,TAU_R_NM for the limits-on runs")
+      ->delimiter(',')
+      ->expected(3);
   sub->callback([opt] { run_reproduce_cmd(*opt); });
 }
 

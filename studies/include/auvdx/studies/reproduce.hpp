@@ -5,6 +5,7 @@
 /// verdicts computed from the numbers. The pure parts (paper table, comparison rows, verdicts,
 /// tables, HTML) work on plain structs so they can be checked on hand-made inputs.
 #include <array>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -135,6 +136,7 @@ std::vector<Claim> paper_claims(const PaperTable& paper, const std::vector<CaseR
 /// Everything one reproduction produced.
 struct Reproduction {
   PaperTable paper;
+  std::string reading;  ///< ReadingOverrides::describe() of the runs ("" = as the paper)
   VerdictRules rules;
   std::vector<CaseResult> cases;
   std::vector<ComparisonRow> rows;
@@ -162,7 +164,23 @@ std::string report_html(const Reproduction& r, const std::string& figure_dir);
 /// Fills rows, verdicts and claims from paper + cases.
 void evaluate(Reproduction& r);
 
+/// Switches of how the paper is read (DESIGN.md), to measure what moves when one changes.
+/// Empty: the bundled scenarios as they are (the paper's case).
+struct ReadingOverrides {
+  std::optional<double> nominal_error_W;  ///< W in p̂ = (1 + sign·W)p and in p̃ = W|p̂| of Π_i
+  std::optional<double> nominal_sign;     ///< +1 (p̂ = 1.2p) or −1 (p̂ = 0.8p), scale rule
+  std::optional<std::uint64_t> nominal_random_seed;  ///< random rule p̂ = (1 + W s_i)p, seed
+  bool anti_windup = false;                     ///< freeze ∫ζ_e and f̂ of a saturated channel
+  std::optional<std::array<double, 3>> limits;  ///< |τ_u| N, |τ_q| N·m, |τ_r| N·m
+  bool any() const;
+  /// e.g. "nominal W = 0; limits 1400 N, 1768 N·m, 1e+06 N·m"; "" when none.
+  std::string describe() const;
+  /// InputError (key = the CLI option) on W outside [0, 0.95], sign not ±1, a limit ≤ 0.
+  void validate() const;
+};
+
 struct ReproduceOptions {
+  ReadingOverrides reading;
   std::string data_dir;               ///< contains paper/table2.yaml
   std::vector<std::string> case_ids;  ///< empty: every case of the table
   int jobs = 0;                       ///< worker threads, 0 = all cores
