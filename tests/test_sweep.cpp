@@ -12,7 +12,9 @@
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/loader.hpp"
 #include "auvdx/core/metrics.hpp"
+#include "auvdx/studies/gnuplot.hpp"
 #include "auvdx/studies/sweep.hpp"
+#include "auvdx/studies/sweep_report.hpp"
 
 namespace fs = std::filesystem;
 using namespace auvdx;
@@ -306,4 +308,53 @@ TEST(SweepRun, CgOutsideTheHullIsAnInfeasiblePoint) {
   EXPECT_TRUE(out.indices.empty());
   EXPECT_NE(out.reason.find("x_g"), std::string::npos) << out.reason;
   EXPECT_FALSE(meets_threshold(out, 0, Threshold{"RMS_e_L", 1e9}));
+}
+
+TEST(SweepReport, SentencesFiguresAndUnfinishedDir) {
+  const SweepConfig cfg = small_config();
+  const std::string d = fresh_dir("report");
+  ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete);
+  const SweepTable t = read_sweep(d);
+  ASSERT_EQ(t.controllers, (std::vector<std::string>{"qv", "cl"}));
+  EXPECT_EQ(t.threshold.index, "RMS_e_L");
+  const auto sum = nlohmann::json::parse(slurp(d + "/summary.json"));
+  const long n_qv = sum["controllers"]["qv"]["envelope_points"].get<long>();
+  const std::vector<std::string> s = summary_sentences(t, "RMS_e_L", 1.0);
+  ASSERT_FALSE(s.empty());
+  char pct[16];
+  std::snprintf(pct, sizeof pct, "%.0f %%", 100.0 * n_qv / 9.0);
+  EXPECT_EQ(s[0], "QV meets RMS_e_L ≤ 1.000 on " + std::string(pct) + " of the grid (" +
+                      std::to_string(n_qv) + " of 9 points).");
+  // A tighter threshold than any value: nobody meets it.
+  EXPECT_NE(summary_sentences(t, "RMS_e_L", 0.0)[0].find("0 %"), std::string::npos);
+  EXPECT_NE(input_error([&] { summary_sentences(t, "RMS_e_X", 1.0); }).find("RMS_e_L"),
+            std::string::npos);
+
+  ReportOptions ro;
+  const std::string html = slurp(write_report(t, ro));
+  EXPECT_NE(html.find(s[0]), std::string::npos);
+  if (gnuplot_available()) {
+    for (const char* f : {"heatmap-qv.svg", "heatmap-cl.png", "heatmap-qv-minus-cl.svg"}) {
+      EXPECT_TRUE(fs::exists(d + "/" + f)) << f;
+      EXPECT_NE(html.find(std::string(f).substr(0, std::string(f).size() - 4)), std::string::npos);
+    }
+  }
+
+  // A 1-D sweep gets a line plot instead of heat maps.
+  SweepConfig one = cfg;
+  one.axes[0] = make_cg_axis("x_g", "0.05");
+  const std::string d1 = fresh_dir("report-1d");
+  ASSERT_TRUE(run_sweep(one, quiet(d1, 2)).complete);
+  write_report(read_sweep(d1), ro);
+  if (gnuplot_available()) {
+    EXPECT_TRUE(fs::exists(d1 + "/lines.svg"));
+    EXPECT_FALSE(fs::exists(d1 + "/heatmap-qv.svg"));
+  }
+
+  // An unfinished sweep is not reported; the message says how to finish it.
+  const std::string du = fresh_dir("report-unfinished");
+  SweepRunOptions o = quiet(du, 1);
+  o.max_points = 3;
+  run_sweep(cfg, o);
+  EXPECT_NE(input_error([&] { read_sweep(du); }).find("resume"), std::string::npos);
 }
