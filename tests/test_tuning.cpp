@@ -4,10 +4,14 @@
 #include <tbb/parallel_for.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/loader.hpp"
+#include "auvdx/studies/commands.hpp"
 #include "auvdx/tuning/space.hpp"
 #include "auvdx/tuning/tuner.hpp"
 
@@ -309,6 +313,71 @@ TEST(TuningOptions, UnknownMethodOrAlgorithmFailsWithClearMessage) {
     EXPECT_EQ(e.file(), "wide.yaml");
     EXPECT_NE(std::string(e.what()).find("h/2"), std::string::npos) << e.what();
   }
+}
+
+/// Runs `auvdx tune ARGS…` through the registered subcommand.
+void run_cli(std::vector<std::string> args) {
+  CLI::App app;
+  auvdx::studies::register_tune(app);
+  args.insert(args.begin(), "tune");
+  std::reverse(args.begin(), args.end());  // CLI11 parses a reversed vector
+  app.parse(args);
+}
+
+TEST(TuningCli, WritesLoadableGainsHistoryAndSummary) {
+  const std::string out = (std::filesystem::temp_directory_path() / "auvdx-test-tune").string();
+  std::filesystem::remove_all(out);
+  run_cli({"--scenario", kData + "/scenarios/qv-linear.yaml", "--scenario",
+           kData + "/scenarios/cl-linear.yaml", "--space", kData + "/spaces/gains-qv.yaml",
+           "--method", "nlopt:LN_BOBYQA", "--budget", "20", "--duration", "30", "--jobs", "1",
+           "--out", out});
+  std::ifstream js(out + "/summary.json");
+  const nlohmann::json s = nlohmann::json::parse(js);
+  EXPECT_EQ(s["method"], "nlopt:LN_BOBYQA");
+  EXPECT_EQ(s["evaluations"], 20);
+  EXPECT_LE(s["final_cost"].get<double>(), s["start_cost"].get<double>());
+  ASSERT_EQ(s["cases"].size(), 2u);
+  EXPECT_TRUE(s["cases"][1]["after"]["indices"].contains("RMS_e_L"));
+  // gains.yaml loads and holds the tuned values; fixed gains (φ) are the start's.
+  const GainSet g = load_gains(out + "/gains.yaml");
+  EXPECT_NEAR(g.gains.k_x, s["parameters"][0]["tuned"].get<double>(), 1e-9);
+  EXPECT_NEAR(g.gains.beta[2], s["parameters"][11]["tuned"].get<double>(), 1e-9);
+  EXPECT_DOUBLE_EQ(g.gains.phi[0], 0.05);
+  // history.csv: a header and one row per evaluation, with every free parameter.
+  std::ifstream hs(out + "/history.csv");
+  std::string line;
+  std::getline(hs, line);
+  EXPECT_EQ(line.rfind("evaluation,cost,best_cost,k_x,", 0), 0u) << line;
+  int rows = 0;
+  while (std::getline(hs, line)) ++rows;
+  EXPECT_EQ(rows, 20);
+  EXPECT_TRUE(std::filesystem::exists(out + "/report.html"));
+  std::filesystem::remove_all(out);
+}
+
+TEST(TuningCli, UnknownAlgorithmIsAnInputErrorBeforeAnyOutput) {
+  const std::string out = (std::filesystem::temp_directory_path() / "auvdx-test-tune-bad").string();
+  std::filesystem::remove_all(out);
+  EXPECT_THROW(run_cli({"--scenario", kData + "/scenarios/qv-linear.yaml", "--space",
+                        kData + "/spaces/gains-qv.yaml", "--method", "nlopt:GN_CRS3", "--duration",
+                        "5", "--out", out}),
+               InputError);
+  EXPECT_FALSE(std::filesystem::exists(out));
+  std::filesystem::remove_all(out);
+}
+
+TEST(TuningCost, WorstCaseAggregateIsTheMaximumOverCases) {
+  const std::vector<RunSetup> cases{setup_for("qv-linear.yaml", 30),
+                                    setup_for("qv-complex-1.yaml", 30)};
+  SearchSpace sp = small_space();
+  const auto x = start_point(cases, sp);
+  const auto c = case_costs(cases, sp, x);
+  EXPECT_DOUBLE_EQ(cost(cases, sp, x), 0.5 * (c[0].cost + c[1].cost));
+  sp.aggregate = "worst";
+  EXPECT_DOUBLE_EQ(cost(cases, sp, x), std::max(c[0].cost, c[1].cost));
+  TuneOptions o;
+  o.method = "ceres";
+  EXPECT_THROW(tune(cases, sp, o), InputError);  // not a sum of squares
 }
 
 }  // namespace

@@ -123,6 +123,7 @@ void write_report(const std::string& out, const tuning::SearchSpace& sp,
 }
 
 void run_tune(const TuneCmdOptions& o) {
+  tuning::check_method(o.method);
   const tuning::SearchSpace sp = tuning::load_space(o.space);
   std::vector<RunSetup> cases;
   for (const auto& f : o.scenarios) {

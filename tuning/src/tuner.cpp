@@ -273,6 +273,10 @@ void validate_space(const std::vector<RunSetup>& cases, const SearchSpace& space
 
 }  // namespace
 
+void check_method(const std::string& method) {
+  parse_method(method);
+}
+
 std::vector<std::string> nlopt_algorithm_names() {
   std::vector<std::string> v;
   for (int a = 0; a < NLOPT_NUM_ALGORITHMS; ++a) {

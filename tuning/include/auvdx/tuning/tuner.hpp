@@ -91,6 +91,9 @@ std::vector<RunSetup> apply_point(const std::vector<RunSetup>& cases, const Sear
 double least_squares_cost(const std::vector<RunSetup>& cases, const SearchSpace& space,
                           const std::vector<double>& x, std::vector<double>* gradient);
 
+/// Checks a method string ("nlopt:ALG[+LOCAL]", "ceres", "heuristic"); InputError otherwise.
+void check_method(const std::string& method);
+
 /// Names of the NLopt algorithms usable here (derivative-free: GN_*, LN_*, G_MLSL*, AUGLAG…).
 std::vector<std::string> nlopt_algorithm_names();
 
