@@ -230,7 +230,19 @@ TEST(Reproduce, ReadingSwitchesReachTheRuns) {
   EXPECT_NE(w0.reading.find("W = 0"), std::string::npos) << w0.reading;
   EXPECT_NE(w0.cases[0].limits_off.indices.at("MIAC_tau_r"),
             base.cases[0].limits_off.indices.at("MIAC_tau_r"));
+  // Bounds W_b = W reproduce the default run exactly (same fields as make_nominal fills);
+  // W_b = 0 removes the robust term's model part and changes the numbers.
+  o.reading = {};
+  o.reading.bound_W = 0.2;
+  const Reproduction same = run_reproduction(o);
+  EXPECT_EQ(table2_csv(same.rows), table2_csv(base.rows));
+  o.reading.bound_W = 0.0;
+  const Reproduction no_bound = run_reproduction(o);
+  EXPECT_NE(no_bound.cases[0].limits_on.indices.at("MIAC_tau_r"),
+            base.cases[0].limits_on.indices.at("MIAC_tau_r"));
+  EXPECT_NE(no_bound.reading.find("robust-term bounds"), std::string::npos);
   // Invalid switches name the option.
+  o.reading = {};
   o.reading.nominal_sign = 0.5;
   try {
     run_reproduction(o);

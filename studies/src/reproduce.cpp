@@ -606,8 +606,45 @@ std::string report_html(const Reproduction& r, const std::string& figure_dir) {
 // Running and writing
 
 bool ReadingOverrides::any() const {
-  return nominal_error_W || nominal_sign || nominal_random_seed || anti_windup || limits;
+  return nominal_error_W || nominal_sign || bound_W || nominal_random_seed || anti_windup || limits;
 }
+
+namespace {
+
+/// One double run like auvdx::run(), but with the robust-term bounds p̃ = W_b|p̂| of the
+/// controller's model replaced (the same fields make_nominal fills from W).
+RunResult run_with_bound(const RunSetup& setup, std::optional<double> bound_W, bool keep) {
+  if (!bound_W) return run(setup, keep);
+  ClosedLoop<double> cl = make_closed_loop<double>(setup);
+  NominalModel<double>& n = cl.nominal;
+  const double W = *bound_W;
+  const Model<double>& m = n.md;
+  n.W = W;
+  n.t_m = W * std::abs(m.m);
+  n.t_m11 = W * std::abs(m.m11);
+  n.t_m22 = W * std::abs(m.m22);
+  n.t_m33 = W * std::abs(m.m33);
+  n.t_m14 = W * std::abs(m.m14);
+  n.t_m25 = W * std::abs(m.m25);
+  n.t_m34 = W * std::abs(m.m34);
+  n.t_N1 = W * std::abs(n.N1);
+  n.t_N4 = W * std::abs(n.N4);
+  n.t_N5 = W * std::abs(n.N5);
+  n.t_weight = W * std::abs(m.weight);
+  const double dt = setup.scenario.time_step_s;
+  const long samples = static_cast<long>(std::llround(setup.scenario.duration_s / dt)) + 1;
+  MetricsAccumulator acc(dt, samples);
+  RunResult res;
+  if (keep) res.timeseries.reserve(samples);
+  res.status = simulate(cl, [&](const Sample<double>& x) {
+    acc(x);
+    if (keep) res.timeseries.push_back(x);
+  });
+  res.indices = acc.finish();
+  return res;
+}
+
+}  // namespace
 
 std::string ReadingOverrides::describe() const {
   std::vector<std::string> parts;
@@ -617,6 +654,7 @@ std::string ReadingOverrides::describe() const {
   if (nominal_random_seed)
     parts.push_back("nominal p̂ = (1 + W s_i)p, random s_i, seed " +
                     std::to_string(*nominal_random_seed));
+  if (bound_W) parts.push_back("robust-term bounds p̃ = " + fmt_num(*bound_W) + "·|p̂|");
   if (anti_windup) parts.push_back("anti-windup on");
   if (limits) {
     parts.push_back("actuator limits " + fmt_num((*limits)[0]) + " N, " + fmt_num((*limits)[1]) +
@@ -629,6 +667,8 @@ void ReadingOverrides::validate() const {
   if (nominal_error_W && !(*nominal_error_W >= 0 && *nominal_error_W <= 0.95))
     throw InputError("", "--nominal-error",
                      "W = " + fmt_num(*nominal_error_W) + "; allowed: 0 ≤ W ≤ 0.95");
+  if (bound_W && !(*bound_W >= 0 && *bound_W <= 10))
+    throw InputError("", "--bound-W", "W_b = " + fmt_num(*bound_W) + "; allowed: 0 ≤ W_b ≤ 10");
   if (nominal_sign && *nominal_sign != 1.0 && *nominal_sign != -1.0)
     throw InputError("", "--nominal-sign",
                      "sign = " + fmt_num(*nominal_sign) + "; allowed: 1 or -1");
@@ -696,7 +736,7 @@ Reproduction run_reproduction(const ReproduceOptions& o) {
     tbb::task_arena arena(o.jobs > 0 ? o.jobs : tbb::task_arena::automatic);
     arena.execute([&] {
       tbb::parallel_for(std::size_t{0}, setups.size(), [&](std::size_t i) {
-        results[i] = run(setups[i], o.keep_series);
+        results[i] = run_with_bound(setups[i], o.reading.bound_W, o.keep_series);
         if (progress) progress->advance();
       });
     });

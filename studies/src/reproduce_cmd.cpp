@@ -22,7 +22,7 @@ struct ReproduceCliOptions {
   std::string readme_assets;
   int jobs = 0;
   bool no_figures = false;
-  std::optional<double> nominal_error, nominal_sign;
+  std::optional<double> nominal_error, nominal_sign, bound_W;
   std::optional<std::uint64_t> nominal_seed;
   bool anti_windup = false;
   std::vector<double> limits;
@@ -49,6 +49,7 @@ void run_reproduce_cmd(const ReproduceCliOptions& o) {
   ro.jobs = o.jobs;
   ro.reading.nominal_error_W = o.nominal_error;
   ro.reading.nominal_sign = o.nominal_sign;
+  ro.reading.bound_W = o.bound_W;
   ro.reading.nominal_random_seed = o.nominal_seed;
   ro.reading.anti_windup = o.anti_windup;
   if (!o.limits.empty()) {
@@ -123,6 +124,9 @@ void register_reproduce(CLI::App& app) {
                   "scales the bounds p~ = W|p^| of the robust term");
   sub->add_option("--nominal-sign", opt->nominal_sign,
                   "Reading switch: p^ = (1 + sign W) p with sign 1 or -1 (default: 1)");
+  sub->add_option(
+      "--bound-W", opt->bound_W,
+      "Reading switch: robust-term bounds p~ = W_b |p^| in Pi_i only (default: W_b = W)");
   sub->add_option("--nominal-seed", opt->nominal_seed,
                   "Reading switch: random per-parameter errors p^ = (1 + W s_i) p with this seed");
   sub->add_flag("--anti-windup", opt->anti_windup,

@@ -169,6 +169,9 @@ void evaluate(Reproduction& r);
 struct ReadingOverrides {
   std::optional<double> nominal_error_W;  ///< W in p̂ = (1 + sign·W)p and in p̃ = W|p̂| of Π_i
   std::optional<double> nominal_sign;     ///< +1 (p̂ = 1.2p) or −1 (p̂ = 0.8p), scale rule
+  /// Robust-term bounds only: p̃ = W_b|p̂| in Π_i of (A40), (A51), (A61) with W_b in place of
+  /// the nominal error W (the nominal model p̂ itself is unchanged).
+  std::optional<double> bound_W;
   std::optional<std::uint64_t> nominal_random_seed;  ///< random rule p̂ = (1 + W s_i)p, seed
   bool anti_windup = false;                     ///< freeze ∫ζ_e and f̂ of a saturated channel
   std::optional<std::array<double, 3>> limits;  ///< |τ_u| N, |τ_q| N·m, |τ_r| N·m
