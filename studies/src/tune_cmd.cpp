@@ -73,10 +73,10 @@ void write_report(const std::string& out, const tuning::SearchSpace& sp,
         "'' using 1:3 with lines lw 2 title 'best so far'\n",
         "cost-history", 800, 450);
     add("set title 'plan view (first scenario)'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
-        "set size ratio -1\n"
-        "plot 'timeseries-before.csv' using 38:39 with lines dt 2 lc 'black' title 'desired', "
-        "'' using 2:3 with lines lc 'red' title 'before', "
-        "'timeseries-after.csv' using 2:3 with lines lc 'blue' title 'after'\n",
+        "set key outside bottom center horizontal\n"
+        "plot 'timeseries-before.csv' using 38:39 with lines lw 4 lc 'gray70' title 'desired', "
+        "'' using 2:3 with lines lw 1.5 lc 'red' title 'before', "
+        "'timeseries-after.csv' using 2:3 with lines lw 1.5 lc 'blue' title 'after'\n",
         "plan-before-after", 700, 600);
     add("set title '‖e_L‖ (first scenario)'\nset xlabel 't (s)'\nset ylabel '‖e_L‖ (m)'\n"
         "plot 'timeseries-before.csv' using 1:(sqrt($17**2+$18**2+$19**2)) with lines lc 'red' "
