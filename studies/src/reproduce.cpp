@@ -295,7 +295,7 @@ CaseVerdict case_verdict(const PaperCase& paper, const CaseResult& c, const Verd
   v.within_tolerance = v.deviations_on.empty() && !c.limits_on.diverged;
 
   std::ostringstream os;
-  os << v.label << ". Limits on: " << v.status_on << "; limits off: " << v.status_off << ". ";
+  os << v.label << " — limits on: " << v.status_on << "; limits off: " << v.status_off << ". ";
   os << "Seconds saturated with limits on: τ_u " << fmt_num(v.saturated_on_s[0]) << ", τ_q "
      << fmt_num(v.saturated_on_s[1]) << ", τ_r " << fmt_num(v.saturated_on_s[2]) << ". ";
   if (v.lost_with_limits) {
