@@ -165,7 +165,7 @@ TEST_P(TuningMethods, LowersTheCostFromAPoorStartOnQvLinear) {
   const TuneResult r = tune(cases, sp, o);
   EXPECT_DOUBLE_EQ(r.start_cost, cost(cases, sp, start_point(cases, sp)));
   EXPECT_LT(r.final_cost, 0.85 * r.start_cost) << r.termination;
-  EXPECT_LE(r.evaluations, o.budget + 2);  // ceres may finish its current iteration
+  EXPECT_LE(r.evaluations, o.budget);
   ASSERT_EQ(r.history_cost.size(), static_cast<std::size_t>(r.evaluations));
   // The reported best is reproducible and is what the returned gains give.
   EXPECT_DOUBLE_EQ(cost(cases, sp, r.final_params), r.final_cost);

@@ -97,6 +97,10 @@ class RunCost : public ceres::CostFunction {
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
+    // Past the budget every evaluation fails: Ceres rejects the step and the callback ends the
+    // solve (a bounded LM iteration may evaluate several times: its projected line search
+    // evaluates gradients too).
+    if (obj_.exhausted()) return false;
     const auto& sp = obj_.space().free;
     const std::size_t n = sp.size();
     std::vector<double> y(parameters[0], parameters[0] + n), x(n);
@@ -166,9 +170,10 @@ StartResult ceres_search(Objective& obj, const std::vector<double>& x0) {
   ceres::Solve(o, &problem, &summary);
   out.ceres_start_cost = summary.initial_cost;
   out.ceres_final_cost = summary.final_cost;
-  if (summary.termination_type == ceres::USER_SUCCESS) {
-    out.termination = "evaluation budget reached (ceres, " +
-                      std::to_string(summary.iterations.size()) + " iterations)";
+  if (summary.termination_type == ceres::USER_SUCCESS || obj.exhausted()) {
+    out.termination = std::string(obj.out_of_time() ? "wall-time" : "evaluation") +
+                      " budget reached (ceres, " + std::to_string(summary.iterations.size()) +
+                      " iterations)";
   } else {
     out.termination = std::string("ceres ") +
                       ceres::TerminationTypeToString(summary.termination_type) + ": " +
