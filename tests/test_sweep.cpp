@@ -358,3 +358,32 @@ TEST(SweepReport, SentencesFiguresAndUnfinishedDir) {
   run_sweep(cfg, o);
   EXPECT_NE(input_error([&] { read_sweep(du); }).find("resume"), std::string::npos);
 }
+
+TEST(SweepRetune, TunesEachPointAndRefusesAFreeCg) {
+  if (!retune_available()) GTEST_SKIP() << "built without the tuning library";
+  SweepConfig cfg = small_config();
+  cfg.retune = RetuneSettings{data("spaces/gains-and-cg.yaml"), 10, "nlopt:LN_BOBYQA", 1};
+  const std::string msg = input_error([&] { load_inputs(cfg); });
+  EXPECT_NE(msg.find("x_g"), std::string::npos) << msg;
+  cfg.retune->space_file = data("spaces/gains-qv.yaml");
+  const SweepInputs in = load_inputs(cfg);
+  const std::size_t row = 4 * 2;  // point 4 = (x_g 0, z_g 0.15), QV
+  const RowResult tuned = run_row(cfg, in, row);
+  SweepConfig plain = cfg;
+  plain.retune.reset();
+  const RowResult untuned = run_row(plain, load_inputs(plain), row);
+  ASSERT_TRUE(tuned.tuned);
+  EXPECT_FALSE(untuned.tuned);
+  EXPECT_EQ(tuned.tuned_gains.size(), kGainInfo.size());
+  EXPECT_LE(tuned.tune_evaluations, 10);
+  EXPECT_LE(tuned.tune_final_cost, tuned.tune_start_cost);
+  // The tuner starts from the base gains and reports the gains it scored, which moved.
+  std::vector<double> start;
+  for (std::size_t i = 0; i < kGainInfo.size(); ++i)
+    start.push_back(gain_ref(in.base[0].gains.gains, static_cast<int>(i)));
+  EXPECT_NE(tuned.tuned_gains, start);
+  if (tuned.tune_final_cost < tuned.tune_start_cost) {
+    EXPECT_NE(tuned.indices, untuned.indices);
+  }
+  EXPECT_EQ(run_row(cfg, in, row).indices, tuned.indices);  // deterministic
+}

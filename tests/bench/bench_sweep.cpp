@@ -4,6 +4,7 @@
 // Run: ./build/tests/bench/bench_sweep --benchmark_filter=NoLimits
 #include <benchmark/benchmark.h>
 
+#include <ctime>
 #include <filesystem>
 
 #include "auvdx/studies/sweep.hpp"
@@ -24,6 +25,15 @@ SweepConfig complex_grid(bool no_limits) {
   return cfg;
 }
 
+// CPU time of the whole process (every thread), s: with other jobs on the machine, the wall
+// time of 2 threads says little, but equal process CPU at 1 and 2 threads shows that the
+// parallel sweep adds no work (the speed-up is then bounded by the free cores only).
+double process_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 void run(benchmark::State& state, bool no_limits) {
   const SweepConfig cfg = complex_grid(no_limits);
   const std::string dir = (fs::temp_directory_path() / "auvdx-bench-sweep").string();
@@ -36,9 +46,13 @@ void run(benchmark::State& state, bool no_limits) {
     o.jobs = static_cast<int>(state.range(0));
     o.show_progress = false;
     o.handle_signals = false;
+    const double cpu0 = process_cpu_s();
     const SweepOutcome r = run_sweep(cfg, o);
+    const double cpu = process_cpu_s() - cpu0;
     benchmark::DoNotOptimize(r.rows_computed);
     state.counters["runs"] = static_cast<double>(r.rows_computed);
+    state.counters["process_cpu_s"] = cpu;
+    state.counters["cpu_ms_per_run"] = 1e3 * cpu / static_cast<double>(r.rows_computed);
   }
   fs::remove_all(dir);
 }
