@@ -97,18 +97,27 @@ class RunCost : public ceres::CostFunction {
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
-    // Past the budget every evaluation fails: Ceres rejects the step and the callback ends the
-    // solve (a bounded LM iteration may evaluate several times: its projected line search
-    // evaluates gradients too).
-    if (obj_.exhausted()) return false;
     const auto& sp = obj_.space().free;
     const std::size_t n = sp.size();
+    const bool want_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
+    if (obj_.exhausted()) {
+      // Past the budget: a trial step fails (Ceres rejects it and the callback ends the solve);
+      // the Jacobian at the point just evaluated is answered from that evaluation with zero
+      // derivatives, so no further simulation runs (a bounded LM iteration may evaluate several
+      // times: its projected line search evaluates gradients too).
+      const bool same = want_jacobian && last_y_.size() == n &&
+                        std::equal(last_y_.begin(), last_y_.end(), parameters[0]);
+      if (!same) return false;
+      std::copy(last_r_.begin(), last_r_.end(), residuals);
+      std::fill(jacobians[0], jacobians[0] + last_r_.size() * n, 0.0);
+      return true;
+    }
     std::vector<double> y(parameters[0], parameters[0] + n), x(n);
     for (std::size_t i = 0; i < n; ++i) {
       x[i] = std::clamp(sp[i].log ? std::exp(y[i]) : y[i], sp[i].lo, sp[i].hi);
     }
     std::vector<CaseCost> cc;
-    if (jacobians != nullptr && jacobians[0] != nullptr) {
+    if (want_jacobian) {
       residuals_with_jacobian(obj_.cases(), obj_.space(), y, true, residuals, jacobians[0], cc,
                               obj_.parallel());
       ++*jacobians_;
@@ -116,12 +125,16 @@ class RunCost : public ceres::CostFunction {
       residuals_double(obj_.cases(), obj_.space(), x, residuals, cc, obj_.parallel());
     }
     obj_.record(x, aggregate(obj_.space(), cc));
+    last_y_ = y;
+    last_r_.assign(residuals, residuals + num_residuals());
     return true;
   }
 
  private:
   Objective& obj_;
   long* jacobians_;
+  // The last evaluation (Ceres evaluates serially: num_threads = 1).
+  mutable std::vector<double> last_y_, last_r_;
 };
 
 class BudgetCallback : public ceres::IterationCallback {
