@@ -251,7 +251,7 @@ void register_tune(CLI::App& app) {
       "             --scenario data/scenarios/qv-complex-2.yaml --space data/spaces/gains-qv.yaml "
       "\\\n"
       "             --method ceres --budget 40 --out out/tune-ceres\n"
-      "  auvdx tune --scenario data/scenarios/remus-lawnmower.yaml --space "
+      "  auvdx tune --scenario data/scenarios/remus-complex.yaml --space "
       "data/spaces/remus-gains.yaml \\\n"
       "             --method heuristic --budget 300 --out out/remus\n"
       "  auvdx tune --scenario data/scenarios/qv-linear.yaml --space data/spaces/gains-and-cg.yaml "
@@ -275,7 +275,9 @@ void register_tune(CLI::App& app) {
       ->check(CLI::Range(1L, 100000000L));
   sub->add_option("--wall", opt->wall_s, "Wall-time limit per start in s (0 = none)")
       ->check(CLI::Range(0.0, 1e7));
-  sub->add_option("--starts", opt->starts, "Multi-start: number of starts (start 1 = --gains)")
+  sub->add_option(
+         "--starts", opt->starts,
+         "Multi-start: number of starts (the first from --gains, the others random in the box)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
   sub->add_option("--seed", opt->seed, "Seed (random starts, stochastic NLopt algorithms)")
