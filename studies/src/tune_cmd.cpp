@@ -275,9 +275,9 @@ void register_tune(CLI::App& app) {
       ->check(CLI::Range(1L, 100000000L));
   sub->add_option("--wall", opt->wall_s, "Wall-time limit per start in s (0 = none)")
       ->check(CLI::Range(0.0, 1e7));
-  sub->add_option(
-         "--starts", opt->starts,
-         "Multi-start: number of starts (the first from --gains, the others random in the box)")
+  sub->add_option("--starts", opt->starts,
+                  "Multi-start: number of starts (the first from --gains, the others random\n"
+                  "in the box)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
   sub->add_option("--seed", opt->seed, "Seed (random starts, stochastic NLopt algorithms)")
