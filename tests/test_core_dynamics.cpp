@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "auvdx/core/controller.hpp"
+#include "auvdx/core/exogenous.hpp"
 #include "auvdx/core/integrator.hpp"
 #include "test_support.hpp"
 
@@ -143,8 +144,9 @@ TEST(VirtualCommands, ExactDerivativeMatchesFiniteDifferencesAlongARun) {
             << scenario << " t = " << sm.t << " component " << i << " exact " << ex[i] << " fd "
             << fd[i];
       }
-      // The recorded μ is the value of the same function.
-      EXPECT_DOUBLE_EQ(exact.mu_u.v, sm.mu[0]);
+      // The recorded μ is the value of the same function (the run's exogenous inputs are
+      // advanced by rotations between exact anchors: equal to a few ulps).
+      EXPECT_NEAR(exact.mu_u.v, sm.mu[0], 1e-12 * std::max(1.0, std::abs(sm.mu[0])));
       ++checked;
     }
     EXPECT_GE(checked, 10);
@@ -247,6 +249,40 @@ TEST(Metrics, LinearCasesSettleWithinThePapersTimes) {
   ASSERT_TRUE(r.indices.settling_s[0].has_value());
   EXPECT_GT(*r.indices.settling_s[0], 10.0);
   EXPECT_LT(*r.indices.settling_s[0], 150.0);
+}
+
+}  // namespace
+}  // namespace auvdx
+
+namespace auvdx {
+namespace {
+
+TEST(Exogenous, StageValuesMatchDirectEvaluationOverALongRun) {
+  // The run-time evaluator (rotations between exact anchors) against Trajectory::eval and
+  // Disturbance::eval at every stage time of a 300-s run.
+  const RunSetup s = test::setup("qv-complex-1.yaml");
+  const double h = s.scenario.time_step_s;
+  Exogenous exo(s.scenario, h);
+  double worst = 0.0;
+  for (long k = 0; k <= 6000; ++k) {
+    const double tk = static_cast<double>(k) * h;
+    exo.set_base(tk);
+    for (int stage = 0; stage < 3; ++stage) {
+      const double t = tk + Exogenous::kStageOffset[stage] * h;
+      EXPECT_EQ(exo.stage_of(t), stage);
+      ReferencePoint a;
+      Vec5d fa;
+      exo.eval(stage, a, fa);
+      const ReferencePoint b = s.scenario.trajectory.eval(t);
+      const Vec5d fb = s.scenario.disturbance.eval(t);
+      worst = std::max({worst, (a.p - b.p).cwiseAbs().maxCoeff(),
+                        (a.dp - b.dp).cwiseAbs().maxCoeff(), (a.ddp - b.ddp).cwiseAbs().maxCoeff(),
+                        (a.dddp - b.dddp).cwiseAbs().maxCoeff(), (fa - fb).cwiseAbs().maxCoeff()});
+    }
+  }
+  EXPECT_LT(worst, 1e-11);
+  // A time off the grid is recognised as such.
+  EXPECT_EQ(exo.stage_of(exo.base() + 0.3 * h), -1);
 }
 
 }  // namespace

@@ -2,42 +2,68 @@
 
 #include <cmath>
 
+#include "auvdx/core/errors.hpp"
+
 namespace auvdx {
 
 Exogenous::Exogenous(const Scenario& sc, double h) : h_(h), scale_(sc.disturbance.scale) {
   auto add = [&](int signal, const Signal& s) {
+    if (s.polynomial.size() > static_cast<std::size_t>(kMaxPolyTerms)) {
+      throw InputError(sc.file, "polynomial",
+                       "at most " + std::to_string(kMaxPolyTerms) + " coefficients allowed");
+    }
     std::vector<double> c = s.polynomial;
     const int orders = signal < 3 ? 4 : 1;
     for (int d = 0; d < orders; ++d) {
-      poly_[signal][d] = c;
+      Poly& p = poly_[signal];
+      p.n[d] = static_cast<int>(c.size());
+      for (std::size_t k = 0; k < c.size(); ++k) p.c[d][k] = c[k];
       // Differentiate: c'_k = (k + 1) c_{k+1}.
       std::vector<double> next;
       for (std::size_t k = 1; k < c.size(); ++k) next.push_back(static_cast<double>(k) * c[k]);
       c = next;
     }
     for (const Sinusoid& sn : s.sinusoids) {
-      Term t{signal, sn.amplitude, sn.omega_rad_s, {}, {}};
+      Term t{signal, sn.amplitude, sn.omega_rad_s, sn.phase_rad, {}, {}, 0.0, 0.0};
       for (int k = 0; k < 3; ++k) {
         t.rot_c[k] = std::cos(sn.omega_rad_s * kStageOffset[k] * h);
         t.rot_s[k] = std::sin(sn.omega_rad_s * kStageOffset[k] * h);
       }
+      t.step_c = std::cos(sn.omega_rad_s * h);
+      t.step_s = std::sin(sn.omega_rad_s * h);
       terms_.push_back(t);
-      phase0_.push_back(sn.phase_rad);
     }
   };
   for (int i = 0; i < 3; ++i) add(i, sc.trajectory.axis[i]);
   for (int i = 0; i < 5; ++i) add(3 + i, sc.disturbance.channel[i]);
   sin_.resize(terms_.size());
   cos_.resize(terms_.size());
-  set_base(0.0);
+  anchor(0.0);
+}
+
+void Exogenous::anchor(double t_k) {
+  base_ = t_k;
+  since_anchor_ = 0;
+  for (std::size_t j = 0; j < terms_.size(); ++j) {
+    const double a = terms_[j].omega * t_k + terms_[j].phase;
+    sin_[j] = std::sin(a);
+    cos_[j] = std::cos(a);
+  }
 }
 
 void Exogenous::set_base(double t_k) {
+  const bool next_step = std::abs(t_k - (base_ + h_)) < 1e-9 * h_;
+  if (!next_step || ++since_anchor_ >= kAnchorSteps) {
+    anchor(t_k);
+    return;
+  }
   base_ = t_k;
   for (std::size_t j = 0; j < terms_.size(); ++j) {
-    const double a = terms_[j].omega * t_k + phase0_[j];
-    sin_[j] = std::sin(a);
-    cos_[j] = std::cos(a);
+    const Term& tm = terms_[j];
+    const double s = sin_[j] * tm.step_c + cos_[j] * tm.step_s;
+    const double c = cos_[j] * tm.step_c - sin_[j] * tm.step_s;
+    sin_[j] = s;
+    cos_[j] = c;
   }
 }
 
@@ -51,18 +77,20 @@ int Exogenous::stage_of(double t) const {
 
 void Exogenous::eval(int stage, ReferencePoint& ref, Vec5d& f) const {
   const double t = base_ + kStageOffset[stage] * h_;
-  std::array<std::array<double, 4>, 3> axis{};
-  std::array<double, 5> dist{};
-  // Polynomial parts by Horner's scheme (value and, for the trajectory, three derivatives).
-  auto horner = [t](const std::vector<double>& c) {
+  auto horner = [t](const std::array<double, kMaxPolyTerms>& c, int n) {
     double v = 0.0;
-    for (auto it = c.rbegin(); it != c.rend(); ++it) v = v * t + *it;
+    for (int k = n - 1; k >= 0; --k) v = v * t + c[k];
     return v;
   };
   for (int i = 0; i < 3; ++i) {
-    for (int d = 0; d < 4; ++d) axis[i][d] = horner(poly_[i][d]);
+    const Poly& p = poly_[i];
+    ref.p[i] = horner(p.c[0], p.n[0]);
+    ref.dp[i] = horner(p.c[1], p.n[1]);
+    ref.ddp[i] = horner(p.c[2], p.n[2]);
+    ref.dddp[i] = horner(p.c[3], p.n[3]);
   }
-  for (int i = 0; i < 5; ++i) dist[i] = horner(poly_[3 + i][0]);
+  std::array<double, 5> dist;
+  for (int i = 0; i < 5; ++i) dist[i] = horner(poly_[3 + i].c[0], poly_[3 + i].n[0]);
   for (std::size_t j = 0; j < terms_.size(); ++j) {
     const Term& tm = terms_[j];
     const double s = sin_[j] * tm.rot_c[stage] + cos_[j] * tm.rot_s[stage];
@@ -72,17 +100,11 @@ void Exogenous::eval(int stage, ReferencePoint& ref, Vec5d& f) const {
     }
     const double c = cos_[j] * tm.rot_c[stage] - sin_[j] * tm.rot_s[stage];
     const double w = tm.omega, A = tm.amplitude;
-    std::array<double, 4>& o = axis[tm.signal];
-    o[0] += A * s;
-    o[1] += A * w * c;
-    o[2] -= A * w * w * s;
-    o[3] -= A * w * w * w * c;
-  }
-  for (int i = 0; i < 3; ++i) {
-    ref.p[i] = axis[i][0];
-    ref.dp[i] = axis[i][1];
-    ref.ddp[i] = axis[i][2];
-    ref.dddp[i] = axis[i][3];
+    const int a = tm.signal;
+    ref.p[a] += A * s;
+    ref.dp[a] += A * w * c;
+    ref.ddp[a] -= A * w * w * s;
+    ref.dddp[a] -= A * w * w * w * c;
   }
   for (int i = 0; i < 5; ++i) f[i] = scale_ * dist[i];
 }

@@ -3,10 +3,10 @@
 /// The time-only inputs of a run — reference trajectory p_d(t) with three derivatives and the
 /// disturbance f(t) — evaluated at the integrator's stage times t_k + {0, ½, ¾}Δt.
 ///
-/// Every sinusoid is evaluated exactly (sincos) once per step at t_k; its values at the other
-/// two stages follow by the angle-addition formula with rotations precomputed per run. This
-/// is exact to rounding (re-anchored every step, no recurrence drift) and replaces three
-/// libm calls per sinusoid and step by one.
+/// Every sinusoid's (sin, cos) at t_k is advanced from t_{k−1} by a rotation through ωΔt and
+/// re-anchored exactly (sincos) every kAnchorSteps steps; its values at the other two stages
+/// follow by the angle-addition formula with rotations precomputed per run. The drift between
+/// anchors is a few ulps (≈1e-14 relative), and no libm call is made on most steps.
 #include <array>
 #include <vector>
 
@@ -17,10 +17,13 @@ namespace auvdx {
 class Exogenous {
  public:
   static constexpr std::array<double, 3> kStageOffset{0.0, 0.5, 0.75};
+  static constexpr int kAnchorSteps = 64;
+  static constexpr int kMaxPolyTerms = 9;
 
   Exogenous(const Scenario& sc, double h);
 
-  /// Anchors the step at t_k (one sincos per sinusoid).
+  /// Starts the step at t_k: a rotation from the previous step when t_k is the next grid
+  /// point, an exact evaluation otherwise (and every kAnchorSteps steps).
   void set_base(double t_k);
   double base() const { return base_; }
   /// Stage index of time t within the current step (0, 1 or 2); −1 if t is not a stage time.
@@ -31,15 +34,20 @@ class Exogenous {
  private:
   struct Term {
     int signal;  ///< 0..2 trajectory axes x, y, z; 3..7 disturbance channels u..r
-    double amplitude, omega;
+    double amplitude, omega, phase;
     std::array<double, 3> rot_c, rot_s;  ///< cos/sin of ω·offset·h per stage
+    double step_c, step_s;               ///< cos/sin of ω·h
   };
+  /// c[order][k]: coefficient of t^k in the order-th derivative; n[order] terms.
+  struct Poly {
+    std::array<std::array<double, kMaxPolyTerms>, 4> c{};
+    std::array<int, 4> n{};
+  };
+  void anchor(double t_k);
   std::vector<Term> terms_;
-  std::vector<double> phase0_;  ///< phase of each term
   std::vector<double> sin_, cos_;
-  /// Polynomial coefficients per signal and derivative order: poly_[signal][order][k] is the
-  /// coefficient of t^k in the order-th derivative (orders 1–3 only for trajectory axes).
-  std::array<std::array<std::vector<double>, 4>, 8> poly_;
+  std::array<Poly, 8> poly_;
+  int since_anchor_ = 0;
   double h_, base_ = 0.0, scale_ = 1.0;
 };
 
