@@ -12,7 +12,7 @@ target_include_directories(auvdx_studies PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(auvdx_studies
   PUBLIC auvdx::core TBB::tbb nlohmann_json::nlohmann_json CLI11::CLI11
-  PRIVATE auvdx_warnings)
+  PRIVATE yaml-cpp auvdx_warnings)
 if(TARGET auvdx::tuning)
   target_link_libraries(auvdx_studies PUBLIC auvdx::tuning)
 endif()

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -37,8 +38,13 @@ bool run_gnuplot(const std::string& script, const std::string& workdir, std::str
     if (error) *error = "gnuplot not found on PATH (install Debian package gnuplot-nox)";
     return false;
   }
-  const std::string script_path =
-      (fs::path(workdir) / (".plot." + std::to_string(::getpid()) + ".gp")).string();
+  // Absolute paths: the command changes into the directory before running gnuplot. The
+  // script name is unique per process and call, so threads may render into one directory.
+  static std::atomic<long> counter{0};
+  const std::string wd = fs::absolute(workdir).string();
+  const std::string script_path = (fs::path(wd) / (".plot." + std::to_string(::getpid()) + "." +
+                                                   std::to_string(counter.fetch_add(1)) + ".gp"))
+                                      .string();
   {
     std::ofstream out(script_path);
     out << script;
