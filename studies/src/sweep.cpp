@@ -861,7 +861,8 @@ SweepOutcome run_sweep(const SweepConfig& cfg, const SweepRunOptions& opt) {
     SignalGuard signals(opt.handle_signals);
     std::atomic<long> started{0};
     std::atomic<bool> budget_hit{false};
-    Progress progress("sweep", static_cast<long>(pending.size()));
+    std::optional<Progress> progress;  // stderr, with the time left (on a terminal)
+    if (opt.show_progress) progress.emplace("sweep", static_cast<long>(pending.size()));
     if (opt.show_progress) {
       std::fprintf(stderr,
                    "sweep: %zu points x %zu controllers = %zu runs; %zu resumed, %zu to run\n", np,
@@ -898,12 +899,12 @@ SweepOutcome run_sweep(const SweepConfig& cfg, const SweepRunOptions& opt) {
                               done[row] = 1;
                               ++out.rows_computed;
                             }
-                            if (opt.show_progress) progress.advance();
+                            if (progress) progress->advance();
                             if (opt.on_row_done) opt.on_row_done(row);
                           }
                         });
     });
-    if (opt.show_progress) progress.finish();
+    if (progress) progress->finish();
     if (failure) std::rethrow_exception(failure);
     out.interrupted_by_signal = g_stop_requested.load();
   }
