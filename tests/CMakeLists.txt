@@ -4,17 +4,17 @@ include(GoogleTest)
 # One helper for every suite: links the aliases the way an outside user would.
 # auvdx_add_test(name src...) links auvdx::studies (and through it core and tuning);
 # auvdx_add_core_test(name src...) links auvdx::core only.
-function(auvdx_add_test name)
+function(auvdx_add_suite name library)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE auvdx::studies GTest::gtest_main auvdx_warnings)
+  target_link_libraries(${name} PRIVATE ${library} GTest::gtest_main auvdx_warnings)
   target_compile_definitions(${name} PRIVATE AUVDX_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
+function(auvdx_add_test name)
+  auvdx_add_suite(${name} auvdx::studies ${ARGN})
+endfunction()
 function(auvdx_add_core_test name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE auvdx::core GTest::gtest_main auvdx_warnings)
-  target_compile_definitions(${name} PRIVATE AUVDX_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  auvdx_add_suite(${name} auvdx::core ${ARGN})
 endfunction()
 
 if(AUVDX_BUILD_BENCHMARKS)
