@@ -10,7 +10,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -154,11 +153,17 @@ TEST(Reproduce, CsvHasEveryIndexForEveryCaseAndBothLimitSettings) {
 }
 
 std::vector<std::string> html_refs(const std::string& html) {
+  // Every src="…" and href="…" attribute value (no std::regex: GCC 12 warns inside it at -O2
+  // with the sanitizers).
   std::vector<std::string> refs;
-  const std::regex re("(?:src|href)=\"([^\"]+)\"");
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), re); it != std::sregex_iterator();
-       ++it)
-    refs.push_back((*it)[1]);
+  for (const std::string attr : {"src=\"", "href=\""}) {
+    for (std::size_t at = html.find(attr); at != std::string::npos; at = html.find(attr, at)) {
+      at += attr.size();
+      const std::size_t end = html.find('"', at);
+      if (end == std::string::npos) break;
+      refs.push_back(html.substr(at, end - at));
+    }
+  }
   return refs;
 }
 
