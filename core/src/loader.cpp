@@ -216,6 +216,11 @@ Scenario read_scenario(Reader& r, const std::string& base_dir) {
     sc.nominal.sign = n->number("sign", -1, 1, 1.0);
     if (sc.nominal.sign != 1.0 && sc.nominal.sign != -1.0) n->fail("sign", "allowed: 1 or -1");
     sc.nominal.seed = static_cast<std::uint64_t>(n->number("seed", 0, 4294967295.0, 1.0));
+    if (n->has("bound_W")) {
+      sc.nominal.bound_W = n->number("bound_W", 0.0, 10.0);
+    } else {
+      n->accept("bound_W");
+    }
     n->finish();
   }
   sc.actuator_limits = r.boolean("actuator_limits", true);

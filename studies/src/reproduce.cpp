@@ -609,43 +609,6 @@ bool ReadingOverrides::any() const {
   return nominal_error_W || nominal_sign || bound_W || nominal_random_seed || anti_windup || limits;
 }
 
-namespace {
-
-/// One double run like auvdx::run(), but with the robust-term bounds p̃ = W_b|p̂| of the
-/// controller's model replaced (the same fields make_nominal fills from W).
-RunResult run_with_bound(const RunSetup& setup, std::optional<double> bound_W, bool keep) {
-  if (!bound_W) return run(setup, keep);
-  ClosedLoop<double> cl = make_closed_loop<double>(setup);
-  NominalModel<double>& n = cl.nominal;
-  const double W = *bound_W;
-  const Model<double>& m = n.md;
-  n.W = W;
-  n.t_m = W * std::abs(m.m);
-  n.t_m11 = W * std::abs(m.m11);
-  n.t_m22 = W * std::abs(m.m22);
-  n.t_m33 = W * std::abs(m.m33);
-  n.t_m14 = W * std::abs(m.m14);
-  n.t_m25 = W * std::abs(m.m25);
-  n.t_m34 = W * std::abs(m.m34);
-  n.t_N1 = W * std::abs(n.N1);
-  n.t_N4 = W * std::abs(n.N4);
-  n.t_N5 = W * std::abs(n.N5);
-  n.t_weight = W * std::abs(m.weight);
-  const double dt = setup.scenario.time_step_s;
-  const long samples = static_cast<long>(std::llround(setup.scenario.duration_s / dt)) + 1;
-  MetricsAccumulator acc(dt, samples);
-  RunResult res;
-  if (keep) res.timeseries.reserve(samples);
-  res.status = simulate(cl, [&](const Sample<double>& x) {
-    acc(x);
-    if (keep) res.timeseries.push_back(x);
-  });
-  res.indices = acc.finish();
-  return res;
-}
-
-}  // namespace
-
 std::string ReadingOverrides::describe() const {
   std::vector<std::string> parts;
   if (nominal_error_W) parts.push_back("nominal error W = " + fmt_num(*nominal_error_W));
@@ -721,6 +684,7 @@ Reproduction run_reproduction(const ReproduceOptions& o) {
       sc.nominal.seed = *ro.nominal_random_seed;
     }
     if (ro.anti_windup) sc.anti_windup = true;
+    if (ro.bound_W) sc.nominal.bound_W = *ro.bound_W;
     for (bool no_limits : {false, true}) {
       RunOverrides ov;
       ov.no_limits = no_limits;
@@ -736,7 +700,7 @@ Reproduction run_reproduction(const ReproduceOptions& o) {
     tbb::task_arena arena(o.jobs > 0 ? o.jobs : tbb::task_arena::automatic);
     arena.execute([&] {
       tbb::parallel_for(std::size_t{0}, setups.size(), [&](std::size_t i) {
-        results[i] = run_with_bound(setups[i], o.reading.bound_W, o.keep_series);
+        results[i] = run(setups[i], o.keep_series);
         if (progress) progress->advance();
       });
     });

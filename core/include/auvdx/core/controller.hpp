@@ -12,6 +12,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 
 #include "auvdx/core/gains.hpp"
 #include "auvdx/core/scalar.hpp"
@@ -30,6 +31,9 @@ struct NominalSettings {
   Rule rule = Rule::kScale;
   double sign = 1.0;       ///< kScale: p̂ = (1 + sign·W) p for every inertial/damping parameter
   std::uint64_t seed = 1;  ///< kRandom: p̂ = (1 + W s_i) p, s_i uniform in [−1, 1], per parameter
+  /// Bound used for p̃ = W_b|p̂| in the robust gains Π_i; unset: W_b = error_W. Lets the
+  /// robust term be studied apart from the model error it is meant to cover.
+  std::optional<double> bound_W;
 };
 
 /// Per-parameter factors for the nominal model (deterministic for a seed).
@@ -60,7 +64,7 @@ NominalModel<T> make_nominal(const VehicleParams& p, const T& x_g, const T& z_g,
   n.N1 = m.m11;
   n.N4 = m.m44 - m.m14 * m.m14 / m.m11 - m.m34 * m.m34 / m.m33;
   n.N5 = m.m55 - m.m25 * m.m25 / m.m22;
-  n.W = T(s.error_W);
+  n.W = T(s.bound_W.value_or(s.error_W));
   n.t_m = n.W * abs(m.m);
   n.t_m11 = n.W * abs(m.m11);
   n.t_m22 = n.W * abs(m.m22);
