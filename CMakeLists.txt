@@ -16,8 +16,11 @@ find_package(yaml-cpp REQUIRED)
 add_library(auvdx_warnings INTERFACE)
 target_compile_options(auvdx_warnings INTERFACE -Wall -Wextra -Werror)
 if(AUVDX_SANITIZE)
+  # GCC 12's flow analysis gives false -Wmaybe-uninitialized reports inside libstdc++ under
+  # -fsanitize=address (std::function, std::regex); that one warning stays a warning there.
   target_compile_options(auvdx_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                                  -fno-sanitize-recover=undefined)
+                                                  -fno-sanitize-recover=undefined
+                                                  -Wno-error=maybe-uninitialized)
   target_link_options(auvdx_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 

@@ -9,5 +9,5 @@ function(auvdx_add_benchmark name)
 endfunction()
 
 auvdx_add_benchmark(bench_simulate bench_simulate.cpp)
-auvdx_add_benchmark(bench_tuning bench_tuning.cpp)
 auvdx_add_benchmark(bench_sweep bench_sweep.cpp)
+auvdx_add_benchmark(bench_tuning bench_tuning.cpp)
