@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <tbb/parallel_for.h>
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -187,6 +188,37 @@ INSTANTIATE_TEST_SUITE_P(All, TuningMethods,
                            }
                            return n;
                          });
+
+// An interrupted search (TuneOptions::stop) ends at its next evaluation and still returns the
+// best point evaluated so far, for every method.
+TEST_P(TuningMethods, StopRequestKeepsTheBestPointSoFar) {
+  RunSetup s = setup_for("qv-linear.yaml", 60);
+  make_poor(s);
+  const std::vector<RunSetup> cases{s};
+  const SearchSpace sp = small_space();
+  std::atomic<bool> stop{false};
+  TuneOptions o;
+  o.method = GetParam().method;
+  o.budget = 1000;
+  o.jobs = 1;
+  o.stop = &stop;
+  o.on_evaluation = [&stop](long evaluations, double) {
+    if (evaluations >= 8) stop.store(true);
+  };
+  const TuneResult r = tune(cases, sp, o);
+  EXPECT_NE(r.termination.find("interrupted"), std::string::npos) << r.termination;
+  EXPECT_GE(r.evaluations, 8);
+  EXPECT_LT(r.evaluations, 40);  // a batch or a Ceres iteration may finish, not the budget
+  EXPECT_LE(r.final_cost, r.start_cost);
+  EXPECT_DOUBLE_EQ(cost(cases, sp, r.final_params), r.final_cost);
+  // Stopped before it began: the start point alone, reported as such.
+  stop.store(true);
+  o.on_evaluation = nullptr;
+  const TuneResult r0 = tune(cases, sp, o);
+  EXPECT_EQ(r0.evaluations, 1);
+  EXPECT_DOUBLE_EQ(r0.final_cost, r0.start_cost);
+  EXPECT_NE(r0.termination.find("interrupted"), std::string::npos) << r0.termination;
+}
 
 TuneResult tune_with(const std::string& method, int jobs) {
   RunSetup a = setup_for("qv-linear.yaml", 30), b = setup_for("cl-linear.yaml", 30);

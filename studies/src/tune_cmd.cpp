@@ -2,6 +2,8 @@
 // several scenarios with NLopt, Ceres or the role-ranked heuristic; writes gains.yaml,
 // history.csv, summary.json and a small report (cost history, before/after trajectories).
 #include <algorithm>
+#include <atomic>
+#include <csignal>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -122,6 +124,11 @@ void write_report(const std::string& out, const tuning::SearchSpace& sp,
   if (!note.empty()) std::cerr << "auvdx tune: " << note << "\n";
 }
 
+std::atomic<bool> g_stop{false};
+extern "C" void on_tune_signal(int) {
+  g_stop.store(true);
+}
+
 void run_tune(const TuneCmdOptions& o) {
   tuning::check_method(o.method);
   const tuning::SearchSpace sp = tuning::load_space(o.space);
@@ -146,7 +153,14 @@ void run_tune(const TuneCmdOptions& o) {
   Progress progress("tune " + o.method, o.budget);
   to.show_progress = progress.enabled();
   to.on_evaluation = [&progress](long, double) { progress.advance(); };
+  // Ctrl-C / SIGTERM end the search at the next evaluation; the best point so far is written.
+  g_stop.store(false);
+  to.stop = &g_stop;
+  auto* old_int = std::signal(SIGINT, on_tune_signal);
+  auto* old_term = std::signal(SIGTERM, on_tune_signal);
   const tuning::TuneResult r = tuning::tune(cases, sp, to);
+  std::signal(SIGINT, old_int);
+  std::signal(SIGTERM, old_term);
   std::ostringstream fin;
   fin << "cost " << fmt_num(r.start_cost) << " -> " << fmt_num(r.final_cost);
   progress.finish(fin.str());
@@ -228,6 +242,11 @@ void run_tune(const TuneCmdOptions& o) {
               << " m (pass --xg/--zg to simulate)\n";
   }
   std::cout << "wrote " << o.out << "/{gains.yaml,history.csv,summary.json,report.html}\n";
+  if (g_stop.load()) {
+    throw std::runtime_error("tune interrupted after " + std::to_string(r.evaluations) +
+                             " evaluations; the best point so far is written to " + o.out +
+                             " (start again from it with --gains " + o.out + "/gains.yaml)");
+  }
 }
 }  // namespace
 

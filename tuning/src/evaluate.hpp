@@ -140,8 +140,15 @@ class Objective {
   /// Records an evaluation made elsewhere (ceres).
   void record(const std::vector<double>& x, double c);
 
-  bool exhausted() const { return evaluations_ >= budget_ || out_of_time(); }
+  bool exhausted() const { return evaluations_ >= budget_ || out_of_time() || stopped(); }
   bool out_of_time() const { return max_wall_s_ > 0 && elapsed_s() >= max_wall_s_; }
+  bool stopped() const { return opt_.stop != nullptr && opt_.stop->load(); }
+  /// Why an exhausted start ended: "interrupted", "wall-time budget reached" or
+  /// "evaluation budget reached".
+  std::string stop_reason() const {
+    if (stopped()) return "interrupted";
+    return out_of_time() ? "wall-time budget reached" : "evaluation budget reached";
+  }
   double elapsed_s() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
   }

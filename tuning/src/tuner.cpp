@@ -116,8 +116,8 @@ StartResult nlopt_search(Objective& obj, const Method& m, const std::vector<doub
   o.set_lower_bounds(std::vector<double>(n, 0.0));
   o.set_upper_bounds(std::vector<double>(n, 1.0));
   o.set_maxeval(static_cast<int>(std::min<long>(obj.remaining(), 1L << 30)));
-  if (obj.out_of_time()) {
-    out.termination = "wall-time budget reached";
+  if (obj.exhausted()) {
+    out.termination = obj.stop_reason();
     return out;
   }
   o.set_ftol_rel(1e-7);
@@ -152,15 +152,15 @@ StartResult nlopt_search(Objective& obj, const Method& m, const std::vector<doub
   try {
     out.termination = nlopt_result_name(o.optimize(u, f));
   } catch (const nlopt::forced_stop&) {
-    out.termination = obj.out_of_time() ? "wall-time budget reached" : "evaluation budget reached";
+    out.termination = obj.stop_reason();
   } catch (const nlopt::roundoff_limited&) {
     out.termination = "roundoff limited";
   } catch (const std::runtime_error& e) {
     // NLopt failure codes (e.g. an algorithm that cannot handle the setting) end this start.
     out.termination = std::string("nlopt failure: ") + e.what();
   }
-  if (obj.out_of_time() && out.termination.find("budget") == std::string::npos) {
-    out.termination = "wall-time budget reached";
+  if ((obj.out_of_time() || obj.stopped()) && out.termination.find("budget") == std::string::npos) {
+    out.termination = obj.stop_reason();
   }
   return out;
 }
@@ -232,9 +232,7 @@ StartResult heuristic_search(Objective& obj, const std::vector<double>& x0) {
       }
     }
     if (obj.exhausted()) {
-      out.termination = (obj.out_of_time() ? "wall-time budget reached after "
-                                           : "evaluation budget reached after ") +
-                        std::to_string(passes) + " pass(es)";
+      out.termination = obj.stop_reason() + " after " + std::to_string(passes) + " pass(es)";
       break;
     }
     if (f_pass - fx <= 1e-4 * std::abs(f_pass)) {
@@ -351,6 +349,11 @@ TuneResult tune(const std::vector<RunSetup>& cases, const SearchSpace& space,
   } else {
     tbb::task_arena arena(opt.jobs > 0 ? opt.jobs : tbb::task_arena::automatic);
     arena.execute([&] { detail::for_each_index(starts, true, run_start); });
+  }
+
+  // A start stopped before its first evaluation (interrupted at once) still reports its start.
+  for (int k = 0; k < starts; ++k) {
+    if (objs[k]->history_cost.empty()) (*objs[k])(x0[k]);
   }
 
   TuneResult r;

@@ -9,6 +9,7 @@
 ///  - the role-ranked heuristic ("heuristic": groups k → λ → Γ → β → φ → CG, each parameter
 ///    tuned by a 1-D log-grid search with the others fixed, passes until no improvement).
 /// Every method returns the best point it evaluated by the same scalar cost (space.hpp).
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -31,6 +32,10 @@ struct TuneOptions {
   /// Called after each evaluation with (evaluations so far in this start, best cost so far)
   /// when show_progress is set; may be called from several threads at once.
   std::function<void(long, double)> on_evaluation;
+  /// When set and true (from another thread or a signal handler), every start ends at its next
+  /// evaluation as if its budget were spent; tune() returns the best point evaluated so far
+  /// with termination "interrupted".
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct TuneResult {
