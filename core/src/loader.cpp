@@ -380,12 +380,11 @@ RunSetup make_run_setup(const Scenario& sc, const RunOverrides& ov) {
   s.actuators.anti_windup = sc.anti_windup;
   s.actuators.limit = {s.vehicle.tau_u_limit_N, s.vehicle.tau_q_limit_N_m,
                        s.vehicle.tau_r_limit_N_m};
-  VehicleParams v = s.vehicle;
-  v.x_g_m = s.x_g_m;
-  v.z_g_m = s.z_g_m;
-  check_vehicle_physics(v, ov.x_g_m || ov.z_g_m ? std::string("--xg/--zg")
-                                                : (sc.x_g_m || sc.z_g_m ? sc.file : vfile));
-  s.vehicle = v;
+  s.vehicle.x_g_m = s.x_g_m;
+  s.vehicle.z_g_m = s.z_g_m;
+  // The error names where the effective CG came from.
+  check_vehicle_physics(s.vehicle, ov.x_g_m || ov.z_g_m ? std::string("--xg/--zg")
+                                                        : (sc.x_g_m || sc.z_g_m ? sc.file : vfile));
   return s;
 }
 

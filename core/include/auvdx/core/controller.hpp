@@ -112,6 +112,25 @@ struct ControlOutput {
   std::array<T, 3> body_error;  ///< x_e, y_e, z_e of (15)–(17)
 };
 
+/// Body-frame position errors (15)–(17) from the earth-frame errors (x − x_d, y − y_d,
+/// z − z_d) and the vehicle's own attitude; S may be a scalar or a Dual.
+template <class S>
+std::array<S, 3> body_frame_errors(const S& st, const S& ct, const S& sp, const S& cp, const S& ex,
+                                   const S& ey, const S& ez) {
+  return {cp * ct * ex + sp * ct * ey - st * ez, -sp * ex + cp * ey,
+          cp * st * ex + sp * st * ey + ct * ez};
+}
+
+/// Actuator saturation |x| ≤ lim. `flag` records a command beyond the limit whether or not the
+/// limit is applied, so a run with limits off still tells how long a channel would saturate.
+template <class T>
+T saturate(const T& x, double lim, bool apply, bool& flag) {
+  const double xv = value_of(x);
+  flag = xv > lim || xv < -lim;
+  if (!apply || !flag) return x;
+  return T(xv > 0 ? lim : -lim);
+}
+
 /// Virtual commands μ = (μ_du, μ_dq, μ_dr) of (A9)–(A11) as dual numbers (value, exact time
 /// derivative), plus the body-frame errors (15)–(17).
 template <class T>
@@ -149,9 +168,7 @@ VirtualCommands<T> virtual_commands(const Gains<T>& g, const ControlInput<T>& in
   const D qd = -(zd2 * h - zd1 * hdot) / ud2;  // θ̇_d
   const D rd = (xd1 * yd2 - yd1 * xd2) / h2;   // ψ̇_d
   // (15)–(17)
-  const D xe = cp * ct * ex + sp * ct * ey - st * ez;
-  const D ye = -sp * ex + cp * ey;
-  const D ze = cp * st * ex + sp * st * ey + ct * ez;
+  const auto [xe, ye, ze] = body_frame_errors(st, ct, sp, cp, ex, ey, ez);
   const D s_te = st * ctd - ct * std_;  // sin(θ − θ_d)
   const D c_pe = cp * cpd + sp * spd;   // cos(ψ − ψ_d)
   const D s_pe = sp * cpd - cp * spd;   // sin(ψ − ψ_d)
@@ -222,14 +239,8 @@ ControlOutput<T> control(const NominalModel<T>& n, const Gains<T>& g, const Actu
              (Pi[i] + g.Gamma[i]) * tanh(out.S[i] / g.phi[i]);
   }
   // law = (τ_u, τ_ζ4, τ_r). Saturate τ_u first, then τ_q = τ_ζ4 − Ŷ14 sat(τ_u).
-  // `saturated` records a command beyond the limit whether or not limits are applied, so a
-  // run with limits off still tells how long each channel would have saturated.
   auto sat = [&](const T& x, int i, bool& flag) {
-    const double lim = act.limit[i];
-    const double xv = value_of(x);
-    flag = xv > lim || xv < -lim;
-    if (!act.limits_on || !flag) return x;
-    return T(xv > 0 ? lim : -lim);
+    return saturate(x, act.limit[i], act.limits_on, flag);
   };
   out.tau_cmd[0] = law[0];
   out.tau[0] = sat(law[0], 0, out.saturated[0]);

@@ -98,15 +98,15 @@ struct Rhs {
     if (s.controller == ControllerKind::kOpenLoop) {
       const auto ol = s.scenario.open_loop.eval(t);
       for (int i = 0; i < 3; ++i) {
-        const double lim = s.actuators.limit[i];
-        co.saturated[i] = std::abs(ol[i]) > lim;
-        const double a = s.actuators.limits_on ? std::clamp(ol[i], -lim, lim) : ol[i];
-        tau[i] = T(a);
-        co.tau[i] = T(a);
         co.tau_cmd[i] = T(ol[i]);
+        co.tau[i] =
+            saturate(co.tau_cmd[i], s.actuators.limit[i], s.actuators.limits_on, co.saturated[i]);
+        tau[i] = co.tau[i];
         co.d_int[i] = co.d_fhat[i] = co.mu[i] = co.mu_dot[i] = co.S[i] = co.zeta_e[i] = T(0.0);
       }
-      co.body_error = {T(0.0), T(0.0), T(0.0)};
+      // The errors (15)–(17) are still defined against the scenario's trajectory.
+      co.body_error = body_frame_errors(st, ct, sp, cp, T(eta[0] - T(ref.p[0])),
+                                        T(eta[1] - T(ref.p[1])), T(eta[2] - T(ref.p[2])));
       dy.template segment<6>(10).setZero();
     } else {
       ControlInput<T> in{&eta, &nu, &eta_dot, st, ct, sp, cp, &ref, y.data() + 10, y.data() + 13};
@@ -140,18 +140,7 @@ struct Rhs {
     sm.zeta[0] = nu[0] - cl.nominal.Y14 * nu[3];
     sm.zeta[1] = nu[1] - cl.nominal.Y25 * nu[4];
     sm.zeta[2] = nu[2] - cl.nominal.Y34 * nu[3];
-    if (cl.setup->controller == ControllerKind::kOpenLoop) {
-      using std::cos;
-      using std::sin;
-      // Body-frame errors (15)–(17) are still defined against the scenario's trajectory.
-      const T st = sin(eta[3]), ct = cos(eta[3]), sp = sin(eta[4]), cp = cos(eta[4]);
-      const T ex = eta[0] - T(ref.p[0]), ey = eta[1] - T(ref.p[1]), ez = eta[2] - T(ref.p[2]);
-      sm.error[0] = cp * ct * ex + sp * ct * ey - st * ez;
-      sm.error[1] = -sp * ex + cp * ey;
-      sm.error[2] = cp * st * ex + sp * st * ey + ct * ez;
-    } else {
-      for (int i = 0; i < 3; ++i) sm.error[i] = co.body_error[i];
-    }
+    for (int i = 0; i < 3; ++i) sm.error[i] = co.body_error[i];
     sm.error[3] = eta[3] - T(att.theta_d);
     const double raw = value_of(eta[4]) - att.psi_d;
     sm.error[4] = eta[4] - T(att.psi_d) + T(wrap_angle(raw) - raw);
