@@ -1,9 +1,14 @@
+find_package(TBB REQUIRED)
+
 add_library(auvdx_core
   src/errors.cpp
   src/vehicle.cpp
   src/trajectory.cpp
   src/disturbance.cpp
   src/metrics.cpp
+  src/run.cpp
+  src/binding.cpp
+  src/engine.cpp
   src/loader.cpp
   src/yaml_reader.cpp
   src/controller.cpp
@@ -12,5 +17,5 @@ add_library(auvdx::core ALIAS auvdx_core)
 target_compile_features(auvdx_core PUBLIC cxx_std_20)
 target_include_directories(auvdx_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(auvdx_core PUBLIC Eigen3::Eigen PRIVATE yaml-cpp auvdx_warnings)
+target_link_libraries(auvdx_core PUBLIC Eigen3::Eigen PRIVATE yaml-cpp TBB::tbb auvdx_warnings)
 set_target_properties(auvdx_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -31,8 +31,8 @@ void operator delete(void* p, std::size_t) noexcept {
 namespace auvdx {
 namespace {
 
-long allocations_of_run(RunSetup s, double duration_s, bool keep_timeseries) {
-  s.scenario.duration_s = duration_s;
+long allocations_of_run(RunSpec s, double duration_s, bool keep_timeseries) {
+  s = test::edit_scenario(s, [&](Scenario& sc) { sc.duration_s = duration_s; });
   const long before = g_allocations.load();
   const RunResult r = run(s, keep_timeseries);
   const long after = g_allocations.load();
@@ -42,8 +42,7 @@ long allocations_of_run(RunSetup s, double duration_s, bool keep_timeseries) {
 
 TEST(Allocation, NoHeapAllocationPerStep) {
   for (const char* scenario : {"qv-complex-1.yaml", "cl-linear.yaml"}) {
-    RunSetup s = test::setup(scenario);
-    s.actuators.limits_on = false;
+    const RunSpec s = test::without_limits(test::setup(scenario));
     for (bool ts : {false, true}) {
       const long short_run = allocations_of_run(s, 30.0, ts);
       const long long_run = allocations_of_run(s, 300.0, ts);

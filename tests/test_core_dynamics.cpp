@@ -103,10 +103,10 @@ TEST(AttitudeReference, HandComputedPoints) {
 // motion: d/ds μ(t + s, η + s J(η)ν) at s = 0, at states sampled from a closed-loop run.
 TEST(VirtualCommands, ExactDerivativeMatchesFiniteDifferencesAlongARun) {
   for (const char* scenario : {"qv-complex-1.yaml", "qv-linear.yaml", "cl-linear.yaml"}) {
-    const RunSetup s = test::setup(scenario);
+    const RunSpec s = test::setup(scenario);
     const RunResult r = run(s, true);
     ASSERT_FALSE(r.status.diverged);
-    const Gains<double>& g = s.gains.gains;
+    const Gains<double>& g = s.controller().gains.gains;
     int checked = 0;
     for (std::size_t k = 7; k < r.timeseries.size(); k += 211) {
       const Sample<double>& sm = r.timeseries[k];
@@ -116,7 +116,7 @@ TEST(VirtualCommands, ExactDerivativeMatchesFiniteDifferencesAlongARun) {
         const Vec5d eta = sm.eta + ds * eta_dot;
         const Vec5d ed = kinematics(sm.nu, std::sin(eta[3]), std::cos(eta[3]), std::sin(eta[4]),
                                     std::cos(eta[4]));
-        const ReferencePoint ref = s.scenario.trajectory.eval(sm.t + ds);
+        const ReferencePoint ref = s.scenario().trajectory.eval(sm.t + ds);
         ControlInput<double> in{&eta,
                                 &sm.nu,
                                 &ed,
@@ -181,7 +181,7 @@ TEST(Controllers, QvAndClAreIdenticalWithoutCgOffset) {
 }
 
 TEST(Controllers, NominalModelScalesInertiaAndDampingByOnePlusW) {
-  const VehicleParams p = load_vehicle(test::data("vehicles/ropos.yaml"));
+  const VehicleParams p = load_vehicle(test::data("vehicles/ropos.yaml")).params();
   NominalSettings ns;  // W = 0.2, scale rule
   const NominalModel<double> qv = make_nominal<double>(p, 0.05, 0.1, ControllerKind::kQV, ns);
   const NominalModel<double> cl = make_nominal<double>(p, 0.05, 0.1, ControllerKind::kCL, ns);
@@ -209,13 +209,12 @@ TEST(Controllers, NominalModelScalesInertiaAndDampingByOnePlusW) {
 // ---------------------------------------------------------------------------------------------
 TEST(Divergence, UnstableRunIsReportedNotNaN) {
   // Δt = 1.5 s is far beyond the stability region of the stiff closed loop with gains (28).
-  RunSetup s = test::setup("cl-linear.yaml");
-  s.scenario.time_step_s = 1.5;
-  s.actuators.limits_on = false;
+  const RunSpec s = test::edit_scenario(test::without_limits(test::setup("cl-linear.yaml")),
+                                        [](Scenario& sc) { sc.time_step_s = 1.5; });
   const RunResult r = run(s, true);
   ASSERT_TRUE(r.status.diverged);
   EXPECT_GT(r.status.diverged_at_s, 0.0);
-  EXPECT_LE(r.status.diverged_at_s, s.scenario.duration_s);
+  EXPECT_LE(r.status.diverged_at_s, s.scenario().duration_s);
   EXPECT_FALSE(r.status.reason.empty());
   for (const auto& [name, v] : r.indices.named()) EXPECT_TRUE(std::isfinite(v)) << name;
   for (const auto& sm : r.timeseries) {
@@ -234,8 +233,10 @@ TEST(Metrics, IndicesOnHandMadeSeries) {
   EXPECT_DOUBLE_EQ(ix.std[1], 2.0);  // population std
   EXPECT_DOUBLE_EQ(ix.miac[0], 20.0);
   EXPECT_DOUBLE_EQ(ix.miac[1], 20.0);
-  EXPECT_DOUBLE_EQ(ix.saturated_s[0], 1.0);
-  EXPECT_DOUBLE_EQ(ix.saturated_s[1], 0.5);
+  // Saturation time counts intervals: [0, 0.5) starts saturated on τ_u; the last sample
+  // starts no interval of the run.
+  EXPECT_DOUBLE_EQ(ix.saturated_s[0], 0.5);
+  EXPECT_DOUBLE_EQ(ix.saturated_s[1], 0.0);
   EXPECT_DOUBLE_EQ(ix.rms_e_L, std::sqrt(5.0));
   EXPECT_DOUBLE_EQ(ix.rms_e_A, 0.1);
   EXPECT_DOUBLE_EQ(ix.mean_K, 5.0);
@@ -260,9 +261,9 @@ namespace {
 TEST(Exogenous, StageValuesMatchDirectEvaluationOverALongRun) {
   // The run-time evaluator (rotations between exact anchors) against Trajectory::eval and
   // Disturbance::eval at every stage time of a 300-s run.
-  const RunSetup s = test::setup("qv-complex-1.yaml");
-  const double h = s.scenario.time_step_s;
-  Exogenous exo(s.scenario, h);
+  const RunSpec s = test::setup("qv-complex-1.yaml");
+  const double h = s.scenario().time_step_s;
+  Exogenous exo(s.scenario(), h);
   double worst = 0.0;
   for (long k = 0; k <= 6000; ++k) {
     const double tk = static_cast<double>(k) * h;
@@ -273,8 +274,8 @@ TEST(Exogenous, StageValuesMatchDirectEvaluationOverALongRun) {
       ReferencePoint a;
       Vec5d fa;
       exo.eval(stage, a, fa);
-      const ReferencePoint b = s.scenario.trajectory.eval(t);
-      const Vec5d fb = s.scenario.disturbance.eval(t);
+      const ReferencePoint b = s.scenario().trajectory.eval(t);
+      const Vec5d fb = s.scenario().disturbance.eval(t);
       worst = std::max({worst, (a.p - b.p).cwiseAbs().maxCoeff(),
                         (a.dp - b.dp).cwiseAbs().maxCoeff(), (a.ddp - b.ddp).cwiseAbs().maxCoeff(),
                         (a.dddp - b.dddp).cwiseAbs().maxCoeff(), (fa - fb).cwiseAbs().maxCoeff()});

@@ -50,7 +50,7 @@ class VehicleFile : public ::testing::Test {
 };
 
 TEST_F(VehicleFile, GoodFileLoads) {
-  const VehicleParams p = parse_vehicle(good, "ropos.yaml");
+  const VehicleParams p = parse_vehicle(good, "ropos.yaml").params();
   EXPECT_EQ(p.mass_kg, 2268);
   EXPECT_EQ(p.N_r, 1804);
   EXPECT_EQ(p.X_q, 0.0);
@@ -121,7 +121,7 @@ TEST_F(GainsFile, Errors) {
   bad(replace(good, "lambda1_per_s: 0.1", "lambda1_per_s: fast"), {"lambda1_per_s", {"number"}});
 }
 
-class ScenarioFile : public ::testing::Test {
+class ScenarioFileTest : public ::testing::Test {
  protected:
   std::string good = read(test::data("scenarios/qv-complex-2.yaml"));
   std::string dir = test::data("scenarios");
@@ -131,15 +131,16 @@ class ScenarioFile : public ::testing::Test {
   }
 };
 
-TEST_F(ScenarioFile, GoodFileLoads) {
-  const Scenario sc = parse_scenario(good, "s.yaml", dir);
+TEST_F(ScenarioFileTest, GoodFileLoads) {
+  const ScenarioFile f = parse_scenario(good, "s.yaml", dir);
+  const Scenario& sc = f.scenario;
   EXPECT_EQ(sc.duration_s, 300);
-  EXPECT_EQ(*sc.x_g_m, -0.1);
+  EXPECT_EQ(*f.x_g_m, -0.1);
   EXPECT_EQ(sc.trajectory.kind, "complex");
   EXPECT_EQ(sc.disturbance.channel[0].polynomial[0], 12.0);
 }
 
-TEST_F(ScenarioFile, Errors) {
+TEST_F(ScenarioFileTest, Errors) {
   bad(replace(good, "duration_s: 300", "duration_s: -3"), {"duration_s", {"(0,"}});
   bad(replace(good, "controller: qv", "controller: pid"),
       {"controller", {"'pid' is not allowed", "qv, cl, open-loop"}});
@@ -157,13 +158,13 @@ TEST_F(ScenarioFile, Errors) {
       {"timestep", {"unknown key", "time_step_s"}});
 }
 
-TEST_F(ScenarioFile, CgOverrideOutsideHullIsRejectedWhenCombined) {
-  const Scenario sc = parse_scenario(replace(good, "x_g_m: -0.1", "x_g_m: -1.5"), "s.yaml", dir);
-  expect_input_error([&] { make_run_setup(sc); }, "s.yaml",
-                     {"centre_of_gravity.x_g_m", {"length_m/2"}});
+TEST_F(ScenarioFileTest, CgOverrideOutsideHullIsRejectedWhenCombined) {
+  const ScenarioFile sc =
+      parse_scenario(replace(good, "x_g_m: -0.1", "x_g_m: -1.5"), "s.yaml", dir);
+  expect_input_error([&] { make_run(sc); }, "s.yaml", {"centre_of_gravity.x_g_m", {"length_m/2"}});
 }
 
-TEST_F(ScenarioFile, TermsTrajectoryNeedsNoNewCode) {
+TEST_F(ScenarioFileTest, TermsTrajectoryNeedsNoNewCode) {
   const std::string t = replace(
       good, R"(  kind: complex       # (24): [0.5 t + 5 sin(0.025 t), −5 cos(0.025 t), −0.1 t]
   forward_speed_m_s: 0.5
@@ -174,8 +175,8 @@ TEST_F(ScenarioFile, TermsTrajectoryNeedsNoNewCode) {
   x: {polynomial: [0, 0.5], sinusoids: [{amplitude_m: 5, omega_rad_s: 0.025, phase_rad: 0}]}
   y: {sinusoids: [{amplitude_m: 5, omega_rad_s: 0.025, phase_rad: -1.5707963267948966}]}
   z: {polynomial: [0, -0.1]})");
-  const Scenario a = parse_scenario(t, "terms.yaml", dir);
-  const Scenario b = parse_scenario(good, "complex.yaml", dir);
+  const Scenario a = parse_scenario(t, "terms.yaml", dir).scenario;
+  const Scenario b = parse_scenario(good, "complex.yaml", dir).scenario;
   for (double tt : {0.0, 50.0, 123.4}) {
     const ReferencePoint pa = a.trajectory.eval(tt), pb = b.trajectory.eval(tt);
     EXPECT_NEAR((pa.p - pb.p).norm(), 0.0, 1e-12);

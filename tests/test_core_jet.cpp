@@ -12,11 +12,11 @@ using J = ceres::Jet<double, 3>;
 
 TEST(JetRun, RealPartEqualsDoubleRun) {
   for (const char* scenario : {"qv-complex-1.yaml", "cl-linear.yaml"}) {
-    const RunSetup s = test::setup(scenario);
+    const RunSpec s = test::setup(scenario);
     const RunResult ref = run(s, true);
-    Gains<J> g = s.gains.gains.cast<J>();
+    Gains<J> g = s.controller().gains.gains.cast<J>();
     g.k_x.v[0] = 1.0;
-    const auto cl = make_closed_loop<J>(s, g, J(s.x_g_m, 1), J(s.z_g_m, 2));
+    const auto cl = make_closed_loop<J>(s, g, J(s.vehicle().x_g_m(), 1), J(s.vehicle().z_g_m(), 2));
     // Not bit-identical: Jet division computes a·(1/b) where double computes a/b, so the
     // real parts agree to rounding, amplified only by the loop's own sensitivity.
     std::size_t k = 0;
@@ -37,23 +37,23 @@ TEST(JetRun, RealPartEqualsDoubleRun) {
 
 TEST(JetRun, DerivativePartMatchesFiniteDifferences) {
   // d/dp of Σ y_e² over a 60-s QV linear run (limits off: smooth), p = k_x, x_g, z_g.
-  RunSetup s = test::setup("qv-linear.yaml");
-  s.scenario.duration_s = 60.0;
-  s.actuators.limits_on = false;
+  const RunSpec s = test::edit_scenario(test::without_limits(test::setup("qv-linear.yaml")),
+                                        [](Scenario& sc) { sc.duration_s = 60.0; });
   auto cost = [&](double kx, double xg, double zg) {
-    Gains<double> g = s.gains.gains;
+    Gains<double> g = s.controller().gains.gains;
     g.k_x = kx;
     double c = 0;
     simulate(make_closed_loop<double>(s, g, xg, zg),
              [&](const Sample<double>& sm) { c += sm.error[1] * sm.error[1]; });
     return c;
   };
-  Gains<J> g = s.gains.gains.cast<J>();
+  Gains<J> g = s.controller().gains.gains.cast<J>();
   g.k_x.v[0] = 1.0;
   J c(0.0);
-  simulate(make_closed_loop<J>(s, g, J(s.x_g_m, 1), J(s.z_g_m, 2)),
+  simulate(make_closed_loop<J>(s, g, J(s.vehicle().x_g_m(), 1), J(s.vehicle().z_g_m(), 2)),
            [&](const Sample<J>& sm) { c += sm.error[1] * sm.error[1]; });
-  const double kx = s.gains.gains.k_x, xg = s.x_g_m, zg = s.z_g_m;
+  const double kx = s.controller().gains.gains.k_x, xg = s.vehicle().x_g_m(),
+               zg = s.vehicle().z_g_m();
   const double h = 1e-5;
   const double fd[3] = {(cost(kx + h, xg, zg) - cost(kx - h, xg, zg)) / (2 * h),
                         (cost(kx, xg + h, zg) - cost(kx, xg - h, zg)) / (2 * h),

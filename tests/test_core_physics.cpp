@@ -14,7 +14,7 @@ namespace {
 class EveryVehicle : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EveryVehicle, MassMatrixIsSymmetricPositiveDefinite) {
-  const VehicleParams p = load_vehicle(GetParam());
+  const VehicleParams p = load_vehicle(GetParam()).params();
   const Eigen::Matrix<double, 5, 5> M = mass_matrix(p);
   EXPECT_EQ((M - M.transpose()).cwiseAbs().maxCoeff(), 0.0);
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 5, 5>> es(M);
@@ -26,7 +26,7 @@ TEST_P(EveryVehicle, MassMatrixIsSymmetricPositiveDefinite) {
 }
 
 TEST_P(EveryVehicle, TrueQuasiVelocityTransformDiagonalisesM) {
-  const VehicleParams p = load_vehicle(GetParam());
+  const VehicleParams p = load_vehicle(GetParam()).params();
   const Eigen::Matrix<double, 5, 5> M = mass_matrix(p);
   // Ŷ of (7) built from the true parameters (W = 0).
   NominalSettings exact;
@@ -60,7 +60,7 @@ TEST_P(EveryVehicle, TrueQuasiVelocityTransformDiagonalisesM) {
 
 TEST_P(EveryVehicle, CoriolisDoesNoWork) {
   // νᵀC°(ν) = 0: with damping and restoring off, F = −C°, so νᵀF must vanish.
-  VehicleParams p = load_vehicle(GetParam());
+  VehicleParams p = load_vehicle(GetParam()).params();
   for (const ParamInfo& info : vehicle_param_table()) {
     if (info.role == ParamRole::kDamping) p.*info.member = 0.0;
   }
@@ -85,7 +85,7 @@ struct FreeMotion {
 };
 
 FreeMotion free_motion(const std::string& vehicle_file, bool damping) {
-  VehicleParams p = load_vehicle(vehicle_file);
+  VehicleParams p = load_vehicle(vehicle_file).params();
   if (!damping) {
     for (const ParamInfo& info : vehicle_param_table()) {
       if (info.role == ParamRole::kDamping) p.*info.member = 0.0;
@@ -145,7 +145,7 @@ INSTANTIATE_TEST_SUITE_P(Bundled, EveryVehicle, ::testing::ValuesIn(test::vehicl
 
 TEST(Restoring, PitchMomentMatchesDesignNote) {
   // g4 = W (z_g sinθ + x_g cosθ); ROPOS: m14 = m z_g = 226.8 kg m (DESIGN.md).
-  const VehicleParams p = load_vehicle(test::data("vehicles/ropos.yaml"));
+  const VehicleParams p = load_vehicle(test::data("vehicles/ropos.yaml")).params();
   const Model<double> md = make_model<double>(p);
   EXPECT_NEAR(md.m14, 226.8, 1e-9);
   EXPECT_NEAR(md.m25, 113.4, 1e-9);
@@ -165,9 +165,10 @@ TEST(OpenLoop, SteadySurgeSpeedBalancesThrustAndDamping) {
   // speed of X_u u + X_|u|u u² = τ_u: u = (−725 + √(725² + 4·1000·500)) / 2000 m/s.
   RunOverrides ov;
   ov.x_g_m = 0.0;
-  RunSetup s = test::setup("ropos-open-loop.yaml", ov);
-  s.scenario.open_loop.table = {{0.0, 500.0, 0.0, 0.0}};
-  s.scenario.duration_s = 300.0;
+  const RunSpec s = test::edit_scenario(test::setup("ropos-open-loop.yaml", ov), [](Scenario& sc) {
+    sc.open_loop.table = {{0.0, 500.0, 0.0, 0.0}};
+    sc.duration_s = 300.0;
+  });
   const RunResult r = run(s, true);
   ASSERT_FALSE(r.status.diverged) << r.status.reason;
   const double u_expected = (-725.0 + std::sqrt(725.0 * 725.0 + 4.0 * 1000.0 * 500.0)) / 2000.0;
@@ -177,7 +178,7 @@ TEST(OpenLoop, SteadySurgeSpeedBalancesThrustAndDamping) {
 }
 
 TEST(OpenLoop, TimeTableIsInterpolatedAndLimited) {
-  const RunSetup s = test::setup("ropos-open-loop.yaml");
+  const RunSpec s = test::setup("ropos-open-loop.yaml");
   const RunResult r = run(s, true);
   ASSERT_FALSE(r.status.diverged) << r.status.reason;
   const auto at = [&](double t) { return r.timeseries[static_cast<std::size_t>(t / 0.05 + 0.5)]; };
@@ -189,12 +190,14 @@ TEST(OpenLoop, TimeTableIsInterpolatedAndLimited) {
   EXPECT_GT(at(150).eta[4], 0.5);
   EXPECT_LT(std::abs(at(100).eta[3]), 0.05);
   // With limits on, a command beyond |τ_r| ≤ 350 N m is clipped and counted.
-  RunSetup big = s;
-  big.scenario.open_loop.table = {{0.0, 0.0, 1112.5, 500.0}};
-  big.scenario.duration_s = 10.0;
+  const RunSpec big = test::edit_scenario(s, [](Scenario& sc) {
+    sc.open_loop.table = {{0.0, 0.0, 1112.5, 500.0}};
+    sc.duration_s = 10.0;
+  });
   const RunResult rb = run(big, true);
   EXPECT_DOUBLE_EQ(rb.timeseries.back().tau[2], 350.0);
-  EXPECT_NEAR(rb.indices.saturated_s[2], 10.05, 1e-9);
+  // Saturated throughout a 10-s run: exactly 10 s (200 intervals of 0.05 s, not 201 samples).
+  EXPECT_NEAR(rb.indices.saturated_s[2], 10.0, 1e-9);
 }
 
 }  // namespace

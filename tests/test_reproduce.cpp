@@ -218,7 +218,7 @@ TEST(Reproduce, ReadingSwitchesReachTheRuns) {
   o.keep_series = false;
   o.case_ids = {"qv-complex-1"};
   // Limits too large to bind: the limits-on run is the limits-off run, sample for sample.
-  o.reading.limits = std::array<double, 3>{1e9, 1e9, 1e9};
+  o.reading.limits = std::array<double, 3>{1e8, 1e8, 1e8};
   const Reproduction wide = run_reproduction(o);
   const CaseResult& c = wide.cases.at(0);
   for (const std::string& k : table2_index_names())

@@ -13,8 +13,21 @@ inline std::string data(const std::string& rel) {
   return std::string(AUVDX_DATA_DIR) + "/" + rel;
 }
 
-inline RunSetup setup(const std::string& scenario, const RunOverrides& ov = {}) {
-  return make_run_setup(load_scenario(data("scenarios/" + scenario)), ov);
+inline RunSpec setup(const std::string& scenario, const RunOverrides& ov = {}) {
+  return load_run(data("scenarios/" + scenario), ov);
+}
+
+/// The run with its scenario edited by `f(Scenario&)` (validated again).
+template <class F>
+RunSpec edit_scenario(const RunSpec& r, F f) {
+  Scenario s = r.scenario();
+  f(s);
+  return r.with_scenario(std::move(s));
+}
+
+/// The run with the vehicle's actuator limits only monitored, not enforced.
+inline RunSpec without_limits(const RunSpec& r) {
+  return r.with_vehicle(r.vehicle().with_limits_enforced(false));
 }
 
 /// Every vehicle file bundled in data/vehicles (invariants run on each).

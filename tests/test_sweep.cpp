@@ -93,25 +93,23 @@ TEST(SweepRange, BadRangesFailClearly) {
 }
 
 TEST(SweepParams, BindsScenarioAndVehicleNames) {
-  EXPECT_EQ(bind_param("W").target, ParamTarget::kErrorW);
-  EXPECT_EQ(bind_param("disturbance_scale").target, ParamTarget::kDisturbance);
-  EXPECT_EQ(bind_param("initial_y_m").pose_component, 1);
-  EXPECT_EQ(bind_param("X_u_Ns_per_m").target, ParamTarget::kVehicle);
-  EXPECT_EQ(bind_param("damping_linear.X_u_Ns_per_m").vehicle_field,
-            bind_param("X_u_Ns_per_m").vehicle_field);
+  EXPECT_EQ(bind_param("W").kind, ParamKind::kErrorW);
+  EXPECT_EQ(bind_param("disturbance_scale").kind, ParamKind::kDisturbanceScale);
+  EXPECT_EQ(bind_param("initial_y_m").index, 1);
+  EXPECT_EQ(bind_param("X_u_Ns_per_m").kind, ParamKind::kVehicleField);
+  EXPECT_EQ(bind_param("damping_linear.X_u_Ns_per_m").field, bind_param("X_u_Ns_per_m").field);
 
-  RunSetup s = make_run_setup(load_scenario(data("scenarios/qv-complex-1.yaml")));
-  const double x0 = s.scenario.initial_pose[0];
-  apply_param(s, bind_param("tau_r_N_m"), 500.0);
-  EXPECT_EQ(s.vehicle.tau_r_limit_N_m, 500.0);
-  EXPECT_EQ(s.actuators.limit[2], 500.0);  // what the plant actually saturates at
-  apply_param(s, bind_param("initial_x_m"), 1.5);
-  EXPECT_EQ(s.scenario.initial_pose[0], x0 + 1.5);
-  apply_param(s, bind_param("W"), 0.1);
-  EXPECT_EQ(s.scenario.nominal.error_W, 0.1);
-  apply_param(s, bind_param("x_g"), -0.2);
-  EXPECT_EQ(s.x_g_m, -0.2);
-  EXPECT_EQ(s.vehicle.x_g_m, -0.2);
+  const RunSpec base = load_run(data("scenarios/qv-complex-1.yaml"));
+  const double x0 = base.scenario().initial_pose[0];
+  const Binding b({"tau_r_N_m", "initial_x_m", "W", "x_g"}, "--param");
+  const std::vector<double> v{500.0, 1.5, 0.1, -0.2};
+  const RunSpec s = b.apply(base, v);
+  EXPECT_EQ(s.vehicle().params().tau_r_limit_N_m, 500.0);
+  EXPECT_EQ(s.vehicle().actuator_limits()[2], 500.0);  // what the plant actually saturates at
+  EXPECT_EQ(s.scenario().initial_pose[0], x0 + 1.5);
+  EXPECT_EQ(s.controller().nominal.error_W, 0.1);
+  EXPECT_EQ(s.vehicle().x_g_m(), -0.2);
+  EXPECT_EQ(base.vehicle().x_g_m(), 0.05);  // the base run is unchanged
 }
 
 TEST(SweepParams, BadNamesAndValuesFailClearly) {
@@ -245,11 +243,14 @@ TEST(SweepRun, InterruptedByBudgetTornLineAndSignalResumesIdentically) {
     app << "{\"row\":17,\"status\":\"ok\",\"diverged_at_s\":0,\"reas";
   }
 
-  // 3) a signal after 3 more rows: stops scheduling, keeps what finished.
+  // 3) a stop request (what the CLI's SIGINT handler sets) after 3 more rows: stops
+  // scheduling, keeps what finished.
   o.max_points = -1;
   long seen = 0;
+  std::atomic<bool> stop{false};
+  o.stop = StopToken(&stop);
   o.on_row_done = [&](std::size_t) {
-    if (++seen == 3) std::raise(SIGINT);
+    if (++seen == 3) stop.store(true);
   };
   r = run_sweep(cfg, o);
   EXPECT_FALSE(r.complete);
@@ -260,6 +261,7 @@ TEST(SweepRun, InterruptedByBudgetTornLineAndSignalResumesIdentically) {
 
   // 4) resume to the end: nothing finished is recomputed; result identical.
   o.on_row_done = nullptr;
+  stop.store(false);
   r = run_sweep(cfg, o);
   ASSERT_TRUE(r.complete);
   EXPECT_EQ(r.rows_resumed, after_signal);
@@ -296,7 +298,7 @@ TEST(SweepRun, DifferentCommandOnSameDirRefused) {
 
 TEST(SweepRun, CgOutsideTheHullIsAnInfeasiblePoint) {
   SweepConfig cfg = small_config();
-  const VehicleParams v = load_vehicle(data("vehicles/ropos.yaml"));
+  const VehicleParams v = load_vehicle(data("vehicles/ropos.yaml")).params();
   const double outside = 0.5 * v.length_m + 0.1;
   cfg.axes[0] = make_cg_axis("x_g", "0:" + fmt_exact(outside) + ":2");
   const SweepInputs in = load_inputs(cfg);
@@ -380,7 +382,7 @@ TEST(SweepRetune, TunesEachPointAndRefusesAFreeCg) {
   // The tuner starts from the base gains and reports the gains it scored, which moved.
   std::vector<double> start;
   for (std::size_t i = 0; i < kGainInfo.size(); ++i)
-    start.push_back(gain_ref(in.base[0].gains.gains, static_cast<int>(i)));
+    start.push_back(gain_ref(in.base[0].controller().gains.gains, static_cast<int>(i)));
   EXPECT_NE(tuned.tuned_gains, start);
   if (tuned.tune_final_cost < tuned.tune_start_cost) {
     EXPECT_NE(tuned.indices, untuned.indices);

@@ -23,22 +23,24 @@ using namespace auvdx::tuning;
 
 const std::string kData = AUVDX_DATA_DIR;
 
-RunSetup setup_for(const std::string& scenario, double duration_s, bool limits = true) {
-  Scenario sc = load_scenario(kData + "/scenarios/" + scenario);
-  sc.duration_s = duration_s;
+RunSpec setup_for(const std::string& scenario, double duration_s, bool limits = true) {
+  ScenarioFile sc = load_scenario(kData + "/scenarios/" + scenario);
+  sc.scenario.duration_s = duration_s;
   RunOverrides ov;
   ov.no_limits = !limits;
-  return make_run_setup(sc, ov);
+  return make_run(sc, ov);
 }
 
 /// A deliberately poor start: slow kinematic loop, weak sliding gains, sluggish adaptation.
-void make_poor(RunSetup& s) {
-  Gains<double>& g = s.gains.gains;
+void make_poor(RunSpec& s) {
+  ControllerConfig c = s.controller();
+  Gains<double>& g = c.gains.gains;
   g.k_x = 0.03;
   g.k_theta = 0.3;
   g.k_psi = 0.15;
   g.lambda = {0.02, 0.02, 0.02};
   g.beta = {60.0, 5.0, 60.0};
+  s = s.with_controller(c);
 }
 
 SearchSpace small_space() {
@@ -54,7 +56,7 @@ free:
 
 /// Central differences of ½‖r‖² with step h_i = 1e-5·max(|x_i|, 1e-2) (truncation error
 /// O(h²) ≈ 1e-10 relative, round-off ε·f/h ≈ 1e-11/1e-5: both far below the 1e-4 bound).
-std::vector<double> central_gradient(const std::vector<RunSetup>& cases, const SearchSpace& sp,
+std::vector<double> central_gradient(const std::vector<RunSpec>& cases, const SearchSpace& sp,
                                      const std::vector<double>& x) {
   std::vector<double> g(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) {
@@ -69,7 +71,7 @@ std::vector<double> central_gradient(const std::vector<RunSetup>& cases, const S
   return g;
 }
 
-void expect_gradient_matches(const std::vector<RunSetup>& cases, const SearchSpace& sp,
+void expect_gradient_matches(const std::vector<RunSpec>& cases, const SearchSpace& sp,
                              const std::vector<double>& x) {
   std::vector<double> g_ad;
   const double f_ad = least_squares_cost(cases, sp, x, &g_ad);
@@ -90,15 +92,15 @@ void expect_gradient_matches(const std::vector<RunSetup>& cases, const SearchSpa
 
 TEST(TuningJacobian, JetGradientMatchesCentralDifferencesFewParameters) {
   // Limits off and the start at the paper's gains: the run is smooth in the parameters.
-  const std::vector<RunSetup> cases{setup_for("qv-linear.yaml", 40, false)};
+  const std::vector<RunSpec> cases{setup_for("qv-linear.yaml", 40, false)};
   const SearchSpace sp = small_space();
   expect_gradient_matches(cases, sp, start_point(cases, sp));
 }
 
 TEST(TuningJacobian, JetGradientMatchesCentralDifferencesGainsAndCg) {
   // Seven parameters (the Jet<17> path), CG included, two cases averaged.
-  const std::vector<RunSetup> cases{setup_for("qv-linear.yaml", 40, false),
-                                    setup_for("qv-complex-1.yaml", 40, false)};
+  const std::vector<RunSpec> cases{setup_for("qv-linear.yaml", 40, false),
+                                   setup_for("qv-complex-1.yaml", 40, false)};
   const SearchSpace sp = parse_space(R"(
 free:
   - {name: k_theta, lo: 0.1,  hi: 10,  scale: log}
@@ -116,7 +118,7 @@ weights: {rms_e_L: 1, rms_e_A: 2, effort: 0.1}
 
 TEST(TuningCost, LeastSquaresIsTheMeanSquareCounterpartOfTheRmsCost) {
   // With only the position weight, ½‖r‖² = MS‖e_L‖ = RMS‖e_L‖² of the double run.
-  const std::vector<RunSetup> cases{setup_for("qv-linear.yaml", 40)};
+  const std::vector<RunSpec> cases{setup_for("qv-linear.yaml", 40)};
   const SearchSpace sp = parse_space(R"(
 free: [{name: k_x, lo: 0.02, hi: 2, scale: log}]
 weights: {rms_e_L: 1, rms_e_A: 0, effort: 0, saturation: 0}
@@ -133,9 +135,11 @@ TEST(TuningCost, DivergedRunCostsMoreTheEarlierItDiverged) {
   // A tight position-error bound makes the poor start diverge; the earlier bound trips
   // earlier and must cost more; both costs are finite.
   auto at = [](double bound) {
-    RunSetup s = setup_for("qv-linear.yaml", 60);
+    RunSpec s = setup_for("qv-linear.yaml", 60);
     make_poor(s);
-    s.scenario.divergence.max_position_error_m = bound;
+    Scenario sc = s.scenario();
+    sc.divergence.max_position_error_m = bound;
+    s = s.with_scenario(sc);
     const SearchSpace sp = small_space();
     return case_costs({s}, sp, start_point({s}, sp)).front();
   };
@@ -155,9 +159,9 @@ struct MethodCase {
 class TuningMethods : public ::testing::TestWithParam<MethodCase> {};
 
 TEST_P(TuningMethods, LowersTheCostFromAPoorStartOnQvLinear) {
-  RunSetup s = setup_for("qv-linear.yaml", 60);
+  RunSpec s = setup_for("qv-linear.yaml", 60);
   make_poor(s);
-  const std::vector<RunSetup> cases{s};
+  const std::vector<RunSpec> cases{s};
   const SearchSpace sp = small_space();
   TuneOptions o;
   o.method = GetParam().method;
@@ -192,16 +196,16 @@ INSTANTIATE_TEST_SUITE_P(All, TuningMethods,
 // An interrupted search (TuneOptions::stop) ends at its next evaluation and still returns the
 // best point evaluated so far, for every method.
 TEST_P(TuningMethods, StopRequestKeepsTheBestPointSoFar) {
-  RunSetup s = setup_for("qv-linear.yaml", 60);
+  RunSpec s = setup_for("qv-linear.yaml", 60);
   make_poor(s);
-  const std::vector<RunSetup> cases{s};
+  const std::vector<RunSpec> cases{s};
   const SearchSpace sp = small_space();
   std::atomic<bool> stop{false};
   TuneOptions o;
   o.method = GetParam().method;
   o.budget = 1000;
   o.jobs = 1;
-  o.stop = &stop;
+  o.stop = StopToken(&stop);
   o.on_evaluation = [&stop](long evaluations, double) {
     if (evaluations >= 8) stop.store(true);
   };
@@ -221,7 +225,7 @@ TEST_P(TuningMethods, StopRequestKeepsTheBestPointSoFar) {
 }
 
 TuneResult tune_with(const std::string& method, int jobs) {
-  RunSetup a = setup_for("qv-linear.yaml", 30), b = setup_for("cl-linear.yaml", 30);
+  RunSpec a = setup_for("qv-linear.yaml", 30), b = setup_for("cl-linear.yaml", 30);
   make_poor(a);
   TuneOptions o;
   o.method = method;
@@ -242,7 +246,7 @@ TEST(TuningDeterminism, SameSeedSameResultForOneAndTwoThreads) {
     EXPECT_LT(r1.final_cost, r1.start_cost) << m;
   }
   // A different seed moves the random starts.
-  RunSetup a = setup_for("qv-linear.yaml", 30);
+  RunSpec a = setup_for("qv-linear.yaml", 30);
   TuneOptions o;
   o.method = "nlopt:LN_BOBYQA";
   o.budget = 4;
@@ -257,9 +261,9 @@ TEST(TuningDeterminism, SameSeedSameResultForOneAndTwoThreads) {
 
 TEST(TuningDeterminism, ConcurrentCallsWithOneJobMatchSerial) {
   // The sweep calls tune(jobs = 1) from several TBB tasks at once.
-  RunSetup s = setup_for("qv-linear.yaml", 30);
+  RunSpec s = setup_for("qv-linear.yaml", 30);
   make_poor(s);
-  const std::vector<RunSetup> cases{s};
+  const std::vector<RunSpec> cases{s};
   const SearchSpace sp = small_space();
   TuneOptions o;
   o.method = "nlopt:GN_CRS2_LM";
@@ -317,7 +321,7 @@ TEST(TuningSpaceFile, BundledSpacesLoad) {
 }
 
 TEST(TuningOptions, UnknownMethodOrAlgorithmFailsWithClearMessage) {
-  const std::vector<RunSetup> cases{setup_for("qv-linear.yaml", 10)};
+  const std::vector<RunSpec> cases{setup_for("qv-linear.yaml", 10)};
   TuneOptions o;
   o.jobs = 1;
   for (const std::string m :
@@ -350,7 +354,7 @@ TEST(TuningOptions, UnknownMethodOrAlgorithmFailsWithClearMessage) {
 /// Runs `auvdx tune ARGS…` through the registered subcommand.
 void run_cli(std::vector<std::string> args) {
   CLI::App app;
-  auvdx::studies::register_tune(app);
+  auvdx::studies::register_tune(app, auvdx::StopToken());
   args.insert(args.begin(), "tune");
   std::reverse(args.begin(), args.end());  // CLI11 parses a reversed vector
   app.parse(args);
@@ -399,13 +403,13 @@ TEST(TuningCli, UnknownAlgorithmIsAnInputErrorBeforeAnyOutput) {
 }
 
 TEST(TuningCost, WorstCaseAggregateIsTheMaximumOverCases) {
-  const std::vector<RunSetup> cases{setup_for("qv-linear.yaml", 30),
-                                    setup_for("qv-complex-1.yaml", 30)};
+  const std::vector<RunSpec> cases{setup_for("qv-linear.yaml", 30),
+                                   setup_for("qv-complex-1.yaml", 30)};
   SearchSpace sp = small_space();
   const auto x = start_point(cases, sp);
   const auto c = case_costs(cases, sp, x);
   EXPECT_DOUBLE_EQ(cost(cases, sp, x), 0.5 * (c[0].cost + c[1].cost));
-  sp.aggregate = "worst";
+  sp.aggregate = Aggregate::kWorst;
   EXPECT_DOUBLE_EQ(cost(cases, sp, x), std::max(c[0].cost, c[1].cost));
   TuneOptions o;
   o.method = "ceres";

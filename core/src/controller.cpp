@@ -4,18 +4,6 @@
 
 namespace auvdx {
 
-const char* to_string(ControllerKind k) {
-  switch (k) {
-    case ControllerKind::kQV:
-      return "qv";
-    case ControllerKind::kCL:
-      return "cl";
-    case ControllerKind::kOpenLoop:
-      return "open-loop";
-  }
-  return "?";
-}
-
 namespace {
 // splitmix64: a portable, seedable generator (std distributions differ across libraries).
 std::uint64_t splitmix64(std::uint64_t& x) {
@@ -41,6 +29,32 @@ ParamFactors nominal_factors(const NominalSettings& s) {
     }
   }
   return f;
+}
+
+void check_gain(const std::string& source, std::size_t index, double value) {
+  AUVDX_ASSERT(index < kGainInfo.size(), "gain index out of range");
+  const GainInfo& g = kGainInfo[index];
+  if (g.zero_allowed) {
+    check_range(source, g.file_key, value, 0.0, kGainMax);
+  } else {
+    check_positive(source, g.file_key, value, kGainMax);
+  }
+}
+
+void ControllerConfig::validate(const std::string& source) const {
+  for (std::size_t i = 0; i < kGainInfo.size(); ++i) {
+    check_gain(source, i, gain_ref(gains.gains, static_cast<int>(i)));
+  }
+  check_range(source, "nominal_model.error_W", nominal.error_W, 0.0, 0.95);
+  if (nominal.sign != 1.0 && nominal.sign != -1.0) {
+    throw InputError(source, "nominal_model.sign", "allowed: 1 or -1");
+  }
+  if (nominal.seed > 4294967295ULL) {
+    throw InputError(source, "nominal_model.seed",
+                     "value " + std::to_string(nominal.seed) +
+                         " is out of range; allowed: [0, 4294967295]");
+  }
+  if (nominal.bound_W) check_range(source, "nominal_model.bound_W", *nominal.bound_W, 0.0, 10.0);
 }
 
 int gain_index(const std::string& name) {

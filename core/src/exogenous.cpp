@@ -8,10 +8,8 @@ namespace auvdx {
 
 Exogenous::Exogenous(const Scenario& sc, double h) : h_(h), scale_(sc.disturbance.scale) {
   auto add = [&](int signal, const Signal& s) {
-    if (s.polynomial.size() > static_cast<std::size_t>(kMaxPolyTerms)) {
-      throw InputError(sc.file, "polynomial",
-                       "at most " + std::to_string(kMaxPolyTerms) + " coefficients allowed");
-    }
+    AUVDX_ASSERT(s.polynomial.size() <= static_cast<std::size_t>(kMaxPolyTerms),
+                 "polynomial longer than Scenario::validate allows");
     std::vector<double> c = s.polynomial;
     const int orders = signal < 3 ? 4 : 1;
     for (int d = 0; d < orders; ++d) {

@@ -8,18 +8,19 @@
 #include <map>
 #include <sstream>
 
+#include "auvdx/core/constants.hpp"
 #include "auvdx/core/errors.hpp"
-#include "yaml_reader.hpp"
+#include "auvdx/core/yaml_reader.hpp"
 
 namespace auvdx {
 
-using detail::Reader;
+using Reader = YamlReader;
 namespace fs = std::filesystem;
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-VehicleParams read_vehicle(Reader& r) {
+Vehicle read_vehicle(Reader& r) {
   VehicleParams p;
   p.name = r.string("name", std::string("unnamed vehicle"));
   p.source = r.string("source", std::string());
@@ -51,8 +52,7 @@ VehicleParams read_vehicle(Reader& r) {
   }
   for (const auto& kv : sections) kv.second.finish();
   r.finish();
-  check_vehicle_physics(p, r.file());
-  return p;
+  return Vehicle(std::move(p), r.file());
 }
 
 GainSet read_gains(Reader& r) {
@@ -60,13 +60,10 @@ GainSet read_gains(Reader& r) {
   g.name = r.string("name", std::string("unnamed gain set"));
   g.source = r.string("source", std::string());
   for (std::size_t i = 0; i < kGainInfo.size(); ++i) {
-    const std::string name = kGainInfo[i].name;
-    const bool is_gamma = name.rfind("Gamma", 0) == 0;
-    const bool is_phi = name.rfind("phi", 0) == 0;
+    const GainInfo& info = kGainInfo[i];
     double& dst = gain_ref(g.gains, static_cast<int>(i));
-    const std::optional<double> def = is_phi ? std::optional<double>(0.05) : std::nullopt;
-    dst = is_gamma ? r.number(kGainInfo[i].file_key, 0.0, 1e7, def)
-                   : r.positive(kGainInfo[i].file_key, 1e7, def);
+    dst = info.zero_allowed ? r.number(info.file_key, 0.0, kGainMax, info.def)
+                            : r.positive(info.file_key, kGainMax, info.def);
   }
   r.finish();
   return g;
@@ -84,7 +81,7 @@ Signal read_signal(Reader& r, const std::string& value_key, const std::string& a
   Signal s;
   if (polynomial) {
     if (r.has("polynomial"))
-      s.polynomial = r.numbers("polynomial", 1, 8);
+      s.polynomial = r.numbers("polynomial", 1, Signal::kMaxPolynomialTerms);
     else
       r.accept("polynomial");
   } else {
@@ -143,50 +140,45 @@ Trajectory read_trajectory(Reader& r) {
     }
   }
   r.finish();
-  // The attitude reference (14) needs a non-zero horizontal speed at every instant.
-  for (double t = 0; t <= 3600.0; t += 0.5) {
-    const ReferencePoint p = tr.eval(t);
-    if (std::hypot(p.dp[0], p.dp[1]) < 1e-6) {
-      r.fail("", "the trajectory's horizontal speed vanishes at t = " + std::to_string(t) +
-                     " s; (14) needs √(ẋ_d² + ẏ_d²) > 0 at every instant");
-    }
-  }
   return tr;
 }
 
-Scenario read_scenario(Reader& r, const std::string& base_dir) {
-  Scenario sc;
+ScenarioFile read_scenario(Reader& r, const std::string& base_dir) {
+  using L = ScenarioLimits;
+  ScenarioFile file;
+  Scenario& sc = file.scenario;
   sc.file = r.file();
   sc.name = r.string("name", fs::path(r.file()).stem().string());
   sc.description = r.string("description", std::string());
-  sc.vehicle_file = resolve(base_dir, r.string("vehicle", std::string()));
-  sc.gains_file = resolve(base_dir, r.string("gains", std::string()));
-  const std::string c = r.choice("controller", {"qv", "cl", "open-loop"}, std::string("qv"));
-  sc.controller = c == "qv"   ? ControllerKind::kQV
-                  : c == "cl" ? ControllerKind::kCL
-                              : ControllerKind::kOpenLoop;
-  sc.duration_s = r.positive("duration_s", 1e6);
-  sc.time_step_s = r.positive("time_step_s", 10.0, 0.05);
+  file.vehicle_file = resolve(base_dir, r.string("vehicle", std::string()));
+  file.gains_file = resolve(base_dir, r.string("gains", std::string()));
+  file.controller = kControllerNames.parse(
+      r.choice("controller", kControllerNames.names(), std::string("qv")), r.file(), "controller");
+  sc.duration_s = r.positive("duration_s", L::kMaxDuration_s);
+  sc.time_step_s = r.positive("time_step_s", L::kMaxTimeStep_s, 0.05);
   if (sc.time_step_s > sc.duration_s) r.fail("time_step_s", "must not exceed duration_s");
   if (auto p = r.child("initial_pose", true)) {
-    sc.initial_pose << p->number("x_m", -1e6, 1e6, 0.0), p->number("y_m", -1e6, 1e6, 0.0),
-        p->number("z_m", -1e6, 1e6, 0.0), p->number("theta_rad", -1.4, 1.4, 0.0),
-        p->number("psi_rad", -M_PI, M_PI, 0.0);
+    const double P = L::kMaxPosition_m;
+    sc.initial_pose << p->number("x_m", -P, P, 0.0), p->number("y_m", -P, P, 0.0),
+        p->number("z_m", -P, P, 0.0),
+        p->number("theta_rad", -L::kMaxPitch_rad, L::kMaxPitch_rad, 0.0),
+        p->number("psi_rad", -kPi, kPi, 0.0);
     p->finish();
   }
   if (auto v = r.child("initial_velocity", true)) {
-    sc.initial_velocity << v->number("u_m_s", -20, 20, 0.0), v->number("v_m_s", -20, 20, 0.0),
-        v->number("w_m_s", -20, 20, 0.0), v->number("q_rad_s", -10, 10, 0.0),
-        v->number("r_rad_s", -10, 10, 0.0);
+    const double V = L::kMaxSpeed_m_s, Q = L::kMaxRate_rad_s;
+    sc.initial_velocity << v->number("u_m_s", -V, V, 0.0), v->number("v_m_s", -V, V, 0.0),
+        v->number("w_m_s", -V, V, 0.0), v->number("q_rad_s", -Q, Q, 0.0),
+        v->number("r_rad_s", -Q, Q, 0.0);
     v->finish();
   }
   if (auto cg = r.child("centre_of_gravity", true)) {
     if (cg->has("x_g_m"))
-      sc.x_g_m = cg->number("x_g_m", -50, 50);
+      file.x_g_m = cg->number("x_g_m", -50, 50);
     else
       cg->accept("x_g_m");
     if (cg->has("z_g_m"))
-      sc.z_g_m = cg->number("z_g_m", -50, 50);
+      file.z_g_m = cg->number("z_g_m", -50, 50);
     else
       cg->accept("z_g_m");
     cg->finish();
@@ -209,22 +201,23 @@ Scenario read_scenario(Reader& r, const std::string& base_dir) {
     }
   }
   if (auto n = r.child("nominal_model", true)) {
-    sc.nominal.error_W = n->number("error_W", 0.0, 0.95, 0.2);
-    const std::string rule = n->choice("rule", {"scale", "random"}, std::string("scale"));
-    sc.nominal.rule =
-        rule == "scale" ? NominalSettings::Rule::kScale : NominalSettings::Rule::kRandom;
-    sc.nominal.sign = n->number("sign", -1, 1, 1.0);
-    if (sc.nominal.sign != 1.0 && sc.nominal.sign != -1.0) n->fail("sign", "allowed: 1 or -1");
-    sc.nominal.seed = static_cast<std::uint64_t>(n->number("seed", 0, 4294967295.0, 1.0));
+    NominalSettings& nm = file.nominal;
+    nm.error_W = n->number("error_W", 0.0, 0.95, 0.2);
+    nm.rule =
+        kNominalRuleNames.parse(n->choice("rule", kNominalRuleNames.names(), std::string("scale")),
+                                r.file(), n->key_path("rule"));
+    nm.sign = n->number("sign", -1, 1, 1.0);
+    if (nm.sign != 1.0 && nm.sign != -1.0) n->fail("sign", "allowed: 1 or -1");
+    nm.seed = static_cast<std::uint64_t>(n->number("seed", 0, 4294967295.0, 1.0));
     if (n->has("bound_W")) {
-      sc.nominal.bound_W = n->number("bound_W", 0.0, 10.0);
+      nm.bound_W = n->number("bound_W", 0.0, 10.0);
     } else {
       n->accept("bound_W");
     }
     n->finish();
   }
-  sc.actuator_limits = r.boolean("actuator_limits", true);
-  sc.anti_windup = r.boolean("anti_windup", false);
+  file.actuator_limits = r.boolean("actuator_limits", true);
+  file.anti_windup = r.boolean("anti_windup", false);
   if (auto d = r.child("divergence", true)) {
     sc.divergence.max_position_error_m = d->positive("max_position_error_m", 1e7, 100.0);
     sc.divergence.max_speed_m_s = d->positive("max_speed_m_s", 1e4, 20.0);
@@ -258,7 +251,8 @@ Scenario read_scenario(Reader& r, const std::string& base_dir) {
     o->finish();
   }
   r.finish();
-  return sc;
+  sc.validate(r.file());
+  return file;
 }
 
 std::string parent_dir(const std::string& path) {
@@ -267,36 +261,36 @@ std::string parent_dir(const std::string& path) {
 
 }  // namespace
 
-VehicleParams parse_vehicle(const std::string& text, const std::string& name) {
-  Reader r(detail::load_yaml_string(text, name), name, "");
+Vehicle parse_vehicle(const std::string& text, const std::string& name) {
+  Reader r = Reader::from_string(text, name);
   return read_vehicle(r);
 }
-VehicleParams load_vehicle(const std::string& path) {
-  Reader r(detail::load_yaml_file(path), path, "");
+Vehicle load_vehicle(const std::string& path) {
+  Reader r = Reader::from_file(path);
   return read_vehicle(r);
 }
 
 GainSet parse_gains(const std::string& text, const std::string& name) {
-  Reader r(detail::load_yaml_string(text, name), name, "");
+  Reader r = Reader::from_string(text, name);
   return read_gains(r);
 }
 GainSet load_gains(const std::string& path) {
-  Reader r(detail::load_yaml_file(path), path, "");
+  Reader r = Reader::from_file(path);
   return read_gains(r);
 }
 
-Scenario parse_scenario(const std::string& text, const std::string& name,
-                        const std::string& base_dir) {
-  Reader r(detail::load_yaml_string(text, name), name, "");
+ScenarioFile parse_scenario(const std::string& text, const std::string& name,
+                            const std::string& base_dir) {
+  Reader r = Reader::from_string(text, name);
   return read_scenario(r, base_dir);
 }
-Scenario load_scenario(const std::string& path) {
-  Reader r(detail::load_yaml_file(path), path, "");
+ScenarioFile load_scenario(const std::string& path) {
+  Reader r = Reader::from_file(path);
   return read_scenario(r, parent_dir(path));
 }
 
 Disturbance load_disturbance(const std::string& path) {
-  Reader r(detail::load_yaml_file(path), path, "");
+  Reader r = Reader::from_file(path);
   return read_disturbance(r);
 }
 
@@ -318,36 +312,9 @@ void save_gains(const GainSet& g, const std::string& path) {
   fs::rename(tmp, path);
 }
 
-// ---------------------------------------------------------------------------------------------
-
-std::array<double, 3> OpenLoopInput::eval(double t) const {
-  if (table.empty()) return {0, 0, 0};
-  if (t <= table.front().t_s)
-    return {table.front().tau_u_N, table.front().tau_q_N_m, table.front().tau_r_N_m};
-  for (std::size_t i = 1; i < table.size(); ++i) {
-    if (t < table[i].t_s) {
-      const Row& a = table[i - 1];
-      const Row& b = table[i];
-      const double s = (t - a.t_s) / (b.t_s - a.t_s);
-      return {a.tau_u_N + s * (b.tau_u_N - a.tau_u_N),
-              a.tau_q_N_m + s * (b.tau_q_N_m - a.tau_q_N_m),
-              a.tau_r_N_m + s * (b.tau_r_N_m - a.tau_r_N_m)};
-    }
-  }
-  return {table.back().tau_u_N, table.back().tau_q_N_m, table.back().tau_r_N_m};
-}
-
-void RunSetup::validate() const {
-  VehicleParams v = vehicle;
-  v.x_g_m = x_g_m;
-  v.z_g_m = z_g_m;
-  check_vehicle_physics(v, scenario.file.empty() ? vehicle.name : scenario.file);
-}
-
-RunSetup make_run_setup(const Scenario& sc, const RunOverrides& ov) {
-  RunSetup s;
-  s.scenario = sc;
-  const std::string vfile = ov.vehicle_file.empty() ? sc.vehicle_file : ov.vehicle_file;
+RunSpec make_run(const ScenarioFile& file, const RunOverrides& ov) {
+  const Scenario& sc = file.scenario;
+  const std::string vfile = ov.vehicle_file.empty() ? file.vehicle_file : ov.vehicle_file;
   if (vfile.empty()) {
     throw InputError(sc.file, "vehicle",
                      "no vehicle given: set 'vehicle' in the scenario or pass --vehicle FILE");
@@ -357,11 +324,14 @@ RunSetup make_run_setup(const Scenario& sc, const RunOverrides& ov) {
         sc.file, "vehicle",
         "'" + vfile + "' not found; allowed: a vehicle file path relative to the scenario file");
   }
-  s.vehicle = load_vehicle(vfile);
-  s.controller = ov.controller.value_or(sc.controller);
-  const std::string gfile = ov.gains_file.empty() ? sc.gains_file : ov.gains_file;
+  Vehicle vehicle = load_vehicle(vfile);
+  ControllerConfig ctrl;
+  ctrl.kind = ov.controller.value_or(file.controller);
+  ctrl.nominal = file.nominal;
+  ctrl.anti_windup = file.anti_windup;
+  const std::string gfile = ov.gains_file.empty() ? file.gains_file : ov.gains_file;
   if (gfile.empty()) {
-    if (s.controller != ControllerKind::kOpenLoop) {
+    if (ctrl.kind != ControllerKind::kOpenLoop) {
       throw InputError(
           sc.file, "gains",
           "no gains given for a closed-loop run: set 'gains' in the scenario or pass --gains FILE");
@@ -372,20 +342,21 @@ RunSetup make_run_setup(const Scenario& sc, const RunOverrides& ov) {
           sc.file, "gains",
           "'" + gfile + "' not found; allowed: a gains file path relative to the scenario file");
     }
-    s.gains = load_gains(gfile);
+    ctrl.gains = load_gains(gfile);
   }
-  s.x_g_m = ov.x_g_m.value_or(sc.x_g_m.value_or(s.vehicle.x_g_m));
-  s.z_g_m = ov.z_g_m.value_or(sc.z_g_m.value_or(s.vehicle.z_g_m));
-  s.actuators.limits_on = sc.actuator_limits && !ov.no_limits;
-  s.actuators.anti_windup = sc.anti_windup;
-  s.actuators.limit = {s.vehicle.tau_u_limit_N, s.vehicle.tau_q_limit_N_m,
-                       s.vehicle.tau_r_limit_N_m};
-  s.vehicle.x_g_m = s.x_g_m;
-  s.vehicle.z_g_m = s.z_g_m;
-  // The error names where the effective CG came from.
-  check_vehicle_physics(s.vehicle, ov.x_g_m || ov.z_g_m ? std::string("--xg/--zg")
-                                                        : (sc.x_g_m || sc.z_g_m ? sc.file : vfile));
-  return s;
+  // The CG: the vehicle's, unless the scenario or a flag overrides it (the error names the
+  // overriding source).
+  if (ov.x_g_m || ov.z_g_m || file.x_g_m || file.z_g_m) {
+    const double xg = ov.x_g_m.value_or(file.x_g_m.value_or(vehicle.x_g_m()));
+    const double zg = ov.z_g_m.value_or(file.z_g_m.value_or(vehicle.z_g_m()));
+    vehicle = vehicle.with_cg(xg, zg, ov.x_g_m || ov.z_g_m ? std::string("--xg/--zg") : sc.file);
+  }
+  vehicle = vehicle.with_limits_enforced(file.actuator_limits && !ov.no_limits);
+  return RunSpec(std::move(vehicle), std::move(ctrl), sc, sc.file);
+}
+
+RunSpec load_run(const std::string& scenario_path, const RunOverrides& ov) {
+  return make_run(load_scenario(scenario_path), ov);
 }
 
 }  // namespace auvdx

@@ -27,9 +27,12 @@ void MetricsAccumulator::add(double t, const std::array<double, 5>& e,
     series_[i].push_back(e[i]);
   }
   t_.push_back(t);
+  // Saturation time: the interval [t_{k−1}, t_k) counts when sample k−1 was saturated, so
+  // a run of N steps saturated throughout reports NΔt = T (not (N + 1)Δt).
   for (int i = 0; i < 3; ++i) {
     sum_abs_tau_[i] += std::abs(tau[i]);
-    if (sat[i]) ++sat_count_[i];
+    if (n_ > 1 && last_sat_[i]) ++sat_count_[i];
+    last_sat_[i] = sat[i];
   }
   sum_eL2_ += e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
   sum_eA2_ += e[3] * e[3] + e[4] * e[4];
@@ -110,10 +113,10 @@ std::vector<std::string> Indices::names() {
   return out;
 }
 
-RunResult run(const RunSetup& setup, bool keep_timeseries) {
-  const ClosedLoop<double> cl = make_closed_loop<double>(setup);
-  const double dt = setup.scenario.time_step_s;
-  const long n = static_cast<long>(std::llround(setup.scenario.duration_s / dt)) + 1;
+RunResult run(const RunSpec& r, bool keep_timeseries) {
+  const ClosedLoop<double> cl = make_closed_loop<double>(r);
+  const double dt = r.scenario().time_step_s;
+  const long n = r.scenario().sample_count();
   MetricsAccumulator acc(dt, n);
   RunResult res;
   if (keep_timeseries) res.timeseries.reserve(n);

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "auvdx/core/constants.hpp"
+
 namespace auvdx {
 
 std::array<double, 4> Signal::eval(double t) const {
@@ -65,24 +67,25 @@ Trajectory Trajectory::complex(double forward_speed_m_s, double radius_m, double
   tr.axis[0].polynomial = {0.0, forward_speed_m_s};
   tr.axis[0].sinusoids = {{radius_m, omega_rad_s, 0.0}};
   // −R cos(ωt) = R sin(ωt − π/2)
-  tr.axis[1].sinusoids = {{radius_m, omega_rad_s, -M_PI / 2}};
+  tr.axis[1].sinusoids = {{radius_m, omega_rad_s, -kHalfPi}};
   tr.axis[2].polynomial = {0.0, heave_rate_m_s};
   return tr;
 }
 
 AttitudeReference attitude_reference(const ReferencePoint& ref) {
   const double xd = ref.dp[0], yd = ref.dp[1], zd = ref.dp[2];
-  const double xdd = ref.ddp[0], ydd = ref.ddp[1], zdd = ref.ddp[2];
   const double h2 = xd * xd + yd * yd;
-  const double h = std::sqrt(h2);
-  const double ud2 = h2 + zd * zd;
   AttitudeReference a;
-  a.theta_d = -std::atan2(zd, h);
+  a.theta_d = -std::atan2(zd, std::sqrt(h2));
   a.psi_d = std::atan2(yd, xd);
-  a.u_d = std::sqrt(ud2);
-  const double hdot = h > 0 ? (xd * xdd + yd * ydd) / h : 0.0;
-  a.q_d = ud2 > 0 ? -(zdd * h - zd * hdot) / ud2 : 0.0;
-  a.r_d = h2 > 0 ? (xd * ydd - yd * xdd) / h2 : 0.0;
+  a.u_d = std::sqrt(h2 + zd * zd);
+  a.q_d = a.r_d = 0.0;
+  if (h2 > 0) {
+    const DesiredMotion<double> m =
+        desired_motion(xd, yd, zd, ref.ddp[0], ref.ddp[1], ref.ddp[2]);
+    a.q_d = m.q_d;
+    a.r_d = m.r_d;
+  }
   return a;
 }
 

@@ -61,7 +61,7 @@ constexpr ParamInfo kTable[] = {
   {"actuator_limits", "tau_r_N_m", &P::tau_r_limit_N_m, 1e-6, 1e8, true, R::kLimit, "|τ_r| limit"},
 };
 // clang-format on
-static_assert(std::size(kTable) <= std::tuple_size_v<ParamFactors>);
+static_assert(std::size(kTable) == kVehicleParamCount);
 }  // namespace
 
 std::span<const ParamInfo> vehicle_param_table() {
@@ -114,6 +114,35 @@ void check_vehicle_physics(const VehicleParams& p, const std::string& file) {
        << " m lies outside the hull; allowed: |z_g| ≤ height_m/2 = " << 0.5 * p.height_m << " m";
     throw InputError(file, "centre_of_gravity.z_g_m", os.str());
   }
+}
+
+std::string field_key(const ParamInfo& f) {
+  return f.section[0] ? std::string(f.section) + "." + f.key : std::string(f.key);
+}
+
+Vehicle::Vehicle(VehicleParams p, std::string origin, bool limits_enforced)
+    : p_(std::move(p)), origin_(std::move(origin)), limits_enforced_(limits_enforced) {
+  for (const ParamInfo& f : kTable) check_range(origin_, field_key(f), p_.*f.member, f.lo, f.hi);
+  check_vehicle_physics(p_, origin_);
+}
+
+Vehicle Vehicle::with_cg(double x_g_m, double z_g_m, const std::string& origin) const {
+  VehicleParams p = p_;
+  p.x_g_m = x_g_m;
+  p.z_g_m = z_g_m;
+  return Vehicle(std::move(p), origin, limits_enforced_);
+}
+
+Vehicle Vehicle::with_field(const ParamInfo& field, double value, const std::string& origin) const {
+  VehicleParams p = p_;
+  p.*field.member = value;
+  return Vehicle(std::move(p), origin, limits_enforced_);
+}
+
+Vehicle Vehicle::with_limits_enforced(bool on) const {
+  Vehicle v = *this;
+  v.limits_enforced_ = on;
+  return v;
 }
 
 }  // namespace auvdx

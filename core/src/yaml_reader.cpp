@@ -1,4 +1,6 @@
-#include "yaml_reader.hpp"
+#include "auvdx/core/yaml_reader.hpp"
+
+#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <filesystem>
@@ -7,14 +9,13 @@
 
 #include "auvdx/core/errors.hpp"
 
-namespace auvdx::detail {
+namespace auvdx {
+
+struct YamlReader::Node {
+  YAML::Node n;
+};
 
 namespace {
-std::string fmt(double x) {
-  std::ostringstream os;
-  os << x;
-  return os.str();
-}
 std::string type_name(const YAML::Node& n) {
   switch (n.Type()) {
     case YAML::NodeType::Null:
@@ -31,6 +32,12 @@ std::string type_name(const YAML::Node& n) {
 }
 }  // namespace
 
+namespace {
+YAML::Node load_yaml_string(const std::string& text, const std::string& name);
+
+/// Largest input file read (a vehicle, gains or scenario file is a few kB).
+constexpr std::uintmax_t kMaxInputBytes = 16u << 20;
+
 YAML::Node load_yaml_file(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
@@ -38,6 +45,13 @@ YAML::Node load_yaml_file(const std::string& path) {
   }
   if (std::filesystem::is_directory(path, ec)) {
     throw InputError(path, "", "is a directory, expected a YAML file");
+  }
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw InputError(path, "", "is not a regular file (a FIFO, socket or device); allowed: a YAML file");
+  }
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec || size > kMaxInputBytes) {
+    throw InputError(path, "", "is larger than 16 MiB; allowed: a YAML input file of at most 16 MiB");
   }
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot be opened for reading");
@@ -58,46 +72,64 @@ YAML::Node load_yaml_string(const std::string& text, const std::string& name) {
     throw InputError(name, "", std::string("is not valid YAML: ") + e.what());
   }
 }
+}  // namespace
 
-Reader::Reader(YAML::Node node, std::string file, std::string path)
-    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {
-  if (!node_.IsMap()) fail("", "expected a mapping of keys, got " + type_name(node_));
+namespace {
+std::shared_ptr<const YamlReader::Node> wrap(YAML::Node n) {
+  return std::make_shared<const YamlReader::Node>(YamlReader::Node{std::move(n)});
+}
+}  // namespace
+
+YamlReader YamlReader::from_file(const std::string& path) {
+  return YamlReader(wrap(load_yaml_file(path)), path, "");
 }
 
-std::string Reader::key_path(const std::string& key) const {
+YamlReader YamlReader::from_string(const std::string& text, const std::string& name) {
+  return YamlReader(wrap(load_yaml_string(text, name)), name, "");
+}
+
+YamlReader::YamlReader(std::shared_ptr<const Node> node, std::string file, std::string path)
+    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {
+  if (!node_->n.IsMap()) fail("", "expected a mapping of keys, got " + type_name(node_->n));
+}
+
+std::vector<std::string> YamlReader::keys() const {
+  std::vector<std::string> out;
+  for (const auto& kv : node_->n) out.push_back(kv.first.as<std::string>());
+  return out;
+}
+
+std::string YamlReader::key_path(const std::string& key) const {
   if (path_.empty()) return key;
   if (key.empty()) return path_;
   return path_ + "." + key;
 }
 
-void Reader::fail(const std::string& key, const std::string& problem) const {
+void YamlReader::fail(const std::string& key, const std::string& problem) const {
   throw InputError(file_, key_path(key), problem);
 }
 
-bool Reader::has(const std::string& key) const {
-  return static_cast<bool>(node_[key]);
+bool YamlReader::has(const std::string& key) const {
+  return static_cast<bool>(node_->n[key]);
 }
 
-YAML::Node Reader::get(const std::string& key) const {
-  return node_[key];
-}
 
-void Reader::accept(const std::string& key) {
+void YamlReader::accept(const std::string& key) {
   read_.insert(key);
 }
 
-double Reader::number(const std::string& key, double lo, double hi, std::optional<double> def) {
+double YamlReader::number(const std::string& key, double lo, double hi, std::optional<double> def) {
   read_.insert(key);
-  const YAML::Node n = get(key);
+  const YAML::Node n = node_->n[key];
   if (!n) {
     if (def) return *def;
     // A unit-less spelling of this key ("mass" for "mass_kg") gets a pointed message.
-    for (const auto& kv : node_) {
+    for (const auto& kv : node_->n) {
       const std::string k = kv.first.as<std::string>();
       if (key.rfind(k + "_", 0) == 0)
         fail(k, "has no unit; write it with its unit as '" + key + "'");
     }
-    fail(key, "missing; required, a number in [" + fmt(lo) + ", " + fmt(hi) + "]");
+    fail(key, "missing; required, a number in [" + fmt_value(lo) + ", " + fmt_value(hi) + "]");
   }
   if (!n.IsScalar()) fail(key, "expected a number, got " + type_name(n));
   double x = 0;
@@ -108,23 +140,19 @@ double Reader::number(const std::string& key, double lo, double hi, std::optiona
                   type_name(n));
   }
   if (!std::isfinite(x)) fail(key, "expected a finite number, got " + type_name(n));
-  if (x < lo || x > hi) {
-    fail(key, "value " + fmt(x) + " is out of range; allowed: [" + fmt(lo) + ", " + fmt(hi) + "]");
-  }
+  check_range(file_, key_path(key), x, lo, hi);
   return x;
 }
 
-double Reader::positive(const std::string& key, double hi, std::optional<double> def) {
+double YamlReader::positive(const std::string& key, double hi, std::optional<double> def) {
   const double x = number(key, -INFINITY, INFINITY, def);
-  if (!(x > 0.0) || x > hi) {
-    fail(key, "value " + fmt(x) + " is out of range; allowed: (0, " + fmt(hi) + "]");
-  }
+  check_positive(file_, key_path(key), x, hi);
   return x;
 }
 
-std::string Reader::string(const std::string& key, std::optional<std::string> def) {
+std::string YamlReader::string(const std::string& key, std::optional<std::string> def) {
   read_.insert(key);
-  const YAML::Node n = get(key);
+  const YAML::Node n = node_->n[key];
   if (!n) {
     if (def) return *def;
     fail(key, "missing; required, a string");
@@ -133,12 +161,12 @@ std::string Reader::string(const std::string& key, std::optional<std::string> de
   return n.Scalar();
 }
 
-std::string Reader::choice(const std::string& key, const std::vector<std::string>& allowed,
+std::string YamlReader::choice(const std::string& key, const std::vector<std::string>& allowed,
                            std::optional<std::string> def) {
   std::string list;
   for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
   read_.insert(key);
-  if (!get(key) && !def) fail(key, "missing; required, one of: " + list);
+  if (!node_->n[key] && !def) fail(key, "missing; required, one of: " + list);
   const std::string s = string(key, def);
   for (const auto& a : allowed) {
     if (s == a) return s;
@@ -146,9 +174,9 @@ std::string Reader::choice(const std::string& key, const std::vector<std::string
   fail(key, "'" + s + "' is not allowed; allowed: " + list);
 }
 
-bool Reader::boolean(const std::string& key, std::optional<bool> def) {
+bool YamlReader::boolean(const std::string& key, std::optional<bool> def) {
   read_.insert(key);
-  const YAML::Node n = get(key);
+  const YAML::Node n = node_->n[key];
   if (!n) {
     if (def) return *def;
     fail(key, "missing; required, true or false");
@@ -161,10 +189,10 @@ bool Reader::boolean(const std::string& key, std::optional<bool> def) {
   fail(key, "expected true or false, got " + type_name(n));
 }
 
-std::vector<double> Reader::numbers(const std::string& key, std::size_t min_size,
+std::vector<double> YamlReader::numbers(const std::string& key, std::size_t min_size,
                                     std::size_t max_size) {
   read_.insert(key);
-  const YAML::Node n = get(key);
+  const YAML::Node n = node_->n[key];
   const std::string want = min_size == max_size
                                ? "a list of " + std::to_string(min_size) + " numbers"
                                : "a list of " + std::to_string(min_size) + " to " +
@@ -187,34 +215,34 @@ std::vector<double> Reader::numbers(const std::string& key, std::size_t min_size
   return v;
 }
 
-std::optional<Reader> Reader::child(const std::string& key, bool optional) {
+std::optional<YamlReader> YamlReader::child(const std::string& key, bool optional) {
   read_.insert(key);
-  const YAML::Node n = get(key);
+  const YAML::Node n = node_->n[key];
   if (!n) {
     if (optional) return std::nullopt;
     fail(key, "missing; required, a mapping");
   }
   if (!n.IsMap()) fail(key, "expected a mapping of keys, got " + type_name(n));
-  return Reader(n, file_, key_path(key));
+  return YamlReader(wrap(n), file_, key_path(key));
 }
 
-std::vector<Reader> Reader::children(const std::string& key, bool optional) {
+std::vector<YamlReader> YamlReader::children(const std::string& key, bool optional) {
   read_.insert(key);
-  const YAML::Node n = get(key);
-  std::vector<Reader> out;
+  const YAML::Node n = node_->n[key];
+  std::vector<YamlReader> out;
   if (!n) {
     if (optional) return out;
     fail(key, "missing; required, a list of mappings");
   }
   if (!n.IsSequence()) fail(key, "expected a list of mappings, got " + type_name(n));
   for (std::size_t i = 0; i < n.size(); ++i) {
-    out.emplace_back(n[i], file_, key_path(key) + "[" + std::to_string(i) + "]");
+    out.push_back(YamlReader(wrap(n[i]), file_, key_path(key) + "[" + std::to_string(i) + "]"));
   }
   return out;
 }
 
-void Reader::finish() const {
-  for (const auto& kv : node_) {
+void YamlReader::finish() const {
+  for (const auto& kv : node_->n) {
     const std::string k = kv.first.as<std::string>();
     if (read_.count(k)) continue;
     std::string allowed;
@@ -230,4 +258,4 @@ void Reader::finish() const {
   }
 }
 
-}  // namespace auvdx::detail
+}  // namespace auvdx

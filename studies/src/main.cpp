@@ -1,5 +1,7 @@
 // auvdx: design exploration for underactuated underwater vehicles with a shifted CG.
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -15,16 +17,28 @@ std::string data_dir() {
 }
 }  // namespace auvdx::studies
 
+namespace {
+// The CLI's one stop flag: SIGINT and SIGTERM set it; the studies receive a token of it and
+// end at their next point or evaluation, keeping what they finished.
+std::atomic<bool> g_stop{false};
+extern "C" void on_stop_signal(int) {
+  if (g_stop.exchange(true)) std::_Exit(130);  // a second signal ends the process at once
+}
+}  // namespace
+
 int main(int argc, char** argv) {
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  const auvdx::StopToken stop(&g_stop);
   CLI::App app{
       "auvdx — closed-loop simulation, reproduction, auto-tuning and coupling sweeps for\n"
       "underactuated underwater vehicles with a shifted centre of gravity (Herman 2024)."};
-  app.footer("Run 'auvdx SUBCOMMAND --help' for the options and examples of each subcommand.");
+  app.footer("RunSpec 'auvdx SUBCOMMAND --help' for the options and examples of each subcommand.");
   app.require_subcommand(1);
   auvdx::studies::register_simulate(app);
-  auvdx::studies::register_tune(app);
-  auvdx::studies::register_reproduce(app);
-  auvdx::studies::register_sweep(app);
+  auvdx::studies::register_tune(app, stop);
+  auvdx::studies::register_reproduce(app, stop);
+  auvdx::studies::register_sweep(app, stop);
   auvdx::studies::register_report(app);
   try {
     app.parse(argc, argv);

@@ -57,23 +57,23 @@ nlohmann::json indices_json(const Indices& ix) {
   return j;
 }
 
-nlohmann::json summary_json(const RunSetup& s, const RunResult& r) {
+nlohmann::json summary_json(const RunSpec& s, const RunResult& r) {
   nlohmann::json j;
   j["status"] = r.status.diverged ? "diverged" : "ok";
   j["diverged_at_s"] = r.status.diverged ? nlohmann::json(r.status.diverged_at_s) : nullptr;
   if (r.status.diverged) j["divergence_reason"] = r.status.reason;
-  j["scenario"] = s.scenario.name;
-  j["scenario_file"] = s.scenario.file;
-  j["vehicle"] = s.vehicle.name;
-  j["gains"] = s.gains.name;
-  j["controller"] = to_string(s.controller);
-  j["x_g_m"] = s.x_g_m;
-  j["z_g_m"] = s.z_g_m;
-  j["actuator_limits"] = s.actuators.limits_on;
-  j["anti_windup"] = s.actuators.anti_windup;
-  j["nominal_error_W"] = s.scenario.nominal.error_W;
-  j["duration_s"] = s.scenario.duration_s;
-  j["time_step_s"] = s.scenario.time_step_s;
+  j["scenario"] = s.scenario().name;
+  j["scenario_file"] = s.scenario().file;
+  j["vehicle"] = s.vehicle().name();
+  j["gains"] = s.controller().gains.name;
+  j["controller"] = to_string(s.controller().kind);
+  j["x_g_m"] = s.vehicle().x_g_m();
+  j["z_g_m"] = s.vehicle().z_g_m();
+  j["actuator_limits"] = s.vehicle().limits_enforced();
+  j["anti_windup"] = s.controller().anti_windup;
+  j["nominal_error_W"] = s.controller().nominal.error_W;
+  j["duration_s"] = s.scenario().duration_s;
+  j["time_step_s"] = s.scenario().time_step_s;
   j["end_time_s"] = r.status.end_time_s;
   j["samples"] = r.indices.samples;
   j["indices"] = indices_json(r.indices);
@@ -130,10 +130,11 @@ std::string fmt_num(double x, int significant) {
   return os.str();
 }
 
-std::string run_table(const RunSetup& s, const RunResult& r) {
+std::string run_table(const RunSpec& s, const RunResult& r) {
   std::ostringstream os;
-  os << s.scenario.name << "  [" << to_string(s.controller) << ", x_g = " << s.x_g_m
-     << " m, z_g = " << s.z_g_m << " m, limits " << (s.actuators.limits_on ? "on" : "off") << "]\n";
+  os << s.scenario().name << "  [" << to_string(s.controller().kind)
+     << ", x_g = " << s.vehicle().x_g_m() << " m, z_g = " << s.vehicle().z_g_m() << " m, limits "
+     << (s.vehicle().limits_enforced() ? "on" : "off") << "]\n";
   if (r.status.diverged) {
     os << "status: diverged at t = " << r.status.diverged_at_s << " s (" << r.status.reason
        << "); indices over the run until then\n";

@@ -641,10 +641,10 @@ void ReadingOverrides::validate() const {
                      "--nominal-sign or --nominal-seed, not both");
   if (limits) {
     for (double x : *limits) {
-      if (!(x > 0) || !std::isfinite(x))
+      if (!(x > 0) || !std::isfinite(x) || x > 1e8)
         throw InputError(
-            "", "--limits",
-            "limit " + fmt_num(x) + "; allowed: three finite values > 0 (N, N·m, N·m)");
+            "--limits", "limits",
+            "limit " + fmt_num(x) + "; allowed: three finite values in (0, 1e8] (N, N·m, N·m)");
     }
   }
 }
@@ -669,48 +669,62 @@ Reproduction run_reproduction(const ReproduceOptions& o) {
       if (std::find(selected.begin(), selected.end(), c) == selected.end()) selected.push_back(c);
     }
   }
-  // Setups are built serially (file loading, validation); the runs go in parallel.
-  std::vector<RunSetup> setups;
+  // Runs are built serially (file loading, validation); they are evaluated as the points of
+  // one study on the engine (two per case: limits on, limits off).
+  std::vector<RunSpec> setups;
   for (const PaperCase* c : selected) {
-    Scenario sc = load_scenario(c->scenario_file);
+    ScenarioFile sf = load_scenario(c->scenario_file);
     const ReadingOverrides& ro = o.reading;
-    if (ro.nominal_error_W) sc.nominal.error_W = *ro.nominal_error_W;
+    NominalSettings& nm = sf.nominal;
+    if (ro.nominal_error_W) nm.error_W = *ro.nominal_error_W;
     if (ro.nominal_sign) {
-      sc.nominal.rule = NominalSettings::Rule::kScale;
-      sc.nominal.sign = *ro.nominal_sign;
+      nm.rule = NominalSettings::Rule::kScale;
+      nm.sign = *ro.nominal_sign;
     }
     if (ro.nominal_random_seed) {
-      sc.nominal.rule = NominalSettings::Rule::kRandom;
-      sc.nominal.seed = *ro.nominal_random_seed;
+      nm.rule = NominalSettings::Rule::kRandom;
+      nm.seed = *ro.nominal_random_seed;
     }
-    if (ro.anti_windup) sc.anti_windup = true;
-    if (ro.bound_W) sc.nominal.bound_W = *ro.bound_W;
+    if (ro.anti_windup) sf.anti_windup = true;
+    if (ro.bound_W) nm.bound_W = *ro.bound_W;
     for (bool no_limits : {false, true}) {
       RunOverrides ov;
       ov.no_limits = no_limits;
-      RunSetup s = make_run_setup(sc, ov);
-      if (ro.limits) s.actuators.limit = *ro.limits;
+      RunSpec s = make_run(sf, ov);
+      if (ro.limits) {
+        VehicleParams vp = s.vehicle().params();
+        vp.tau_u_limit_N = (*ro.limits)[0];
+        vp.tau_q_limit_N_m = (*ro.limits)[1];
+        vp.tau_r_limit_N_m = (*ro.limits)[2];
+        s = s.with_vehicle(Vehicle(std::move(vp), "--limits", s.vehicle().limits_enforced()));
+      }
       setups.push_back(std::move(s));
     }
   }
-  std::vector<RunResult> results(setups.size());
+  std::vector<RunResult> results;
   {
     std::optional<Progress> progress;
     if (o.show_progress) progress.emplace("reproduce: runs", static_cast<long>(setups.size()));
-    tbb::task_arena arena(o.jobs > 0 ? o.jobs : tbb::task_arena::automatic);
-    arena.execute([&] {
-      tbb::parallel_for(std::size_t{0}, setups.size(), [&](std::size_t i) {
-        results[i] = run(setups[i], o.keep_series);
-        if (progress) progress->advance();
-      });
-    });
+    Study<RunResult> study;
+    study.size = setups.size();
+    study.evaluate = [&](std::size_t i) { return run(setups[i], o.keep_series); };
+    study.on_result = [&](std::size_t, const RunResult&) {
+      if (progress) progress->advance();
+    };
+    EngineOptions eo;
+    eo.jobs = o.jobs;
+    eo.stop = o.stop;
+    std::vector<std::optional<RunResult>> stored;
+    const EngineOutcome eout = run_study(study, stored, eo);
     if (progress) progress->finish();
+    if (!eout.complete) throw std::runtime_error("reproduce interrupted; nothing was written");
+    results = take_results(std::move(stored));
   }
   for (std::size_t k = 0; k < selected.size(); ++k) {
     CaseResult c;
     c.id = selected[k]->id;
     c.label = selected[k]->label;
-    c.limits = setups[2 * k].actuators.limit;
+    c.limits = setups[2 * k].vehicle().actuator_limits();
     c.limits_on = summarize_run(results[2 * k]);
     c.limits_off = summarize_run(results[2 * k + 1]);
     c.series_on = std::move(results[2 * k].timeseries);

@@ -40,13 +40,14 @@ std::vector<std::string> split_ids(const std::string& s) {
   return out;
 }
 
-void run_reproduce_cmd(const ReproduceCliOptions& o) {
+void run_reproduce_cmd(const ReproduceCliOptions& o, const StopToken& stop) {
   ReproduceOptions ro;
   ro.data_dir = o.data.empty() ? data_dir() : o.data;
   ro.case_ids = split_ids(o.cases);
   if (!o.cases.empty() && ro.case_ids.empty())
     throw InputError("", "--cases", "empty list; allowed: comma-separated case ids");
   ro.jobs = o.jobs;
+  ro.stop = stop;
   ro.reading.nominal_error_W = o.nominal_error;
   ro.reading.nominal_sign = o.nominal_sign;
   ro.reading.bound_W = o.bound_W;
@@ -85,7 +86,7 @@ void run_reproduce_cmd(const ReproduceCliOptions& o) {
 
 }  // namespace
 
-void register_reproduce(CLI::App& app) {
+void register_reproduce(CLI::App& app, const StopToken& stop) {
   auto opt = std::make_shared<ReproduceCliOptions>();
   CLI::App* sub = app.add_subcommand(
       "reproduce", "Reproduce Table 2 of the paper beside its values, with figures and a report");
@@ -136,7 +137,7 @@ void register_reproduce(CLI::App& app) {
          "Reading switch: actuator limits TAU_U_N,TAU_Q_NM,TAU_R_NM for the limits-on runs")
       ->delimiter(',')
       ->expected(3);
-  sub->callback([opt] { run_reproduce_cmd(*opt); });
+  sub->callback([opt, stop] { run_reproduce_cmd(*opt, stop); });
 }
 
 }  // namespace auvdx::studies

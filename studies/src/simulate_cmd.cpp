@@ -21,22 +21,26 @@ struct SimulateOptions {
 };
 
 void run_simulate(const SimulateOptions& o) {
-  Scenario sc = load_scenario(o.scenario);
-  if (o.dt) sc.time_step_s = *o.dt;
-  if (o.duration) sc.duration_s = *o.duration;
-  if (o.anti_windup) sc.anti_windup = true;
+  ScenarioFile sf = load_scenario(o.scenario);
+  if (o.dt) {
+    check_positive("--dt", "dt", *o.dt, ScenarioLimits::kMaxTimeStep_s);
+    sf.scenario.time_step_s = *o.dt;
+  }
+  if (o.duration) {
+    check_positive("--duration", "duration", *o.duration, ScenarioLimits::kMaxDuration_s);
+    sf.scenario.duration_s = *o.duration;
+  }
+  if (o.anti_windup) sf.anti_windup = true;
   RunOverrides ov;
   ov.vehicle_file = o.vehicle;
   ov.gains_file = o.gains;
   if (!o.controller.empty()) {
-    ov.controller = o.controller == "qv"   ? ControllerKind::kQV
-                    : o.controller == "cl" ? ControllerKind::kCL
-                                           : ControllerKind::kOpenLoop;
+    ov.controller = kControllerNames.parse(o.controller, "--controller", "controller");
   }
   ov.x_g_m = o.xg;
   ov.z_g_m = o.zg;
   ov.no_limits = o.no_limits;
-  const RunSetup setup = make_run_setup(sc, ov);
+  const RunSpec setup = make_run(sf, ov);
   ensure_output_dir(o.out);
   const RunResult r = run(setup, true);
   write_file_atomic(o.out + "/timeseries.csv", timeseries_csv(r.timeseries));
@@ -48,7 +52,8 @@ void run_simulate(const SimulateOptions& o) {
 
 void register_simulate(CLI::App& app) {
   auto opt = std::make_shared<SimulateOptions>();
-  CLI::App* sub = app.add_subcommand("simulate", "Run one closed-loop (or open-loop) simulation");
+  CLI::App* sub =
+      app.add_subcommand("simulate", "RunSpec one closed-loop (or open-loop) simulation");
   sub->footer(
       "Writes DIR/timeseries.csv (every sample) and DIR/summary.json (status, diverged_at_s,\n"
       "indices of §4.1) and prints a short table.\n\n"

@@ -3,13 +3,10 @@
 #include "auvdx/studies/sweep.hpp"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -59,28 +56,6 @@ bool parse_double(const std::string& s, double* out) {
   return true;
 }
 
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t pos = s.find(sep, start);
-    parts.push_back(s.substr(start, pos == std::string::npos ? std::string::npos : pos - start));
-    if (pos == std::string::npos) break;
-    start = pos + 1;
-  }
-  return parts;
-}
-
-std::string join(const std::vector<std::string>& v, const char* sep) {
-  std::string out;
-  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? sep : "") + v[i];
-  return out;
-}
-
-const ParamInfo* vehicle_info(const ParamBinding& p) {
-  return static_cast<const ParamInfo*>(p.vehicle_field);
-}
-
 }  // namespace
 
 std::vector<double> parse_range(const std::string& spec, const std::string& what) {
@@ -117,85 +92,14 @@ std::vector<double> parse_range(const std::string& spec, const std::string& what
   return v;
 }
 
-namespace {
-struct ScenarioParam {
-  const char* name;
-  ParamTarget target;
-  int component;
-  double lo, hi;
-  const char* unit;
-  const char* meaning;
-};
-constexpr ScenarioParam kScenarioParams[] = {
-    {"W", ParamTarget::kErrorW, 0, 0.0, 0.95, "", "relative nominal-model error W"},
-    {"disturbance_scale", ParamTarget::kDisturbance, 0, 0.0, 1000.0, "",
-     "factor on every channel of f(t)"},
-    {"initial_x_m", ParamTarget::kInitialPose, 0, -1000.0, 1000.0, "m",
-     "offset added to the initial x"},
-    {"initial_y_m", ParamTarget::kInitialPose, 1, -1000.0, 1000.0, "m",
-     "offset added to the initial y"},
-    {"initial_z_m", ParamTarget::kInitialPose, 2, -1000.0, 1000.0, "m",
-     "offset added to the initial z"},
-    {"initial_theta_rad", ParamTarget::kInitialPose, 3, -1.0, 1.0, "rad",
-     "offset added to the initial θ"},
-    {"initial_psi_rad", ParamTarget::kInitialPose, 4, -3.141592653589793, 3.141592653589793, "rad",
-     "offset added to the initial ψ"},
-    {"duration_s", ParamTarget::kDuration, 0, 1.0, 100000.0, "s", "run duration"},
-};
-}  // namespace
-
-std::vector<std::string> scenario_param_names() {
-  std::vector<std::string> out;
-  for (const auto& p : kScenarioParams) out.push_back(p.name);
-  return out;
-}
-
-ParamBinding bind_param(const std::string& name) {
-  ParamBinding b;
-  b.name = name;
-  if (name == "x_g" || name == "z_g") {
-    b.target = name == "x_g" ? ParamTarget::kCgX : ParamTarget::kCgZ;
-    b.lo = -50.0;
-    b.hi = 50.0;
-    b.unit = "m";
-    return b;
-  }
-  for (const auto& p : kScenarioParams) {
-    if (name == p.name) {
-      b.target = p.target;
-      b.pose_component = p.component;
-      b.lo = p.lo;
-      b.hi = p.hi;
-      b.unit = p.unit;
-      return b;
-    }
-  }
-  if (const ParamInfo* info = find_vehicle_param(name)) {
-    if (info->role == ParamRole::kCg) {
+Parameter bind_param(const std::string& name) {
+  Parameter p = resolve_parameter(name, "--param");
+  if (p.kind == ParamKind::kCgX || p.kind == ParamKind::kCgZ) {
+    if (name != "x_g" && name != "z_g") {
       throw InputError("--param", name, "the CG offset is swept with --xg and --zg, not --param");
     }
-    if (info->role == ParamRole::kNotModelled) {
-      throw InputError("--param", name,
-                       std::string("'") + info->key +
-                           "' is not used by the 5-DOF model (roll is not modelled); sweeping it "
-                           "would change nothing");
-    }
-    b.target = ParamTarget::kVehicle;
-    b.vehicle_field = info;
-    b.lo = info->lo;
-    b.hi = info->hi;
-    return b;
   }
-  std::vector<std::string> vehicle;
-  for (const ParamInfo& p : vehicle_param_table()) {
-    if (p.role == ParamRole::kCg || p.role == ParamRole::kNotModelled) continue;
-    vehicle.push_back(std::string(p.section).empty() ? p.key
-                                                     : std::string(p.section) + "." + p.key);
-  }
-  throw InputError("--param", name,
-                   "unknown parameter; allowed: scenario parameters " +
-                       join(scenario_param_names(), ", ") +
-                       "; vehicle fields (by key or section.key) " + join(vehicle, ", "));
+  return p;
 }
 
 namespace {
@@ -218,7 +122,7 @@ Axis parse_param_axis(const std::string& arg) {
   }
   Axis a;
   a.param = bind_param(arg.substr(0, eq));
-  if (a.param.target == ParamTarget::kCgX || a.param.target == ParamTarget::kCgZ) {
+  if (a.param.kind == ParamKind::kCgX || a.param.kind == ParamKind::kCgZ) {
     throw InputError("--param", arg, "the CG offset is swept with --xg and --zg, not --param");
   }
   a.spec = arg.substr(eq + 1);
@@ -252,39 +156,6 @@ Threshold parse_threshold(const std::string& arg) {
     throw InputError("--threshold", arg, "value '" + arg.substr(eq + 1) + "' is not a number");
   }
   return t;
-}
-
-void apply_param(RunSetup& s, const ParamBinding& p, double value) {
-  switch (p.target) {
-    case ParamTarget::kCgX:
-      s.x_g_m = value;
-      s.vehicle.x_g_m = value;
-      break;
-    case ParamTarget::kCgZ:
-      s.z_g_m = value;
-      s.vehicle.z_g_m = value;
-      break;
-    case ParamTarget::kVehicle: {
-      const ParamInfo* info = vehicle_info(p);
-      s.vehicle.*(info->member) = value;
-      // make_run_setup copies the limits into the actuator settings; keep them in step.
-      s.actuators.limit = {s.vehicle.tau_u_limit_N, s.vehicle.tau_q_limit_N_m,
-                           s.vehicle.tau_r_limit_N_m};
-      break;
-    }
-    case ParamTarget::kErrorW:
-      s.scenario.nominal.error_W = value;
-      break;
-    case ParamTarget::kDisturbance:
-      s.scenario.disturbance.scale = value;
-      break;
-    case ParamTarget::kInitialPose:
-      s.scenario.initial_pose[p.pose_component] += value;
-      break;
-    case ParamTarget::kDuration:
-      s.scenario.duration_s = value;
-      break;
-  }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -379,20 +250,23 @@ bool retune_available() {
 }
 
 SweepInputs load_inputs(const SweepConfig& cfg) {
-  const Scenario sc = load_scenario(cfg.scenario_file);
   if (cfg.gains_files.size() > 1 && cfg.gains_files.size() != cfg.controllers.size()) {
     throw InputError("--gains", "",
                      "give one gains file for all controllers or one per controller");
   }
   SweepInputs in;
+  in.scenario = load_scenario(cfg.scenario_file);
   for (std::size_t c = 0; c < cfg.controllers.size(); ++c) {
     RunOverrides ov;
     ov.controller = cfg.controllers[c];
     ov.no_limits = cfg.no_limits;
     if (!cfg.gains_files.empty())
       ov.gains_file = cfg.gains_files[cfg.gains_files.size() == 1 ? 0 : c];
-    in.base.push_back(make_run_setup(sc, ov));
+    in.base.push_back(make_run(in.scenario, ov));
   }
+  std::vector<Parameter> params;
+  for (const Axis& a : cfg.axes) params.push_back(a.param);
+  in.binding = Binding(std::move(params));
   if (cfg.retune) {
 #if AUVDX_SWEEP_HAS_TUNING
     auto space = std::make_shared<tuning::SearchSpace>(tuning::load_space(cfg.retune->space_file));
@@ -415,7 +289,7 @@ SweepInputs load_inputs(const SweepConfig& cfg) {
 
 namespace {
 
-RowResult score(const RunSetup& s) {
+RowResult score(const RunSpec& s) {
   RowResult r;
   const RunResult rr = run(s, false);
   r.status = rr.status.diverged ? RowStatus::kDiverged : RowStatus::kOk;
@@ -428,7 +302,7 @@ RowResult score(const RunSetup& s) {
 #if AUVDX_SWEEP_HAS_TUNING
 /// Tunes the point's gains (one case: this point's setup, started from the base gains), then
 /// scores the tuned gains with the same run as an untuned point.
-RowResult retune_and_score(const RunSetup& s, const tuning::SearchSpace& space,
+RowResult retune_and_score(const RunSpec& s, const tuning::SearchSpace& space,
                            const RetuneSettings& rs) {
   tuning::TuneOptions opt;
   opt.method = rs.method;
@@ -437,9 +311,7 @@ RowResult retune_and_score(const RunSetup& s, const tuning::SearchSpace& space,
   opt.jobs = 1;
   opt.show_progress = false;
   const tuning::TuneResult tr = tuning::tune({s}, space, opt);
-  RunSetup tuned = s;
-  tuned.gains = tr.gains;
-  RowResult r = score(tuned);
+  RowResult r = score(*tr.tuned);
   r.tuned = true;
   for (std::size_t i = 0; i < kGainInfo.size(); ++i)
     r.tuned_gains.push_back(gain_ref(tr.gains.gains, static_cast<int>(i)));
@@ -457,11 +329,11 @@ RowResult run_row(const SweepConfig& cfg, const SweepInputs& in, std::size_t row
   const std::size_t nc = cfg.controllers.size();
   const std::vector<std::size_t> dims = grid_dims(cfg.axes);
   const std::vector<std::size_t> c = point_coords(dims, row / nc);
-  RunSetup s = in.base[row % nc];
-  for (std::size_t k = 0; k < cfg.axes.size(); ++k)
-    apply_param(s, cfg.axes[k].param, cfg.axes[k].values[c[k]]);
+  std::vector<double> values(cfg.axes.size());
+  for (std::size_t k = 0; k < cfg.axes.size(); ++k) values[k] = cfg.axes[k].values[c[k]];
+  std::optional<RunSpec> s;
   try {
-    s.validate();
+    s = in.binding.apply(in.base[row % nc], values, "grid point");
   } catch (const InputError& e) {
     RowResult r;
     r.status = RowStatus::kInfeasible;
@@ -470,12 +342,12 @@ RowResult run_row(const SweepConfig& cfg, const SweepInputs& in, std::size_t row
   }
   if (cfg.retune) {
 #if AUVDX_SWEEP_HAS_TUNING
-    return retune_and_score(s, *in.space, *cfg.retune);
+    return retune_and_score(*s, *in.space, *cfg.retune);
 #else
     throw InputError("--retune", cfg.retune->space_file, "this build has no tuning library");
 #endif
   }
-  return score(s);
+  return score(*s);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -509,20 +381,21 @@ std::string file_hash(const std::string& path) {
 }
 
 const char* ctrl_name(ControllerKind k) {
-  return k == ControllerKind::kQV ? "qv" : k == ControllerKind::kCL ? "cl" : "open-loop";
+  return to_string(k);
 }
 
-json fingerprint(const SweepConfig& cfg, const std::vector<RunSetup>& base) {
+json fingerprint(const SweepConfig& cfg, const SweepInputs& inputs) {
+  const std::vector<RunSpec>& base = inputs.base;
   json j;
   j["format"] = "auvdx-sweep-1";
   json in;
   in["scenario"] = file_hash(cfg.scenario_file);
-  in["vehicle"] = file_hash(base.front().scenario.vehicle_file);
+  in["vehicle"] = file_hash(inputs.scenario.vehicle_file);
   // The disturbance file is referenced from the scenario; its resolved f(t) is fingerprinted
   // by sampling it (bit patterns) over the run.
   {
     std::uint64_t h = 1469598103934665603ULL;
-    const Scenario& sc = base.front().scenario;
+    const Scenario& sc = base.front().scenario();
     for (int k = 0; k <= 96; ++k) {
       const Vec5d f = sc.disturbance.eval(sc.duration_s * k / 96.0);
       h = fnv1a(f.data(), sizeof(double) * 5, h);
@@ -532,7 +405,7 @@ json fingerprint(const SweepConfig& cfg, const std::vector<RunSetup>& base) {
   json gains = json::object();
   for (std::size_t c = 0; c < cfg.controllers.size(); ++c) {
     std::string gfile = cfg.gains_files.empty()
-                            ? base[c].scenario.gains_file
+                            ? inputs.scenario.gains_file
                             : cfg.gains_files[cfg.gains_files.size() == 1 ? 0 : c];
     gains[ctrl_name(cfg.controllers[c])] = file_hash(gfile);
   }
@@ -617,28 +490,6 @@ RowResult row_from_json(const json& j, std::size_t n_indices) {
   return r;
 }
 
-std::atomic<bool> g_stop_requested{false};
-void sweep_signal_handler(int) {
-  g_stop_requested.store(true);
-}
-
-struct SignalGuard {
-  bool active;
-  void (*old_int)(int) = SIG_DFL;
-  void (*old_term)(int) = SIG_DFL;
-  explicit SignalGuard(bool on) : active(on) {
-    g_stop_requested.store(false);
-    if (!active) return;
-    old_int = std::signal(SIGINT, sweep_signal_handler);
-    old_term = std::signal(SIGTERM, sweep_signal_handler);
-  }
-  ~SignalGuard() {
-    if (!active) return;
-    std::signal(SIGINT, old_int);
-    std::signal(SIGTERM, old_term);
-  }
-};
-
 std::string csv_quote(const std::string& s) {
   std::string out = "\"";
   for (char ch : s) {
@@ -651,7 +502,7 @@ std::string csv_quote(const std::string& s) {
 }  // namespace
 
 std::string sweep_fingerprint_json(const SweepConfig& cfg) {
-  return fingerprint(cfg, load_inputs(cfg).base).dump(2);
+  return fingerprint(cfg, load_inputs(cfg)).dump(2);
 }
 
 std::string sweep_csv(const SweepConfig& cfg, const std::vector<RowResult>& rows) {
@@ -783,7 +634,6 @@ SweepOutcome run_sweep(const SweepConfig& cfg, const SweepRunOptions& opt) {
   if (cfg.retune && !retune_available())
     throw InputError("--retune", cfg.retune->space_file, "this build has no tuning library");
   const SweepInputs inputs = load_inputs(cfg);
-  const std::vector<RunSetup>& base = inputs.base;
   const std::vector<std::string> names = Indices::names();
   const auto index_it = std::find(names.begin(), names.end(), cfg.threshold.index);
   if (index_it == names.end())
@@ -800,7 +650,7 @@ SweepOutcome run_sweep(const SweepConfig& cfg, const SweepRunOptions& opt) {
   ensure_output_dir(opt.out_dir);
   const std::string cmd_path = opt.out_dir + "/command.json";
   const std::string ck_path = opt.out_dir + "/checkpoint.jsonl";
-  const json fp = fingerprint(cfg, base);
+  const json fp = fingerprint(cfg, inputs);
   if (fs::exists(cmd_path)) {
     json old;
     try {
@@ -850,63 +700,48 @@ SweepOutcome run_sweep(const SweepConfig& cfg, const SweepRunOptions& opt) {
     write_file_atomic(ck_path, valid_lines);
   }
 
-  std::vector<std::size_t> pending;
-  for (std::size_t r = 0; r < nrows; ++r)
-    if (!done[r]) pending.push_back(r);
-
-  if (!pending.empty()) {
+  // The grid rows are the points of one study on the engine: results by row, appended to
+  // the checkpoint as they finish (the engine serialises on_result).
+  std::vector<std::optional<RowResult>> stored(nrows);
+  for (std::size_t r = 0; r < nrows; ++r) {
+    if (done[r]) stored[r] = std::move(rows[r]);
+  }
+  const std::size_t pending = nrows - out.rows_resumed;
+  if (pending > 0) {
     std::ofstream ck(ck_path, std::ios::binary | std::ios::app);
     if (!ck) throw InputError(ck_path, "", "cannot be opened for appending");
-    std::mutex ck_mu;
-    SignalGuard signals(opt.handle_signals);
-    std::atomic<long> started{0};
-    std::atomic<bool> budget_hit{false};
     std::optional<Progress> progress;  // stderr, with the time left (on a terminal)
-    if (opt.show_progress) progress.emplace("sweep", static_cast<long>(pending.size()));
+    if (opt.show_progress) progress.emplace("sweep", static_cast<long>(pending));
     if (opt.show_progress) {
       std::fprintf(stderr,
                    "sweep: %zu points x %zu controllers = %zu runs; %zu resumed, %zu to run\n", np,
-                   nc, nrows, out.rows_resumed, pending.size());
+                   nc, nrows, out.rows_resumed, pending);
     }
-    std::exception_ptr failure;
-    std::mutex failure_mu;
-    tbb::task_arena arena(opt.jobs > 0 ? opt.jobs : tbb::task_arena::automatic);
-    arena.execute([&] {
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pending.size(), 1),
-                        [&](const tbb::blocked_range<std::size_t>& range) {
-                          for (std::size_t i = range.begin(); i != range.end(); ++i) {
-                            if (g_stop_requested.load() || budget_hit.load()) return;
-                            if (opt.max_points >= 0 && started.fetch_add(1) >= opt.max_points) {
-                              budget_hit.store(true);
-                              return;
-                            }
-                            const std::size_t row = pending[i];
-                            RowResult r;
-                            try {
-                              r = run_row(cfg, inputs, row);
-                            } catch (...) {
-                              std::lock_guard lock(failure_mu);
-                              if (!failure) failure = std::current_exception();
-                              budget_hit.store(true);
-                              return;
-                            }
-                            const std::string line = row_to_json(row, r).dump() + "\n";
-                            {
-                              std::lock_guard lock(ck_mu);
-                              ck << line;
-                              ck.flush();
-                              rows[row] = std::move(r);
-                              done[row] = 1;
-                              ++out.rows_computed;
-                            }
-                            if (progress) progress->advance();
-                            if (opt.on_row_done) opt.on_row_done(row);
-                          }
-                        });
-    });
+    Study<RowResult> study;
+    study.size = nrows;
+    study.evaluate = [&](std::size_t row) { return run_row(cfg, inputs, row); };
+    study.on_result = [&](std::size_t row, const RowResult& r) {
+      ck << row_to_json(row, r).dump() << "\n";
+      ck.flush();
+      if (progress) progress->advance();
+      if (opt.on_row_done) opt.on_row_done(row);
+    };
+    study.encode = [](const RowResult& r) { return row_to_json(0, r).dump(); };
+    study.decode = [&](const std::string& t) {
+      return row_from_json(json::parse(t), names.size());
+    };
+    EngineOptions eo;
+    eo.jobs = opt.jobs;
+    eo.stop = opt.stop;
+    eo.max_points = opt.max_points;
+    const EngineOutcome eout = run_study(study, stored, eo);
     if (progress) progress->finish();
-    if (failure) std::rethrow_exception(failure);
-    out.interrupted_by_signal = g_stop_requested.load();
+    out.rows_computed = eout.computed;
+    out.interrupted_by_signal = eout.stopped;
+  }
+  for (std::size_t r = 0; r < nrows; ++r) {
+    done[r] = stored[r].has_value();
+    if (done[r]) rows[r] = std::move(*stored[r]);
   }
 
   out.complete = std::all_of(done.begin(), done.end(), [](char d) { return d != 0; });

@@ -78,9 +78,9 @@ SweepConfig make_config(const SweepCmdOptions& o) {
   std::optional<double> xg0, zg0;
   if (o.xg.empty() || o.zg.empty()) {
     // A CG axis not given is the scenario's (or vehicle's) CG, a single value.
-    const RunSetup s = make_run_setup(load_scenario(o.scenario), RunOverrides{});
-    xg0 = s.x_g_m;
-    zg0 = s.z_g_m;
+    const RunSpec s = load_run(o.scenario);
+    xg0 = s.vehicle().x_g_m();
+    zg0 = s.vehicle().z_g_m();
   }
   cfg.axes.push_back(make_cg_axis("x_g", o.xg.empty() ? fmt_exact(*xg0) : o.xg));
   cfg.axes.push_back(make_cg_axis("z_g", o.zg.empty() ? fmt_exact(*zg0) : o.zg));
@@ -101,12 +101,13 @@ SweepConfig make_config(const SweepCmdOptions& o) {
   return cfg;
 }
 
-void run_sweep_cmd(const SweepCmdOptions& o) {
+void run_sweep_cmd(const SweepCmdOptions& o, const StopToken& stop) {
   const SweepConfig cfg = make_config(o);
   SweepRunOptions ro;
   ro.out_dir = o.out;
   ro.jobs = o.jobs;
   ro.max_points = o.max_points;
+  ro.stop = stop;
   const SweepOutcome r = run_sweep(cfg, ro);
   if (!r.complete) {
     std::cerr << "auvdx sweep: stopped "
@@ -124,7 +125,7 @@ void run_sweep_cmd(const SweepCmdOptions& o) {
 
 }  // namespace
 
-void register_sweep(CLI::App& app) {
+void register_sweep(CLI::App& app, const StopToken& stop) {
   auto opt = std::make_shared<SweepCmdOptions>();
   CLI::App* sub = app.add_subcommand(
       "sweep", "Map QV and CL performance over the CG offset (x_g, z_g) and other parameters");
@@ -184,7 +185,7 @@ void register_sweep(CLI::App& app) {
                     "Tuning method (default nlopt:LN_BOBYQA)");
   }
   sub->add_option("--out", opt->out, "Output directory")->required();
-  sub->callback([opt] { run_sweep_cmd(*opt); });
+  sub->callback([opt, stop] { run_sweep_cmd(*opt, stop); });
 }
 
 }  // namespace auvdx::studies

@@ -2,8 +2,6 @@
 // several scenarios with NLopt, Ceres or the role-ranked heuristic; writes gains.yaml,
 // history.csv, summary.json and a small report (cost history, before/after trajectories).
 #include <algorithm>
-#include <atomic>
-#include <csignal>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -33,9 +31,9 @@ struct TuneCmdOptions {
   bool no_limits = false;
 };
 
-nlohmann::json case_json(const RunSetup& s, const tuning::CaseCost& c) {
+nlohmann::json case_json(const RunSpec& s, const tuning::CaseCost& c) {
   nlohmann::json j;
-  j["scenario"] = s.scenario.file;
+  j["scenario"] = s.scenario().file;
   j["cost"] = finite_or_null(c.cost);
   j["status"] = c.diverged ? "diverged" : "ok";
   j["diverged_at_s"] = c.diverged ? nlohmann::json(c.diverged_at_s) : nlohmann::json(nullptr);
@@ -124,23 +122,21 @@ void write_report(const std::string& out, const tuning::SearchSpace& sp,
   if (!note.empty()) std::cerr << "auvdx tune: " << note << "\n";
 }
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_tune_signal(int) {
-  g_stop.store(true);
-}
-
-void run_tune(const TuneCmdOptions& o) {
+void run_tune(const TuneCmdOptions& o, const StopToken& stop) {
   tuning::check_method(o.method);
   const tuning::SearchSpace sp = tuning::load_space(o.space);
-  std::vector<RunSetup> cases;
+  std::vector<RunSpec> cases;
   for (const auto& f : o.scenarios) {
-    Scenario sc = load_scenario(f);
-    if (o.duration) sc.duration_s = *o.duration;
+    ScenarioFile sf = load_scenario(f);
+    if (o.duration) {
+      check_positive("--duration", "duration", *o.duration, ScenarioLimits::kMaxDuration_s);
+      sf.scenario.duration_s = *o.duration;
+    }
     RunOverrides ov;
     ov.vehicle_file = o.vehicle;
     ov.gains_file = o.gains;
     ov.no_limits = o.no_limits;
-    cases.push_back(make_run_setup(sc, ov));
+    cases.push_back(make_run(sf, ov));
   }
   ensure_output_dir(o.out);
   tuning::TuneOptions to;
@@ -153,14 +149,10 @@ void run_tune(const TuneCmdOptions& o) {
   Progress progress("tune " + o.method, o.budget);
   to.show_progress = progress.enabled();
   to.on_evaluation = [&progress](long, double) { progress.advance(); };
-  // Ctrl-C / SIGTERM end the search at the next evaluation; the best point so far is written.
-  g_stop.store(false);
-  to.stop = &g_stop;
-  auto* old_int = std::signal(SIGINT, on_tune_signal);
-  auto* old_term = std::signal(SIGTERM, on_tune_signal);
+  // Ctrl-C / SIGTERM (the CLI sets the token) end the search at the next evaluation; the best
+  // point so far is written.
+  to.stop = stop;
   const tuning::TuneResult r = tuning::tune(cases, sp, to);
-  std::signal(SIGINT, old_int);
-  std::signal(SIGTERM, old_term);
   std::ostringstream fin;
   fin << "cost " << fmt_num(r.start_cost) << " -> " << fmt_num(r.final_cost);
   progress.finish(fin.str());
@@ -171,7 +163,7 @@ void run_tune(const TuneCmdOptions& o) {
   nlohmann::json s;
   s["method"] = r.method;
   s["space"] = sp.file;
-  s["aggregate"] = sp.aggregate;
+  s["aggregate"] = tuning::kAggregateNames.name(sp.aggregate);
   s["start_cost"] = finite_or_null(r.start_cost);
   s["final_cost"] = finite_or_null(r.final_cost);
   s["evaluations"] = r.evaluations;
@@ -206,7 +198,7 @@ void run_tune(const TuneCmdOptions& o) {
   s["z_g_m"] = r.z_g_m;
   nlohmann::json cj = nlohmann::json::array();
   for (std::size_t c = 0; c < cases.size(); ++c) {
-    cj.push_back({{"scenario", cases[c].scenario.file},
+    cj.push_back({{"scenario", cases[c].scenario().file},
                   {"before", case_json(cases[c], before[c])},
                   {"after", case_json(cases[c], after[c])}});
   }
@@ -214,8 +206,8 @@ void run_tune(const TuneCmdOptions& o) {
 
   save_gains(r.gains, o.out + "/gains.yaml");
   write_file_atomic(o.out + "/history.csv", history_csv(sp, r));
-  const RunSetup b = tuning::apply_point({cases[0]}, sp, x0).front();
-  const RunSetup a = tuning::apply_point({cases[0]}, sp, r.final_params).front();
+  const RunSpec b = tuning::apply_point({cases[0]}, sp, x0).front();
+  const RunSpec a = tuning::apply_point({cases[0]}, sp, r.final_params).front();
   write_file_atomic(o.out + "/timeseries-before.csv", timeseries_csv(run(b, true).timeseries));
   write_file_atomic(o.out + "/timeseries-after.csv", timeseries_csv(run(a, true).timeseries));
   write_file_atomic(o.out + "/summary.json", s.dump(2) + "\n");
@@ -229,7 +221,7 @@ void run_tune(const TuneCmdOptions& o) {
               << fmt_num(x0[i]) << " -> " << std::setw(12) << fmt_num(r.final_params[i]) << "\n";
   }
   for (std::size_t c = 0; c < cases.size(); ++c) {
-    std::cout << "  " << cases[c].scenario.name << ": RMS e_L "
+    std::cout << "  " << cases[c].scenario().name << ": RMS e_L "
               << fmt_num(before[c].indices.rms_e_L) << " -> " << fmt_num(after[c].indices.rms_e_L)
               << " m, RMS e_A " << fmt_num(before[c].indices.rms_e_A) << " -> "
               << fmt_num(after[c].indices.rms_e_A) << " rad"
@@ -242,7 +234,7 @@ void run_tune(const TuneCmdOptions& o) {
               << " m (pass --xg/--zg to simulate)\n";
   }
   std::cout << "wrote " << o.out << "/{gains.yaml,history.csv,summary.json,report.html}\n";
-  if (g_stop.load()) {
+  if (stop.stop_requested()) {
     throw std::runtime_error("tune interrupted after " + std::to_string(r.evaluations) +
                              " evaluations; the best point so far is written to " + o.out +
                              " (start again from it with --gains " + o.out + "/gains.yaml)");
@@ -250,7 +242,7 @@ void run_tune(const TuneCmdOptions& o) {
 }
 }  // namespace
 
-void register_tune(CLI::App& app) {
+void register_tune(CLI::App& app, const StopToken& stop) {
   auto opt = std::make_shared<TuneCmdOptions>();
   CLI::App* sub =
       app.add_subcommand("tune", "Auto-tune the controller gains (and CG offset) for scenarios");
@@ -308,7 +300,7 @@ void register_tune(CLI::App& app) {
       ->check(CLI::Range(1e-3, 1e6));
   sub->add_flag("--no-limits", opt->no_limits, "Do not apply the actuator limits");
   sub->add_option("--out", opt->out, "Output directory")->required();
-  sub->callback([opt] { run_tune(*opt); });
+  sub->callback([opt, stop] { run_tune(*opt, stop); });
 }
 
 }  // namespace auvdx::studies

@@ -6,14 +6,13 @@
 
 namespace {
 
-auvdx::RunSetup setup_for(const char* scenario) {
-  return auvdx::make_run_setup(
-      auvdx::load_scenario(std::string(AUVDX_DATA_DIR) + "/scenarios/" + scenario));
+auvdx::RunSpec setup_for(const char* scenario) {
+  return auvdx::load_run(std::string(AUVDX_DATA_DIR) + "/scenarios/" + scenario);
 }
 
 // Indices only (what a sweep or a derivative-free tuner evaluates).
 void BM_QvComplex300s(benchmark::State& state) {
-  const auvdx::RunSetup s = setup_for("qv-complex-1.yaml");
+  const auvdx::RunSpec s = setup_for("qv-complex-1.yaml");
   for (auto _ : state) {
     auvdx::RunResult r = auvdx::run(s, false);
     benchmark::DoNotOptimize(r.indices.rms_e_L);
@@ -24,7 +23,7 @@ BENCHMARK(BM_QvComplex300s)->Unit(benchmark::kMillisecond);
 
 // The same run with the full time series kept (what `simulate` and the figures use).
 void BM_QvComplex300sWithTimeseries(benchmark::State& state) {
-  const auvdx::RunSetup s = setup_for("qv-complex-1.yaml");
+  const auvdx::RunSpec s = setup_for("qv-complex-1.yaml");
   for (auto _ : state) {
     auvdx::RunResult r = auvdx::run(s, true);
     benchmark::DoNotOptimize(r.timeseries.data());
@@ -33,7 +32,7 @@ void BM_QvComplex300sWithTimeseries(benchmark::State& state) {
 BENCHMARK(BM_QvComplex300sWithTimeseries)->Unit(benchmark::kMillisecond);
 
 void BM_ClLinear200s(benchmark::State& state) {
-  const auvdx::RunSetup s = setup_for("cl-linear.yaml");
+  const auvdx::RunSpec s = setup_for("cl-linear.yaml");
   for (auto _ : state) {
     auvdx::RunResult r = auvdx::run(s, false);
     benchmark::DoNotOptimize(r.indices.rms_e_L);

@@ -45,7 +45,6 @@ void run(benchmark::State& state, bool no_limits) {
     o.out_dir = dir;
     o.jobs = static_cast<int>(state.range(0));
     o.show_progress = false;
-    o.handle_signals = false;
     const double cpu0 = process_cpu_s();
     const SweepOutcome r = run_sweep(cfg, o);
     const double cpu = process_cpu_s() - cpu0;

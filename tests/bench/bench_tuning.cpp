@@ -10,9 +10,8 @@
 
 namespace {
 
-std::vector<auvdx::RunSetup> cases() {
-  return {auvdx::make_run_setup(
-      auvdx::load_scenario(std::string(AUVDX_DATA_DIR) + "/scenarios/qv-complex-1.yaml"))};
+std::vector<auvdx::RunSpec> cases() {
+  return {auvdx::load_run(std::string(AUVDX_DATA_DIR) + "/scenarios/qv-complex-1.yaml")};
 }
 
 auvdx::tuning::SearchSpace space(int n) {
@@ -22,8 +21,9 @@ auvdx::tuning::SearchSpace space(int n) {
     sp.free.push_back({"x_g", -0.2, 0.2, false});
     sp.free.push_back({"z_g", 0.0, 0.3, false});
   }
-  sp.free.resize(static_cast<std::size_t>(n));
-  return sp;
+  std::vector<auvdx::tuning::ParamSpec> free = sp.free;
+  free.resize(static_cast<std::size_t>(n));
+  return auvdx::tuning::make_space(std::move(free), "bench");
 }
 
 void BM_CostDouble(benchmark::State& state) {

@@ -25,7 +25,7 @@ namespace {
 /// of all cases at v, in Jet<double, N>. With `log_vars`, v holds ln p for log-scaled
 /// parameters (the change of variables of the ceres search); otherwise v = p. Fills `cc`.
 template <int N>
-void jet_residuals(const std::vector<RunSetup>& cases, const SearchSpace& sp,
+void jet_residuals(const std::vector<RunSpec>& cases, const SearchSpace& sp,
                    const std::vector<double>& v, bool log_vars, double* res, double* jac,
                    std::vector<CaseCost>& cc, bool parallel) {
   using J = ceres::Jet<double, N>;
@@ -55,7 +55,7 @@ void jet_residuals(const std::vector<RunSetup>& cases, const SearchSpace& sp,
 
 /// Dispatch on the number of free parameters (≤ 17: 15 gains and x_g, z_g): Jet sizes 4, 12
 /// (the twelve k/λ/Γ/β gains) and 17; unused derivative slots stay zero.
-void residuals_with_jacobian(const std::vector<RunSetup>& cases, const SearchSpace& sp,
+void residuals_with_jacobian(const std::vector<RunSpec>& cases, const SearchSpace& sp,
                              const std::vector<double>& v, bool log_vars, double* res, double* jac,
                              std::vector<CaseCost>& cc, bool parallel) {
   const std::size_t n = sp.free.size();
@@ -68,7 +68,7 @@ void residuals_with_jacobian(const std::vector<RunSetup>& cases, const SearchSpa
   }
 }
 
-void residuals_double(const std::vector<RunSetup>& cases, const SearchSpace& sp,
+void residuals_double(const std::vector<RunSpec>& cases, const SearchSpace& sp,
                       const std::vector<double>& x, double* res, std::vector<CaseCost>& cc,
                       bool parallel) {
   std::vector<long> offset(cases.size() + 1, 0);
@@ -81,7 +81,7 @@ void residuals_double(const std::vector<RunSetup>& cases, const SearchSpace& sp,
   });
 }
 
-long total_residuals(const std::vector<RunSetup>& cases) {
+long total_residuals(const std::vector<RunSpec>& cases) {
   long t = 0;
   for (const auto& s : cases) t += residual_count(s);
   return t;
@@ -196,7 +196,7 @@ StartResult ceres_search(Objective& obj, const std::vector<double>& x0) {
 
 }  // namespace detail
 
-double least_squares_cost(const std::vector<RunSetup>& cases, const SearchSpace& space,
+double least_squares_cost(const std::vector<RunSpec>& cases, const SearchSpace& space,
                           const std::vector<double>& x, std::vector<double>* gradient) {
   const long m = detail::total_residuals(cases);
   const std::size_t n = space.free.size();

@@ -45,7 +45,7 @@ void Objective::record(const std::vector<double>& x, double c) {
 
 }  // namespace detail
 
-std::vector<CaseCost> case_costs(const std::vector<RunSetup>& cases, const SearchSpace& space,
+std::vector<CaseCost> case_costs(const std::vector<RunSpec>& cases, const SearchSpace& space,
                                  const std::vector<double>& x, bool parallel) {
   if (x.size() != space.free.size()) {
     throw std::invalid_argument("case_costs: point has " + std::to_string(x.size()) +
@@ -58,39 +58,25 @@ std::vector<CaseCost> case_costs(const std::vector<RunSetup>& cases, const Searc
   return out;
 }
 
-double cost(const std::vector<RunSetup>& cases, const SearchSpace& space,
+double cost(const std::vector<RunSpec>& cases, const SearchSpace& space,
             const std::vector<double>& x) {
   return detail::aggregate(space, case_costs(cases, space, x, true));
 }
 
-std::vector<double> start_point(const std::vector<RunSetup>& cases, const SearchSpace& space) {
+std::vector<double> start_point(const std::vector<RunSpec>& cases, const SearchSpace& space) {
   if (cases.empty()) throw std::invalid_argument("start_point: no cases");
-  const RunSetup& s = cases.front();
-  std::vector<double> x;
-  for (const ParamSpec& p : space.free) {
-    double v = p.name == "x_g"   ? s.x_g_m
-               : p.name == "z_g" ? s.z_g_m
-                                 : gain_ref(s.gains.gains, gain_index(p.name));
-    x.push_back(std::clamp(v, p.lo, p.hi));
+  std::vector<double> x = space.binding.values(cases.front());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    x[i] = std::clamp(x[i], space.free[i].lo, space.free[i].hi);
   }
   return x;
 }
 
-std::vector<RunSetup> apply_point(const std::vector<RunSetup>& cases, const SearchSpace& space,
-                                  const std::vector<double>& x) {
-  std::vector<RunSetup> out = cases;
-  for (RunSetup& s : out) {
-    for (std::size_t i = 0; i < space.free.size(); ++i) {
-      const std::string& n = space.free[i].name;
-      if (n == "x_g") {
-        s.x_g_m = s.vehicle.x_g_m = x[i];
-      } else if (n == "z_g") {
-        s.z_g_m = s.vehicle.z_g_m = x[i];
-      } else {
-        gain_ref(s.gains.gains, gain_index(n)) = x[i];
-      }
-    }
-  }
+std::vector<RunSpec> apply_point(const std::vector<RunSpec>& cases, const SearchSpace& space,
+                                 const std::vector<double>& x) {
+  std::vector<RunSpec> out;
+  out.reserve(cases.size());
+  for (const RunSpec& s : cases) out.push_back(space.binding.apply(s, x, space.file));
   return out;
 }
 

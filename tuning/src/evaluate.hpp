@@ -18,20 +18,18 @@ namespace auvdx::tuning::detail {
 /// Residuals per sample: x_e, y_e, z_e, θ_e, ψ_e, τ_u, τ_q, τ_r.
 inline constexpr int kResidualsPerSample = 8;
 
-inline long sample_count(const RunSetup& s) {
-  return std::llround(s.scenario.duration_s / s.scenario.time_step_s) + 1;
-}
-inline long residual_count(const RunSetup& s) {
-  return kResidualsPerSample * sample_count(s);
+inline long residual_count(const RunSpec& s) {
+  return kResidualsPerSample * s.scenario().sample_count();
 }
 
 /// Scalar cost of one run from its indices (space.hpp, CostWeights).
-inline double run_cost(const RunSetup& s, const CostWeights& w, const Indices& ix,
+inline double run_cost(const RunSpec& s, const CostWeights& w, const Indices& ix,
                        const SimStatus& st) {
-  const double horizon = s.scenario.duration_s;
+  const double horizon = s.scenario().duration_s;
+  const std::array<double, 3> limits = s.vehicle().actuator_limits();
   double j = w.rms_e_L * ix.rms_e_L + w.rms_e_A * ix.rms_e_A;
   for (int i = 0; i < 3; ++i) {
-    const double lim = s.actuators.limit[i] > 0 ? s.actuators.limit[i] : 1.0;
+    const double lim = limits[i] > 0 ? limits[i] : 1.0;
     j += w.effort * ix.miac[i] / lim + w.saturation * ix.saturated_s[i] / horizon;
   }
   if (st.diverged) {
@@ -44,32 +42,22 @@ inline double run_cost(const RunSetup& s, const CostWeights& w, const Indices& i
 /// T. When `residuals` is non-null it receives residual_count(s) values (tuner.hpp), each
 /// multiplied by `scale` (1/√n_cases). Returns the scalar cost from the value parts.
 template <class T>
-CaseCost run_case(const RunSetup& s, const SearchSpace& sp, const std::vector<T>& x, double scale,
+CaseCost run_case(const RunSpec& s, const SearchSpace& sp, const std::vector<T>& x, double scale,
                   T* residuals) {
-  Gains<T> g = s.gains.gains.template cast<T>();
-  T xg = T(s.x_g_m), zg = T(s.z_g_m);
-  for (std::size_t i = 0; i < sp.free.size(); ++i) {
-    const std::string& n = sp.free[i].name;
-    if (n == "x_g") {
-      xg = x[i];
-    } else if (n == "z_g") {
-      zg = x[i];
-    } else {
-      gain_ref(g, gain_index(n)) = x[i];
-    }
-  }
+  Gains<T> g = s.controller().gains.gains.template cast<T>();
+  T xg = T(s.vehicle().x_g_m()), zg = T(s.vehicle().z_g_m());
+  sp.binding.apply_scalars(std::span<const T>(x), g, xg, zg);
   const ClosedLoop<T> cl = make_closed_loop<T>(s, g, xg, zg);
-  const long n_samples = sample_count(s);
-  MetricsAccumulator acc(s.scenario.time_step_s, n_samples);
+  const long n_samples = s.scenario().sample_count();
+  MetricsAccumulator acc(s.scenario().time_step_s, n_samples);
   const CostWeights& w = sp.weights;
   const double nrm = 2.0 / static_cast<double>(n_samples);
   const double c_l = std::sqrt(nrm * w.rms_e_L) * scale;
   const double c_a = std::sqrt(nrm * w.rms_e_A) * scale;
   const double c_u = std::sqrt(nrm * w.effort) * scale;
   std::array<double, 3> inv_lim;
-  for (int i = 0; i < 3; ++i) {
-    inv_lim[i] = 1.0 / (s.actuators.limit[i] > 0 ? s.actuators.limit[i] : 1.0);
-  }
+  const std::array<double, 3> limits = s.vehicle().actuator_limits();
+  for (int i = 0; i < 3; ++i) inv_lim[i] = 1.0 / (limits[i] > 0 ? limits[i] : 1.0);
   long k = 0;
   const SimStatus st = simulate(cl, [&](const Sample<T>& sm) {
     acc(sm);
@@ -88,7 +76,7 @@ CaseCost run_case(const RunSetup& s, const SearchSpace& sp, const std::vector<T>
   out.cost = run_cost(s, w, out.indices, st);
   if (residuals != nullptr && k < n_samples) {
     // After a divergence: ½Σr² over the remaining samples = P·(1 + (T − t_div)/T)·scale².
-    const double horizon = s.scenario.duration_s;
+    const double horizon = s.scenario().duration_s;
     const double pen = w.divergence_penalty * (1.0 + (horizon - st.diverged_at_s) / horizon);
     const double each = std::sqrt(2.0 * pen / static_cast<double>(n_samples - k)) * scale;
     for (long j = k; j < n_samples; ++j) {
@@ -107,7 +95,7 @@ inline double aggregate(const SearchSpace& sp, const std::vector<CaseCost>& c) {
     s += e.cost;
     m = std::max(m, e.cost);
   }
-  return sp.aggregate == "worst" ? m : s / static_cast<double>(c.size());
+  return sp.aggregate == Aggregate::kWorst ? m : s / static_cast<double>(c.size());
 }
 
 /// Runs `n` independent jobs f(i): in parallel (TBB, isolated so a waiting thread never picks
@@ -118,8 +106,8 @@ void for_each_index(std::size_t n, bool parallel, const std::function<void(std::
 /// history and keeps the best point. Not shared between starts.
 class Objective {
  public:
-  Objective(const std::vector<RunSetup>& cases, const SearchSpace& space, bool parallel,
-            long budget, double max_wall_s, const TuneOptions& opt)
+  Objective(const std::vector<RunSpec>& cases, const SearchSpace& space, bool parallel, long budget,
+            double max_wall_s, const TuneOptions& opt)
       : cases_(cases),
         space_(space),
         parallel_(parallel),
@@ -142,7 +130,7 @@ class Objective {
 
   bool exhausted() const { return evaluations_ >= budget_ || out_of_time() || stopped(); }
   bool out_of_time() const { return max_wall_s_ > 0 && elapsed_s() >= max_wall_s_; }
-  bool stopped() const { return opt_.stop != nullptr && opt_.stop->load(); }
+  bool stopped() const { return opt_.stop.stop_requested(); }
   /// Why an exhausted start ended: "interrupted", "wall-time budget reached" or
   /// "evaluation budget reached".
   std::string stop_reason() const {
@@ -157,14 +145,14 @@ class Objective {
   double best_cost() const { return best_cost_; }
   const std::vector<double>& best_x() const { return best_x_; }
   bool parallel() const { return parallel_; }
-  const std::vector<RunSetup>& cases() const { return cases_; }
+  const std::vector<RunSpec>& cases() const { return cases_; }
   const SearchSpace& space() const { return space_; }
 
   std::vector<double> history_cost;
   std::vector<std::vector<double>> history_params;
 
  private:
-  const std::vector<RunSetup>& cases_;
+  const std::vector<RunSpec>& cases_;
   const SearchSpace& space_;
   bool parallel_;
   long budget_;

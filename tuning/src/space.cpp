@@ -1,7 +1,6 @@
 #include "auvdx/tuning/space.hpp"
 
-#include <yaml-cpp/yaml.h>
-
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -9,66 +8,31 @@
 
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/gains.hpp"
+#include "auvdx/core/yaml_reader.hpp"
 
 namespace auvdx::tuning {
 
 namespace {
 
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
-  return s;
-}
-
-/// Keys of a mapping must be among `allowed`.
-void check_keys(const YAML::Node& n, const std::string& file, const std::string& path,
-                const std::vector<std::string>& allowed) {
-  for (const auto& kv : n) {
-    const std::string k = kv.first.as<std::string>();
-    bool ok = false;
-    for (const auto& a : allowed) ok |= (a == k);
-    if (!ok) {
-      throw InputError(file, path + k, "unknown key; allowed: " + join(allowed));
-    }
-  }
-}
-
-double read_number(const YAML::Node& n, const std::string& file, const std::string& key) {
-  double v = 0;
-  try {
-    v = n.as<double>();
-  } catch (const YAML::Exception&) {
-    throw InputError(file, key, "not a number; allowed: a finite number");
-  }
-  if (!std::isfinite(v)) throw InputError(file, key, "not finite; allowed: a finite number");
-  return v;
-}
-
-SearchSpace parse(const YAML::Node& root, const std::string& file) {
-  if (!root.IsMap()) throw InputError(file, "", "not a YAML mapping; allowed: a space file");
-  check_keys(root, file, "", {"name", "description", "free", "weights", "aggregate"});
-  SearchSpace s;
-  s.file = file;
+SearchSpace parse(YamlReader& r) {
+  const std::string& file = r.file();
+  r.string("name", std::string());
+  r.string("description", std::string());
   const auto names = free_parameter_names();
-  const YAML::Node free = root["free"];
-  if (!free || !free.IsSequence() || free.size() == 0) {
-    throw InputError(file, "free",
-                     "missing or empty; allowed: a list of {name, lo, hi, scale} with name one "
-                     "of " +
-                         join(names));
+  std::vector<ParamSpec> free;
+  std::vector<YamlReader> entries = r.children("free", true);
+  if (entries.empty()) {
+    r.fail("free", "missing or empty; allowed: a list of {name, lo, hi, scale} with name one of " +
+                       join(names));
   }
   std::set<std::string> seen;
-  for (std::size_t i = 0; i < free.size(); ++i) {
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    YamlReader& e = entries[i];
     const std::string at = "free[" + std::to_string(i) + "]";
-    const YAML::Node e = free[i];
-    if (!e.IsMap()) throw InputError(file, at, "not a mapping; allowed: {name, lo, hi, scale}");
-    check_keys(e, file, at + ".", {"name", "lo", "hi", "scale"});
-    if (!e["name"]) throw InputError(file, at + ".name", "missing; allowed: " + join(names));
+    if (!e.has("name")) throw InputError(file, at + ".name", "missing; allowed: " + join(names));
     ParamSpec p;
-    p.name = e["name"].as<std::string>();
-    bool known = false;
-    for (const auto& n : names) known |= (n == p.name);
-    if (!known) {
+    p.name = e.string("name");
+    if (std::find(names.begin(), names.end(), p.name) == names.end()) {
       throw InputError(file, at + ".name",
                        "unknown parameter '" + p.name + "'; allowed: " + join(names));
     }
@@ -77,17 +41,14 @@ SearchSpace parse(const YAML::Node& root, const std::string& file) {
                        "parameter '" + p.name + "' given twice; allowed: each name once");
     }
     for (const char* k : {"lo", "hi"}) {
-      if (!e[k]) {
+      if (!e.has(k)) {
         throw InputError(file, at + "." + k, "missing; allowed: a finite number (lo < hi)");
       }
     }
-    p.lo = read_number(e["lo"], file, at + ".lo");
-    p.hi = read_number(e["hi"], file, at + ".hi");
-    const std::string scale = e["scale"] ? e["scale"].as<std::string>() : "linear";
-    if (scale != "linear" && scale != "log") {
-      throw InputError(file, at + ".scale", "'" + scale + "' is not a scale; allowed: linear, log");
-    }
-    p.log = scale == "log";
+    p.lo = e.number("lo", -INFINITY, INFINITY);
+    p.hi = e.number("hi", -INFINITY, INFINITY);
+    p.log = e.choice("scale", {"linear", "log"}, std::string("linear")) == "log";
+    e.finish();
     if (!(p.lo < p.hi)) {
       std::ostringstream m;
       m << "bounds of '" << p.name << "' are inverted or empty (lo = " << p.lo << ", hi = " << p.hi
@@ -106,36 +67,35 @@ SearchSpace parse(const YAML::Node& root, const std::string& file) {
       m << "gain '" << p.name << "' must stay positive (lo = " << p.lo << "); allowed: lo > 0";
       throw InputError(file, at + ".lo", m.str());
     }
-    s.free.push_back(p);
+    free.push_back(p);
   }
-  if (const YAML::Node w = root["weights"]) {
-    if (!w.IsMap()) throw InputError(file, "weights", "not a mapping; allowed: weight: number");
-    check_keys(w, file, "weights.",
-               {"rms_e_L", "rms_e_A", "effort", "saturation", "divergence_penalty"});
-    auto rd = [&](const char* k, double& dst) {
-      if (!w[k]) return;
-      dst = read_number(w[k], file, std::string("weights.") + k);
-      if (dst < 0) {
-        throw InputError(file, std::string("weights.") + k, "negative; allowed: a number >= 0");
-      }
-    };
+  SearchSpace s = make_space(std::move(free), file);
+  if (auto w = r.child("weights", true)) {
+    auto rd = [&](const char* k, double& dst) { dst = w->number(k, 0.0, INFINITY, dst); };
     rd("rms_e_L", s.weights.rms_e_L);
     rd("rms_e_A", s.weights.rms_e_A);
     rd("effort", s.weights.effort);
     rd("saturation", s.weights.saturation);
     rd("divergence_penalty", s.weights.divergence_penalty);
+    w->finish();
   }
-  if (root["aggregate"]) {
-    s.aggregate = root["aggregate"].as<std::string>();
-    if (s.aggregate != "mean" && s.aggregate != "worst") {
-      throw InputError(file, "aggregate",
-                       "'" + s.aggregate + "' is not an aggregate; allowed: mean, worst");
-    }
-  }
+  s.aggregate = kAggregateNames.parse(
+      r.choice("aggregate", kAggregateNames.names(), std::string("mean")), file, "aggregate");
+  r.finish();
   return s;
 }
 
 }  // namespace
+
+SearchSpace make_space(std::vector<ParamSpec> free, const std::string& source) {
+  SearchSpace s;
+  s.file = source;
+  std::vector<std::string> names;
+  for (const ParamSpec& p : free) names.push_back(p.name);
+  s.binding = Binding(names, source);
+  s.free = std::move(free);
+  return s;
+}
 
 std::vector<std::string> free_parameter_names() {
   std::vector<std::string> v;
@@ -146,27 +106,13 @@ std::vector<std::string> free_parameter_names() {
 }
 
 SearchSpace parse_space(const std::string& yaml_text, const std::string& name) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(name, "",
-                     std::string("malformed YAML: ") + e.what() + "; allowed: a YAML mapping");
-  }
-  try {
-    return parse(root, name);
-  } catch (const YAML::Exception& e) {
-    throw InputError(
-        name, "", std::string("bad value: ") + e.what() + "; allowed: see the space file format");
-  }
+  YamlReader r = YamlReader::from_string(yaml_text, name);
+  return parse(r);
 }
 
 SearchSpace load_space(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open; allowed: a readable YAML space file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_space(ss.str(), path);
+  YamlReader r = YamlReader::from_file(path);
+  return parse(r);
 }
 
 double to_unit(const ParamSpec& p, double x) {

@@ -1,9 +1,6 @@
 // tune(): method dispatch, multi-start, NLopt and the role-ranked heuristic.
 #include "auvdx/tuning/tuner.hpp"
 
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include <algorithm>
 #include <cmath>
 #include <nlopt.hpp>
@@ -167,13 +164,9 @@ StartResult nlopt_search(Objective& obj, const Method& m, const std::vector<doub
 
 /// Role of a parameter in the hand-tuning order: kinematic k → sliding λ → robust Γ →
 /// adaptive β → boundary layer φ → CG offset.
-int role_rank(const std::string& n) {
-  if (n[0] == 'k') return 0;
-  if (n.rfind("lambda", 0) == 0) return 1;
-  if (n.rfind("Gamma", 0) == 0) return 2;
-  if (n.rfind("beta", 0) == 0) return 3;
-  if (n.rfind("phi", 0) == 0) return 4;
-  return 5;
+int role_rank(const Parameter& p) {
+  if (p.kind != ParamKind::kGain) return 5;
+  return static_cast<int>(kGainInfo[p.index].role);
 }
 
 /// The role-ranked heuristic: parameters in role order, each by a 1-D search with the others
@@ -187,7 +180,7 @@ StartResult heuristic_search(Objective& obj, const std::vector<double>& x0) {
   std::vector<std::size_t> order(n);
   for (std::size_t i = 0; i < n; ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return role_rank(sp[a].name) < role_rank(sp[b].name);
+    return role_rank(obj.space().binding[a]) < role_rank(obj.space().binding[b]);
   });
   StartResult out;
   std::vector<double> x = x0;
@@ -244,24 +237,25 @@ StartResult heuristic_search(Objective& obj, const std::vector<double>& x0) {
 }
 
 /// Checks the space against each case's vehicle (CG within the hull, M ≻ 0 at the corners).
-void validate_space(const std::vector<RunSetup>& cases, const SearchSpace& space) {
+void validate_space(const std::vector<RunSpec>& cases, const SearchSpace& space) {
   if (space.free.empty()) {
     throw InputError(space.file, "free", "no free parameters; allowed: at least one");
   }
   for (std::size_t i = 0; i < space.free.size(); ++i) {
     const ParamSpec& p = space.free[i];
     if (p.name != "x_g" && p.name != "z_g") continue;
-    for (const RunSetup& s : cases) {
-      const double half = p.name == "x_g" ? 0.5 * s.vehicle.length_m : 0.5 * s.vehicle.height_m;
+    for (const RunSpec& s : cases) {
+      const VehicleParams& vp0 = s.vehicle().params();
+      const double half = p.name == "x_g" ? 0.5 * vp0.length_m : 0.5 * vp0.height_m;
       if (std::abs(p.lo) > half || std::abs(p.hi) > half) {
         std::ostringstream m;
         m << "bounds [" << p.lo << ", " << p.hi << "] m of " << p.name << " leave the hull of "
-          << s.vehicle.name << "; allowed: |" << p.name << "| <= " << half << " m ("
+          << vp0.name << "; allowed: |" << p.name << "| <= " << half << " m ("
           << (p.name == "x_g" ? "L/2" : "h/2") << ")";
         throw InputError(space.file, "free[" + std::to_string(i) + "]", m.str());
       }
       for (double v : {p.lo, p.hi}) {
-        VehicleParams vp = s.vehicle;
+        VehicleParams vp = vp0;
         (p.name == "x_g" ? vp.x_g_m : vp.z_g_m) = v;
         check_vehicle_physics(vp, space.file);
       }
@@ -289,14 +283,14 @@ std::vector<std::string> nlopt_algorithm_names() {
   return v;
 }
 
-TuneResult tune(const std::vector<RunSetup>& cases, const SearchSpace& space,
+TuneResult tune(const std::vector<RunSpec>& cases, const SearchSpace& space,
                 const TuneOptions& opt) {
   if (cases.empty()) throw std::invalid_argument("tune: no cases");
   const Method method = parse_method(opt.method);
-  if (method.kind == Method::kCeres && space.aggregate != "mean") {
-    throw InputError(
-        space.file, "aggregate",
-        "'" + space.aggregate + "' is not a sum of squares; allowed with --method ceres: mean");
+  if (method.kind == Method::kCeres && space.aggregate != Aggregate::kMean) {
+    throw InputError(space.file, "aggregate",
+                     std::string("'") + kAggregateNames.name(space.aggregate) +
+                         "' is not a sum of squares; allowed with --method ceres: mean");
   }
   if (opt.budget < 1) {
     throw InputError("--budget", "budget", "must be at least 1; allowed: an integer >= 1");
@@ -323,32 +317,46 @@ TuneResult tune(const std::vector<RunSetup>& cases, const SearchSpace& space,
       x0[k].push_back(from_unit(space.free[i], u));
     }
   }
-  std::vector<std::unique_ptr<Objective>> objs(starts);
-  std::vector<StartResult> res(starts);
-  auto run_start = [&](std::size_t k) {
+  // The starts are the points of one study on the engine (results by start index, so
+  // identical for any thread count). Each start watches the stop token itself, so every
+  // start is scheduled and a stopped one ends at once with its start point evaluated.
+  struct StartRun {
+    std::shared_ptr<Objective> obj;
+    StartResult res;
+  };
+  Study<StartRun> study;
+  study.size = static_cast<std::size_t>(starts);
+  study.evaluate = [&](std::size_t k) {
     const long share = opt.budget / starts + (static_cast<long>(k) < opt.budget % starts ? 1 : 0);
-    objs[k] = std::make_unique<Objective>(cases, space, parallel, std::max<long>(share, 1),
-                                          opt.max_wall_s, opt);
-    Objective& obj = *objs[k];
+    StartRun sr;
+    sr.obj = std::make_shared<Objective>(cases, space, parallel, std::max<long>(share, 1),
+                                         opt.max_wall_s, opt);
+    Objective& obj = *sr.obj;
     const std::uint64_t seed = opt.seed * 1000003ULL + k;
     switch (method.kind) {
       case Method::kNlopt:
         obj(x0[k]);  // the start point is always evaluated first
-        res[k] = nlopt_search(obj, method, x0[k], seed);
+        sr.res = nlopt_search(obj, method, x0[k], seed);
         break;
       case Method::kCeres:
-        res[k] = detail::ceres_search(obj, x0[k]);
+        sr.res = detail::ceres_search(obj, x0[k]);
         break;
       case Method::kHeuristic:
-        res[k] = heuristic_search(obj, x0[k]);
+        sr.res = heuristic_search(obj, x0[k]);
         break;
     }
+    return sr;
   };
-  if (!parallel) {
-    for (int k = 0; k < starts; ++k) run_start(k);
-  } else {
-    tbb::task_arena arena(opt.jobs > 0 ? opt.jobs : tbb::task_arena::automatic);
-    arena.execute([&] { detail::for_each_index(starts, true, run_start); });
+  EngineOptions eo;
+  eo.jobs = opt.jobs;
+  std::vector<std::optional<StartRun>> stored;
+  run_study(study, stored, eo);
+  std::vector<StartRun> runs = take_results(std::move(stored));
+  std::vector<Objective*> objs(starts);
+  std::vector<StartResult> res(starts);
+  for (int k = 0; k < starts; ++k) {
+    objs[k] = runs[k].obj.get();
+    res[k] = runs[k].res;
   }
 
   // A start stopped before its first evaluation (interrupted at once) still reports its start.
@@ -382,14 +390,15 @@ TuneResult tune(const std::vector<RunSetup>& cases, const SearchSpace& space,
       res[best].termination;
   r.ceres_start_cost = res[0].ceres_start_cost;
   r.ceres_final_cost = res[best].ceres_final_cost;
-  const RunSetup tuned = apply_point({cases.front()}, space, r.final_params).front();
-  r.gains = tuned.gains;
+  const RunSpec tuned = apply_point({cases.front()}, space, r.final_params).front();
+  r.gains = tuned.controller().gains;
   r.gains.name = "tuned (" + opt.method + ")";
-  r.gains.source = "auvdx tune --method " + opt.method + " from '" + cases.front().gains.name +
-                   "', cost " + std::to_string(r.start_cost) + " -> " +
-                   std::to_string(r.final_cost);
-  r.x_g_m = tuned.x_g_m;
-  r.z_g_m = tuned.z_g_m;
+  r.gains.source = "auvdx tune --method " + opt.method + " from '" +
+                   cases.front().controller().gains.name + "', cost " +
+                   std::to_string(r.start_cost) + " -> " + std::to_string(r.final_cost);
+  r.x_g_m = tuned.vehicle().x_g_m();
+  r.z_g_m = tuned.vehicle().z_g_m();
+  r.tuned = tuned;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

@@ -16,13 +16,19 @@
 
 #include "auvdx/core/gains.hpp"
 #include "auvdx/core/scalar.hpp"
+#include "auvdx/core/text.hpp"
 #include "auvdx/core/trajectory.hpp"
 #include "auvdx/core/vehicle.hpp"
 
 namespace auvdx {
 
 enum class ControllerKind { kQV, kCL, kOpenLoop };
-const char* to_string(ControllerKind k);
+/// The one name table of ControllerKind: "qv", "cl", "open-loop".
+inline constexpr EnumNames<ControllerKind, 3> kControllerNames{
+    {{{ControllerKind::kQV, "qv"}, {ControllerKind::kCL, "cl"}, {ControllerKind::kOpenLoop, "open-loop"}}}};
+inline const char* to_string(ControllerKind k) {
+  return kControllerNames.name(k);
+}
 
 /// How the controller's nominal parameters p̂ differ from the true ones (§4.1, "W = 0.2").
 struct NominalSettings {
@@ -36,8 +42,26 @@ struct NominalSettings {
   std::optional<double> bound_W;
 };
 
+/// The one name table of NominalSettings::Rule: "scale", "random".
+inline constexpr EnumNames<NominalSettings::Rule, 2> kNominalRuleNames{
+    {{{NominalSettings::Rule::kScale, "scale"}, {NominalSettings::Rule::kRandom, "random"}}}};
+
 /// Per-parameter factors for the nominal model (deterministic for a seed).
 ParamFactors nominal_factors(const NominalSettings& s);
+
+/// The controller of one run: which law (QV, CL or none), its gains (with the boundary
+/// layers φ), how its internal model errs, and whether a saturated channel freezes its
+/// integral and adaptive states (anti-windup).
+struct ControllerConfig {
+  ControllerKind kind = ControllerKind::kQV;
+  GainSet gains;
+  NominalSettings nominal;
+  bool anti_windup = false;
+
+  /// Checks every gain and nominal-model setting with the messages of the file loaders
+  /// (keys as in a gains file and a scenario's nominal_model); InputError naming `source`.
+  void validate(const std::string& source) const;
+};
 
 /// The controller's internal model: parameters p̂, the IQV transform Ŷ, N̂ and the
 /// perturbation bounds p̃ = W |p̂| of Assumption 2 used in Π_i.
@@ -158,15 +182,10 @@ VirtualCommands<T> virtual_commands(const Gains<T>& g, const ControlInput<T>& in
       zd1(T(ref.dp[2]), T(ref.ddp[2]));
   const D xd2(T(ref.ddp[0]), T(ref.dddp[0])), yd2(T(ref.ddp[1]), T(ref.dddp[1])),
       zd2(T(ref.ddp[2]), T(ref.dddp[2]));
-  const D h2 = xd1 * xd1 + yd1 * yd1;
-  const D h = sqrt(h2);
-  const D ud2 = h2 + zd1 * zd1;
-  const D ud = sqrt(ud2);
-  // (14) without atan2: cos θ_d = h/u_d, sin θ_d = −ż_d/u_d, cos ψ_d = ẋ_d/h, sin ψ_d = ẏ_d/h.
-  const D ctd = h / ud, std_ = -zd1 / ud, cpd = xd1 / h, spd = yd1 / h;
-  const D hdot = (xd1 * xd2 + yd1 * yd2) / h;
-  const D qd = -(zd2 * h - zd1 * hdot) / ud2;  // θ̇_d
-  const D rd = (xd1 * yd2 - yd1 * xd2) / h2;   // ψ̇_d
+  // (14) and §2.2: θ_d, ψ_d, u_d, q_d, r_d with their time derivatives.
+  const DesiredMotion<D> dm = desired_motion(xd1, yd1, zd1, xd2, yd2, zd2);
+  const D &ud = dm.ud, &ctd = dm.c_theta_d, &std_ = dm.s_theta_d, &cpd = dm.c_psi_d,
+          &spd = dm.s_psi_d, &qd = dm.q_d, &rd = dm.r_d;
   // (15)–(17)
   const auto [xe, ye, ze] = body_frame_errors(st, ct, sp, cp, ex, ey, ez);
   const D s_te = st * ctd - ct * std_;  // sin(θ − θ_d)

@@ -18,7 +18,7 @@ class Exogenous {
  public:
   static constexpr std::array<double, 3> kStageOffset{0.0, 0.5, 0.75};
   static constexpr int kAnchorSteps = 64;
-  static constexpr int kMaxPolyTerms = 9;
+  static constexpr int kMaxPolyTerms = Signal::kMaxPolynomialTerms;
 
   Exogenous(const Scenario& sc, double h);
 

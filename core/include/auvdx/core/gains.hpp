@@ -6,7 +6,10 @@
 ///  β_1 (adaptive law f̂̇_u = S_1/β_1): m/N; β_2, β_3: rad/(N·m);
 ///  φ_u: m/s; φ_q, φ_r: rad/s (boundary layer of tanh(S_i/φ_i), Assumption 5).
 #include <array>
+#include <optional>
 #include <string>
+
+#include "auvdx/core/errors.hpp"
 
 namespace auvdx {
 
@@ -44,32 +47,44 @@ struct GainSet {
 
 /// Names of the 15 gains as used by search spaces and gains files (key without unit) and the
 /// key with unit used in gains files, in a fixed order.
+/// Role of a gain in the hand-tuning order of the heuristic tuner.
+enum class GainRole { kKinematic, kSliding, kRobust, kAdaptive, kBoundaryLayer };
+
 struct GainInfo {
   const char* name;      ///< e.g. "k_x", "lambda1", "Gamma2", "beta3", "phi_u"
   const char* file_key;  ///< e.g. "k_x_per_s"
   const char* unit;
+  GainRole role;
+  bool zero_allowed;          ///< Γ_i ≥ 0 (the others must be > 0)
+  std::optional<double> def;  ///< default when a gains file omits it (φ: 0.05)
 };
-inline constexpr std::array<GainInfo, 15> kGainInfo{{
-    {"k_x", "k_x_per_s", "1/s"},
-    {"k_theta", "k_theta_per_s", "1/s"},
-    {"k_psi", "k_psi_per_s", "1/s"},
-    {"lambda1", "lambda1_per_s", "1/s"},
-    {"lambda2", "lambda2_per_s", "1/s"},
-    {"lambda3", "lambda3_per_s", "1/s"},
-    {"Gamma1", "Gamma1_N", "N"},
-    {"Gamma2", "Gamma2_N_m", "N m"},
-    {"Gamma3", "Gamma3_N_m", "N m"},
-    {"beta1", "beta1_m_per_N", "m/N"},
-    {"beta2", "beta2_rad_per_N_m", "rad/(N m)"},
-    {"beta3", "beta3_rad_per_N_m", "rad/(N m)"},
-    {"phi_u", "phi_u_m_s", "m/s"},
-    {"phi_q", "phi_q_rad_s", "rad/s"},
-    {"phi_r", "phi_r_rad_s", "rad/s"},
+/// Largest value a gains file (or code) may give any gain.
+inline constexpr double kGainMax = 1e7;
+inline const std::array<GainInfo, 15> kGainInfo{{
+    {"k_x", "k_x_per_s", "1/s", GainRole::kKinematic, false, {}},
+    {"k_theta", "k_theta_per_s", "1/s", GainRole::kKinematic, false, {}},
+    {"k_psi", "k_psi_per_s", "1/s", GainRole::kKinematic, false, {}},
+    {"lambda1", "lambda1_per_s", "1/s", GainRole::kSliding, false, {}},
+    {"lambda2", "lambda2_per_s", "1/s", GainRole::kSliding, false, {}},
+    {"lambda3", "lambda3_per_s", "1/s", GainRole::kSliding, false, {}},
+    {"Gamma1", "Gamma1_N", "N", GainRole::kRobust, true, {}},
+    {"Gamma2", "Gamma2_N_m", "N m", GainRole::kRobust, true, {}},
+    {"Gamma3", "Gamma3_N_m", "N m", GainRole::kRobust, true, {}},
+    {"beta1", "beta1_m_per_N", "m/N", GainRole::kAdaptive, false, {}},
+    {"beta2", "beta2_rad_per_N_m", "rad/(N m)", GainRole::kAdaptive, false, {}},
+    {"beta3", "beta3_rad_per_N_m", "rad/(N m)", GainRole::kAdaptive, false, {}},
+    {"phi_u", "phi_u_m_s", "m/s", GainRole::kBoundaryLayer, false, 0.05},
+    {"phi_q", "phi_q_rad_s", "rad/s", GainRole::kBoundaryLayer, false, 0.05},
+    {"phi_r", "phi_r_rad_s", "rad/s", GainRole::kBoundaryLayer, false, 0.05},
 }};
 
-/// Gain by index into kGainInfo.
+/// Checks one gain's value with the message of the gains-file loader.
+void check_gain(const std::string& source, std::size_t index, double value);
+
+/// Gain by index into kGainInfo (0 ≤ i < 15, asserted).
 template <class T>
 T& gain_ref(Gains<T>& g, int i) {
+  AUVDX_ASSERT(i >= 0 && i < static_cast<int>(kGainInfo.size()), "gain index out of range");
   switch (i) {
     case 0:
       return g.k_x;

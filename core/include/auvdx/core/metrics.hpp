@@ -2,8 +2,9 @@
 /// \file metrics.hpp
 /// Performance indices of §4.1 sampled at t_k = kΔt, k = 0..N: MIAE = mean|e|, mean, std
 /// (population) of x_e, y_e, z_e, θ_e, ψ_e; MIAC = mean|τ| (applied) of τ_u, τ_q, τ_r;
-/// RMS‖e_L‖, RMS‖e_A‖; mean K (K = ½νᵀMν, true M). Also: time saturated per channel, peak
-/// errors and settling times.
+/// RMS‖e_L‖, RMS‖e_A‖; mean K (K = ½νᵀMν, true M). Also: time saturated per channel (the
+/// intervals [t_k, t_{k+1}) whose starting sample commands beyond the limit), peak errors and
+/// settling times.
 #include <array>
 #include <optional>
 #include <string>
@@ -68,6 +69,7 @@ class MetricsAccumulator {
   std::array<double, 5> sum_abs_{}, sum_{}, sum_sq_{}, peak_{};
   std::array<double, 3> sum_abs_tau_{};
   std::array<long, 3> sat_count_{};
+  std::array<bool, 3> last_sat_{};
   double sum_eL2_ = 0, sum_eA2_ = 0, sum_K_ = 0;
   std::vector<double> t_;
   std::array<std::vector<double>, 5> series_;
@@ -86,6 +88,6 @@ struct RunResult {
   std::vector<Sample<double>> timeseries;  ///< empty unless requested
 };
 
-RunResult run(const RunSetup& setup, bool keep_timeseries = false);
+RunResult run(const RunSpec& r, bool keep_timeseries = false);
 
 }  // namespace auvdx

@@ -1,14 +1,13 @@
 #pragma once
 /// \file scenario.hpp
-/// A scenario: what is simulated (trajectory, disturbance, initial state, duration, step), how
-/// the controller's model errs, and which vehicle, gains and controller it uses by default.
-#include <optional>
+/// A scenario: what is simulated — the reference trajectory, the disturbance, the initial
+/// state, the duration and step, the divergence bounds and, for open-loop runs, the input
+/// table. It says nothing about the vehicle or the controller (see run.hpp).
+#include <array>
 #include <string>
 #include <vector>
 
-#include "auvdx/core/controller.hpp"
 #include "auvdx/core/disturbance.hpp"
-#include "auvdx/core/gains.hpp"
 #include "auvdx/core/trajectory.hpp"
 #include "auvdx/core/vehicle.hpp"
 
@@ -35,45 +34,34 @@ struct OpenLoopInput {
 struct Scenario {
   std::string name;
   std::string description;
-  std::string file;          ///< where it was loaded from ("" if built in code)
-  std::string vehicle_file;  ///< default vehicle (resolved path), may be empty
-  std::string gains_file;    ///< default gains (resolved path), may be empty
-  ControllerKind controller = ControllerKind::kQV;
+  std::string file;  ///< where it was loaded from ("" if built in code)
   double duration_s = 200.0;
   double time_step_s = 0.05;
   Vec5d initial_pose = Vec5d::Zero();      ///< η(0)
   Vec5d initial_velocity = Vec5d::Zero();  ///< ν(0)
-  Trajectory trajectory;
+  Trajectory trajectory = Trajectory::linear({0, 0, 0}, {1, 0, 0});
   Disturbance disturbance;
-  NominalSettings nominal;
-  bool actuator_limits = true;
-  bool anti_windup = false;
   DivergenceBounds divergence;
   OpenLoopInput open_loop;
-  std::optional<double> x_g_m, z_g_m;  ///< override the vehicle's CG
+
+  /// Number of samples t_k = kΔt, k = 0..N, of a complete run (N + 1).
+  long sample_count() const;
+
+  /// Checks every value with the messages of the scenario loader (keys as in a scenario
+  /// file): duration, step, initial state, divergence bounds, polynomial sizes, the
+  /// open-loop table, and that (14) is defined — a non-zero horizontal reference speed at
+  /// every instant of [0, duration_s]. InputError naming `source` (the file, or "code").
+  void validate(const std::string& source) const;
 };
 
-/// Everything one run needs, resolved: vehicle, gains, scenario and effective settings.
-struct RunSetup {
-  VehicleParams vehicle;
-  GainSet gains;
-  Scenario scenario;
-  ControllerKind controller = ControllerKind::kQV;
-  ActuatorSettings actuators;
-  double x_g_m = 0, z_g_m = 0;  ///< effective CG (vehicle file, or scenario/CLI override)
-
-  /// Validates the combination (throws InputError naming `what` on an invalid setting).
-  void validate() const;
+/// Largest allowed values of a scenario (shared by the loader and Scenario::validate).
+struct ScenarioLimits {
+  static constexpr double kMaxDuration_s = 1e6;
+  static constexpr double kMaxTimeStep_s = 10.0;
+  static constexpr double kMaxPosition_m = 1e6;
+  static constexpr double kMaxPitch_rad = 1.4;
+  static constexpr double kMaxSpeed_m_s = 20.0;
+  static constexpr double kMaxRate_rad_s = 10.0;
 };
-
-/// Builds a RunSetup from a scenario with optional overrides (empty string = the scenario's
-/// default file). Loads the files; throws InputError on any bad input.
-struct RunOverrides {
-  std::string vehicle_file, gains_file;
-  std::optional<ControllerKind> controller;
-  std::optional<double> x_g_m, z_g_m;
-  bool no_limits = false;
-};
-RunSetup make_run_setup(const Scenario& sc, const RunOverrides& ov = {});
 
 }  // namespace auvdx

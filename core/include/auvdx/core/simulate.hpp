@@ -8,10 +8,11 @@
 #include <cmath>
 #include <string>
 
+#include "auvdx/core/constants.hpp"
 #include "auvdx/core/controller.hpp"
 #include "auvdx/core/exogenous.hpp"
 #include "auvdx/core/integrator.hpp"
-#include "auvdx/core/scenario.hpp"
+#include "auvdx/core/run.hpp"
 
 namespace auvdx {
 
@@ -40,35 +41,45 @@ struct SimStatus {
   double end_time_s = 0.0;
 };
 
-/// The assembled closed loop in scalar T: true plant, controller model, gains.
+/// The assembled closed loop in scalar T: true plant, controller model, gains, and the run
+/// it was built from (held by value: the Run shares its parts, so this is cheap and safe).
 template <class T>
 struct ClosedLoop {
-  const RunSetup* setup;
+  RunSpec run;
   Model<T> plant;
   NominalModel<T> nominal;
   Gains<T> gains;
+  ActuatorSettings actuators;  ///< derived from the vehicle and the controller
 };
 
+/// The actuator settings the law uses, from the vehicle (limits, enforced) and the
+/// controller (anti-windup).
+inline ActuatorSettings actuator_settings(const RunSpec& r) {
+  ActuatorSettings a;
+  a.limits_on = r.vehicle().limits_enforced();
+  a.anti_windup = r.controller().anti_windup;
+  a.limit = r.vehicle().actuator_limits();
+  return a;
+}
+
+/// The closed loop with gains and CG given in scalar T (the tuner differentiates through
+/// them); everything else comes from `r`.
 template <class T>
-ClosedLoop<T> make_closed_loop(const RunSetup& s, const Gains<T>& gains, const T& x_g,
+ClosedLoop<T> make_closed_loop(const RunSpec& r, const Gains<T>& gains, const T& x_g,
                                const T& z_g) {
-  ClosedLoop<T> cl{&s, make_model<T>(s.vehicle, x_g, z_g),
-                   make_nominal<T>(s.vehicle, x_g, z_g, s.controller, s.scenario.nominal), gains};
-  return cl;
+  const VehicleParams& p = r.vehicle().params();
+  return ClosedLoop<T>{r, make_model<T>(p, x_g, z_g),
+                       make_nominal<T>(p, x_g, z_g, r.controller().kind, r.controller().nominal),
+                       gains, actuator_settings(r)};
 }
 
 template <class T>
-ClosedLoop<T> make_closed_loop(const RunSetup& s) {
-  return make_closed_loop<T>(s, s.gains.gains.template cast<T>(), T(s.x_g_m), T(s.z_g_m));
+ClosedLoop<T> make_closed_loop(const RunSpec& r) {
+  return make_closed_loop<T>(r, r.controller().gains.gains.template cast<T>(),
+                             T(r.vehicle().x_g_m()), T(r.vehicle().z_g_m()));
 }
 
 namespace detail {
-
-/// Wraps an angle to (−π, π].
-inline double wrap_angle(double a) {
-  constexpr double kTwoPi = 6.283185307179586;
-  return a - kTwoPi * std::ceil((a - 3.141592653589793) / kTwoPi);
-}
 
 template <class T>
 struct Rhs {
@@ -79,7 +90,7 @@ struct Rhs {
   void operator()(double t, const SimState<T>& y, SimState<T>& dy) {
     using std::cos;
     using std::sin;
-    const RunSetup& s = *cl.setup;
+    const Scenario& sc = cl.run.scenario();
     const Vec5<T> eta = y.template segment<5>(0);
     const Vec5<T> nu = y.template segment<5>(5);
     const T st = sin(eta[3]), ct = cos(eta[3]), sp = sin(eta[4]), cp = cos(eta[4]);
@@ -95,12 +106,12 @@ struct Rhs {
 
     std::array<T, 3> tau;
     ControlOutput<T> co;
-    if (s.controller == ControllerKind::kOpenLoop) {
-      const auto ol = s.scenario.open_loop.eval(t);
+    if (cl.run.controller().kind == ControllerKind::kOpenLoop) {
+      const auto ol = sc.open_loop.eval(t);
       for (int i = 0; i < 3; ++i) {
         co.tau_cmd[i] = T(ol[i]);
         co.tau[i] =
-            saturate(co.tau_cmd[i], s.actuators.limit[i], s.actuators.limits_on, co.saturated[i]);
+            saturate(co.tau_cmd[i], cl.actuators.limit[i], cl.actuators.limits_on, co.saturated[i]);
         tau[i] = co.tau[i];
         co.d_int[i] = co.d_fhat[i] = co.mu[i] = co.mu_dot[i] = co.S[i] = co.zeta_e[i] = T(0.0);
       }
@@ -110,7 +121,7 @@ struct Rhs {
       dy.template segment<6>(10).setZero();
     } else {
       ControlInput<T> in{&eta, &nu, &eta_dot, st, ct, sp, cp, &ref, y.data() + 10, y.data() + 13};
-      co = control(cl.nominal, cl.gains, s.actuators, in);
+      co = control(cl.nominal, cl.gains, cl.actuators, in);
       tau = co.tau;
       for (int i = 0; i < 3; ++i) {
         dy[10 + i] = co.d_int[i];
@@ -171,7 +182,7 @@ bool all_finite(const SimState<T>& y) {
 /// Checks the state at a sample instant against the bounds; `p_d` is the desired position
 /// there (from the sample, so the trajectory is not evaluated twice).
 template <class T>
-bool check_divergence(const RunSetup& s, const SimState<T>& y, const Eigen::Vector3d& p_d,
+bool check_divergence(const DivergenceBounds& b, const SimState<T>& y, const Eigen::Vector3d& p_d,
                       std::string& reason) {
   for (int i = 0; i < 16; ++i) {
     if (!is_finite_value(y[i])) {
@@ -179,7 +190,6 @@ bool check_divergence(const RunSetup& s, const SimState<T>& y, const Eigen::Vect
       return true;
     }
   }
-  const DivergenceBounds& b = s.scenario.divergence;
   const double ex = value_of(y[0]) - p_d[0], ey = value_of(y[1]) - p_d[1],
                ez = value_of(y[2]) - p_d[2];
   const double pos_err = std::sqrt(ex * ex + ey * ey + ez * ez);
@@ -209,12 +219,12 @@ bool check_divergence(const RunSetup& s, const SimState<T>& y, const Eigen::Vect
 
 /// Initial state: vehicle at the scenario's pose and velocity, controller states zero.
 template <class T>
-SimState<T> initial_state(const RunSetup& s) {
+SimState<T> initial_state(const Scenario& s) {
   SimState<T> y;
   for (int i = 0; i < 16; ++i) y[i] = T(0.0);
   for (int i = 0; i < 5; ++i) {
-    y[i] = T(s.scenario.initial_pose[i]);
-    y[5 + i] = T(s.scenario.initial_velocity[i]);
+    y[i] = T(s.initial_pose[i]);
+    y[5 + i] = T(s.initial_velocity[i]);
   }
   return y;
 }
@@ -222,10 +232,10 @@ SimState<T> initial_state(const RunSetup& s) {
 /// Runs the loop; `observer(const Sample<T>&)` is called at t_0..t_N (or up to divergence).
 template <class T, class Observer>
 SimStatus simulate(const ClosedLoop<T>& cl, Observer&& observer) {
-  const RunSetup& s = *cl.setup;
-  const double h = s.scenario.time_step_s;
-  const long n = static_cast<long>(std::llround(s.scenario.duration_s / h));
-  Exogenous exo(s.scenario, h);
+  const Scenario& s = cl.run.scenario();
+  const double h = s.time_step_s;
+  const long n = s.sample_count() - 1;
+  Exogenous exo(s, h);
   detail::Rhs<T> rhs{cl, exo};
   Sample<T> sample;
   SimState<T> y = initial_state<T>(s);
@@ -242,7 +252,8 @@ SimStatus simulate(const ClosedLoop<T>& cl, Observer&& observer) {
     rhs.sample = &sample;
     exo.set_base(t_next);
     rhs(t_next, y, k1);  // first stage of the next step; fills the sample at t_next
-    if (detail::check_divergence(s, y, sample.p_d, st.reason) || !detail::all_finite(k1)) {
+    if (detail::check_divergence(s.divergence, y, sample.p_d, st.reason) ||
+        !detail::all_finite(k1)) {
       if (st.reason.empty()) st.reason = "non-finite state derivative";
       st.diverged = true;
       st.diverged_at_s = t_next;

@@ -7,6 +7,7 @@
 /// scenario file can describe any other one without new code.
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,8 @@ struct Sinusoid {
 
 /// One scalar signal: polynomial + sinusoids, with exact derivatives.
 struct Signal {
+  /// Most polynomial coefficients a signal may have (degree 7), in files and in code.
+  static constexpr int kMaxPolynomialTerms = 8;
   std::vector<double> polynomial;  ///< c_0, c_1, ... (c_k in unit/s^k)
   std::vector<Sinusoid> sinusoids;
 
@@ -47,8 +50,37 @@ struct Trajectory {
                             double heave_rate_m_s);
 };
 
-/// Desired attitude and speed of (14) and §2.2 from ṗ_d, p̈_d: θ_d, ψ_d, u_d, q_d = θ̇_d,
-/// r_d = ψ̇_d (exact, from p̈_d).
+/// The one implementation of (14) and §2.2: from ṗ_d and p̈_d, the horizontal speed h, the
+/// speed u_d = |ṗ_d|, cos/sin of θ_d and ψ_d without atan2 (cos θ_d = h/u_d,
+/// sin θ_d = −ż_d/u_d, cos ψ_d = ẋ_d/h, sin ψ_d = ẏ_d/h) and the rates q_d = θ̇_d,
+/// r_d = ψ̇_d, exact from p̈_d. S is double, or a Dual (then the derivative parts are the
+/// time derivatives of each quantity, from p⃛_d). Needs h > 0 (checked by
+/// Scenario::validate over the whole run).
+template <class S>
+struct DesiredMotion {
+  S h2, h, ud2, ud, c_theta_d, s_theta_d, c_psi_d, s_psi_d, q_d, r_d;
+};
+template <class S>
+DesiredMotion<S> desired_motion(const S& xd1, const S& yd1, const S& zd1, const S& xd2,
+                                const S& yd2, const S& zd2) {
+  using std::sqrt;
+  DesiredMotion<S> m;
+  m.h2 = xd1 * xd1 + yd1 * yd1;
+  m.h = sqrt(m.h2);
+  m.ud2 = m.h2 + zd1 * zd1;
+  m.ud = sqrt(m.ud2);
+  m.c_theta_d = m.h / m.ud;
+  m.s_theta_d = -zd1 / m.ud;
+  m.c_psi_d = xd1 / m.h;
+  m.s_psi_d = yd1 / m.h;
+  const S hdot = (xd1 * xd2 + yd1 * yd2) / m.h;
+  m.q_d = -(zd2 * m.h - zd1 * hdot) / m.ud2;
+  m.r_d = (xd1 * yd2 - yd1 * xd2) / m.h2;
+  return m;
+}
+
+/// Desired attitude and speed of (14) and §2.2 at one instant: θ_d, ψ_d (by atan2), u_d,
+/// q_d = θ̇_d, r_d = ψ̇_d (from desired_motion).
 struct AttitudeReference {
   double theta_d, psi_d, u_d, q_d, r_d;
 };

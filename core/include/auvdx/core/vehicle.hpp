@@ -16,6 +16,7 @@
 #include <array>
 #include <cmath>
 #include <span>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -61,8 +62,14 @@ struct ParamInfo {
   const char* meaning;
 };
 
+/// Number of numeric fields of a vehicle file (entries of vehicle_param_table()).
+inline constexpr std::size_t kVehicleParamCount = 43;
+
 /// Every numeric field of a vehicle file, in file order.
 std::span<const ParamInfo> vehicle_param_table();
+
+/// "section.key" of a field (the bare key for top-level fields).
+std::string field_key(const ParamInfo& f);
 
 /// Finds a field by "section.key" or by its bare key; nullptr if unknown.
 const ParamInfo* find_vehicle_param(std::string_view name);
@@ -85,7 +92,7 @@ struct Model {
 
 /// Per-parameter multiplicative factors of a nominal model (1 + error), indexed like
 /// vehicle_param_table(); factors of 1 give the true model.
-using ParamFactors = std::array<double, 48>;
+using ParamFactors = std::array<double, kVehicleParamCount>;
 inline ParamFactors unit_factors() {
   ParamFactors f;
   f.fill(1.0);
@@ -226,8 +233,42 @@ T kinetic_energy(const Model<T>& md, const Vec5<T>& nu) {
          md.m14 * u * q + md.m25 * v * r + md.m34 * w * q;
 }
 
-/// Checks a vehicle's physics: M symmetric positive definite. Throws InputError naming
-/// `file` and the offending quantity otherwise.
+/// Checks a vehicle's physics: M symmetric positive definite, CG inside the hull. Throws
+/// InputError naming `file` and the offending quantity otherwise.
 void check_vehicle_physics(const VehicleParams& p, const std::string& file);
+
+/// A validated, immutable vehicle: its parameters (which include its CG and its actuator
+/// limits) and whether those limits are enforced on what reaches the plant. Every field is
+/// checked against vehicle_param_table()'s range, M must be positive definite and the CG
+/// inside the hull — the same checks and messages as a vehicle file. `origin` names where the
+/// values came from (a file path, a flag such as "--xg", or "code") and appears in errors.
+class Vehicle {
+ public:
+  explicit Vehicle(VehicleParams p, std::string origin = "code", bool limits_enforced = true);
+
+  const VehicleParams& params() const { return p_; }
+  const std::string& name() const { return p_.name; }
+  const std::string& origin() const { return origin_; }
+  double x_g_m() const { return p_.x_g_m; }
+  double z_g_m() const { return p_.z_g_m; }
+  /// |τ_u| N, |τ_q| N·m, |τ_r| N·m.
+  std::array<double, 3> actuator_limits() const {
+    return {p_.tau_u_limit_N, p_.tau_q_limit_N_m, p_.tau_r_limit_N_m};
+  }
+  bool limits_enforced() const { return limits_enforced_; }
+
+  /// The same vehicle with another CG (validated; errors name `origin`).
+  Vehicle with_cg(double x_g_m, double z_g_m, const std::string& origin) const;
+  /// The same vehicle with one field of vehicle_param_table() changed (validated).
+  Vehicle with_field(const ParamInfo& field, double value, const std::string& origin) const;
+  /// The same vehicle with its limits enforced or only monitored (saturation time is still
+  /// reported when they are not enforced).
+  Vehicle with_limits_enforced(bool on) const;
+
+ private:
+  VehicleParams p_;
+  std::string origin_;
+  bool limits_enforced_ = true;
+};
 
 }  // namespace auvdx

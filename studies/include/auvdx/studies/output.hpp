@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "auvdx/core/metrics.hpp"
-#include "auvdx/core/scenario.hpp"
+#include "auvdx/core/run.hpp"
 
 namespace auvdx::studies {
 
@@ -22,7 +22,7 @@ void ensure_output_dir(const std::string& dir);
 nlohmann::json finite_or_null(double x);
 
 /// The summary.json of one run: status, diverged_at_s, run description, indices.
-nlohmann::json summary_json(const RunSetup& setup, const RunResult& r);
+nlohmann::json summary_json(const RunSpec& setup, const RunResult& r);
 
 /// The indices object {"MIAE_x_e": …, …} of one run.
 nlohmann::json indices_json(const Indices& ix);
@@ -31,7 +31,7 @@ nlohmann::json indices_json(const Indices& ix);
 std::string timeseries_csv(const std::vector<Sample<double>>& samples);
 
 /// A short human-readable table of a run's status and main indices.
-std::string run_table(const RunSetup& setup, const RunResult& r);
+std::string run_table(const RunSpec& setup, const RunResult& r);
 
 /// Number formatting used in tables: 4 significant digits for small values, fixed otherwise.
 std::string fmt_num(double x, int significant = 4);

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "auvdx/core/engine.hpp"
 #include "auvdx/core/metrics.hpp"
 #include "auvdx/core/simulate.hpp"
 #include "auvdx/studies/figures.hpp"
@@ -189,6 +190,7 @@ struct ReproduceOptions {
   int jobs = 0;                       ///< worker threads, 0 = all cores
   bool keep_series = true;            ///< keep time series (for figures)
   bool show_progress = true;
+  StopToken stop;  ///< a requested stop ends the reproduction before anything is written
 };
 
 /// Runs every selected case twice (limits on, off) in parallel with TBB; results are stored

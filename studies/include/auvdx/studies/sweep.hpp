@@ -23,9 +23,11 @@
 #include <string>
 #include <vector>
 
+#include "auvdx/core/binding.hpp"
 #include "auvdx/core/controller.hpp"
+#include "auvdx/core/engine.hpp"
 #include "auvdx/core/gains.hpp"
-#include "auvdx/core/scenario.hpp"
+#include "auvdx/core/loader.hpp"
 
 namespace auvdx::tuning {
 struct SearchSpace;
@@ -38,37 +40,13 @@ namespace auvdx::studies {
 /// the option in the InputError (e.g. "--xg").
 std::vector<double> parse_range(const std::string& spec, const std::string& what);
 
-/// What a sweep parameter sets.
-enum class ParamTarget {
-  kCgX,          ///< x_g (setup.x_g_m and setup.vehicle.x_g_m), m
-  kCgZ,          ///< z_g, m, positive down
-  kVehicle,      ///< a vehicle-file field (vehicle_param_table())
-  kErrorW,       ///< scenario.nominal.error_W, relative model error W ∈ [0, 1)
-  kDisturbance,  ///< scenario.disturbance.scale, factor ≥ 0 on every channel of f(t)
-  kInitialPose,  ///< offset added to one component of scenario.initial_pose
-  kDuration,     ///< scenario.duration_s, s
-};
-
-/// A parameter bound by name, with its allowed (inclusive) range.
-struct ParamBinding {
-  std::string name;  ///< as written by the user ("x_g", "W", "damping_linear.X_u_Ns_per_m", …)
-  ParamTarget target = ParamTarget::kVehicle;
-  const void* vehicle_field = nullptr;  ///< the ParamInfo* for kVehicle
-  int pose_component = 0;               ///< 0..4 (x, y, z, θ, ψ) for kInitialPose
-  double lo = 0, hi = 0;
-  std::string unit;
-};
-
-/// Binds a name; throws InputError("--param", name, "unknown …; allowed: …") listing every
-/// allowed name, or refusing x_g_m/z_g_m (use --xg/--zg) and roll fields (not modelled).
-ParamBinding bind_param(const std::string& name);
-
-/// The scenario parameter names (the vehicle fields come from vehicle_param_table()).
-std::vector<std::string> scenario_param_names();
+/// Resolves a sweep axis name through the core binding (binding.hpp); the CG is swept with
+/// --xg/--zg, so naming x_g, z_g (or their vehicle keys) in --param is refused.
+Parameter bind_param(const std::string& name);
 
 /// One grid axis: a bound parameter and its values (each checked against the range).
 struct Axis {
-  ParamBinding param;
+  Parameter param;
   std::string spec;  ///< as given, e.g. "-0.3:0.3:21"
   std::vector<double> values;
 };
@@ -85,10 +63,6 @@ struct Threshold {
 };
 /// Parses "INDEX=VALUE"; the index must be one of Indices::names().
 Threshold parse_threshold(const std::string& arg);
-
-/// Sets one parameter on a run setup. Scenario offsets are added to the value already in
-/// `setup` (so apply each parameter once to a fresh copy of the base setup).
-void apply_param(RunSetup& setup, const ParamBinding& p, double value);
 
 /// Grid geometry: sizes of each axis and point ↔ coordinates.
 std::vector<std::size_t> grid_dims(const std::vector<Axis>& axes);
@@ -155,17 +129,17 @@ struct SweepConfig {
 /// How to run (does not change the results).
 struct SweepRunOptions {
   std::string out_dir;
-  int jobs = 0;                ///< 0: all cores
-  long max_points = -1;        ///< stop after this many newly computed rows (−1: no limit)
-  bool show_progress = true;   ///< Progress on stderr (on a TTY)
-  bool handle_signals = true;  ///< SIGINT/SIGTERM stop scheduling and flush the checkpoint
+  int jobs = 0;               ///< 0: all cores
+  long max_points = -1;       ///< stop after this many newly computed rows (−1: no limit)
+  bool show_progress = true;  ///< Progress on stderr (on a TTY)
+  StopToken stop;             ///< a requested stop ends scheduling; finished rows are kept
   /// Called after each newly finished row (from a worker thread), e.g. by tests.
   std::function<void(std::size_t row)> on_row_done;
 };
 
 struct SweepOutcome {
   bool complete = false;
-  bool interrupted_by_signal = false;
+  bool interrupted_by_signal = false;  ///< ended by the stop token
   std::size_t rows_total = 0, rows_resumed = 0, rows_computed = 0;
   double wall_s = 0;
 };
@@ -174,7 +148,9 @@ struct SweepOutcome {
 /// files loaded) and, with --retune, the search space (its free parameters must not include
 /// x_g or z_g: the sweep sets the CG).
 struct SweepInputs {
-  std::vector<RunSetup> base;
+  ScenarioFile scenario;      ///< the scenario file as loaded
+  std::vector<RunSpec> base;  ///< one per controller
+  Binding binding;            ///< the axes' parameters, resolved once (axis order)
   std::shared_ptr<const tuning::SearchSpace> space;
 };
 SweepInputs load_inputs(const SweepConfig& cfg);

@@ -12,6 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "auvdx/core/binding.hpp"
+#include "auvdx/core/text.hpp"
+
 namespace auvdx::tuning {
 
 /// One free parameter: a gain name of kGainInfo ("k_x", …, "phi_r") or "x_g", "z_g" (m).
@@ -36,12 +39,21 @@ struct CostWeights {
   double divergence_penalty = 100.0;
 };
 
+enum class Aggregate { kMean, kWorst };
+/// The one name table of Aggregate: "mean", "worst".
+inline constexpr EnumNames<Aggregate, 2> kAggregateNames{
+    {{{Aggregate::kMean, "mean"}, {Aggregate::kWorst, "worst"}}}};
+
 struct SearchSpace {
   std::string file;
   std::vector<ParamSpec> free;
+  Binding binding;  ///< the free parameters, resolved once (same order as `free`)
   CostWeights weights;
-  std::string aggregate = "mean";  ///< "mean" | "worst" over the scenario cases
+  Aggregate aggregate = Aggregate::kMean;  ///< over the scenario cases
 };
+
+/// A space over `free` (bound by name; InputError naming `source` for an unknown name).
+SearchSpace make_space(std::vector<ParamSpec> free, const std::string& source = "code");
 
 /// Names a space may free: the 15 gains of kGainInfo, then "x_g", "z_g".
 std::vector<std::string> free_parameter_names();

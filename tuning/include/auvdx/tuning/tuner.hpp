@@ -9,14 +9,15 @@
 ///  - the role-ranked heuristic ("heuristic": groups k → λ → Γ → β → φ → CG, each parameter
 ///    tuned by a 1-D log-grid search with the others fixed, passes until no improvement).
 /// Every method returns the best point it evaluated by the same scalar cost (space.hpp).
-#include <atomic>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "auvdx/core/engine.hpp"
 #include "auvdx/core/metrics.hpp"
-#include "auvdx/core/scenario.hpp"
+#include "auvdx/core/run.hpp"
 #include "auvdx/tuning/space.hpp"
 
 namespace auvdx::tuning {
@@ -32,15 +33,16 @@ struct TuneOptions {
   /// Called after each evaluation with (evaluations so far in this start, best cost so far)
   /// when show_progress is set; may be called from several threads at once.
   std::function<void(long, double)> on_evaluation;
-  /// When set and true (from another thread or a signal handler), every start ends at its next
-  /// evaluation as if its budget were spent; tune() returns the best point evaluated so far
-  /// with termination "interrupted".
-  const std::atomic<bool>* stop = nullptr;
+  /// When a stop is requested (from another thread or a signal handler), every start ends at
+  /// its next evaluation as if its budget were spent; tune() returns the best point evaluated
+  /// so far with termination "interrupted".
+  StopToken stop;
 };
 
 struct TuneResult {
   GainSet gains;
   double x_g_m, z_g_m;
+  std::optional<RunSpec> tuned;  ///< cases[0] with the best point applied
   double start_cost, final_cost;
   long evaluations;
   double wall_s;
@@ -60,11 +62,11 @@ struct TuneResult {
 /// the space outside what the vehicle allows (|x_g| ≤ L/2, |z_g| ≤ h/2), or "worst" with
 /// ceres. Safe to call concurrently (no global mutable state; NLopt's RNG is thread-local and
 /// seeded per start); with jobs = 1 it runs serially in the calling thread.
-TuneResult tune(const std::vector<RunSetup>& cases, const SearchSpace& space,
+TuneResult tune(const std::vector<RunSpec>& cases, const SearchSpace& space,
                 const TuneOptions& opt);
 
 /// The cost at a point (x in physical units, ordered as space.free), aggregated over cases.
-double cost(const std::vector<RunSetup>& cases, const SearchSpace& space,
+double cost(const std::vector<RunSpec>& cases, const SearchSpace& space,
             const std::vector<double>& x);
 
 /// Cost and outcome of one case at one point.
@@ -75,15 +77,15 @@ struct CaseCost {
   Indices indices;
 };
 /// Per-case costs at a point (the aggregate of cost() is mean or max of these).
-std::vector<CaseCost> case_costs(const std::vector<RunSetup>& cases, const SearchSpace& space,
+std::vector<CaseCost> case_costs(const std::vector<RunSpec>& cases, const SearchSpace& space,
                                  const std::vector<double>& x, bool parallel = true);
 
 /// The start point of the space: each free parameter's value in cases[0] (clamped to bounds).
-std::vector<double> start_point(const std::vector<RunSetup>& cases, const SearchSpace& space);
+std::vector<double> start_point(const std::vector<RunSpec>& cases, const SearchSpace& space);
 
-/// The cases with the point applied (gains and CG in each RunSetup), e.g. to re-run them.
-std::vector<RunSetup> apply_point(const std::vector<RunSetup>& cases, const SearchSpace& space,
-                                  const std::vector<double>& x);
+/// The cases with the point applied (through the space's binding), e.g. to re-run them.
+std::vector<RunSpec> apply_point(const std::vector<RunSpec>& cases, const SearchSpace& space,
+                                 const std::vector<double>& x);
 
 /// Ceres' objective ½‖r‖² at x and its exact gradient Jᵀr with respect to x (physical units,
 /// through the Jet simulation), for checking the Jacobian. Residuals per sample t_k of each
@@ -93,7 +95,7 @@ std::vector<RunSetup> apply_point(const std::vector<RunSetup>& cases, const Sear
 /// so ½‖r‖² = mean over cases of w_L·MS‖e_L‖ + w_A·MS‖e_A‖ + w_u·Σ_i MS(τ_i/τ_i,max) — the
 /// mean-square counterpart of the RMS cost. After a divergence at t_div the remaining samples
 /// carry a constant residual with ½Σr² = P·(1 + (T − t_div)/T).
-double least_squares_cost(const std::vector<RunSetup>& cases, const SearchSpace& space,
+double least_squares_cost(const std::vector<RunSpec>& cases, const SearchSpace& space,
                           const std::vector<double>& x, std::vector<double>* gradient);
 
 /// Checks a method string ("nlopt:ALG[+LOCAL]", "ceres", "heuristic"); InputError otherwise.

@@ -1,0 +1,112 @@
+#pragma once
+/// \file binding.hpp
+/// Parameter binding: names resolved once into typed accessors of a RunSpec. Every study —
+/// tune, sweep, and every later one — sets parameters through a Binding: the names are
+/// looked up when the binding is made (an unknown name fails then, with the list of allowed
+/// names), never during an evaluation.
+///
+/// Bindable names:
+///  - the 15 gains by their kGainInfo names (k_x, …, phi_r);
+///  - x_g, z_g: the CG offset of the vehicle, m;
+///  - any modelled vehicle field by key or section.key (e.g. mass_kg,
+///    damping_linear.N_r_Nms, tau_r_N_m), in the vehicle file's unit;
+///  - W (relative nominal-model error), disturbance_scale, duration_s, and the offsets
+///    initial_x_m, initial_y_m, initial_z_m, initial_theta_rad, initial_psi_rad added to
+///    the scenario's initial pose.
+#include <span>
+#include <string>
+#include <vector>
+
+#include "auvdx/core/gains.hpp"
+#include "auvdx/core/run.hpp"
+
+namespace auvdx {
+
+enum class ParamKind {
+  kGain,               ///< a controller gain (index into kGainInfo)
+  kCgX,                ///< vehicle x_g, m
+  kCgZ,                ///< vehicle z_g, m (positive down)
+  kVehicleField,       ///< a field of vehicle_param_table()
+  kErrorW,             ///< controller nominal-model error W
+  kDisturbanceScale,   ///< factor on every channel of f(t)
+  kInitialPoseOffset,  ///< offset added to one component of η(0) (index 0..4)
+  kDuration,           ///< scenario duration, s
+};
+
+/// One resolved parameter.
+struct Parameter {
+  std::string name;  ///< as the user wrote it
+  ParamKind kind = ParamKind::kGain;
+  int index = 0;                     ///< gain index, or pose component
+  const ParamInfo* field = nullptr;  ///< kVehicleField
+  double lo = 0, hi = 0;             ///< inclusive allowed range
+  bool lo_exclusive = false;         ///< (lo, hi] (gains that must be > 0)
+  std::string unit;
+  std::string meaning;
+  /// True for parameters the Jet path can differentiate (gains and the CG).
+  bool differentiable() const {
+    return kind == ParamKind::kGain || kind == ParamKind::kCgX || kind == ParamKind::kCgZ;
+  }
+};
+
+/// Resolves one name; InputError(source, name, "unknown parameter; allowed: …") listing every
+/// bindable name, or naming why a known vehicle field cannot be bound (roll, not modelled).
+Parameter resolve_parameter(const std::string& name, const std::string& source);
+/// Every bindable name (gains, CG, scenario parameters, vehicle fields as section.key).
+std::vector<std::string> bindable_names();
+
+class Binding {
+ public:
+  Binding() = default;
+  /// Resolves each name once; a name given twice is refused.
+  Binding(const std::vector<std::string>& names, const std::string& source);
+  explicit Binding(std::vector<Parameter> params);
+
+  std::size_t size() const { return params_.size(); }
+  const Parameter& operator[](std::size_t i) const {
+    AUVDX_ASSERT(i < params_.size(), "parameter index out of range");
+    return params_[i];
+  }
+  const std::vector<Parameter>& parameters() const { return params_; }
+  std::vector<std::string> names() const;
+
+  /// Checks one value against its parameter's range: InputError(source, name, "value X is
+  /// outside the allowed range [lo, hi] unit").
+  void check_value(std::size_t i, double value, const std::string& source) const;
+
+  /// The run with every bound parameter set to `values` (one per parameter, in order). Each
+  /// changed part is rebuilt and validated once; errors (an infeasible CG, a non-positive-
+  /// definite M) name `source`.
+  RunSpec apply(const RunSpec& base, std::span<const double> values,
+                const std::string& source = "code") const;
+  /// The current value of every parameter in `r` (0 for the initial-pose offsets).
+  std::vector<double> values(const RunSpec& r) const;
+
+  /// The differentiable parameters (gains, CG) set in scalar T, for the Jet path; asserts
+  /// that the binding has no other kind.
+  template <class T>
+  void apply_scalars(std::span<const T> values, Gains<T>& g, T& x_g, T& z_g) const {
+    AUVDX_ASSERT(values.size() == params_.size(), "one value per bound parameter");
+    for (std::size_t i = 0; i < params_.size(); ++i) {
+      const Parameter& p = params_[i];
+      switch (p.kind) {
+        case ParamKind::kGain:
+          gain_ref(g, p.index) = values[i];
+          break;
+        case ParamKind::kCgX:
+          x_g = values[i];
+          break;
+        case ParamKind::kCgZ:
+          z_g = values[i];
+          break;
+        default:
+          AUVDX_ASSERT(false, "apply_scalars on a parameter that is not differentiable");
+      }
+    }
+  }
+
+ private:
+  std::vector<Parameter> params_;
+};
+
+}  // namespace auvdx
