@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(auvdx VERSION 0.1.0 LANGUAGES CXX)
+project(auvdx VERSION 0.2.0 LANGUAGES CXX)
 
 option(AUVDX_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(AUVDX_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)

@@ -15,7 +15,9 @@ add_library(auvdx_core
   src/exogenous.cpp)
 add_library(auvdx::core ALIAS auvdx_core)
 target_compile_features(auvdx_core PUBLIC cxx_std_20)
+configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/auvdx/version.hpp @ONLY)
 target_include_directories(auvdx_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
 target_link_libraries(auvdx_core PUBLIC Eigen3::Eigen PRIVATE yaml-cpp TBB::tbb auvdx_warnings)
 set_target_properties(auvdx_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

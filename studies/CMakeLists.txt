@@ -2,8 +2,9 @@ find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
-# Every study is one source file in src/ (main.cpp is the CLI entry point).
-file(GLOB AUVDX_STUDY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# The studies library: every source under src/ (one folder per study); main.cpp is the CLI
+# entry point.
+file(GLOB_RECURSE AUVDX_STUDY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(REMOVE_ITEM AUVDX_STUDY_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
 add_library(auvdx_studies ${AUVDX_STUDY_SOURCES})
 add_library(auvdx::studies ALIAS auvdx_studies)

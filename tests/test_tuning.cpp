@@ -354,7 +354,8 @@ TEST(TuningOptions, UnknownMethodOrAlgorithmFailsWithClearMessage) {
 /// Runs `auvdx tune ARGS…` through the registered subcommand.
 void run_cli(std::vector<std::string> args) {
   CLI::App app;
-  auvdx::studies::register_tune(app, auvdx::StopToken());
+  auvdx::studies::CliContext ctx;
+  auvdx::studies::register_tune(app, ctx);
   args.insert(args.begin(), "tune");
   std::reverse(args.begin(), args.end());  // CLI11 parses a reversed vector
   app.parse(args);

@@ -8,6 +8,7 @@
 
 #include "auvdx/core/errors.hpp"
 #include "auvdx/studies/commands.hpp"
+#include "auvdx/version.hpp"
 
 namespace auvdx::studies {
 std::string data_dir() {
@@ -29,17 +30,19 @@ extern "C" void on_stop_signal(int) {
 int main(int argc, char** argv) {
   std::signal(SIGINT, on_stop_signal);
   std::signal(SIGTERM, on_stop_signal);
-  const auvdx::StopToken stop(&g_stop);
+  auvdx::studies::CliContext ctx;
+  ctx.stop = auvdx::StopToken(&g_stop);
   CLI::App app{
       "auvdx — closed-loop simulation, reproduction, auto-tuning and coupling sweeps for\n"
       "underactuated underwater vehicles with a shifted centre of gravity (Herman 2024)."};
   app.footer("RunSpec 'auvdx SUBCOMMAND --help' for the options and examples of each subcommand.");
   app.require_subcommand(1);
-  auvdx::studies::register_simulate(app);
-  auvdx::studies::register_tune(app, stop);
-  auvdx::studies::register_reproduce(app, stop);
-  auvdx::studies::register_sweep(app, stop);
-  auvdx::studies::register_report(app);
+  app.set_version_flag("--version", std::string("auvdx ") + AUVDX_VERSION_STRING);
+  auvdx::studies::register_simulate(app, ctx);
+  auvdx::studies::register_tune(app, ctx);
+  auvdx::studies::register_reproduce(app, ctx);
+  auvdx::studies::register_sweep(app, ctx);
+  auvdx::studies::register_report(app, ctx);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -51,5 +54,5 @@ int main(int argc, char** argv) {
     std::cerr << "auvdx: error: " << e.what() << "\n";
     return 1;
   }
-  return 0;
+  return ctx.exit_code;
 }

@@ -31,7 +31,7 @@ void run_report(const ReportCmdOptions& o) {
 }
 }  // namespace
 
-void register_report(CLI::App& app) {
+void register_report(CLI::App& app, CliContext&) {
   auto opt = std::make_shared<ReportCmdOptions>();
   CLI::App* sub = app.add_subcommand(
       "report", "Render the coupling-sensitivity report of a finished sweep (HTML + figures)");

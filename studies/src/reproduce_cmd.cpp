@@ -86,7 +86,7 @@ void run_reproduce_cmd(const ReproduceCliOptions& o, const StopToken& stop) {
 
 }  // namespace
 
-void register_reproduce(CLI::App& app, const StopToken& stop) {
+void register_reproduce(CLI::App& app, CliContext& ctx) {
   auto opt = std::make_shared<ReproduceCliOptions>();
   CLI::App* sub = app.add_subcommand(
       "reproduce", "Reproduce Table 2 of the paper beside its values, with figures and a report");
@@ -137,7 +137,7 @@ void register_reproduce(CLI::App& app, const StopToken& stop) {
          "Reading switch: actuator limits TAU_U_N,TAU_Q_NM,TAU_R_NM for the limits-on runs")
       ->delimiter(',')
       ->expected(3);
-  sub->callback([opt, stop] { run_reproduce_cmd(*opt, stop); });
+  sub->callback([opt, &ctx] { run_reproduce_cmd(*opt, ctx.stop); });
 }
 
 }  // namespace auvdx::studies

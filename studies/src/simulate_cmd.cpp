@@ -50,7 +50,7 @@ void run_simulate(const SimulateOptions& o) {
 }
 }  // namespace
 
-void register_simulate(CLI::App& app) {
+void register_simulate(CLI::App& app, CliContext&) {
   auto opt = std::make_shared<SimulateOptions>();
   CLI::App* sub =
       app.add_subcommand("simulate", "RunSpec one closed-loop (or open-loop) simulation");

@@ -101,7 +101,7 @@ SweepConfig make_config(const SweepCmdOptions& o) {
   return cfg;
 }
 
-void run_sweep_cmd(const SweepCmdOptions& o, const StopToken& stop) {
+int run_sweep_cmd(const SweepCmdOptions& o, const StopToken& stop) {
   const SweepConfig cfg = make_config(o);
   SweepRunOptions ro;
   ro.out_dir = o.out;
@@ -115,17 +115,18 @@ void run_sweep_cmd(const SweepCmdOptions& o, const StopToken& stop) {
               << (r.rows_resumed + r.rows_computed) << " of " << r.rows_total
               << " runs done (checkpointed in " << o.out
               << "/checkpoint.jsonl); run the same command again to resume\n";
-    throw std::runtime_error("sweep not finished");
+    return 1;
   }
   std::cout << "sweep: " << r.rows_total << " runs (" << r.rows_resumed << " resumed, "
             << r.rows_computed << " computed) in " << fmt_num(r.wall_s, 3) << " s\n";
   std::cout << "wrote " << o.out << "/sweep.csv, " << o.out << "/summary.json, " << o.out
             << "/envelope-*.csv; render with: auvdx report " << o.out << "\n";
+  return 0;
 }
 
 }  // namespace
 
-void register_sweep(CLI::App& app, const StopToken& stop) {
+void register_sweep(CLI::App& app, CliContext& ctx) {
   auto opt = std::make_shared<SweepCmdOptions>();
   CLI::App* sub = app.add_subcommand(
       "sweep", "Map QV and CL performance over the CG offset (x_g, z_g) and other parameters");
@@ -185,7 +186,7 @@ void register_sweep(CLI::App& app, const StopToken& stop) {
                     "Tuning method (default nlopt:LN_BOBYQA)");
   }
   sub->add_option("--out", opt->out, "Output directory")->required();
-  sub->callback([opt, stop] { run_sweep_cmd(*opt, stop); });
+  sub->callback([opt, &ctx] { ctx.exit_code = run_sweep_cmd(*opt, ctx.stop); });
 }
 
 }  // namespace auvdx::studies

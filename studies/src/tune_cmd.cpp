@@ -122,7 +122,7 @@ void write_report(const std::string& out, const tuning::SearchSpace& sp,
   if (!note.empty()) std::cerr << "auvdx tune: " << note << "\n";
 }
 
-void run_tune(const TuneCmdOptions& o, const StopToken& stop) {
+int run_tune(const TuneCmdOptions& o, const StopToken& stop) {
   tuning::check_method(o.method);
   const tuning::SearchSpace sp = tuning::load_space(o.space);
   std::vector<RunSpec> cases;
@@ -235,14 +235,16 @@ void run_tune(const TuneCmdOptions& o, const StopToken& stop) {
   }
   std::cout << "wrote " << o.out << "/{gains.yaml,history.csv,summary.json,report.html}\n";
   if (stop.stop_requested()) {
-    throw std::runtime_error("tune interrupted after " + std::to_string(r.evaluations) +
-                             " evaluations; the best point so far is written to " + o.out +
-                             " (start again from it with --gains " + o.out + "/gains.yaml)");
+    std::cerr << "auvdx tune: interrupted after " << r.evaluations
+              << " evaluations; the best point so far is written to " << o.out
+              << " (start again from it with --gains " << o.out << "/gains.yaml)\n";
+    return 1;
   }
+  return 0;
 }
 }  // namespace
 
-void register_tune(CLI::App& app, const StopToken& stop) {
+void register_tune(CLI::App& app, CliContext& ctx) {
   auto opt = std::make_shared<TuneCmdOptions>();
   CLI::App* sub =
       app.add_subcommand("tune", "Auto-tune the controller gains (and CG offset) for scenarios");
@@ -300,7 +302,7 @@ void register_tune(CLI::App& app, const StopToken& stop) {
       ->check(CLI::Range(1e-3, 1e6));
   sub->add_flag("--no-limits", opt->no_limits, "Do not apply the actuator limits");
   sub->add_option("--out", opt->out, "Output directory")->required();
-  sub->callback([opt, stop] { run_tune(*opt, stop); });
+  sub->callback([opt, &ctx] { ctx.exit_code = run_tune(*opt, ctx.stop); });
 }
 
 }  // namespace auvdx::studies

@@ -5,19 +5,19 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
-#include "auvdx/core/engine.hpp"
+#include "auvdx/studies/cli.hpp"
 
 namespace auvdx::studies {
 
 /// Directory of the bundled data (vehicles, gains, scenarios, paper values).
 std::string data_dir();
 
-/// Each subcommand registers itself; `stop` is the CLI's stop token (set by its SIGINT /
-/// SIGTERM handler) for the long-running ones.
-void register_simulate(CLI::App& app);
-void register_tune(CLI::App& app, const StopToken& stop);
-void register_reproduce(CLI::App& app, const StopToken& stop);
-void register_sweep(CLI::App& app, const StopToken& stop);
-void register_report(CLI::App& app);
+/// Each subcommand registers itself on the app; `ctx` outlives the parse (it carries the
+/// stop token and receives the exit code).
+void register_simulate(CLI::App& app, CliContext& ctx);
+void register_tune(CLI::App& app, CliContext& ctx);
+void register_reproduce(CLI::App& app, CliContext& ctx);
+void register_sweep(CLI::App& app, CliContext& ctx);
+void register_report(CLI::App& app, CliContext& ctx);
 
 }  // namespace auvdx::studies

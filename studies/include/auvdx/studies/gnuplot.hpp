@@ -3,6 +3,8 @@
 /// Figures are rendered by gnuplot (Debian gnuplot-nox) as SVG and PNG. When gnuplot is
 /// missing, commands still write their tables and HTML (without figures) and say so.
 #include <string>
+
+#include "auvdx/studies/html.hpp"
 #include <vector>
 
 namespace auvdx::studies {
@@ -20,8 +22,5 @@ bool run_gnuplot(const std::string& script, const std::string& workdir, std::str
 std::vector<std::string> render_svg_png(const std::string& body, const std::string& workdir,
                                         const std::string& stem, int width, int height,
                                         std::string* error);
-
-/// Escapes text for HTML.
-std::string html_escape(const std::string& s);
 
 }  // namespace auvdx::studies

@@ -1,0 +1,16 @@
+#pragma once
+/// \file cli.hpp
+/// What the `auvdx` executable hands every subcommand: the stop token its SIGINT/SIGTERM
+/// handler sets, and the exit code a subcommand reports (0 success, 1 interrupted or failed
+/// run, 2 bad input). Exit codes are returned through this context, never carried by
+/// exceptions; InputError (exit 2) and other exceptions (exit 1) are caught by main.
+#include "auvdx/core/engine.hpp"
+
+namespace auvdx::studies {
+
+struct CliContext {
+  StopToken stop;
+  int exit_code = 0;
+};
+
+}  // namespace auvdx::studies

@@ -1,0 +1,60 @@
+#pragma once
+/// \file output_set.hpp
+/// A command's outputs appear as a whole set or not at all, and one process writes an output
+/// directory at a time.
+///
+///  - Lock: opening an OutputSet takes an exclusive flock on DIR/.auvdx.lock (which holds the
+///    holder's pid); a second process fails at once with an InputError naming that pid.
+///  - Staging: every file is written into DIR/.staging-PID/ (temp file + rename there).
+///  - Commit: the set is moved into DIR as a journaled transaction. The files of the previous
+///    set (those its DIR/manifest.json lists) are first moved into DIR/.previous-PID/, then
+///    the new files, then the new manifest.json last; then .previous-PID is removed.
+///  - Recovery: the next OutputSet on DIR finds what an interrupted commit left (a killed
+///    process, a full disk) and restores the complete old set, or completes the new one when
+///    its manifest is already in place; stale staging directories and temp files are removed.
+/// So after any failure DIR holds the complete old set or the complete new set.
+///
+/// DIR may also hold files that are not part of the set (a sweep's checkpoint.jsonl and
+/// command.json): an OutputSet only moves the files it wrote and those the old manifest lists.
+/// A non-empty DIR with neither a manifest nor files the caller allows is refused, so an
+/// output directory pointed at the wrong place is never overwritten.
+#include <string>
+#include <vector>
+
+namespace auvdx::studies {
+
+class OutputSet {
+ public:
+  /// Locks `dir` (creating it), recovers an interrupted commit, clears stale staging.
+  /// `command` names the set in the manifest (e.g. "auvdx simulate"); `kept` lists names of
+  /// files other than a previous set that may already be in DIR (e.g. a sweep's checkpoint).
+  OutputSet(std::string dir, std::string command, std::vector<std::string> kept = {});
+  ~OutputSet();
+  OutputSet(const OutputSet&) = delete;
+  OutputSet& operator=(const OutputSet&) = delete;
+
+  const std::string& dir() const { return dir_; }
+  /// Where a staged file lives (for writers that need a path, e.g. gnuplot); `name` may
+  /// contain sub-directories ("figures/a.png"), created on demand.
+  std::string staged_path(const std::string& name);
+  /// Writes one file of the set into staging.
+  void write(const std::string& name, const std::string& content);
+  /// Registers a file a writer put at staged_path(name) itself.
+  void add_existing(const std::string& name);
+  /// Moves the whole set into DIR (see the file comment). After commit() the object only
+  /// holds the lock until it is destroyed.
+  void commit();
+  /// Names of the files of the committed or staged set.
+  const std::vector<std::string>& files() const { return files_; }
+
+ private:
+  std::string dir_, command_, staging_;
+  std::vector<std::string> kept_, files_;
+  int lock_fd_ = -1;
+  bool committed_ = false;
+};
+
+/// Reads DIR/manifest.json: the files of the set in DIR (empty if there is none).
+std::vector<std::string> manifest_files(const std::string& dir);
+
+}  // namespace auvdx::studies
