@@ -30,12 +30,18 @@ extern "C" void on_stop_signal(int) {
 int main(int argc, char** argv) {
   std::signal(SIGINT, on_stop_signal);
   std::signal(SIGTERM, on_stop_signal);
+  // A file-size limit (ulimit -f) makes a write fail with EFBIG instead of killing the process,
+  // so the output set is abandoned cleanly and the old set stays.
+  std::signal(SIGXFSZ, SIG_IGN);
   auvdx::studies::CliContext ctx;
   ctx.stop = auvdx::StopToken(&g_stop);
   CLI::App app{
       "auvdx — closed-loop simulation, reproduction, auto-tuning and coupling sweeps for\n"
       "underactuated underwater vehicles with a shifted centre of gravity (Herman 2024)."};
-  app.footer("RunSpec 'auvdx SUBCOMMAND --help' for the options and examples of each subcommand.");
+  app.footer(
+      "Run 'auvdx SUBCOMMAND --help' for the options and examples of each subcommand.\n"
+      "Exit codes: 0 success, 1 interrupted or failed run, 2 bad input (the message names\n"
+      "the file or flag, the key and what is allowed).");
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("auvdx ") + AUVDX_VERSION_STRING);
   auvdx::studies::register_simulate(app, ctx);
@@ -45,8 +51,15 @@ int main(int argc, char** argv) {
   auvdx::studies::register_report(app, ctx);
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);  // prints the message and the usage hint
+    return 2;     // every command-line error is bad input
   } catch (const auvdx::InputError& e) {
     std::cerr << "auvdx: error: " << e.what() << "\n";
     return 2;
