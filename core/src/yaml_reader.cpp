@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -16,18 +17,155 @@ struct YamlReader::Node {
 };
 
 namespace {
+/// Length of the well-formed UTF-8 sequence starting at s[i], or 0 if there is none.
+std::size_t utf8_sequence(std::string_view s, std::size_t i) {
+  const auto c = static_cast<unsigned char>(s[i]);
+  if (c < 0x80) return 1;
+  std::size_t len = 0;
+  std::uint32_t cp = 0;
+  if (c >= 0xC2 && c <= 0xDF) {
+    len = 2;
+    cp = c & 0x1Fu;
+  } else if (c >= 0xE0 && c <= 0xEF) {
+    len = 3;
+    cp = c & 0x0Fu;
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    len = 4;
+    cp = c & 0x07u;
+  } else {
+    return 0;
+  }
+  if (len > s.size() - i) return 0;
+  for (std::size_t k = 1; k < len; ++k) {
+    const auto d = static_cast<unsigned char>(s[i + k]);
+    if ((d & 0xC0u) != 0x80u) return 0;
+    cp = (cp << 6) | (d & 0x3Fu);
+  }
+  if (len == 3 && (cp < 0x800 || (cp >= 0xD800 && cp <= 0xDFFF))) return 0;
+  if (len == 4 && (cp < 0x10000 || cp > 0x10FFFF)) return 0;
+  return len;
+}
+}  // namespace
+
+bool valid_utf8(std::string_view s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const std::size_t n = utf8_sequence(s, i);
+    if (n == 0) return false;
+    i += n;
+  }
+  return true;
+}
+
+std::string printable(std::string_view s, std::size_t max_bytes) {
+  static const char* hex = "0123456789abcdef";
+  std::string out;
+  for (std::size_t i = 0; i < s.size();) {
+    if (out.size() >= max_bytes) {
+      out += "…";
+      break;
+    }
+    const std::size_t n = utf8_sequence(s, i);
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (n == 0 || c < 0x20 || c == 0x7F) {
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 0xF];
+      ++i;
+    } else {
+      out.append(s.substr(i, n));
+      i += n;
+    }
+  }
+  return out;
+}
+
+namespace {
 std::string type_name(const YAML::Node& n) {
   switch (n.Type()) {
     case YAML::NodeType::Null:
       return "nothing (null)";
     case YAML::NodeType::Scalar:
-      return "'" + n.Scalar() + "'";
+      return "'" + printable(n.Scalar()) + "'";
     case YAML::NodeType::Sequence:
       return "a list";
     case YAML::NodeType::Map:
       return "a mapping";
     default:
       return "an undefined value";
+  }
+}
+
+/// A short flow-style rendering of a (key) node for messages, at most about `limit` bytes
+/// (aliases may make a node cyclic or exponentially large; the budget bounds both).
+void render(const YAML::Node& n, std::string& out, std::size_t limit) {
+  if (out.size() >= limit) return;
+  switch (n.Type()) {
+    case YAML::NodeType::Scalar:
+      out += printable(n.Scalar(), limit);
+      return;
+    case YAML::NodeType::Null:
+      out += "null";
+      return;
+    case YAML::NodeType::Sequence: {
+      out += "[";
+      bool first = true;
+      for (const auto& e : n) {
+        if (out.size() >= limit) break;
+        if (!first) out += ", ";
+        first = false;
+        render(e, out, limit);
+      }
+      out += "]";
+      return;
+    }
+    case YAML::NodeType::Map: {
+      out += "{";
+      bool first = true;
+      for (const auto& kv : n) {
+        if (out.size() >= limit) break;
+        if (!first) out += ", ";
+        first = false;
+        render(kv.first, out, limit);
+        out += ": ";
+        render(kv.second, out, limit);
+      }
+      out += "}";
+      return;
+    }
+    default:
+      out += "?";
+  }
+}
+
+std::string render_key(const YAML::Node& n) {
+  constexpr std::size_t kLimit = 40;
+  std::string out;
+  render(n, out, kLimit);
+  if (out.size() > kLimit) {
+    std::size_t cut = kLimit;
+    while (cut > 0 && (static_cast<unsigned char>(out[cut]) & 0xC0u) == 0x80u) --cut;
+    out.resize(cut);
+    out += "…";
+  }
+  return out;
+}
+
+/// A file name as it may appear in a message.
+void check_name(const std::string& name) {
+  if (!valid_utf8(name)) {
+    throw InputError(printable(name, 4096), "",
+                     "the file name is not valid UTF-8; allowed: file names in UTF-8");
+  }
+}
+
+/// Runs `f`, turning any exception of the YAML library into an InputError naming the file
+/// and the key path (the library's own types never leave this file).
+template <class F>
+auto guarded(const YamlReader& r, const std::string& key, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const YAML::Exception& e) {
+    r.fail(key, "could not be read (" + printable(e.what()) + ")");
   }
 }
 }  // namespace
@@ -47,11 +185,13 @@ YAML::Node load_yaml_file(const std::string& path) {
     throw InputError(path, "", "is a directory, expected a YAML file");
   }
   if (!std::filesystem::is_regular_file(path, ec)) {
-    throw InputError(path, "", "is not a regular file (a FIFO, socket or device); allowed: a YAML file");
+    throw InputError(path, "",
+                     "is not a regular file (a FIFO, socket or device); allowed: a YAML file");
   }
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
   if (ec || size > kMaxInputBytes) {
-    throw InputError(path, "", "is larger than 16 MiB; allowed: a YAML input file of at most 16 MiB");
+    throw InputError(path, "",
+                     "is larger than 16 MiB; allowed: a YAML input file of at most 16 MiB");
   }
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot be opened for reading");
@@ -69,7 +209,7 @@ YAML::Node load_yaml_string(const std::string& text, const std::string& name) {
     }
     return n;
   } catch (const YAML::Exception& e) {
-    throw InputError(name, "", std::string("is not valid YAML: ") + e.what());
+    throw InputError(name, "", "is not valid YAML: " + printable(e.what()));
   }
 }
 }  // namespace
@@ -81,22 +221,45 @@ std::shared_ptr<const YamlReader::Node> wrap(YAML::Node n) {
 }  // namespace
 
 YamlReader YamlReader::from_file(const std::string& path) {
+  check_name(path);
   return YamlReader(wrap(load_yaml_file(path)), path, "");
 }
 
 YamlReader YamlReader::from_string(const std::string& text, const std::string& name) {
+  check_name(name);
   return YamlReader(wrap(load_yaml_string(text, name)), name, "");
 }
 
 YamlReader::YamlReader(std::shared_ptr<const Node> node, std::string file, std::string path)
     : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {
   if (!node_->n.IsMap()) fail("", "expected a mapping of keys, got " + type_name(node_->n));
+  guarded(*this, "", [&] { check_keys(); });
+}
+
+void YamlReader::check_keys() const {
+  std::set<std::string> seen;
+  for (const auto& kv : node_->n) {
+    const YAML::Node& k = kv.first;
+    if (!k.IsScalar()) {
+      fail(render_key(k), "is not a plain name: a key must be a plain scalar name, got " +
+                              (k.IsNull() ? std::string("nothing (null)") : type_name(k)));
+    }
+    const std::string& s = k.Scalar();
+    if (!valid_utf8(s)) {
+      fail(printable(s), "is not valid UTF-8; allowed: keys and strings in UTF-8");
+    }
+    if (!seen.insert(s).second) {
+      fail(s, "given twice; each key may appear only once in a mapping");
+    }
+  }
 }
 
 std::vector<std::string> YamlReader::keys() const {
-  std::vector<std::string> out;
-  for (const auto& kv : node_->n) out.push_back(kv.first.as<std::string>());
-  return out;
+  return guarded(*this, "", [&]() -> std::vector<std::string> {
+    std::vector<std::string> out;
+    for (const auto& kv : node_->n) out.push_back(kv.first.Scalar());
+    return out;
+  });
 }
 
 std::string YamlReader::key_path(const std::string& key) const {
@@ -110,38 +273,39 @@ void YamlReader::fail(const std::string& key, const std::string& problem) const 
 }
 
 bool YamlReader::has(const std::string& key) const {
-  return static_cast<bool>(node_->n[key]);
+  return guarded(*this, key, [&]() -> bool { return static_cast<bool>(node_->n[key]); });
 }
-
 
 void YamlReader::accept(const std::string& key) {
   read_.insert(key);
 }
 
 double YamlReader::number(const std::string& key, double lo, double hi, std::optional<double> def) {
-  read_.insert(key);
-  const YAML::Node n = node_->n[key];
-  if (!n) {
-    if (def) return *def;
-    // A unit-less spelling of this key ("mass" for "mass_kg") gets a pointed message.
-    for (const auto& kv : node_->n) {
-      const std::string k = kv.first.as<std::string>();
-      if (key.rfind(k + "_", 0) == 0)
-        fail(k, "has no unit; write it with its unit as '" + key + "'");
+  return guarded(*this, key, [&]() -> double {
+    read_.insert(key);
+    const YAML::Node n = node_->n[key];
+    if (!n) {
+      if (def) return *def;
+      // A unit-less spelling of this key ("mass" for "mass_kg") gets a pointed message.
+      for (const auto& kv : node_->n) {
+        const std::string k = kv.first.Scalar();
+        if (key.rfind(k + "_", 0) == 0)
+          fail(k, "has no unit; write it with its unit as '" + key + "'");
+      }
+      fail(key, "missing; required, a number in [" + fmt_value(lo) + ", " + fmt_value(hi) + "]");
     }
-    fail(key, "missing; required, a number in [" + fmt_value(lo) + ", " + fmt_value(hi) + "]");
-  }
-  if (!n.IsScalar()) fail(key, "expected a number, got " + type_name(n));
-  double x = 0;
-  try {
-    x = n.as<double>();
-  } catch (const YAML::Exception&) {
-    fail(key, "expected a plain number in SI units (the unit is part of the key name), got " +
-                  type_name(n));
-  }
-  if (!std::isfinite(x)) fail(key, "expected a finite number, got " + type_name(n));
-  check_range(file_, key_path(key), x, lo, hi);
-  return x;
+    if (!n.IsScalar()) fail(key, "expected a number, got " + type_name(n));
+    double x = 0;
+    try {
+      x = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, "expected a plain number in SI units (the unit is part of the key name), got " +
+                    type_name(n));
+    }
+    if (!std::isfinite(x)) fail(key, "expected a finite number, got " + type_name(n));
+    check_range(file_, key_path(key), x, lo, hi);
+    return x;
+  });
 }
 
 double YamlReader::positive(const std::string& key, double hi, std::optional<double> def) {
@@ -151,111 +315,126 @@ double YamlReader::positive(const std::string& key, double hi, std::optional<dou
 }
 
 std::string YamlReader::string(const std::string& key, std::optional<std::string> def) {
-  read_.insert(key);
-  const YAML::Node n = node_->n[key];
-  if (!n) {
-    if (def) return *def;
-    fail(key, "missing; required, a string");
-  }
-  if (!n.IsScalar()) fail(key, "expected a string, got " + type_name(n));
-  return n.Scalar();
+  return guarded(*this, key, [&]() -> std::string {
+    read_.insert(key);
+    const YAML::Node n = node_->n[key];
+    if (!n) {
+      if (def) return *def;
+      fail(key, "missing; required, a string");
+    }
+    if (!n.IsScalar()) fail(key, "expected a string, got " + type_name(n));
+    if (!valid_utf8(n.Scalar())) {
+      fail(key, "is not valid UTF-8; allowed: text in UTF-8 (convert the file, e.g. with iconv)");
+    }
+    return n.Scalar();
+  });
 }
 
 std::string YamlReader::choice(const std::string& key, const std::vector<std::string>& allowed,
-                           std::optional<std::string> def) {
+                               std::optional<std::string> def) {
   std::string list;
   for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
   read_.insert(key);
-  if (!node_->n[key] && !def) fail(key, "missing; required, one of: " + list);
+  if (!has(key) && !def) fail(key, "missing; required, one of: " + list);
   const std::string s = string(key, def);
   for (const auto& a : allowed) {
     if (s == a) return s;
   }
-  fail(key, "'" + s + "' is not allowed; allowed: " + list);
+  fail(key, "'" + printable(s) + "' is not allowed; allowed: " + list);
 }
 
 bool YamlReader::boolean(const std::string& key, std::optional<bool> def) {
-  read_.insert(key);
-  const YAML::Node n = node_->n[key];
-  if (!n) {
-    if (def) return *def;
-    fail(key, "missing; required, true or false");
-  }
-  if (n.IsScalar()) {
-    const std::string& s = n.Scalar();
-    if (s == "true" || s == "on" || s == "yes") return true;
-    if (s == "false" || s == "off" || s == "no") return false;
-  }
-  fail(key, "expected true or false, got " + type_name(n));
+  return guarded(*this, key, [&]() -> bool {
+    read_.insert(key);
+    const YAML::Node n = node_->n[key];
+    if (!n) {
+      if (def) return *def;
+      fail(key, "missing; required, true or false");
+    }
+    if (n.IsScalar()) {
+      const std::string& s = n.Scalar();
+      if (s == "true" || s == "on" || s == "yes") return true;
+      if (s == "false" || s == "off" || s == "no") return false;
+    }
+    fail(key, "expected true or false, got " + type_name(n));
+  });
 }
 
 std::vector<double> YamlReader::numbers(const std::string& key, std::size_t min_size,
-                                    std::size_t max_size) {
-  read_.insert(key);
-  const YAML::Node n = node_->n[key];
-  const std::string want = min_size == max_size
-                               ? "a list of " + std::to_string(min_size) + " numbers"
-                               : "a list of " + std::to_string(min_size) + " to " +
-                                     std::to_string(max_size) + " numbers";
-  if (!n) fail(key, "missing; required, " + want);
-  if (!n.IsSequence() || n.size() < min_size || n.size() > max_size) {
-    fail(key, "expected " + want + ", got " + type_name(n));
-  }
-  std::vector<double> v;
-  for (std::size_t i = 0; i < n.size(); ++i) {
-    double x = 0;
-    try {
-      x = n[i].as<double>();
-    } catch (const YAML::Exception&) {
-      fail(key, "element " + std::to_string(i) + ": expected a number, got " + type_name(n[i]));
+                                        std::size_t max_size) {
+  return guarded(*this, key, [&]() -> std::vector<double> {
+    read_.insert(key);
+    const YAML::Node n = node_->n[key];
+    const std::string want = min_size == max_size
+                                 ? "a list of " + std::to_string(min_size) + " numbers"
+                                 : "a list of " + std::to_string(min_size) + " to " +
+                                       std::to_string(max_size) + " numbers";
+    if (!n) fail(key, "missing; required, " + want);
+    if (!n.IsSequence() || n.size() < min_size || n.size() > max_size) {
+      fail(key, "expected " + want + ", got " + type_name(n));
     }
-    if (!std::isfinite(x)) fail(key, "element " + std::to_string(i) + " is not finite");
-    v.push_back(x);
-  }
-  return v;
+    std::vector<double> v;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      double x = 0;
+      try {
+        x = n[i].as<double>();
+      } catch (const YAML::Exception&) {
+        fail(key, "element " + std::to_string(i) + ": expected a number, got " + type_name(n[i]));
+      }
+      if (!std::isfinite(x)) fail(key, "element " + std::to_string(i) + " is not finite");
+      v.push_back(x);
+    }
+    return v;
+  });
 }
 
 std::optional<YamlReader> YamlReader::child(const std::string& key, bool optional) {
-  read_.insert(key);
-  const YAML::Node n = node_->n[key];
-  if (!n) {
-    if (optional) return std::nullopt;
-    fail(key, "missing; required, a mapping");
-  }
-  if (!n.IsMap()) fail(key, "expected a mapping of keys, got " + type_name(n));
-  return YamlReader(wrap(n), file_, key_path(key));
+  return guarded(*this, key, [&]() -> std::optional<YamlReader> {
+    read_.insert(key);
+    const YAML::Node n = node_->n[key];
+    if (!n) {
+      if (optional) return std::nullopt;
+      fail(key, "missing; required, a mapping");
+    }
+    if (!n.IsMap()) fail(key, "expected a mapping of keys, got " + type_name(n));
+    return YamlReader(wrap(n), file_, key_path(key));
+  });
 }
 
 std::vector<YamlReader> YamlReader::children(const std::string& key, bool optional) {
-  read_.insert(key);
-  const YAML::Node n = node_->n[key];
-  std::vector<YamlReader> out;
-  if (!n) {
-    if (optional) return out;
-    fail(key, "missing; required, a list of mappings");
-  }
-  if (!n.IsSequence()) fail(key, "expected a list of mappings, got " + type_name(n));
-  for (std::size_t i = 0; i < n.size(); ++i) {
-    out.push_back(YamlReader(wrap(n[i]), file_, key_path(key) + "[" + std::to_string(i) + "]"));
-  }
-  return out;
+  return guarded(*this, key, [&]() -> std::vector<YamlReader> {
+    read_.insert(key);
+    const YAML::Node n = node_->n[key];
+    std::vector<YamlReader> out;
+    if (!n) {
+      if (optional) return out;
+      fail(key, "missing; required, a list of mappings");
+    }
+    if (!n.IsSequence()) fail(key, "expected a list of mappings, got " + type_name(n));
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      out.push_back(YamlReader(wrap(n[i]), file_, key_path(key) + "[" + std::to_string(i) + "]"));
+    }
+    return out;
+  });
 }
 
 void YamlReader::finish() const {
-  for (const auto& kv : node_->n) {
-    const std::string k = kv.first.as<std::string>();
-    if (read_.count(k)) continue;
-    std::string allowed;
-    std::string hint;
-    for (const auto& a : read_) {
-      allowed += (allowed.empty() ? "" : ", ") + a;
-      if (a.rfind(k + "_", 0) == 0) hint = a;
+  return guarded(*this, "", [&]() -> void {
+    for (const auto& kv : node_->n) {
+      const std::string k = kv.first.Scalar();
+      if (read_.count(k)) continue;
+      std::string allowed;
+      std::string hint;
+      for (const auto& a : read_) {
+        allowed += (allowed.empty() ? "" : ", ") + a;
+        if (a.rfind(k + "_", 0) == 0) hint = a;
+      }
+      if (!hint.empty()) {
+        fail(k, "has no unit; write it with its unit as '" + hint + "'");
+      }
+      fail(k, "unknown key; allowed here: " + allowed);
     }
-    if (!hint.empty()) {
-      fail(k, "has no unit; write it with its unit as '" + hint + "'");
-    }
-    fail(k, "unknown key; allowed here: " + allowed);
-  }
+  });
 }
 
 }  // namespace auvdx

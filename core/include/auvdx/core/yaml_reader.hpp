@@ -4,14 +4,29 @@
 /// search space, paper table): every key read is checked for type and range, unknown keys
 /// are rejected with the list of allowed ones, a key written without its unit gets a pointed
 /// message, and every error is an InputError naming the file and the full key path. The
-/// YAML library stays behind this interface (it is not a dependency of code that includes it).
+/// YAML library stays behind this interface (it is not a dependency of code that includes it):
+/// none of its exceptions leaves a YamlReader function, only InputError does.
+///
+/// Every mapping the reader wraps (the top level, each child() and each children() element)
+/// is checked when it is wrapped: each key must be a plain scalar name (a list, mapping or
+/// null as a key is refused, naming the key path), valid UTF-8 and given once (YAML
+/// libraries keep the first of two equal keys silently; here a repeated key is an error).
+/// Every string returned (string(), choice(), keys()) is valid UTF-8, so nothing read here
+/// can break a JSON writer later; file names given to from_file/from_string must be UTF-8 too.
 #include <memory>
 #include <optional>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace auvdx {
+
+/// True when `s` is well-formed UTF-8 (no overlong forms, no surrogates, at most U+10FFFF).
+bool valid_utf8(std::string_view s);
+/// `s` with every byte that is not part of well-formed UTF-8, and every ASCII control
+/// character, written as \xNN; at most `max_bytes` bytes of it, then "…". For messages.
+std::string printable(std::string_view s, std::size_t max_bytes = 200);
 
 class YamlReader {
  public:
@@ -51,6 +66,8 @@ class YamlReader {
 
  private:
   YamlReader(std::shared_ptr<const Node> node, std::string file, std::string path);
+  /// Refuses non-scalar, null, non-UTF-8 and repeated keys of this mapping.
+  void check_keys() const;
   std::shared_ptr<const Node> node_;
   std::string file_, path_;
   std::set<std::string> read_;

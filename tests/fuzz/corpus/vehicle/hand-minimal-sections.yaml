@@ -1,0 +1,2 @@
+name: minimal
+mass_kg: 100
