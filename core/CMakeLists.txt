@@ -18,6 +18,11 @@ target_compile_features(auvdx_core PUBLIC cxx_std_20)
 configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/auvdx/version.hpp @ONLY)
 target_include_directories(auvdx_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
-target_link_libraries(auvdx_core PUBLIC Eigen3::Eigen PRIVATE yaml-cpp TBB::tbb auvdx_warnings)
-set_target_properties(auvdx_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# yaml-cpp and TBB stay private to the code, but a static libauvdx_core.a still needs them at
+# link time: CMake exports them as $<LINK_ONLY:...>, and auvdxConfig.cmake finds them.
+target_link_libraries(auvdx_core
+  PUBLIC Eigen3::Eigen
+  PRIVATE yaml-cpp TBB::tbb $<BUILD_INTERFACE:auvdx_warnings>)
+set_target_properties(auvdx_core PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME core)

@@ -2,7 +2,9 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One helper for every suite: links the aliases the way an outside user would.
-# auvdx_add_test(name src...) links auvdx::studies (and through it core and tuning);
+# auvdx_add_test(name src...) links auvdx::studies (and through it core and tuning); it needs
+#   AUVDX_BUILD_CLI (callers test `if(AUVDX_BUILD_CLI)` or sit in a directory added only then);
+# auvdx_add_tuning_test(name src...) links auvdx::tuning (and core);
 # auvdx_add_core_test(name src...) links auvdx::core only.
 function(auvdx_add_suite name library)
   add_executable(${name} ${ARGN})
@@ -11,7 +13,13 @@ function(auvdx_add_suite name library)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 function(auvdx_add_test name)
+  if(NOT AUVDX_BUILD_CLI)
+    message(FATAL_ERROR "auvdx_add_test(${name}) links auvdx::studies, which is not built with AUVDX_BUILD_CLI=OFF")
+  endif()
   auvdx_add_suite(${name} auvdx::studies ${ARGN})
+endfunction()
+function(auvdx_add_tuning_test name)
+  auvdx_add_suite(${name} auvdx::tuning ${ARGN})
 endfunction()
 function(auvdx_add_core_test name)
   auvdx_add_suite(${name} auvdx::core ${ARGN})
@@ -29,13 +37,37 @@ auvdx_add_core_test(test_core_jet test_core_jet.cpp)
 target_link_libraries(test_core_jet PRIVATE Ceres::ceres)
 auvdx_add_core_test(test_core_inputs test_core_inputs.cpp)
 auvdx_add_core_test(test_core_alloc test_core_alloc.cpp)
-find_package(nlohmann_json 3 REQUIRED)
-auvdx_add_core_test(test_cli_simulate test_cli_simulate.cpp)
-target_link_libraries(test_cli_simulate PRIVATE nlohmann_json::nlohmann_json)
-target_compile_definitions(test_cli_simulate PRIVATE AUVDX_BIN="$<TARGET_FILE:auvdx>")
-add_dependencies(test_cli_simulate auvdx)
-auvdx_add_test(test_tuning test_tuning.cpp)
-auvdx_add_test(test_reproduce test_reproduce.cpp)
-target_compile_definitions(test_reproduce PRIVATE AUVDX_BIN="$<TARGET_FILE:auvdx>")
-add_dependencies(test_reproduce auvdx)
-auvdx_add_test(test_sweep test_sweep.cpp)
+
+# The umbrella header names every public header of core and tuning.
+add_test(NAME umbrella_header_complete
+         COMMAND ${CMAKE_COMMAND} -DUMBRELLA=${PROJECT_SOURCE_DIR}/core/include/auvdx/auvdx.hpp
+                 -DINCLUDE_ROOTS=${PROJECT_SOURCE_DIR}/core/include$<SEMICOLON>${PROJECT_SOURCE_DIR}/tuning/include
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_umbrella.cmake)
+
+# The installed package, used from outside the tree (studies/examples).
+add_subdirectory(package)
+
+# Suites that drive the auvdx command or link the studies library: only with the CLI.
+if(AUVDX_BUILD_CLI)
+  find_package(nlohmann_json 3 REQUIRED)
+  auvdx_add_core_test(test_cli_simulate test_cli_simulate.cpp)
+  target_link_libraries(test_cli_simulate PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_cli_simulate PRIVATE AUVDX_BIN="$<TARGET_FILE:auvdx>")
+  add_dependencies(test_cli_simulate auvdx)
+  auvdx_add_test(test_tuning test_tuning.cpp)
+  auvdx_add_test(test_reproduce test_reproduce.cpp)
+  target_compile_definitions(test_reproduce PRIVATE AUVDX_BIN="$<TARGET_FILE:auvdx>")
+  add_dependencies(test_reproduce auvdx)
+  auvdx_add_test(test_sweep test_sweep.cpp)
+  auvdx_add_test(test_output_set test_output_set.cpp)
+  target_link_libraries(test_output_set PRIVATE nlohmann_json::nlohmann_json)
+
+  # Sub-directories owned by other suites (fuzzing of the loaders, reports in a browser);
+  # they may use auvdx_add_test, auvdx_add_tuning_test and auvdx_add_core_test.
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+    add_subdirectory(fuzz)
+  endif()
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/browser/CMakeLists.txt)
+    add_subdirectory(browser)
+  endif()
+endif()

@@ -11,8 +11,11 @@ add_library(auvdx_tuning
 add_library(auvdx::tuning ALIAS auvdx_tuning)
 target_compile_features(auvdx_tuning PUBLIC cxx_std_20)
 target_include_directories(auvdx_tuning PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-# Ceres (and its Eigen/glog headers) are private to the library and included as SYSTEM.
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Ceres (and its Eigen/glog headers) are private to the library and included as SYSTEM. As for
+# core, the private libraries are exported as $<LINK_ONLY:...> for the static archive.
 target_link_libraries(auvdx_tuning
   PUBLIC auvdx::core
-  PRIVATE NLopt::nlopt Ceres::ceres TBB::tbb yaml-cpp auvdx_warnings)
+  PRIVATE NLopt::nlopt Ceres::ceres TBB::tbb yaml-cpp $<BUILD_INTERFACE:auvdx_warnings>)
+set_target_properties(auvdx_tuning PROPERTIES EXPORT_NAME tuning)

@@ -2,12 +2,15 @@ find_package(benchmark REQUIRED)
 
 # Benchmarks are built with the tests but not run by ctest; run them by hand, e.g.
 #   ./build/tests/bench/bench_simulate --benchmark_repetitions=5
-function(auvdx_add_benchmark name)
+# auvdx_add_benchmark(name library src...) links `library` (the least each one needs).
+function(auvdx_add_benchmark name library)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE auvdx::studies benchmark::benchmark auvdx_warnings)
+  target_link_libraries(${name} PRIVATE ${library} benchmark::benchmark auvdx_warnings)
   target_compile_definitions(${name} PRIVATE AUVDX_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 endfunction()
 
-auvdx_add_benchmark(bench_simulate bench_simulate.cpp)
-auvdx_add_benchmark(bench_sweep bench_sweep.cpp)
-auvdx_add_benchmark(bench_tuning bench_tuning.cpp)
+auvdx_add_benchmark(bench_simulate auvdx::core bench_simulate.cpp)
+auvdx_add_benchmark(bench_tuning auvdx::tuning bench_tuning.cpp)
+if(AUVDX_BUILD_CLI)
+  auvdx_add_benchmark(bench_sweep auvdx::studies bench_sweep.cpp)
+endif()

@@ -1,0 +1,56 @@
+# Install rules of the auvdx package (included from the top-level CMakeLists.txt).
+#
+# Layout under the prefix:
+#   include/auvdx/auvdx.hpp            umbrella header (every installed component)
+#   include/auvdx/version.hpp          generated from the project version
+#   include/auvdx/core/*.hpp           component core
+#   include/auvdx/tuning/*.hpp         component tuning
+#   lib/libauvdx_core.a, lib/libauvdx_tuning.a
+#   lib/cmake/auvdx/auvdxConfig.cmake, auvdxConfigVersion.cmake,
+#   lib/cmake/auvdx/auvdx-<component>-targets*.cmake (one export set per component)
+#   bin/auvdx                          when AUVDX_BUILD_CLI is ON
+include(CMakePackageConfigHelpers)
+
+set(AUVDX_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/auvdx)
+set(AUVDX_INSTALLED_COMPONENTS core)
+
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        FILES_MATCHING PATTERN "*.hpp")
+install(FILES ${PROJECT_BINARY_DIR}/generated/auvdx/version.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/auvdx)
+install(TARGETS auvdx_core EXPORT auvdx-core-targets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT auvdx-core-targets NAMESPACE auvdx:: DESTINATION ${AUVDX_INSTALL_CMAKEDIR})
+
+if(TARGET auvdx_tuning)
+  list(APPEND AUVDX_INSTALLED_COMPONENTS tuning)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/tuning/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+          FILES_MATCHING PATTERN "*.hpp")
+  install(TARGETS auvdx_tuning EXPORT auvdx-tuning-targets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(EXPORT auvdx-tuning-targets NAMESPACE auvdx:: DESTINATION ${AUVDX_INSTALL_CMAKEDIR})
+endif()
+
+if(TARGET auvdx)
+  install(TARGETS auvdx RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+# A sanitized static library cannot be linked without its sanitizer runtime: an installed
+# sanitized build passes the sanitizer link flags on to its consumers.
+if(AUVDX_SANITIZE_FLAGS)
+  target_link_options(auvdx_core INTERFACE "$<INSTALL_INTERFACE:${AUVDX_SANITIZE_FLAGS}>")
+endif()
+
+configure_package_config_file(${PROJECT_SOURCE_DIR}/core/cmake/auvdxConfig.cmake.in
+                              ${PROJECT_BINARY_DIR}/package/auvdxConfig.cmake
+                              INSTALL_DESTINATION ${AUVDX_INSTALL_CMAKEDIR})
+# 0.2.x satisfies find_package(auvdx 0.2); 0.1 and 0.3 do not (the API is not stable yet).
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/package/auvdxConfigVersion.cmake
+                                 VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/package/auvdxConfig.cmake
+              ${PROJECT_BINARY_DIR}/package/auvdxConfigVersion.cmake
+        DESTINATION ${AUVDX_INSTALL_CMAKEDIR})

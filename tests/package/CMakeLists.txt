@@ -1,0 +1,20 @@
+# The installed package seen from outside: install this build into a unique temporary prefix,
+# configure and build studies/examples against that prefix only, run both examples and check
+# what they print. One test (one script) so that its temporary prefix and build directory are
+# its own under `ctest -j`; every step's output is shown on failure.
+find_program(AUVDX_CCACHE ccache)
+set(AUVDX_PACKAGE_LAUNCHER "")
+if(AUVDX_CCACHE)
+  set(AUVDX_PACKAGE_LAUNCHER ${AUVDX_CCACHE})
+endif()
+add_test(NAME package_consumer
+         COMMAND ${CMAKE_COMMAND}
+                 -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DEXAMPLES_DIR=${PROJECT_SOURCE_DIR}/studies/examples
+                 -DCONFIG=$<CONFIG>
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 -DLAUNCHER=${AUVDX_PACKAGE_LAUNCHER}
+                 -DGENERATOR=${CMAKE_GENERATOR}
+                 -DEXPECT_VERSION=${PROJECT_VERSION}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/run_package_test.cmake)
+set_tests_properties(package_consumer PROPERTIES TIMEOUT 600 LABELS package)
