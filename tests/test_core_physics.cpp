@@ -143,8 +143,9 @@ INSTANTIATE_TEST_SUITE_P(Bundled, EveryVehicle, ::testing::ValuesIn(test::vehicl
                            return n;
                          });
 
-TEST(Restoring, PitchMomentMatchesDesignNote) {
-  // g4 = W (z_g sinθ + x_g cosθ); ROPOS: m14 = m z_g = 226.8 kg m (DESIGN.md).
+TEST(Restoring, PitchMomentMatchesThePaper) {
+  // g4 = W (z_g sinθ + x_g cosθ) (Reading R4, core/MODEL.md); ROPOS: m14 = m z_g = 226.8 kg m
+  // and m25 = m x_g = 113.4 kg m as §4.1 states.
   const VehicleParams p = load_vehicle(test::data("vehicles/ropos.yaml")).params();
   const Model<double> md = make_model<double>(p);
   EXPECT_NEAR(md.m14, 226.8, 1e-9);

@@ -14,6 +14,7 @@ std::uint64_t splitmix64(std::uint64_t& x) {
 }
 }  // namespace
 
+// Reading R18 (core/MODEL.md): only inertial and damping parameters are scaled.
 ParamFactors nominal_factors(const NominalSettings& s) {
   ParamFactors f = unit_factors();
   const auto table = vehicle_param_table();
@@ -31,11 +32,12 @@ ParamFactors nominal_factors(const NominalSettings& s) {
   return f;
 }
 
+// Reading R27 (core/MODEL.md): β_i ≥ kBetaMin through GainInfo::min.
 void check_gain(const std::string& source, std::size_t index, double value) {
   AUVDX_ASSERT(index < kGainInfo.size(), "gain index out of range");
   const GainInfo& g = kGainInfo[index];
-  if (g.zero_allowed) {
-    check_range(source, g.file_key, value, 0.0, kGainMax);
+  if (g.zero_allowed || g.min > 0.0) {
+    check_range(source, g.file_key, value, g.min, kGainMax);
   } else {
     check_positive(source, g.file_key, value, kGainMax);
   }
@@ -50,9 +52,9 @@ void ControllerConfig::validate(const std::string& source) const {
     throw InputError(source, "nominal_model.sign", "allowed: 1 or -1");
   }
   if (nominal.seed > 4294967295ULL) {
-    throw InputError(source, "nominal_model.seed",
-                     "value " + std::to_string(nominal.seed) +
-                         " is out of range; allowed: [0, 4294967295]");
+    throw InputError(
+        source, "nominal_model.seed",
+        "value " + std::to_string(nominal.seed) + " is out of range; allowed: [0, 4294967295]");
   }
   if (nominal.bound_W) check_range(source, "nominal_model.bound_W", *nominal.bound_W, 0.0, 10.0);
 }

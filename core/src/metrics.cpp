@@ -27,6 +27,7 @@ void MetricsAccumulator::add(double t, const std::array<double, 5>& e,
     series_[i].push_back(e[i]);
   }
   t_.push_back(t);
+  // Reading R24 (core/MODEL.md): saturation time counts intervals.
   // Saturation time: the interval [t_{k−1}, t_k) counts when sample k−1 was saturated, so
   // a run of N steps saturated throughout reports NΔt = T (not (N + 1)Δt).
   for (int i = 0; i < 3; ++i) {
@@ -43,13 +44,15 @@ Indices MetricsAccumulator::finish() const {
   Indices ix;
   ix.samples = n_;
   if (n_ == 0) return ix;
+  // Reading R23 (core/MODEL.md): the integrals of §4.1 are means over the N + 1 samples.
   const double n = static_cast<double>(n_);
   for (int i = 0; i < 5; ++i) {
     ix.miae[i] = sum_abs_[i] / n;
     ix.mean[i] = sum_[i] / n;
     ix.std[i] = std::sqrt(std::max(0.0, sum_sq_[i] / n - ix.mean[i] * ix.mean[i]));
     ix.peak[i] = peak_[i];
-    // Settling time against the final value (mean of the last 10 % of samples).
+    // Reading R25 (core/MODEL.md): settling time against the final value (mean of the last
+    // 10 % of samples).
     const auto& s = series_[i];
     const std::size_t tail = std::max<std::size_t>(1, s.size() / 10);
     double ef = 0;

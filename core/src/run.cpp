@@ -70,6 +70,8 @@ void Scenario::validate(const std::string& source) const {
   check_positive(source, "divergence.max_speed_m_s", divergence.max_speed_m_s, 1e4);
   check_positive(source, "divergence.max_rate_rad_s", divergence.max_rate_rad_s, 1e3);
   check_positive(source, "divergence.max_pitch_rad", divergence.max_pitch_rad, 1.5);
+  check_range(source, "divergence.max_command_ratio", divergence.max_command_ratio,
+              L::kMinCommandRatio, L::kMaxCommandRatio);
   static const char* axes[3] = {"trajectory.x", "trajectory.y", "trajectory.z"};
   for (int i = 0; i < 3; ++i) check_signal(source, axes[i], trajectory.axis[i]);
   static const char* ch[5] = {"disturbance.u", "disturbance.v", "disturbance.w", "disturbance.q",
@@ -88,7 +90,8 @@ void Scenario::validate(const std::string& source) const {
       throw InputError(source, "open_loop.table", "rows must have strictly increasing t_s");
     }
   }
-  // (14) needs a non-zero horizontal speed at every instant of the run: checked every 0.5 s
+  // Reading R6 (core/MODEL.md): (14) needs a non-zero horizontal speed at every instant of the
+  // run: checked every 0.5 s
   // (and at the end) over [0, duration_s].
   const long checks = static_cast<long>(std::ceil(duration_s / 0.5));
   for (long k = 0; k <= checks; ++k) {

@@ -33,6 +33,8 @@ constexpr ParamInfo kTable[] = {
   {"centre_of_gravity", "z_g_m", &P::z_g_m, -50.0, 50.0, true, R::kCg, "CG z offset, down (|z_g| ≤ h/2)"},
   {"damping_linear", "X_u_Ns_per_m", &P::X_u, 0.0, 1e7, true, R::kDamping, "d11 linear"},
   {"damping_linear", "Y_v_Ns_per_m", &P::Y_v, 0.0, 1e7, true, R::kDamping, "d22 linear"},
+  // Reading R3 (core/MODEL.md): Table 1's "Z_v" is Z_w; cross terms default to 0; roll
+  // fields are kept but not modelled.
   {"damping_linear", "Z_w_Ns_per_m", &P::Z_w, 0.0, 1e7, true, R::kDamping, "d33 linear"},
   {"damping_linear", "K_p_Nms", &P::K_p, 0.0, 1e8, false, R::kNotModelled, "roll damping (not modelled)"},
   {"damping_linear", "M_q_Nms", &P::M_q, 0.0, 1e8, true, R::kDamping, "d44 linear"},

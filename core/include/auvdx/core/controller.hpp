@@ -1,7 +1,7 @@
 #pragma once
 /// \file controller.hpp
-/// The tracking law of Herman (2024), Appendix B, as read in DESIGN.md: one law, two internal
-/// models. QV runs it on the nominal model with its CG offset (inertial quasi-velocities
+/// The tracking law of Herman (2024), Appendix B, as read in core/MODEL.md: one law, two
+/// internal models. QV runs it on the nominal model with its CG offset (inertial quasi-velocities
 /// ζ = Ŷ⁻¹ν, eqs. (6)–(13)); CL runs it on a nominal model with x_g = z_g = 0 (Ŷ = I, ζ = ν).
 ///
 /// Kinematic loop: virtual commands μ_du, μ_dq, μ_dr of (A9)–(A11), differentiated exactly
@@ -25,7 +25,9 @@ namespace auvdx {
 enum class ControllerKind { kQV, kCL, kOpenLoop };
 /// The one name table of ControllerKind: "qv", "cl", "open-loop".
 inline constexpr EnumNames<ControllerKind, 3> kControllerNames{
-    {{{ControllerKind::kQV, "qv"}, {ControllerKind::kCL, "cl"}, {ControllerKind::kOpenLoop, "open-loop"}}}};
+    {{{ControllerKind::kQV, "qv"},
+      {ControllerKind::kCL, "cl"},
+      {ControllerKind::kOpenLoop, "open-loop"}}}};
 inline const char* to_string(ControllerKind k) {
   return kControllerNames.name(k);
 }
@@ -79,6 +81,8 @@ NominalModel<T> make_nominal(const VehicleParams& p, const T& x_g, const T& z_g,
                              ControllerKind kind, const NominalSettings& s) {
   using std::abs;
   NominalModel<T> n;
+  // Reading R21 (core/MODEL.md): CL is the same law on the nominal model with x_g = z_g = 0.
+  // Reading R18 (core/MODEL.md): p̂ = factor·p for inertial and damping parameters only.
   const bool coupled = kind == ControllerKind::kQV;
   n.md = make_model<T>(p, coupled ? x_g : T(0.0), coupled ? z_g : T(0.0), nominal_factors(s));
   const Model<T>& m = n.md;
@@ -88,6 +92,7 @@ NominalModel<T> make_nominal(const VehicleParams& p, const T& x_g, const T& z_g,
   n.N1 = m.m11;
   n.N4 = m.m44 - m.m14 * m.m14 / m.m11 - m.m34 * m.m34 / m.m33;
   n.N5 = m.m55 - m.m25 * m.m25 / m.m22;
+  // Reading R12 (core/MODEL.md): p̃ = W_b|p̂|, W_b = nominal_model.bound_W or else error_W.
   n.W = T(s.bound_W.value_or(s.error_W));
   n.t_m = n.W * abs(m.m);
   n.t_m11 = n.W * abs(m.m11);
@@ -103,11 +108,15 @@ NominalModel<T> make_nominal(const VehicleParams& p, const T& x_g, const T& z_g,
   return n;
 }
 
-/// Actuator limits and their use (DESIGN.md: τ_u saturated first, then τ_q from it).
+/// Actuator limits and their use in the law (τ_u saturated first, then τ_q from it; see
+/// control()). There are no default limits: they always come from the vehicle (see
+/// actuator_settings() in simulate.hpp), so every field must be given.
 struct ActuatorSettings {
-  bool limits_on = true;
-  bool anti_windup = false;  ///< freeze ∫ζ_e and f̂ of a saturated channel
-  std::array<double, 3> limit{1400.0, 1768.0, 350.0};  ///< |τ_u| N, |τ_q| N·m, |τ_r| N·m
+  ActuatorSettings(const std::array<double, 3>& limit_, bool limits_on_, bool anti_windup_)
+      : limit(limit_), limits_on(limits_on_), anti_windup(anti_windup_) {}
+  std::array<double, 3> limit;  ///< |τ_u| N, |τ_q| N·m, |τ_r| N·m
+  bool limits_on;               ///< enforced on what reaches the plant (else only monitored)
+  bool anti_windup;             ///< freeze ∫ζ_e and f̂ of a saturated channel
 };
 
 /// Everything the law needs at one instant. `eta_dot` is J(η)ν.
@@ -177,6 +186,8 @@ VirtualCommands<T> virtual_commands(const Gains<T>& g, const ControlInput<T>& in
   const D ex(eta[0] - T(ref.p[0]), eta_dot[0] - T(ref.dp[0]));
   const D ey(eta[1] - T(ref.p[1]), eta_dot[1] - T(ref.dp[1]));
   const D ez(eta[2] - T(ref.p[2]), eta_dot[2] - T(ref.dp[2]));
+  // Reading R13 (core/MODEL.md): every quantity carries its exact time derivative along the
+  // motion (η̇ = J(η)ν, ṗ_d, p̈_d, p⃛_d), so μ̇ is exact.
   // Reference velocity and acceleration as duals (derivatives p̈_d, p⃛_d).
   const D xd1(T(ref.dp[0]), T(ref.ddp[0])), yd1(T(ref.dp[1]), T(ref.ddp[1])),
       zd1(T(ref.dp[2]), T(ref.ddp[2]));
@@ -186,7 +197,7 @@ VirtualCommands<T> virtual_commands(const Gains<T>& g, const ControlInput<T>& in
   const DesiredMotion<D> dm = desired_motion(xd1, yd1, zd1, xd2, yd2, zd2);
   const D &ud = dm.ud, &ctd = dm.c_theta_d, &std_ = dm.s_theta_d, &cpd = dm.c_psi_d,
           &spd = dm.s_psi_d, &qd = dm.q_d, &rd = dm.r_d;
-  // (15)–(17)
+  // (15)–(17). Reading R7 (core/MODEL.md): rotated with the vehicle's own θ, ψ.
   const auto [xe, ye, ze] = body_frame_errors(st, ct, sp, cp, ex, ey, ez);
   const D s_te = st * ctd - ct * std_;  // sin(θ − θ_d)
   const D c_pe = cp * cpd + sp * spd;   // cos(ψ − ψ_d)
@@ -216,7 +227,9 @@ ControlOutput<T> control(const NominalModel<T>& n, const Gains<T>& g, const Actu
   out.mu_dot = {vc.mu_u.d, vc.mu_q.d, vc.mu_r.d};
   out.body_error = {vc.x_e, vc.y_e, vc.z_e};
 
-  // Velocity references and IQV errors (A33) with ζ_d built from μ.
+  // Reading R11 (core/MODEL.md): the velocity references are μ, not u_d, q_d, r_d:
+  // ζ_1d = μ_du − Ŷ14 μ_dq, ζ_4d = μ_dq, ζ_5d = μ_dr; IQV errors (A33).
+  // Reading R14 (core/MODEL.md): the second surface is built on ζ_4e ((A44)'s ζ_3e).
   const T zeta1 = u - n.Y14 * q;
   const T zeta1d = vc.mu_u.v - n.Y14 * vc.mu_q.v;
   const T zeta1d_dot = vc.mu_u.d - n.Y14 * vc.mu_q.d;
@@ -224,19 +237,21 @@ ControlOutput<T> control(const NominalModel<T>& n, const Gains<T>& g, const Actu
   const std::array<T, 3> zd_dot{zeta1d_dot, vc.mu_q.d, vc.mu_r.d};
   for (int i = 0; i < 3; ++i) out.S[i] = out.zeta_e[i] + g.lambda[i] * in.int_e[i];
 
-  // Nominal generalised forces F̂ (§2.1 with p̂).
+  // Nominal generalised forces F̂ (§2.1 with p̂, at the measured ν).
   const Vec5<T> F = generalised_forces(n.md, nu, in.s_theta, in.c_theta);
   const T F1 = F[0];
   const T F4 = n.Y14 * F[0] + n.Y34 * F[2] + F[3];
   const T F5 = n.Y25 * F[1] + F[4];
 
-  // Robust gains Π_i, (A40), (A51), (A61), with p̃ = W|p̂|.
+  // Robust gains Π_i, (A40), (A51), (A61), with p̃ = W|p̂| (Reading R12).
   const DampingCoeffs<T> d = damping_coeffs(n.md, nu);
   const T W = n.W;
   const T B1 = n.t_m22 * abs(v * r) + n.t_m33 * abs(w * q) + n.t_m34 * q * q + n.t_m25 * r * r +
                W * abs(d.d11) * abs(u) + W * abs(d.d14) * abs(q);
   const T B2 =
       n.t_m11 * abs(u * q) + n.t_m14 * q * q + W * abs(d.d33) * abs(w) + W * abs(d.d34) * abs(q);
+  // Reading R17 (core/MODEL.md): (m̃33 − m̃11)|uw| of B3 and (m̃11 − m̃22)|uv| of B5 are
+  // negative as printed; taken in absolute value.
   const T B3 = n.t_m * abs(n.md.z_g) * abs(v * r) + abs(n.t_m33 - n.t_m11) * abs(u * w) +
                n.t_m34 * abs(u * q) + n.t_m14 * abs(w * q) + W * abs(d.d41) * abs(u) +
                W * abs(d.d43) * abs(w) + W * abs(d.d44) * abs(q) +
@@ -245,6 +260,8 @@ ControlOutput<T> control(const NominalModel<T>& n, const Gains<T>& g, const Actu
                W * abs(d.d25) * abs(r);
   const T B5 = n.t_m25 * abs(u * r) + abs(n.t_m11 - n.t_m22) * abs(u * v) +
                W * abs(d.d52) * abs(v) + W * abs(d.d55) * abs(r);
+  // Reading R15 (core/MODEL.md): (A51)'s λ3 is λ2 and (A61)'s λ4 is λ3 (g.lambda[1], [2]).
+  // Reading R16 (core/MODEL.md): (A61)'s |ζ_5d| is |ζ̇_5d| (zd_dot[2]), as in (A40), (A51).
   const std::array<T, 3> Pi{
       B1 + n.t_N1 * abs(zd_dot[0]) + g.lambda[0] * n.t_N1 * abs(out.zeta_e[0]),
       B1 * abs(n.Y14) + B2 * abs(n.Y34) + B3 + n.t_N4 * abs(zd_dot[1]) +
@@ -252,12 +269,15 @@ ControlOutput<T> control(const NominalModel<T>& n, const Gains<T>& g, const Actu
       B4 * abs(n.Y25) + B5 + n.t_N5 * abs(zd_dot[2]) + g.lambda[2] * n.t_N5 * abs(out.zeta_e[2])};
   const std::array<T, 3> Nh{n.N1, n.N4, n.N5};
   const std::array<T, 3> Fh{F1, F4, F5};
+  // Reading R10 (core/MODEL.md): the switching gain is Π_i + Γ_i (Γ_i is the margin ρ_i) and
+  // sgn(S_i) is tanh(S_i/φ_i) with one boundary layer per channel.
   std::array<T, 3> law;
   for (int i = 0; i < 3; ++i) {
     law[i] = -Fh[i] + Nh[i] * zd_dot[i] - Nh[i] * g.lambda[i] * out.zeta_e[i] - in.f_hat[i] -
              (Pi[i] + g.Gamma[i]) * tanh(out.S[i] / g.phi[i]);
   }
-  // law = (τ_u, τ_ζ4, τ_r). Saturate τ_u first, then τ_q = τ_ζ4 − Ŷ14 sat(τ_u).
+  // law = (τ_u, τ_ζ4, τ_r). Reading R19 (core/MODEL.md): saturate τ_u first, then
+  // τ_q = τ_ζ4 − Ŷ14 sat(τ_u); limits from the vehicle, monitored even when not enforced.
   auto sat = [&](const T& x, int i, bool& flag) {
     return saturate(x, act.limit[i], act.limits_on, flag);
   };
@@ -267,6 +287,8 @@ ControlOutput<T> control(const NominalModel<T>& n, const Gains<T>& g, const Actu
   out.tau[1] = sat(out.tau_cmd[1], 1, out.saturated[1]);
   out.tau_cmd[2] = law[2];
   out.tau[2] = sat(law[2], 2, out.saturated[2]);
+  // Reading R20 (core/MODEL.md): optional anti-windup, ∫ζ_e and f̂ of a saturated channel
+  // are not integrated (only when the limits are enforced).
   for (int i = 0; i < 3; ++i) {
     const bool frozen = act.anti_windup && act.limits_on && out.saturated[i];
     out.d_int[i] = frozen ? T(0.0) : out.zeta_e[i];

@@ -2,7 +2,8 @@
 /// \file gains.hpp
 /// Controller gains of Appendix B, with units:
 ///  k_x, k_θ, k_ψ (A9)–(A11) and λ_1..3 (A34), (A43), (A54): 1/s;
-///  Γ_1 (reaching margin ρ_1 of (A40)): N; Γ_2, Γ_3 (ρ_2, ρ_3 of (A51), (A61)): N·m;
+///  Γ_1 (reaching margin ρ_1 of (A40)): N; Γ_2, Γ_3 (ρ_2, ρ_3 of (A51), (A61)): N·m
+///  (Reading R10, core/MODEL.md);
 ///  β_1 (adaptive law f̂̇_u = S_1/β_1): m/N; β_2, β_3: rad/(N·m);
 ///  φ_u: m/s; φ_q, φ_r: rad/s (boundary layer of tanh(S_i/φ_i), Assumption 5).
 #include <array>
@@ -57,9 +58,15 @@ struct GainInfo {
   GainRole role;
   bool zero_allowed;          ///< Γ_i ≥ 0 (the others must be > 0)
   std::optional<double> def;  ///< default when a gains file omits it (φ: 0.05)
+  /// Smallest allowed value when it is not 0: the gain must lie in [min, kGainMax]. With
+  /// min = 0 the gain must be > 0 (or ≥ 0 when zero_allowed).
+  double min = 0.0;
 };
 /// Largest value a gains file (or code) may give any gain.
 inline constexpr double kGainMax = 1e7;
+/// Reading R27 (core/MODEL.md): smallest β_i (adaptive laws f̂̇_i = S_i/β_i); below it 1/β_i
+/// is a gain no fixed-step integration of the loop can follow.
+inline constexpr double kBetaMin = 1e-6;
 inline const std::array<GainInfo, 15> kGainInfo{{
     {"k_x", "k_x_per_s", "1/s", GainRole::kKinematic, false, {}},
     {"k_theta", "k_theta_per_s", "1/s", GainRole::kKinematic, false, {}},
@@ -70,15 +77,16 @@ inline const std::array<GainInfo, 15> kGainInfo{{
     {"Gamma1", "Gamma1_N", "N", GainRole::kRobust, true, {}},
     {"Gamma2", "Gamma2_N_m", "N m", GainRole::kRobust, true, {}},
     {"Gamma3", "Gamma3_N_m", "N m", GainRole::kRobust, true, {}},
-    {"beta1", "beta1_m_per_N", "m/N", GainRole::kAdaptive, false, {}},
-    {"beta2", "beta2_rad_per_N_m", "rad/(N m)", GainRole::kAdaptive, false, {}},
-    {"beta3", "beta3_rad_per_N_m", "rad/(N m)", GainRole::kAdaptive, false, {}},
+    {"beta1", "beta1_m_per_N", "m/N", GainRole::kAdaptive, false, {}, kBetaMin},
+    {"beta2", "beta2_rad_per_N_m", "rad/(N m)", GainRole::kAdaptive, false, {}, kBetaMin},
+    {"beta3", "beta3_rad_per_N_m", "rad/(N m)", GainRole::kAdaptive, false, {}, kBetaMin},
     {"phi_u", "phi_u_m_s", "m/s", GainRole::kBoundaryLayer, false, 0.05},
     {"phi_q", "phi_q_rad_s", "rad/s", GainRole::kBoundaryLayer, false, 0.05},
     {"phi_r", "phi_r_rad_s", "rad/s", GainRole::kBoundaryLayer, false, 0.05},
 }};
 
-/// Checks one gain's value with the message of the gains-file loader.
+/// Checks one gain's value with the message of the gains-file loader: in [min, kGainMax]
+/// when GainInfo::min > 0, else in (0, kGainMax] (or [0, kGainMax] when zero_allowed).
 void check_gain(const std::string& source, std::size_t index, double value);
 
 /// Gain by index into kGainInfo (0 ≤ i < 15, asserted).

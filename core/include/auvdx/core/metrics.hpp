@@ -4,7 +4,7 @@
 /// (population) of x_e, y_e, z_e, θ_e, ψ_e; MIAC = mean|τ| (applied) of τ_u, τ_q, τ_r;
 /// RMS‖e_L‖, RMS‖e_A‖; mean K (K = ½νᵀMν, true M). Also: time saturated per channel (the
 /// intervals [t_k, t_{k+1}) whose starting sample commands beyond the limit), peak errors and
-/// settling times.
+/// settling times. Readings R23–R25 (core/MODEL.md).
 #include <array>
 #include <optional>
 #include <string>

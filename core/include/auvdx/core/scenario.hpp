@@ -14,11 +14,17 @@
 namespace auvdx {
 
 /// Bounds past which a run is declared `diverged` (the state stays finite and is reported).
+/// Reading R26 (core/MODEL.md).
 struct DivergenceBounds {
   double max_position_error_m = 100.0;
   double max_speed_m_s = 20.0;
   double max_rate_rad_s = 10.0;
   double max_pitch_rad = 1.4;  ///< J(η) is singular at |θ| = π/2
+  /// A closed-loop run also diverges when the law's command |τ_cmd,i| or its disturbance
+  /// estimate |f̂_i| exceeds this multiple of channel i's actuator limit (enforced or only
+  /// monitored): the controller state is then meaningless even if the plant, behind a
+  /// saturated actuator, is not (Reading R26, core/MODEL.md).
+  double max_command_ratio = 1e5;
 };
 
 /// Open-loop input τ(t) = (τ_u, τ_q, τ_r): a table interpolated linearly in time and held
@@ -62,6 +68,8 @@ struct ScenarioLimits {
   static constexpr double kMaxPitch_rad = 1.4;
   static constexpr double kMaxSpeed_m_s = 20.0;
   static constexpr double kMaxRate_rad_s = 10.0;
+  static constexpr double kMinCommandRatio = 1.0;
+  static constexpr double kMaxCommandRatio = 1e12;
 };
 
 }  // namespace auvdx

@@ -6,6 +6,7 @@
 /// t_k = kΔt (k = 0..N) the observer receives a Sample built from the first stage.
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "auvdx/core/constants.hpp"
@@ -54,12 +55,10 @@ struct ClosedLoop {
 
 /// The actuator settings the law uses, from the vehicle (limits, enforced) and the
 /// controller (anti-windup).
+/// Reading R19 (core/MODEL.md): the limits are the vehicle's.
 inline ActuatorSettings actuator_settings(const RunSpec& r) {
-  ActuatorSettings a;
-  a.limits_on = r.vehicle().limits_enforced();
-  a.anti_windup = r.controller().anti_windup;
-  a.limit = r.vehicle().actuator_limits();
-  return a;
+  return ActuatorSettings(r.vehicle().actuator_limits(), r.vehicle().limits_enforced(),
+                          r.controller().anti_windup);
 }
 
 /// The closed loop with gains and CG given in scalar T (the tuner differentiates through
@@ -68,6 +67,7 @@ template <class T>
 ClosedLoop<T> make_closed_loop(const RunSpec& r, const Gains<T>& gains, const T& x_g,
                                const T& z_g) {
   const VehicleParams& p = r.vehicle().params();
+  // Reading R1 (core/MODEL.md): the plant is the true, coupled vehicle for every controller.
   return ClosedLoop<T>{r, make_model<T>(p, x_g, z_g),
                        make_nominal<T>(p, x_g, z_g, r.controller().kind, r.controller().nominal),
                        gains, actuator_settings(r)};
@@ -128,6 +128,7 @@ struct Rhs {
         dy[13 + i] = co.d_fhat[i];
       }
     }
+    // Reading R5 (core/MODEL.md): the disturbance f(t) is added to the right-hand side of (5).
     Vec5<T> gen = generalised_forces(cl.plant, nu, st, ct);
     gen[0] += tau[0] + T(f[0]);
     gen[1] += T(f[1]);
@@ -152,6 +153,7 @@ struct Rhs {
     sm.zeta[1] = nu[1] - cl.nominal.Y25 * nu[4];
     sm.zeta[2] = nu[2] - cl.nominal.Y34 * nu[3];
     for (int i = 0; i < 3; ++i) sm.error[i] = co.body_error[i];
+    // Reading R8 (core/MODEL.md): the reported ψ_e is wrapped to (−π, π]; θ_e is not.
     sm.error[3] = eta[3] - T(att.theta_d);
     const double raw = value_of(eta[4]) - att.psi_d;
     sm.error[4] = eta[4] - T(att.psi_d) + T(wrap_angle(raw) - raw);
@@ -177,6 +179,36 @@ bool all_finite(const SimState<T>& y) {
     if (!is_finite_value(y[i])) return false;
   }
   return true;
+}
+
+/// "%g" of a double (divergence messages: no 300-digit fixed-point numbers).
+inline std::string fmt_g(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+
+/// Reading R26 (core/MODEL.md): a closed-loop run also diverges on its controller state.
+/// The law's command or its disturbance estimate beyond `ratio` times the actuator limit of
+/// its channel (closed loop only: an open-loop command is the user's input, not a state).
+template <class T>
+bool controller_state_absurd(double ratio, const std::array<double, 3>& limit, const Sample<T>& sm,
+                             std::string& reason) {
+  static const char* const kChannel[3] = {"u", "q", "r"};
+  static const char* const kUnit[3] = {"N", "N m", "N m"};
+  for (int i = 0; i < 3; ++i) {
+    const double bound = ratio * limit[i];
+    const double f = std::abs(value_of(sm.f_hat[i])), tc = std::abs(value_of(sm.tau_cmd[i]));
+    if (!std::isfinite(f) || !std::isfinite(tc) || f > bound || tc > bound) {
+      const bool on_f = !std::isfinite(f) || f > bound;
+      reason = std::string(on_f ? "disturbance estimate |f_hat_" : "command |tau_cmd_") +
+               kChannel[i] + "| = " + fmt_g(on_f ? f : tc) + " " + kUnit[i] + " beyond " +
+               fmt_g(ratio) + " x the tau_" + kChannel[i] + " limit " + fmt_g(limit[i]) + " " +
+               kUnit[i];
+      return true;
+    }
+  }
+  return false;
 }
 
 /// Checks the state at a sample instant against the bounds; `p_d` is the desired position
@@ -218,6 +250,8 @@ bool check_divergence(const DivergenceBounds& b, const SimState<T>& y, const Eig
 }  // namespace detail
 
 /// Initial state: vehicle at the scenario's pose and velocity, controller states zero.
+/// Reading R9 (core/MODEL.md): §4.1's initial points are η(0); the bundled scenarios start
+/// at rest.
 template <class T>
 SimState<T> initial_state(const Scenario& s) {
   SimState<T> y;
@@ -230,6 +264,8 @@ SimState<T> initial_state(const Scenario& s) {
 }
 
 /// Runs the loop; `observer(const Sample<T>&)` is called at t_0..t_N (or up to divergence).
+/// Reading R22 (core/MODEL.md): fixed-step Bogacki–Shampine, the controller evaluated at every
+/// stage. Reading R26 (core/MODEL.md): divergence is checked at every sample and ends the run.
 template <class T, class Observer>
 SimStatus simulate(const ClosedLoop<T>& cl, Observer&& observer) {
   const Scenario& s = cl.run.scenario();
@@ -241,6 +277,7 @@ SimStatus simulate(const ClosedLoop<T>& cl, Observer&& observer) {
   SimState<T> y = initial_state<T>(s);
   SimState<T> k1;
   SimStatus st;
+  const bool closed_loop = cl.run.controller().kind != ControllerKind::kOpenLoop;
   rhs.sample = &sample;
   rhs(0.0, y, k1);
   observer(static_cast<const Sample<T>&>(sample));
@@ -253,6 +290,8 @@ SimStatus simulate(const ClosedLoop<T>& cl, Observer&& observer) {
     exo.set_base(t_next);
     rhs(t_next, y, k1);  // first stage of the next step; fills the sample at t_next
     if (detail::check_divergence(s.divergence, y, sample.p_d, st.reason) ||
+        (closed_loop && detail::controller_state_absurd(s.divergence.max_command_ratio,
+                                                        cl.actuators.limit, sample, st.reason)) ||
         !detail::all_finite(k1)) {
       if (st.reason.empty()) st.reason = "non-finite state derivative";
       st.diverged = true;

@@ -79,6 +79,8 @@ DesiredMotion<S> desired_motion(const S& xd1, const S& yd1, const S& zd1, const 
   return m;
 }
 
+/// Reading R6 (core/MODEL.md): (14) with a two-argument atan2, θ_d = −atan2(ż_d, √(ẋ_d²+ẏ_d²)),
+/// ψ_d = atan2(ẏ_d, ẋ_d); u_d = |ṗ_d|.
 /// Desired attitude and speed of (14) and §2.2 at one instant: θ_d, ψ_d (by atan2), u_d,
 /// q_d = θ̇_d, r_d = ψ̇_d (from desired_motion).
 struct AttitudeReference {

@@ -11,12 +11,13 @@
 ///    m14 = m z_g, m25 = m x_g, m34 = −m x_g, eq. (A1).
 ///  - C°: eq. (A4), skew-symmetric in the sense νᵀC°(ν) = 0 (kinetic energy is conserved).
 ///  - D°: eqs. (A3), (A5). g: g4 = W (z_g sinθ + x_g cosθ), W = B = m g (neutral buoyancy).
+/// How the paper is read here (readings R1–R5) is in core/MODEL.md.
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <array>
 #include <cmath>
-#include <span>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -164,6 +165,8 @@ struct DampingCoeffs {
   T d11, d14, d22, d25, d33, d34, d41, d43, d44, d52, d55;
 };
 
+/// Reading R3 (core/MODEL.md): positive magnitudes, Table 1's "Z_v" is Z_w, cross terms 0
+/// unless a vehicle file gives them.
 template <class T>
 DampingCoeffs<T> damping_coeffs(const Model<T>& md, const Vec5<T>& nu) {
   using std::abs;
@@ -175,6 +178,7 @@ DampingCoeffs<T> damping_coeffs(const Model<T>& md, const Vec5<T>& nu) {
 }
 
 /// Restoring pitch moment g4 = W (z_g sinθ + x_g cosθ), N·m.
+/// Reading R4 (core/MODEL.md): neutrally buoyant, W = B = m g.
 template <class T>
 T restoring_pitch(const Model<T>& md, const T& s_theta, const T& c_theta) {
   return md.weight * (md.z_g * s_theta + md.x_g * c_theta);
@@ -182,6 +186,7 @@ T restoring_pitch(const Model<T>& md, const T& s_theta, const T& c_theta) {
 
 /// The five generalised forces F_1, F_2, F_3, F_41, F_51 of §2.1 (F = −(C° + D° + g)),
 /// evaluated with the parameters of `md`. F_41 includes −g4.
+/// Reading R2 (core/MODEL.md): the F_i printed after (13) (v, w where (A2)/(A4) print v̇, ẇ).
 template <class T>
 Vec5<T> generalised_forces(const Model<T>& md, const Vec5<T>& nu, const T& s_theta,
                            const T& c_theta) {
