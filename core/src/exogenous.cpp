@@ -10,16 +10,12 @@ Exogenous::Exogenous(const Scenario& sc, double h) : h_(h), scale_(sc.disturbanc
   auto add = [&](int signal, const Signal& s) {
     AUVDX_ASSERT(s.polynomial.size() <= static_cast<std::size_t>(kMaxPolyTerms),
                  "polynomial longer than Scenario::validate allows");
-    std::vector<double> c = s.polynomial;
+    const auto d = s.derivative_coefficients();
     const int orders = signal < 3 ? 4 : 1;
-    for (int d = 0; d < orders; ++d) {
+    for (int k = 0; k < orders; ++k) {
       Poly& p = poly_[signal];
-      p.n[d] = static_cast<int>(c.size());
-      for (std::size_t k = 0; k < c.size(); ++k) p.c[d][k] = c[k];
-      // Differentiate: c'_k = (k + 1) c_{k+1}.
-      std::vector<double> next;
-      for (std::size_t k = 1; k < c.size(); ++k) next.push_back(static_cast<double>(k) * c[k]);
-      c = next;
+      p.n[k] = static_cast<int>(d[k].size());
+      for (std::size_t j = 0; j < d[k].size(); ++j) p.c[k][j] = d[k][j];
     }
     for (const Sinusoid& sn : s.sinusoids) {
       Term t{signal, sn.amplitude, sn.omega_rad_s, sn.phase_rad, {}, {}, 0.0, 0.0};
@@ -75,20 +71,13 @@ int Exogenous::stage_of(double t) const {
 
 void Exogenous::eval(int stage, ReferencePoint& ref, Vec5d& f) const {
   const double t = base_ + kStageOffset[stage] * h_;
-  auto horner = [t](const std::array<double, kMaxPolyTerms>& c, int n) {
-    double v = 0.0;
-    for (int k = n - 1; k >= 0; --k) v = v * t + c[k];
-    return v;
-  };
+  std::array<std::array<double, 4>, 3> axis;
   for (int i = 0; i < 3; ++i) {
     const Poly& p = poly_[i];
-    ref.p[i] = horner(p.c[0], p.n[0]);
-    ref.dp[i] = horner(p.c[1], p.n[1]);
-    ref.ddp[i] = horner(p.c[2], p.n[2]);
-    ref.dddp[i] = horner(p.c[3], p.n[3]);
+    for (int k = 0; k < 4; ++k) axis[i][k] = horner(p.c[k].data(), p.n[k], t);
   }
   std::array<double, 5> dist;
-  for (int i = 0; i < 5; ++i) dist[i] = horner(poly_[3 + i].c[0], poly_[3 + i].n[0]);
+  for (int i = 0; i < 5; ++i) dist[i] = horner(poly_[3 + i].c[0].data(), poly_[3 + i].n[0], t);
   for (std::size_t j = 0; j < terms_.size(); ++j) {
     const Term& tm = terms_[j];
     const double s = sin_[j] * tm.rot_c[stage] + cos_[j] * tm.rot_s[stage];
@@ -97,12 +86,13 @@ void Exogenous::eval(int stage, ReferencePoint& ref, Vec5d& f) const {
       continue;
     }
     const double c = cos_[j] * tm.rot_c[stage] - sin_[j] * tm.rot_s[stage];
-    const double w = tm.omega, A = tm.amplitude;
-    const int a = tm.signal;
-    ref.p[a] += A * s;
-    ref.dp[a] += A * w * c;
-    ref.ddp[a] -= A * w * w * s;
-    ref.dddp[a] -= A * w * w * w * c;
+    add_sinusoid(tm.amplitude, tm.omega, s, c, axis[tm.signal].data());
+  }
+  for (int i = 0; i < 3; ++i) {
+    ref.p[i] = axis[i][0];
+    ref.dp[i] = axis[i][1];
+    ref.ddp[i] = axis[i][2];
+    ref.dddp[i] = axis[i][3];
   }
   for (int i = 0; i < 5; ++i) f[i] = scale_ * dist[i];
 }

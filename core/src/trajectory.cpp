@@ -6,39 +6,31 @@
 
 namespace auvdx {
 
+std::array<std::vector<double>, 4> Signal::derivative_coefficients() const {
+  std::array<std::vector<double>, 4> d;
+  d[0] = polynomial;
+  for (int order = 1; order < 4; ++order) {
+    // c'_k = (k + 1) c_{k+1}.
+    for (std::size_t k = 1; k < d[order - 1].size(); ++k) {
+      d[order].push_back(static_cast<double>(k) * d[order - 1][k]);
+    }
+  }
+  return d;
+}
+
 std::array<double, 4> Signal::eval(double t) const {
   std::array<double, 4> out{0, 0, 0, 0};
-  // Σ c_k t^k and its derivatives; tp[j] = t^j.
-  const int n = static_cast<int>(polynomial.size());
-  double tp = 1.0, tp1 = 0.0, tp2 = 0.0, tp3 = 0.0;  // t^k, t^(k-1), t^(k-2), t^(k-3)
-  for (int k = 0; k < n; ++k) {
-    const double c = polynomial[k];
-    out[0] += c * tp;
-    out[1] += c * k * tp1;
-    out[2] += c * k * (k - 1) * tp2;
-    out[3] += c * k * (k - 1) * (k - 2) * tp3;
-    tp3 = tp2;
-    tp2 = tp1;
-    tp1 = tp;
-    tp *= t;
-  }
+  const auto d = derivative_coefficients();
+  for (int k = 0; k < 4; ++k) out[k] = horner(d[k].data(), static_cast<int>(d[k].size()), t);
   for (const Sinusoid& s : sinusoids) {
     const double a = s.omega_rad_s * t + s.phase_rad;
-    const double sa = std::sin(a), ca = std::cos(a);
-    const double w = s.omega_rad_s;
-    out[0] += s.amplitude * sa;
-    out[1] += s.amplitude * w * ca;
-    out[2] -= s.amplitude * w * w * sa;
-    out[3] -= s.amplitude * w * w * w * ca;
+    add_sinusoid(s.amplitude, s.omega_rad_s, std::sin(a), std::cos(a), out.data());
   }
   return out;
 }
 
 double Signal::value(double t) const {
-  double v = 0.0;
-  for (auto it = polynomial.rbegin(); it != polynomial.rend(); ++it) v = v * t + *it;
-  for (const Sinusoid& s : sinusoids) v += s.amplitude * std::sin(s.omega_rad_s * t + s.phase_rad);
-  return v;
+  return eval(t)[0];
 }
 
 ReferencePoint Trajectory::eval(double t) const {
@@ -81,8 +73,7 @@ AttitudeReference attitude_reference(const ReferencePoint& ref) {
   a.u_d = std::sqrt(h2 + zd * zd);
   a.q_d = a.r_d = 0.0;
   if (h2 > 0) {
-    const DesiredMotion<double> m =
-        desired_motion(xd, yd, zd, ref.ddp[0], ref.ddp[1], ref.ddp[2]);
+    const DesiredMotion<double> m = desired_motion(xd, yd, zd, ref.ddp[0], ref.ddp[1], ref.ddp[2]);
     a.q_d = m.q_d;
     a.r_d = m.r_d;
   }

@@ -30,7 +30,26 @@ struct Signal {
   std::array<double, 4> eval(double t) const;
   /// Value only (disturbances need no derivatives).
   double value(double t) const;
+  /// Coefficients of the polynomial part's derivatives of order 0..3 (order k has
+  /// max(n − k, 0) coefficients): the one source of the polynomial's derivatives.
+  std::array<std::vector<double>, 4> derivative_coefficients() const;
 };
+
+/// Σ c_k t^k by Horner's rule over n coefficients.
+inline double horner(const double* c, int n, double t) {
+  double v = 0.0;
+  for (int k = n - 1; k >= 0; --k) v = v * t + c[k];
+  return v;
+}
+
+/// Adds one sinusoid A sin(φ) (φ = ωt + phase, given as sin φ, cos φ) and its first three
+/// derivatives to out[0..3]: the one implementation of a sinusoid's derivatives.
+inline void add_sinusoid(double A, double w, double s, double c, double* out) {
+  out[0] += A * s;
+  out[1] += A * w * c;
+  out[2] -= A * w * w * s;
+  out[3] -= A * w * w * w * c;
+}
 
 /// The desired position and its first three time derivatives at one instant.
 struct ReferencePoint {
