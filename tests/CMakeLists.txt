@@ -37,6 +37,7 @@ auvdx_add_core_test(test_core_jet test_core_jet.cpp)
 target_link_libraries(test_core_jet PRIVATE Ceres::ceres)
 auvdx_add_core_test(test_core_inputs test_core_inputs.cpp)
 auvdx_add_core_test(test_core_alloc test_core_alloc.cpp)
+auvdx_add_core_test(test_engine test_engine.cpp)
 
 # The umbrella header names every public header of core and tuning.
 add_test(NAME umbrella_header_complete

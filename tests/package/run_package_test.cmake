@@ -58,6 +58,47 @@ foreach(f include/auvdx/auvdx.hpp include/auvdx/version.hpp include/auvdx/core/r
   endif()
 endforeach()
 
+# find_package's answers on the installed config: a probe project asks for a version and
+# components and prints which auvdx targets it got.
+file(WRITE ${work}/probe/CMakeLists.txt [=[
+cmake_minimum_required(VERSION 3.22)
+project(probe LANGUAGES CXX)
+find_package(auvdx ${REQ_VERSION} REQUIRED COMPONENTS ${REQ_COMPONENTS})
+foreach(t core tuning)
+  if(TARGET auvdx::${t})
+    message(STATUS "probe: target auvdx::${t}")
+  endif()
+endforeach()
+]=])
+# Runs the probe; `expect_ok` TRUE/FALSE; the configure output is left in `probe_out`.
+function(probe name expect_ok version components)
+  file(REMOVE_RECURSE ${work}/probe-build)
+  execute_process(COMMAND ${CMAKE_COMMAND} -S ${work}/probe -B ${work}/probe-build
+                          -G ${GENERATOR} -DCMAKE_CXX_COMPILER=${CXX_COMPILER}
+                          -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
+                          -DREQ_VERSION=${version} "-DREQ_COMPONENTS=${components}"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(expect_ok AND NOT rc EQUAL 0)
+    fail("probe ${name}: find_package failed:\n${out}\n${err}")
+  elseif(NOT expect_ok AND rc EQUAL 0)
+    fail("probe ${name}: find_package succeeded but should fail:\n${out}")
+  endif()
+  message(STATUS "probe ${name}: ok")
+  set(probe_out "${out}${err}" PARENT_SCOPE)
+endfunction()
+probe("unknown component" FALSE 0.2 "core;nope")
+expect("unknown component" "${probe_out}" "has no component 'nope'" "components: core, tuning")
+probe("version 0.3" FALSE 0.3 "core")
+expect("version 0.3" "${probe_out}" "auvdxConfig.cmake, version: ${EXPECT_VERSION}")
+probe("version 0.1" FALSE 0.1 "core")
+probe("core only" TRUE 0.2 "core")
+expect("core only" "${probe_out}" "probe: target auvdx::core")
+if(probe_out MATCHES "probe: target auvdx::tuning")
+  fail("core only: auvdx::tuning was defined without being asked for")
+endif()
+probe("tuning only" TRUE 0.2.0 "tuning")
+expect("tuning only" "${probe_out}" "probe: target auvdx::core" "probe: target auvdx::tuning")
+
 # The consumer sees only the prefix (and the system's own packages).
 set(configure_args -S ${EXAMPLES_DIR} -B ${consumer} -G ${GENERATOR}
     -DCMAKE_BUILD_TYPE=${CONFIG} -DCMAKE_CXX_COMPILER=${CXX_COMPILER}
