@@ -1,8 +1,12 @@
 // Bad input gets a clear error: every kind of bad vehicle, gains or scenario file fails with a
 // message naming the file, the key and what is allowed.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <chrono>
+#include <filesystem>
 #include <fstream>
+#include <functional>
 #include <regex>
 
 #include "auvdx/core/errors.hpp"
@@ -184,6 +188,94 @@ TEST_F(ScenarioFileTest, TermsTrajectoryNeedsNoNewCode) {
   }
   bad(replace(t, "z: {polynomial: [0, -0.1]}", "z: {polynomial: [0, -0.1], cosines: []}"),
       {"trajectory.z.cosines", {"unknown key"}});
+}
+
+}  // namespace
+}  // namespace auvdx
+
+// Values built in code get the same InputError as the same bad value in a file (the source
+// given in code is the file name here, so the whole messages must be equal).
+namespace auvdx {
+namespace {
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError";
+  return {};
+}
+
+TEST(CodeAndFile, VehicleGivesTheFileMessage) {
+  const std::string good = read(test::data("vehicles/ropos.yaml"));
+  VehicleParams p = parse_vehicle(good, "v.yaml").params();
+  p.X_u = -725;
+  const std::string from_code = message_of([&] { Vehicle(p, "bad-vehicle.yaml"); });
+  const std::string from_file = message_of([&] {
+    parse_vehicle(replace(good, "X_u_Ns_per_m: 725", "X_u_Ns_per_m: -725"), "bad-vehicle.yaml");
+  });
+  EXPECT_EQ(from_code, from_file);
+  EXPECT_NE(from_code.find("damping_linear.X_u_Ns_per_m"), std::string::npos) << from_code;
+}
+
+TEST(CodeAndFile, ControllerGivesTheGainsFileMessage) {
+  const std::string good = read(test::data("gains/eq26-qv-linear.yaml"));
+  ControllerConfig c;
+  c.gains = parse_gains(good, "g.yaml");
+  c.gains.gains.Gamma[0] = -1;
+  const std::string from_code = message_of([&] { c.validate("bad-gains.yaml"); });
+  const std::string from_file = message_of(
+      [&] { parse_gains(replace(good, "Gamma1_N: 0.1", "Gamma1_N: -1"), "bad-gains.yaml"); });
+  EXPECT_EQ(from_code, from_file);
+}
+
+TEST(CodeAndFile, ScenarioGivesTheScenarioFileMessage) {
+  const std::string good = read(test::data("scenarios/qv-complex-2.yaml"));
+  const std::string dir = test::data("scenarios");
+  Scenario s = parse_scenario(good, "s.yaml", dir).scenario;
+  s.duration_s = -3;
+  const std::string from_code = message_of([&] { s.validate("bad-scenario.yaml"); });
+  const std::string from_file = message_of([&] {
+    parse_scenario(replace(good, "duration_s: 300", "duration_s: -3"), "bad-scenario.yaml", dir);
+  });
+  EXPECT_EQ(from_code, from_file);
+  Scenario r = parse_scenario(good, "s.yaml", dir).scenario;
+  r.divergence.max_command_ratio = 0.5;
+  const std::string ratio = message_of([&] { r.validate("code"); });
+  EXPECT_NE(ratio.find("divergence.max_command_ratio"), std::string::npos) << ratio;
+  EXPECT_NE(ratio.find("allowed: [1,"), std::string::npos) << ratio;
+}
+
+TEST(CodeAndFile, BetaBelowTheFloorIsRefusedFromCodeAndFromAFile) {
+  // Reading R27: β_i ≥ 1e-6. From code: ControllerConfig::validate (and so every RunSpec).
+  const RunSpec base = test::setup("qv-linear.yaml");
+  ControllerConfig c = base.controller();
+  c.gains.gains.beta[0] = 1e-300;
+  const std::string from_code = message_of([&] { (void)base.with_controller(c, "code"); });
+  EXPECT_NE(from_code.find("beta1_m_per_N"), std::string::npos) << from_code;
+  EXPECT_NE(from_code.find("allowed: [1e-06, 1e+07]"), std::string::npos) << from_code;
+  c.gains.gains.beta[0] = kBetaMin;
+  EXPECT_NO_THROW((void)base.with_controller(c, "code"));
+  // From a gains file (in a unique temporary directory): refused with the same problem text.
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() /
+      ("auvdx-test-beta-" + std::to_string(::getpid()) + "-" +
+       std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+  std::filesystem::create_directories(dir);
+  const std::string gfile = (dir / "gains.yaml").string();
+  {
+    std::ofstream out(gfile);
+    out << replace(read(test::data("gains/eq26-qv-linear.yaml")), "beta1_m_per_N: 8",
+                   "beta1_m_per_N: 1e-300");
+  }
+  RunOverrides ov;
+  ov.gains_file = gfile;
+  const std::string from_file = message_of([&] { (void)test::setup("qv-linear.yaml", ov); });
+  std::filesystem::remove_all(dir);
+  const auto problem = [](const std::string& m) { return m.substr(m.find("key '")); };
+  EXPECT_EQ(problem(from_file), problem(from_code)) << from_file;
 }
 
 }  // namespace
