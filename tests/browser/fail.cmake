@@ -1,0 +1,2 @@
+# Makes a test fail with a message: cmake -DMESSAGE=... -P fail.cmake
+message(FATAL_ERROR "${MESSAGE}")
