@@ -253,7 +253,9 @@ TEST(Reproduce, ReadingSwitchesReachTheRuns) {
     run_reproduction(o);
     FAIL() << "expected InputError";
   } catch (const auvdx::InputError& e) {
-    EXPECT_EQ(e.key(), "--nominal-sign");
+    EXPECT_EQ(e.file(), "--nominal-sign");
+    EXPECT_EQ(e.key(), "nominal-sign");
+    EXPECT_NE(e.problem().find("0.5"), std::string::npos) << e.problem();
   }
 }
 
@@ -266,7 +268,8 @@ TEST(Reproduce, UnknownCaseIdIsAnInputErrorNamingTheAllowedIds) {
     run_reproduction(o);
     FAIL() << "expected InputError";
   } catch (const auvdx::InputError& e) {
-    EXPECT_EQ(e.key(), "--cases");
+    EXPECT_EQ(e.file(), "--cases");
+    EXPECT_EQ(e.key(), "cases");
     EXPECT_NE(e.problem().find("qv-helix"), std::string::npos);
     EXPECT_NE(e.problem().find("cl-complex-1"), std::string::npos);
   }

@@ -2,14 +2,18 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <optional>
 #include <sstream>
 
 #include "auvdx/core/errors.hpp"
+#include "auvdx/core/text.hpp"
+#include "auvdx/studies/common/checks.hpp"
 
 namespace auvdx::studies {
 
@@ -66,7 +70,7 @@ nlohmann::json summary_json(const RunSpec& s, const RunResult& r) {
   j["scenario_file"] = s.scenario().file;
   j["vehicle"] = s.vehicle().name();
   j["gains"] = s.controller().gains.name;
-  j["controller"] = to_string(s.controller().kind);
+  j["controller"] = kControllerNames.name(s.controller().kind);
   j["x_g_m"] = s.vehicle().x_g_m();
   j["z_g_m"] = s.vehicle().z_g_m();
   j["actuator_limits"] = s.vehicle().limits_enforced();
@@ -86,15 +90,27 @@ nlohmann::json summary_json(const RunSpec& s, const RunResult& r) {
   return j;
 }
 
-std::string timeseries_csv(const std::vector<Sample<double>>& samples) {
-  std::ostringstream os;
+const std::vector<std::string>& timeseries_columns() {
+  static const std::vector<std::string> cols = split(
+      "t_s,x_m,y_m,z_m,theta_rad,psi_rad,u_m_s,v_m_s,w_m_s,q_rad_s,r_rad_s,"
+      "zeta1_m_s,zeta2_m_s,zeta3_m_s,zeta4_rad_s,zeta5_rad_s,"
+      "x_e_m,y_e_m,z_e_m,theta_e_rad,psi_e_rad,mu_du_m_s,mu_dq_rad_s,mu_dr_rad_s,"
+      "tau_u_cmd_N,tau_q_cmd_N_m,tau_r_cmd_N_m,tau_u_N,tau_q_N_m,tau_r_N_m,"
+      "S1_m_s,S2_rad_s,S3_rad_s,fhat_u_N,fhat_zeta4_N_m,fhat_zeta5_N_m,K_J,"
+      "x_d_m,y_d_m,z_d_m,theta_d_rad,psi_d_rad",
+      ',');
+  return cols;
+}
+
+std::size_t column_number(const std::vector<std::string>& header, const std::string& name) {
+  const auto it = std::find(header.begin(), header.end(), name);
+  AUVDX_ASSERT(it != header.end(), "a figure names a column its data file does not have");
+  return static_cast<std::size_t>(it - header.begin()) + 1;
+}
+
+void write_timeseries_csv(std::ostream& os, const std::vector<Sample<double>>& samples) {
   os << std::setprecision(10);
-  os << "t_s,x_m,y_m,z_m,theta_rad,psi_rad,u_m_s,v_m_s,w_m_s,q_rad_s,r_rad_s,"
-        "zeta1_m_s,zeta2_m_s,zeta3_m_s,zeta4_rad_s,zeta5_rad_s,"
-        "x_e_m,y_e_m,z_e_m,theta_e_rad,psi_e_rad,mu_du_m_s,mu_dq_rad_s,mu_dr_rad_s,"
-        "tau_u_cmd_N,tau_q_cmd_N_m,tau_r_cmd_N_m,tau_u_N,tau_q_N_m,tau_r_N_m,"
-        "S1_m_s,S2_rad_s,S3_rad_s,fhat_u_N,fhat_zeta4_N_m,fhat_zeta5_N_m,K_J,"
-        "x_d_m,y_d_m,z_d_m,theta_d_rad,psi_d_rad\n";
+  os << join(timeseries_columns(), ",") << '\n';
   for (const Sample<double>& s : samples) {
     os << s.t;
     for (int i = 0; i < 5; ++i) os << ',' << s.eta[i];
@@ -110,7 +126,57 @@ std::string timeseries_csv(const std::vector<Sample<double>>& samples) {
     for (int i = 0; i < 3; ++i) os << ',' << s.p_d[i];
     os << ',' << s.theta_d << ',' << s.psi_d << '\n';
   }
+}
+
+std::string timeseries_csv(const std::vector<Sample<double>>& samples) {
+  std::ostringstream os;
+  write_timeseries_csv(os, samples);
   return os.str();
+}
+
+void stage_timeseries_csv(OutputSet& set, const std::string& name,
+                          const std::vector<Sample<double>>& samples) {
+  const std::string path = set.staged_path(name);
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    write_timeseries_csv(out, samples);
+    out.flush();
+    if (!out) {
+      throw std::runtime_error(path + ": write failed (disk full?); nothing in " + set.dir() +
+                               " was changed");
+    }
+  }
+  set.add_existing(name);
+}
+
+namespace {
+
+/// The JSON path of the first string in `j` that is not valid UTF-8 ("" if none).
+std::optional<std::string> bad_string(const nlohmann::json& j, const std::string& at) {
+  if (j.is_string()) {
+    if (!valid_utf8(j.get_ref<const std::string&>())) return at;
+    return std::nullopt;
+  }
+  if (j.is_object()) {
+    for (const auto& [k, v] : j.items()) {
+      if (!valid_utf8(k)) return at + (at.empty() ? "" : ".") + "<key>";
+      if (auto b = bad_string(v, at + (at.empty() ? "" : ".") + k)) return b;
+    }
+  } else if (j.is_array()) {
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      if (auto b = bad_string(j[i], at + "[" + std::to_string(i) + "]")) return b;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::string json_text(const nlohmann::json& j, const std::string& what) {
+  if (auto b = bad_string(j, "")) {
+    throw InputError(what, *b, "holds text that is not valid UTF-8; allowed: UTF-8 text");
+  }
+  return j.dump(2) + "\n";
 }
 
 std::string fmt_num(double x, int significant) {
@@ -132,7 +198,7 @@ std::string fmt_num(double x, int significant) {
 
 std::string run_table(const RunSpec& s, const RunResult& r) {
   std::ostringstream os;
-  os << s.scenario().name << "  [" << to_string(s.controller().kind)
+  os << s.scenario().name << "  [" << kControllerNames.name(s.controller().kind)
      << ", x_g = " << s.vehicle().x_g_m() << " m, z_g = " << s.vehicle().z_g_m() << " m, limits "
      << (s.vehicle().limits_enforced() ? "on" : "off") << "]\n";
   if (r.status.diverged) {

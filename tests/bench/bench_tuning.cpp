@@ -15,13 +15,13 @@ std::vector<auvdx::RunSpec> cases() {
 }
 
 auvdx::tuning::SearchSpace space(int n) {
-  auvdx::tuning::SearchSpace sp =
+  const auvdx::tuning::SearchSpace gains =
       auvdx::tuning::load_space(std::string(AUVDX_DATA_DIR) + "/spaces/gains-qv.yaml");
+  std::vector<auvdx::tuning::ParamSpec> free = gains.free;
   if (n > 12) {
-    sp.free.push_back({"x_g", -0.2, 0.2, false});
-    sp.free.push_back({"z_g", 0.0, 0.3, false});
+    free.push_back({"x_g", -0.2, 0.2, false});
+    free.push_back({"z_g", 0.0, 0.3, false});
   }
-  std::vector<auvdx::tuning::ParamSpec> free = sp.free;
   free.resize(static_cast<std::size_t>(n));
   return auvdx::tuning::make_space(std::move(free), "bench");
 }

@@ -13,8 +13,10 @@
 
 #include "auvdx/core/engine.hpp"
 #include "auvdx/core/metrics.hpp"
+#include "auvdx/core/run.hpp"
 #include "auvdx/core/simulate.hpp"
 #include "auvdx/studies/figures.hpp"
+#include "auvdx/studies/output_set.hpp"
 
 namespace auvdx::studies {
 
@@ -41,12 +43,16 @@ struct PaperTable {
   const PaperCase* find(const std::string& id) const;
 };
 
-/// Loads data/paper/table2.yaml; InputError (file, key, what is allowed) on a missing case
-/// field, a missing or unknown index, a non-finite value or a duplicate id. Scenario paths
-/// are resolved relative to the file's directory.
+/// Loads data/paper/table2.yaml with the one strict YAML reader; InputError (file, key, what
+/// is allowed) on a missing case field, a missing or unknown index, a non-finite value, a
+/// duplicate id, an id that cannot name a directory, text that is not UTF-8, or any other
+/// malformed input. Scenario paths are resolved relative to the file's directory.
 PaperTable load_paper_table(const std::string& path);
+/// As load_paper_table, from text (`name` stands for the file in messages; relative scenario
+/// paths are resolved against `base_dir`, kept as written when it is empty). Only ever throws
+/// InputError (or std::bad_alloc): safe on any input, e.g. for fuzzing.
 PaperTable parse_paper_table(const std::string& yaml_text, const std::string& name,
-                             const std::string& base_dir);
+                             const std::string& base_dir = "");
 
 /// What the comparison and the verdicts need from one run, as plain data.
 struct RunSummary {
@@ -64,7 +70,7 @@ RunSummary summarize_run(const RunResult& r);
 struct CaseResult {
   std::string id, label;
   RunSummary limits_on, limits_off;
-  std::array<double, 3> limits{1400.0, 1768.0, 350.0};  ///< |τ_u| N, |τ_q| N·m, |τ_r| N·m
+  std::array<double, 3> limits{};  ///< of the limits-on run's vehicle: |τ_u| N, |τ_q|, |τ_r| N·m
   std::vector<Sample<double>> series_on, series_off;
 };
 
@@ -165,7 +171,7 @@ std::string report_html(const Reproduction& r, const std::string& figure_dir);
 /// Fills rows, verdicts and claims from paper + cases.
 void evaluate(Reproduction& r);
 
-/// Switches of how the paper is read (DESIGN.md), to measure what moves when one changes.
+/// Switches of how the paper is read, to measure what moves when one changes.
 /// Empty: the bundled scenarios as they are (the paper's case).
 struct ReadingOverrides {
   std::optional<double> nominal_error_W;  ///< W in p̂ = (1 + sign·W)p and in p̃ = W|p̂| of Π_i
@@ -193,13 +199,34 @@ struct ReproduceOptions {
   StopToken stop;  ///< a requested stop ends the reproduction before anything is written
 };
 
-/// Runs every selected case twice (limits on, off) in parallel with TBB; results are stored
-/// by index, so the output is identical for any thread count. InputError on an unknown case id
-/// or a bad file.
+/// The checked inputs of a reproduction: the paper's table, the selected cases and their
+/// runs (two per case: limits on, then limits off), built before anything runs or is written.
+struct ReproductionPlan {
+  PaperTable paper;
+  std::vector<const PaperCase*> cases;  ///< into `paper` (the plan is not copied)
+  std::vector<RunSpec> runs;
+  std::string reading;
+  ReproductionPlan() = default;
+  ReproductionPlan(const ReproductionPlan&) = delete;
+  ReproductionPlan& operator=(const ReproductionPlan&) = delete;
+};
+
+/// Validates the options (InputError naming the flag), loads the table and the scenarios
+/// (InputError on an unknown case id or a bad file) and builds the runs.
+void plan_reproduction(const ReproduceOptions& o, ReproductionPlan& plan);
+
+/// Runs every run of the plan as one study on the engine; results are stored by index, so
+/// the output is identical for any thread count. Throws when stopped (nothing to write).
+Reproduction run_reproduction(const ReproductionPlan& plan, const ReproduceOptions& o);
+/// plan_reproduction + run_reproduction.
 Reproduction run_reproduction(const ReproduceOptions& o);
 
-/// Writes table2.csv, table2.md, figures (when gnuplot is available and `figures`) and
-/// report.html into `out_dir`. Fills r.figures / r.figures_note. Returns the files written.
+/// Stages table2.csv, table2.md, figures/CASE/*.svg|png (rendered into the staging area when
+/// gnuplot is available and `figures`) and report.html into `set`. Fills r.figures and
+/// r.figures_note. The caller commits.
+void stage_reproduction(Reproduction& r, OutputSet& set, bool figures, int jobs);
+
+/// One output set in `out_dir` (stage_reproduction, then commit). Returns the files written.
 std::vector<std::string> write_reproduction(Reproduction& r, const std::string& out_dir,
                                             bool figures, int jobs);
 

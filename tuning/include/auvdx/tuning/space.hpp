@@ -44,15 +44,28 @@ enum class Aggregate { kMean, kWorst };
 inline constexpr EnumNames<Aggregate, 2> kAggregateNames{
     {{{Aggregate::kMean, "mean"}, {Aggregate::kWorst, "worst"}}}};
 
+/// A search space. Its identity — the file it came from, the free parameters and their
+/// binding — is fixed when it is built by make_space, load_space or parse_space: `free` and
+/// `binding` are set together from one list and are const, so they cannot get out of step
+/// (the binding's i-th parameter is always free[i]). The cost weights and the aggregation
+/// may be changed afterwards.
 struct SearchSpace {
-  std::string file;
-  std::vector<ParamSpec> free;
-  Binding binding;  ///< the free parameters, resolved once (same order as `free`)
+  const std::string file;
+  const std::vector<ParamSpec> free;
+  const Binding binding;  ///< the free parameters, resolved once (same order as `free`)
   CostWeights weights;
   Aggregate aggregate = Aggregate::kMean;  ///< over the scenario cases
+
+ private:
+  SearchSpace(std::string file, std::vector<ParamSpec> free, Binding binding);
+  friend SearchSpace make_space(std::vector<ParamSpec> free, const std::string& source);
 };
 
-/// A space over `free` (bound by name; InputError naming `source` for an unknown name).
+/// A space over `free`. Each name is bound (InputError naming `source` and "free[i].name" for
+/// an unknown or repeated one); each parameter's bounds must be finite, lo < hi, inside the
+/// range the parameter accepts (the binding's Parameter lo/hi, e.g. (0, 1e6] for a gain), and
+/// a log scale needs lo > 0 with a finite ratio hi/lo — so every point of the space is a value
+/// `simulate` accepts. Errors name "free[i].lo" or "free[i].hi".
 SearchSpace make_space(std::vector<ParamSpec> free, const std::string& source = "code");
 
 /// Names a space may free: the 15 gains of kGainInfo, then "x_g", "z_g".
@@ -66,7 +79,8 @@ SearchSpace load_space(const std::string& path);
 SearchSpace parse_space(const std::string& yaml_text, const std::string& name);
 
 /// Maps between physical parameters x and the unit box u ∈ [0, 1]^n used by the searches:
-/// linear: x = lo + u (hi − lo); log: x = lo (hi/lo)^u.
+/// linear: x = lo + u (hi − lo); log: x = lo (hi/lo)^u. from_unit clamps to [lo, hi] (so
+/// rounding never leaves the bounds).
 double to_unit(const ParamSpec& p, double x);
 double from_unit(const ParamSpec& p, double u);
 

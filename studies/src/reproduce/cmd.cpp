@@ -1,0 +1,168 @@
+// `auvdx reproduce`: Table 2 of Herman (2024) beside the paper, figures like Figures 2–7 and
+// an HTML report, from the bundled data. Flags are checked, the inputs planned, then the
+// output directory is locked, the runs made and the set written as a whole.
+#include <array>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "auvdx/core/errors.hpp"
+#include "auvdx/core/text.hpp"
+#include "auvdx/studies/commands.hpp"
+#include "auvdx/studies/common/checks.hpp"
+#include "auvdx/studies/output_set.hpp"
+#include "auvdx/studies/reproduce.hpp"
+
+namespace auvdx::studies {
+
+namespace {
+
+struct ReproduceCliOptions {
+  std::string out = "out/reproduce";
+  std::string data;
+  std::string cases;
+  std::string readme_assets;
+  int jobs = 0;
+  bool no_figures = false;
+  std::optional<double> nominal_error, nominal_sign, bound_W;
+  std::optional<std::string> nominal_seed;
+  bool anti_windup = false;
+  std::vector<double> limits;
+};
+
+std::vector<std::string> case_ids(const std::string& list) {
+  std::vector<std::string> out;
+  for (const std::string& item : split(list, ',')) {
+    const auto b = item.find_first_not_of(" \t");
+    const auto e = item.find_last_not_of(" \t");
+    if (b != std::string::npos) out.push_back(item.substr(b, e - b + 1));
+  }
+  if (!list.empty() && out.empty())
+    throw InputError("--cases", "cases", "empty list; allowed: comma-separated case ids");
+  return out;
+}
+
+/// The library options from the flags; InputError naming the flag for a bad value.
+ReproduceOptions to_options(const ReproduceCliOptions& o, const StopToken& stop) {
+  ReproduceOptions ro;
+  ro.data_dir = o.data.empty() ? data_dir() : o.data;
+  ro.case_ids = case_ids(o.cases);
+  ro.jobs = o.jobs;
+  ro.stop = stop;
+  ro.reading.nominal_error_W = o.nominal_error;
+  ro.reading.nominal_sign = o.nominal_sign;
+  ro.reading.bound_W = o.bound_W;
+  if (o.nominal_seed) {
+    ro.reading.nominal_random_seed = parse_seed("--nominal-seed", "nominal-seed", *o.nominal_seed);
+  }
+  ro.reading.anti_windup = o.anti_windup;
+  if (!o.limits.empty()) {
+    if (o.limits.size() != 3) {
+      throw InputError("--limits", "limits",
+                       "expected three values; allowed: TAU_U_N,TAU_Q_NM,TAU_R_NM");
+    }
+    ro.reading.limits = std::array<double, 3>{o.limits[0], o.limits[1], o.limits[2]};
+  }
+  ro.reading.validate();
+  ro.keep_series = !o.no_figures;
+  return ro;
+}
+
+void report_written(const ReproduceCliOptions& o, const Reproduction& r) {
+  std::cout << table2_text(r);
+  if (!r.figures_note.empty() && !o.no_figures) {
+    std::cerr << "auvdx reproduce: figures " << r.figures_note
+              << "; table2.csv, table2.md and report.html were written without them\n";
+  }
+  std::cout << "wrote " << o.out << "/table2.csv, " << o.out << "/table2.md, " << o.out
+            << "/report.html";
+  std::size_t nfig = 0;
+  for (const auto& kv : r.figures) nfig += kv.second.size();
+  if (nfig) std::cout << " and " << nfig << " figures (SVG + PNG) in " << o.out << "/figures";
+  std::cout << "\n";
+}
+
+void readme_assets(const ReproduceCliOptions& o, const Reproduction& r) {
+  const auto files = copy_readme_assets(r, o.out, o.readme_assets);
+  std::cout << "README assets:";
+  for (const auto& f : files) std::cout << " " << f;
+  std::cout << "\n";
+  if (files.size() < 3) {
+    std::cerr << "auvdx reproduce: the README figure (" << kReadmeFigureCase << " "
+              << kReadmeFigureKey << ") was not rendered; only table2.md was copied\n";
+  }
+}
+
+void run_reproduce_cmd(const ReproduceCliOptions& o, const StopToken& stop) {
+  const ReproduceOptions ro = to_options(o, stop);
+  ReproductionPlan plan;
+  plan_reproduction(ro, plan);
+  OutputSet set(o.out, "auvdx reproduce");
+  Reproduction r = run_reproduction(plan, ro);
+  stage_reproduction(r, set, !o.no_figures, o.jobs);
+  set.commit();
+  report_written(o, r);
+  if (!o.readme_assets.empty()) readme_assets(o, r);
+}
+
+const char* const kFooter =
+    "Runs the five Table 2 cases (data/paper/table2.yaml) twice each, with the actuator limits\n"
+    "on (as the paper states them) and off, in parallel; prints every index beside the\n"
+    "paper's value and writes DIR/table2.csv (case,limits,index,paper,auvdx,ratio),\n"
+    "DIR/table2.md, DIR/figures/CASE/*.svg|png (like the paper's Figures 2-7, limits on solid,\n"
+    "off dashed) and DIR/report.html with a verdict per case computed from the numbers.\n"
+    "The files of DIR are replaced as one set (an interrupted run leaves the previous set).\n"
+    "Without gnuplot the tables and the HTML are still written (without figures).\n\n"
+    "Examples:\n"
+    "  auvdx reproduce\n"
+    "  auvdx reproduce --out out/repro --jobs 2\n"
+    "  auvdx reproduce --cases qv-linear,cl-linear --no-figures\n"
+    "  auvdx reproduce --readme-assets studies/results\n"
+    "  auvdx reproduce --nominal-error 0 --no-figures --out out/repro-w0\n"
+    "  auvdx reproduce --limits 1400,1768,1e6 --no-figures --out out/repro-no-yaw-limit\n\n"
+    "The reading switches change how the paper is read for every case, so one can measure\n"
+    "what moves in table2.csv; outputs then say which reading was used.";
+
+}  // namespace
+
+void register_reproduce(CLI::App& app, CliContext& ctx) {
+  auto opt = std::make_shared<ReproduceCliOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "reproduce", "Reproduce Table 2 of the paper beside its values, with figures and a report");
+  sub->footer(kFooter);
+  sub->add_option("--out", opt->out, "Output directory")->capture_default_str();
+  sub->add_option("--jobs", opt->jobs, "Worker threads (0 = all cores)")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+  sub->add_option("--cases", opt->cases,
+                  "Comma-separated case ids (default: all): qv-linear, qv-complex-1, "
+                  "qv-complex-2, cl-linear, cl-complex-1");
+  sub->add_option("--data", opt->data,
+                  "Data directory holding paper/table2.yaml (default: bundled)")
+      ->check(CLI::ExistingDirectory);
+  sub->add_option("--readme-assets", opt->readme_assets,
+                  "Also copy table2.md and the README figure (complex trajectory (1), plan view, "
+                  "limits on vs off) into this directory");
+  sub->add_flag("--no-figures", opt->no_figures, "Do not render figures");
+  sub->add_option("--nominal-error", opt->nominal_error,
+                  "Reading switch: nominal-model error W (default: the scenarios', 0.2); also "
+                  "scales the bounds p~ = W|p^| of the robust term");
+  sub->add_option("--nominal-sign", opt->nominal_sign,
+                  "Reading switch: p^ = (1 + sign W) p with sign 1 or -1 (default: 1)");
+  sub->add_option(
+      "--bound-W", opt->bound_W,
+      "Reading switch: robust-term bounds p~ = W_b |p^| in Pi_i only (default: W_b = W)");
+  sub->add_option("--nominal-seed", opt->nominal_seed,
+                  "Reading switch: random per-parameter errors p^ = (1 + W s_i) p with this seed "
+                  "(an integer >= 0)");
+  sub->add_flag("--anti-windup", opt->anti_windup,
+                "Reading switch: freeze the integral and adaptive states of a saturated channel");
+  sub->add_option(
+         "--limits", opt->limits,
+         "Reading switch: actuator limits TAU_U_N,TAU_Q_NM,TAU_R_NM for the limits-on runs")
+      ->delimiter(',')
+      ->expected(3);
+  sub->callback([opt, &ctx] { run_reproduce_cmd(*opt, ctx.stop); });
+}
+
+}  // namespace auvdx::studies

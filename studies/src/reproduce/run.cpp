@@ -1,0 +1,181 @@
+// Running a reproduction: the reading switches, the selected cases, and their runs (limits
+// on and off) as the points of one study on the engine.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <optional>
+
+#include "auvdx/core/errors.hpp"
+#include "auvdx/core/loader.hpp"
+#include "auvdx/core/text.hpp"
+#include "auvdx/studies/output.hpp"
+#include "auvdx/studies/progress.hpp"
+#include "auvdx/studies/reproduce.hpp"
+
+namespace auvdx::studies {
+
+namespace fs = std::filesystem;
+
+bool ReadingOverrides::any() const {
+  return nominal_error_W || nominal_sign || bound_W || nominal_random_seed || anti_windup || limits;
+}
+
+std::string ReadingOverrides::describe() const {
+  std::vector<std::string> parts;
+  if (nominal_error_W) parts.push_back("nominal error W = " + fmt_num(*nominal_error_W));
+  if (nominal_sign)
+    parts.push_back(std::string("nominal p̂ = (1 ") + (*nominal_sign > 0 ? "+" : "−") + " W)p");
+  if (nominal_random_seed)
+    parts.push_back("nominal p̂ = (1 + W s_i)p, random s_i, seed " +
+                    std::to_string(*nominal_random_seed));
+  if (bound_W) parts.push_back("robust-term bounds p̃ = " + fmt_num(*bound_W) + "·|p̂|");
+  if (anti_windup) parts.push_back("anti-windup on");
+  if (limits) {
+    parts.push_back("actuator limits " + fmt_num((*limits)[0]) + " N, " + fmt_num((*limits)[1]) +
+                    " N·m, " + fmt_num((*limits)[2]) + " N·m");
+  }
+  return join(parts, "; ");
+}
+
+void ReadingOverrides::validate() const {
+  if (nominal_error_W && !(*nominal_error_W >= 0 && *nominal_error_W <= 0.95))
+    throw InputError("--nominal-error", "nominal-error",
+                     "W = " + fmt_value(*nominal_error_W) + "; allowed: 0 ≤ W ≤ 0.95");
+  if (bound_W && !(*bound_W >= 0 && *bound_W <= 10))
+    throw InputError("--bound-W", "bound-W",
+                     "W_b = " + fmt_value(*bound_W) + "; allowed: 0 ≤ W_b ≤ 10");
+  if (nominal_sign && *nominal_sign != 1.0 && *nominal_sign != -1.0)
+    throw InputError("--nominal-sign", "nominal-sign",
+                     "sign = " + fmt_value(*nominal_sign) + "; allowed: 1 or -1");
+  if (nominal_sign && nominal_random_seed)
+    throw InputError("--nominal-sign", "nominal-sign",
+                     "the sign applies to the scale rule; allowed: "
+                     "--nominal-sign or --nominal-seed, not both");
+  if (limits) {
+    for (double x : *limits) {
+      if (!(x > 0) || !std::isfinite(x) || x > 1e8)
+        throw InputError(
+            "--limits", "limits",
+            "limit " + fmt_value(x) + "; allowed: three finite values in (0, 1e8] (N, N·m, N·m)");
+    }
+  }
+}
+
+namespace {
+
+std::vector<const PaperCase*> select_cases(const PaperTable& paper,
+                                           const std::vector<std::string>& ids) {
+  std::vector<const PaperCase*> selected;
+  if (ids.empty()) {
+    for (const PaperCase& c : paper.cases) selected.push_back(&c);
+    return selected;
+  }
+  std::vector<std::string> allowed;
+  for (const PaperCase& c : paper.cases) allowed.push_back(c.id);
+  for (const std::string& id : ids) {
+    const PaperCase* c = paper.find(id);
+    if (!c) {
+      throw InputError("--cases", "cases",
+                       "unknown case '" + id + "'; allowed (" + paper.file + "): " + join(allowed));
+    }
+    if (std::find(selected.begin(), selected.end(), c) == selected.end()) selected.push_back(c);
+  }
+  return selected;
+}
+
+void apply_reading(const ReadingOverrides& ro, ScenarioFile& sf) {
+  NominalSettings& nm = sf.nominal;
+  if (ro.nominal_error_W) nm.error_W = *ro.nominal_error_W;
+  if (ro.nominal_sign) {
+    nm.rule = NominalSettings::Rule::kScale;
+    nm.sign = *ro.nominal_sign;
+  }
+  if (ro.nominal_random_seed) {
+    nm.rule = NominalSettings::Rule::kRandom;
+    nm.seed = *ro.nominal_random_seed;
+  }
+  if (ro.anti_windup) sf.anti_windup = true;
+  if (ro.bound_W) nm.bound_W = *ro.bound_W;
+}
+
+/// Two runs per case, limits on then off (built serially: file loading, validation).
+std::vector<RunSpec> build_runs(const std::vector<const PaperCase*>& selected,
+                                const ReadingOverrides& ro) {
+  std::vector<RunSpec> runs;
+  for (const PaperCase* c : selected) {
+    ScenarioFile sf = load_scenario(c->scenario_file);
+    apply_reading(ro, sf);
+    for (bool no_limits : {false, true}) {
+      RunOverrides ov;
+      ov.no_limits = no_limits;
+      RunSpec s = make_run(sf, ov);
+      if (ro.limits) {
+        VehicleParams vp = s.vehicle().params();
+        vp.tau_u_limit_N = (*ro.limits)[0];
+        vp.tau_q_limit_N_m = (*ro.limits)[1];
+        vp.tau_r_limit_N_m = (*ro.limits)[2];
+        s = s.with_vehicle(Vehicle(std::move(vp), "--limits", s.vehicle().limits_enforced()));
+      }
+      runs.push_back(std::move(s));
+    }
+  }
+  return runs;
+}
+
+/// Every run as one point of a study on the engine (results by index).
+std::vector<RunResult> run_all(const std::vector<RunSpec>& runs, const ReproduceOptions& o) {
+  std::optional<Progress> progress;
+  if (o.show_progress) progress.emplace("reproduce: runs", static_cast<long>(runs.size()));
+  Study<RunResult> study;
+  study.size = runs.size();
+  study.evaluate = [&](std::size_t i) { return run(runs[i], o.keep_series); };
+  study.on_result = [&](std::size_t, const RunResult&) {
+    if (progress) progress->advance();
+  };
+  EngineOptions eo;
+  eo.jobs = o.jobs;
+  eo.stop = o.stop;
+  std::vector<std::optional<RunResult>> stored;
+  const EngineOutcome eout = run_study(study, stored, eo);
+  if (progress) progress->finish();
+  if (!eout.complete) throw std::runtime_error("reproduce interrupted; nothing was written");
+  return take_results(std::move(stored));
+}
+
+}  // namespace
+
+void plan_reproduction(const ReproduceOptions& o, ReproductionPlan& plan) {
+  o.reading.validate();
+  plan.reading = o.reading.describe();
+  plan.paper = load_paper_table((fs::path(o.data_dir) / "paper" / "table2.yaml").string());
+  plan.cases = select_cases(plan.paper, o.case_ids);
+  plan.runs = build_runs(plan.cases, o.reading);
+}
+
+Reproduction run_reproduction(const ReproductionPlan& plan, const ReproduceOptions& o) {
+  Reproduction r;
+  r.paper = plan.paper;
+  r.reading = plan.reading;
+  std::vector<RunResult> results = run_all(plan.runs, o);
+  for (std::size_t k = 0; k < plan.cases.size(); ++k) {
+    CaseResult c;
+    c.id = plan.cases[k]->id;
+    c.label = plan.cases[k]->label;
+    c.limits = plan.runs[2 * k].vehicle().actuator_limits();
+    c.limits_on = summarize_run(results[2 * k]);
+    c.limits_off = summarize_run(results[2 * k + 1]);
+    c.series_on = std::move(results[2 * k].timeseries);
+    c.series_off = std::move(results[2 * k + 1].timeseries);
+    r.cases.push_back(std::move(c));
+  }
+  evaluate(r);
+  return r;
+}
+
+Reproduction run_reproduction(const ReproduceOptions& o) {
+  ReproductionPlan plan;
+  plan_reproduction(o, plan);
+  return run_reproduction(plan, o);
+}
+
+}  // namespace auvdx::studies

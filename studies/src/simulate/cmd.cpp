@@ -1,0 +1,114 @@
+// `auvdx simulate`: one closed-loop (or open-loop) run, written as timeseries.csv and
+// summary.json (one output set), with a short table on stdout. Every flag, every string that
+// reaches summary.json and the memory the run needs are checked before anything is written.
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "auvdx/core/errors.hpp"
+#include "auvdx/core/loader.hpp"
+#include "auvdx/core/metrics.hpp"
+#include "auvdx/studies/commands.hpp"
+#include "auvdx/studies/common/checks.hpp"
+#include "auvdx/studies/output.hpp"
+#include "auvdx/studies/output_set.hpp"
+#include "auvdx/studies/simulate/memory.hpp"
+
+namespace auvdx::studies {
+
+namespace {
+struct SimulateOptions {
+  std::string scenario, vehicle, gains, controller, out;
+  std::optional<double> xg, zg, dt, duration, max_memory_mb;
+  bool no_limits = false;
+  bool anti_windup = false;
+};
+
+void check_flags(const SimulateOptions& o) {
+  require_finite("--xg", "xg", o.xg, "a CG offset x_g in m");
+  require_finite("--zg", "zg", o.zg, "a CG offset z_g in m");
+  require_finite("--dt", "dt", o.dt, "a time step in s in (0, 10]");
+  require_finite("--duration", "duration", o.duration, "a duration in s in (0, 1e6]");
+  if (o.dt) check_positive("--dt", "dt", *o.dt, ScenarioLimits::kMaxTimeStep_s);
+  if (o.duration)
+    check_positive("--duration", "duration", *o.duration, ScenarioLimits::kMaxDuration_s);
+  require_utf8("--scenario", "scenario", o.scenario);
+}
+
+/// The run the flags describe; every string of it that reaches summary.json is UTF-8.
+RunSpec make_setup(const SimulateOptions& o) {
+  ScenarioFile sf = load_scenario(o.scenario);
+  if (o.dt) sf.scenario.time_step_s = *o.dt;
+  if (o.duration) sf.scenario.duration_s = *o.duration;
+  if (o.anti_windup) sf.anti_windup = true;
+  RunOverrides ov;
+  ov.vehicle_file = o.vehicle;
+  ov.gains_file = o.gains;
+  if (!o.controller.empty()) {
+    ov.controller = kControllerNames.parse(o.controller, "--controller", "controller");
+  }
+  ov.x_g_m = o.xg;
+  ov.z_g_m = o.zg;
+  ov.no_limits = o.no_limits;
+  RunSpec setup = make_run(sf, ov);
+  RunSources from;
+  from.vehicle_file = o.vehicle.empty() ? sf.vehicle_file : o.vehicle;
+  from.gains_file = o.gains.empty() ? sf.gains_file : o.gains;
+  require_utf8_run(setup, from);
+  return setup;
+}
+
+void run_simulate(const SimulateOptions& o) {
+  check_flags(o);
+  const std::size_t limit = memory_limit_bytes(o.max_memory_mb, "--max-memory-mb");
+  const RunSpec setup = make_setup(o);
+  const MemoryEstimate need = estimate_run_memory(setup, true);
+  check_memory(need.total(), need.samples, limit, "--max-memory-mb");
+  OutputSet set(o.out, "auvdx simulate");
+  const RunResult r = run(setup, true);
+  const std::string summary = json_text(summary_json(setup, r), "summary.json");
+  stage_timeseries_csv(set, "timeseries.csv", r.timeseries);
+  set.write("summary.json", summary);
+  set.commit();
+  std::cout << run_table(setup, r);
+  std::cout << "wrote " << o.out << "/timeseries.csv, " << o.out << "/summary.json\n";
+}
+}  // namespace
+
+void register_simulate(CLI::App& app, CliContext&) {
+  auto opt = std::make_shared<SimulateOptions>();
+  CLI::App* sub = app.add_subcommand("simulate", "Run one closed-loop (or open-loop) simulation");
+  sub->footer(
+      "Writes DIR/timeseries.csv (every sample) and DIR/summary.json (status, diverged_at_s,\n"
+      "indices of §4.1) as one set and prints a short table. A run whose time series would\n"
+      "need more memory than the limit (--max-memory-mb, default a quarter of RAM) is refused\n"
+      "with the estimate before anything runs.\n\n"
+      "Examples:\n"
+      "  auvdx simulate --scenario data/scenarios/qv-linear.yaml --out out/qv-linear\n"
+      "  auvdx simulate --scenario data/scenarios/qv-complex-1.yaml --no-limits --out out/c1\n"
+      "  auvdx simulate --scenario data/scenarios/qv-linear.yaml --controller cl \\\n"
+      "                 --gains data/gains/eq28-cl.yaml --xg 0 --zg 0.3 --out out/cl-zg03");
+  sub->add_option("--scenario", opt->scenario, "Scenario file (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--vehicle", opt->vehicle, "Vehicle file (default: the scenario's)")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--gains", opt->gains, "Gains file (default: the scenario's)")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--controller", opt->controller, "qv | cl | open-loop (default: the scenario's)")
+      ->check(CLI::IsMember(kControllerNames.names()));
+  sub->add_option("--xg", opt->xg, "CG x offset x_g in m (overrides vehicle and scenario)");
+  sub->add_option("--zg", opt->zg, "CG z offset z_g in m, positive down");
+  sub->add_option("--dt", opt->dt, "Integration step Δt in s (default: the scenario's, 0.05)")
+      ->check(CLI::Range(1e-5, 10.0));
+  sub->add_option("--duration", opt->duration, "Duration in s (default: the scenario's)")
+      ->check(CLI::Range(1e-3, 1e6));
+  sub->add_option("--max-memory-mb", opt->max_memory_mb,
+                  "Refuse a run whose time series needs more memory (default: a quarter of RAM)");
+  sub->add_flag("--no-limits", opt->no_limits, "Do not apply the actuator limits");
+  sub->add_flag("--anti-windup", opt->anti_windup, "Freeze ∫ζ_e and f̂ of a saturated channel");
+  sub->add_option("--out", opt->out, "Output directory")->required();
+  sub->callback([opt] { run_simulate(*opt); });
+}
+
+}  // namespace auvdx::studies

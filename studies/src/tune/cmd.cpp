@@ -1,0 +1,232 @@
+// `auvdx tune`: the command line, the checks made before anything is written, and the
+// command's sequence (prepare, lock, tune, stage, commit).
+#include <algorithm>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+#include "auvdx/core/errors.hpp"
+#include "auvdx/core/loader.hpp"
+#include "auvdx/studies/commands.hpp"
+#include "auvdx/studies/common/checks.hpp"
+#include "auvdx/studies/output.hpp"
+#include "auvdx/studies/progress.hpp"
+#include "auvdx/studies/simulate/memory.hpp"
+#include "auvdx/studies/tune/tune.hpp"
+
+namespace auvdx::studies {
+
+namespace {
+
+void check_flags(const TuneCommandOptions& o) {
+  tuning::check_method(o.method);
+  if (o.budget < 1) {
+    throw InputError(
+        "--budget", "budget",
+        "value " + std::to_string(o.budget) + " is too small; allowed: an integer >= 1");
+  }
+  require_finite("--wall", "wall", o.wall_s, "a wall-time limit in s in [0, 1e7]");
+  if (o.wall_s < 0) {
+    throw InputError("--wall", "wall", "value " + fmt_value(o.wall_s) + "; allowed: [0, 1e7] s");
+  }
+  if (o.duration) {
+    require_finite("--duration", "duration", o.duration, "a duration in s in (0, 1e6]");
+    check_positive("--duration", "duration", *o.duration, ScenarioLimits::kMaxDuration_s);
+  }
+  require_utf8("--space", "space", o.space);
+  for (const std::string& f : o.scenarios) require_utf8("--scenario", "scenario", f);
+}
+
+/// The cases: each scenario with the overrides of the command line.
+std::vector<RunSpec> load_cases(const TuneCommandOptions& o) {
+  std::vector<RunSpec> cases;
+  for (const auto& f : o.scenarios) {
+    ScenarioFile sf = load_scenario(f);
+    if (o.duration) sf.scenario.duration_s = *o.duration;
+    RunOverrides ov;
+    ov.vehicle_file = o.vehicle;
+    ov.gains_file = o.gains;
+    ov.no_limits = o.no_limits;
+    RunSpec run = make_run(sf, ov);
+    RunSources from;
+    from.vehicle_file = o.vehicle.empty() ? sf.vehicle_file : o.vehicle;
+    from.gains_file = o.gains.empty() ? sf.gains_file : o.gains;
+    require_utf8_run(run, from);
+    cases.push_back(std::move(run));
+  }
+  return cases;
+}
+
+/// Memory of the evaluations running at once (metrics) and of the two kept time series.
+void check_tune_memory(const TuneCommandOptions& o, const std::vector<RunSpec>& cases) {
+  const std::size_t limit = memory_limit_bytes(o.max_memory_mb, "--max-memory-mb");
+  const std::size_t threads = o.jobs > 0 ? static_cast<std::size_t>(o.jobs)
+                                         : std::max(1u, std::thread::hardware_concurrency());
+  std::size_t need = 0;
+  long samples = 0;
+  for (const RunSpec& c : cases) {
+    const MemoryEstimate e = estimate_run_memory(c, false);
+    need = std::max(need, e.metrics_bytes * threads);
+    samples = std::max(samples, e.samples);
+  }
+  need += 2 * estimate_run_memory(cases.front(), true).timeseries_bytes;
+  check_memory(need, samples, limit, "--max-memory-mb");
+}
+
+void print_outcome(const TuneCommandOptions& o, const TuneInputs& in, const TuneOutcome& out) {
+  const tuning::TuneResult& r = out.result;
+  const tuning::SearchSpace& sp = *in.space;
+  std::cout << "method " << r.method << ": cost " << fmt_num(r.start_cost) << " -> "
+            << fmt_num(r.final_cost) << " in " << r.evaluations << " evaluations, "
+            << fmt_num(r.wall_s) << " s (" << r.termination << ")\n";
+  for (std::size_t i = 0; i < sp.free.size(); ++i) {
+    std::cout << "  " << std::left << std::setw(8) << sp.free[i].name << std::right << std::setw(12)
+              << fmt_num(r.start_params[i]) << " -> " << std::setw(12) << fmt_num(r.final_params[i])
+              << "\n";
+  }
+  for (std::size_t c = 0; c < in.cases.size(); ++c) {
+    std::cout << "  " << in.cases[c].scenario().name << ": RMS e_L "
+              << fmt_num(out.before[c].indices.rms_e_L) << " -> "
+              << fmt_num(out.after[c].indices.rms_e_L) << " m, RMS e_A "
+              << fmt_num(out.before[c].indices.rms_e_A) << " -> "
+              << fmt_num(out.after[c].indices.rms_e_A) << " rad"
+              << (out.after[c].diverged ? " (tuned run diverged)" : "") << "\n";
+  }
+  const bool cg = std::any_of(sp.free.begin(), sp.free.end(),
+                              [](const auto& p) { return p.name == "x_g" || p.name == "z_g"; });
+  if (cg) {
+    std::cout << "  tuned CG: x_g = " << r.x_g_m << " m, z_g = " << r.z_g_m
+              << " m (pass --xg/--zg to simulate)\n";
+  }
+  std::cout << "wrote " << o.out << "/{gains.yaml,history.csv,summary.json,report.html}\n";
+}
+
+}  // namespace
+
+TuneInputs prepare_tune(const TuneCommandOptions& o) {
+  check_flags(o);
+  TuneInputs in;
+  in.options.seed = parse_seed("--seed", "seed", o.seed);
+  in.space.emplace(tuning::load_space(o.space));
+  in.cases = load_cases(o);
+  check_tune_memory(o, in.cases);
+  in.options.method = o.method;
+  in.options.budget = o.budget;
+  in.options.jobs = o.jobs;
+  in.options.max_wall_s = o.wall_s;
+  in.options.starts = o.starts;
+  return in;
+}
+
+TuneOutcome run_tune(const TuneInputs& in) {
+  const tuning::SearchSpace& sp = *in.space;
+  TuneOutcome out;
+  out.result = tuning::tune(in.cases, sp, in.options);
+  const tuning::TuneResult& r = out.result;
+  out.before = tuning::case_costs(in.cases, sp, r.start_params);
+  out.after = tuning::case_costs(in.cases, sp, r.final_params);
+  const RunSpec b = tuning::apply_point({in.cases[0]}, sp, r.start_params).front();
+  const RunSpec a = tuning::apply_point({in.cases[0]}, sp, r.final_params).front();
+  out.series_before = run(b, true).timeseries;
+  out.series_after = run(a, true).timeseries;
+  return out;
+}
+
+int tune_command(const TuneCommandOptions& o, const StopToken& stop) {
+  TuneInputs in = prepare_tune(o);
+  OutputSet set(o.out, "auvdx tune");
+  Progress progress("tune " + o.method, o.budget);
+  in.options.show_progress = progress.enabled();
+  in.options.on_evaluation = [&progress](long, double) { progress.advance(); };
+  // Ctrl-C / SIGTERM (the CLI sets the token) end the search at the next evaluation; the
+  // best point so far is written.
+  in.options.stop = stop;
+  const TuneOutcome out = run_tune(in);
+  std::ostringstream fin;
+  fin << "cost " << fmt_num(out.result.start_cost) << " -> " << fmt_num(out.result.final_cost);
+  progress.finish(fin.str());
+  stage_tune_outputs(set, o, in, out);
+  set.commit();
+  print_outcome(o, in, out);
+  if (stop.stop_requested()) {
+    std::cerr << "auvdx tune: interrupted after " << out.result.evaluations
+              << " evaluations; the best point so far is written to " << o.out
+              << " (start again from it with --gains " << o.out << "/gains.yaml)\n";
+    return 1;
+  }
+  return 0;
+}
+
+namespace {
+
+const char* const kFooter =
+    "Cost (space file weights): rms_e_L·RMS‖e_L‖ + rms_e_A·RMS‖e_A‖ + effort·Σ MIAC_i/τ_i,max\n"
+    "+ saturation·Σ t_sat,i/T, mean or worst over the scenarios; a diverged run costs\n"
+    "P·(1 + (T − t_div)/T) more. Writes DIR/gains.yaml (loadable by simulate and reproduce),\n"
+    "DIR/history.csv, DIR/summary.json, DIR/report.html with figures (gnuplot), replacing the\n"
+    "previous files of DIR as one set (an interrupted or failed run leaves the previous set).\n"
+    "Methods: nlopt:ALG[+LOCAL] (any derivative-free NLopt algorithm, e.g. LN_BOBYQA,\n"
+    "LN_SBPLX, LN_NELDERMEAD, GN_CRS2_LM, GN_ISRES, GN_DIRECT_L, GN_MLSL_LDS+LN_BOBYQA),\n"
+    "ceres (Levenberg–Marquardt, exact Jacobians through ceres::Jet), heuristic (role-ranked\n"
+    "1-D log-grid search k → λ → Γ → β → φ → CG).\n\n"
+    "Examples:\n"
+    "  auvdx tune --scenario data/scenarios/qv-linear.yaml --space data/spaces/gains-qv.yaml \\\n"
+    "             --method nlopt:LN_BOBYQA --budget 200 --out out/tune-bobyqa\n"
+    "  auvdx tune --scenario data/scenarios/qv-complex-1.yaml \\\n"
+    "             --scenario data/scenarios/qv-complex-2.yaml --space data/spaces/gains-qv.yaml "
+    "\\\n"
+    "             --method ceres --budget 40 --out out/tune-ceres\n"
+    "  auvdx tune --scenario data/scenarios/remus-complex.yaml \\\n"
+    "             --space data/spaces/remus-gains.yaml --method heuristic --budget 300 \\\n"
+    "             --out out/remus\n"
+    "  auvdx tune --scenario data/scenarios/qv-linear.yaml --space data/spaces/gains-and-cg.yaml "
+    "\\\n"
+    "             --method nlopt:GN_MLSL_LDS+LN_BOBYQA --starts 4 --jobs 2 --seed 7 --out out/cg";
+
+}  // namespace
+
+void register_tune(CLI::App& app, CliContext& ctx) {
+  auto opt = std::make_shared<TuneCommandOptions>();
+  CLI::App* sub =
+      app.add_subcommand("tune", "Auto-tune the controller gains (and CG offset) for scenarios");
+  sub->footer(kFooter);
+  sub->add_option("--scenario", opt->scenarios, "Scenario file(s) (YAML); repeat for several")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--space", opt->space, "Search-space file (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--vehicle", opt->vehicle, "Vehicle file (default: each scenario's)")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--gains", opt->gains, "Start gains (default: each scenario's)")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--method", opt->method, "nlopt:ALG[+LOCAL] | ceres | heuristic")
+      ->capture_default_str();
+  sub->add_option("--budget", opt->budget, "Max cost evaluations (all starts)")
+      ->capture_default_str()
+      ->check(CLI::Range(1L, 100000000L));
+  sub->add_option("--wall", opt->wall_s, "Wall-time limit per start in s (0 = none)")
+      ->check(CLI::Range(0.0, 1e7));
+  sub->add_option("--starts", opt->starts,
+                  "Multi-start: number of starts (the first from --gains, the others random\n"
+                  "in the box)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  sub->add_option("--seed", opt->seed,
+                  "Seed (random starts, stochastic NLopt algorithms), an integer >= 0")
+      ->capture_default_str();
+  sub->add_option("--jobs", opt->jobs, "Threads (0 = all cores, 1 = serial)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 4096));
+  sub->add_option("--duration", opt->duration, "Override every scenario's duration in s")
+      ->check(CLI::Range(1e-3, 1e6));
+  sub->add_option("--max-memory-mb", opt->max_memory_mb,
+                  "Refuse a tuning whose runs need more memory (default: a quarter of RAM)");
+  sub->add_flag("--no-limits", opt->no_limits, "Do not apply the actuator limits");
+  sub->add_option("--out", opt->out, "Output directory")->required();
+  sub->callback([opt, &ctx] { ctx.exit_code = tune_command(*opt, ctx.stop); });
+}
+
+}  // namespace auvdx::studies
