@@ -28,6 +28,7 @@
 #include "auvdx/core/engine.hpp"
 #include "auvdx/core/gains.hpp"
 #include "auvdx/core/loader.hpp"
+#include "auvdx/core/text.hpp"
 
 namespace auvdx::tuning {
 struct SearchSpace;
@@ -35,10 +36,16 @@ struct SearchSpace;
 
 namespace auvdx::studies {
 
+/// Parses a finite number (the whole text, strtod syntax); nullopt for anything else,
+/// including "nan" and "inf".
+std::optional<double> parse_finite(const std::string& text);
+
 /// Parses a range "a:b:n" into n evenly spaced values a, a + (b−a)/(n−1), …, b (both ends
-/// exact), or a single value "a". n must be an integer ≥ 1; n = 1 needs a = b. `what` names
-/// the option in the InputError (e.g. "--xg").
-std::vector<double> parse_range(const std::string& spec, const std::string& what);
+/// exact), or a single value "a". n must be an integer ≥ 1; n = 1 needs a = b; a, b finite.
+/// Errors are InputError(flag, name, problem) with the spec and the allowed form in the
+/// problem (e.g. flag "--xg", name "x_g").
+std::vector<double> parse_range(const std::string& spec, const std::string& flag,
+                                const std::string& name);
 
 /// Resolves a sweep axis name through the core binding (binding.hpp); the CG is swept with
 /// --xg/--zg, so naming x_g, z_g (or their vehicle keys) in --param is refused.
@@ -66,14 +73,21 @@ Threshold parse_threshold(const std::string& arg);
 
 /// Grid geometry: sizes of each axis and point ↔ coordinates.
 std::vector<std::size_t> grid_dims(const std::vector<Axis>& axes);
+/// Number of points; SIZE_MAX when the product does not fit in std::size_t.
 std::size_t grid_size(const std::vector<std::size_t>& dims);
 std::vector<std::size_t> point_coords(const std::vector<std::size_t>& dims, std::size_t point);
 std::size_t point_index(const std::vector<std::size_t>& dims,
                         const std::vector<std::size_t>& coords);
 
 enum class RowStatus { kOk, kDiverged, kInfeasible };
-const char* to_string(RowStatus s);
-/// Parses "ok" | "diverged" | "infeasible"; throws InputError otherwise.
+inline constexpr EnumNames<RowStatus, 3> kRowStatusNames{
+    {{{RowStatus::kOk, "ok"},
+      {RowStatus::kDiverged, "diverged"},
+      {RowStatus::kInfeasible, "infeasible"}}}};
+inline const char* to_string(RowStatus s) {
+  return kRowStatusNames.name(s);
+}
+/// Parses "ok" | "diverged" | "infeasible"; InputError(file, "status", …) otherwise.
 RowStatus parse_row_status(const std::string& s, const std::string& file);
 
 /// The result of one (point, controller) run.
@@ -126,21 +140,31 @@ struct SweepConfig {
   std::optional<RetuneSettings> retune;
 };
 
+/// Largest grid (runs = points × controllers) a sweep runs without an explicit --max-runs.
+inline constexpr std::size_t kDefaultMaxRuns = 1000000;
+
 /// How to run (does not change the results).
 struct SweepRunOptions {
   std::string out_dir;
-  int jobs = 0;               ///< 0: all cores
+  std::size_t max_runs = kDefaultMaxRuns;  ///< a larger grid is refused (InputError, --max-runs)
+  int jobs = 0;                            ///< 0: all cores
   long max_points = -1;       ///< stop after this many newly computed rows (−1: no limit)
   bool show_progress = true;  ///< Progress on stderr (on a TTY)
   StopToken stop;             ///< a requested stop ends scheduling; finished rows are kept
   /// Called after each newly finished row (from a worker thread), e.g. by tests.
   std::function<void(std::size_t row)> on_row_done;
+  /// Receives one-line notices for the user (e.g. checkpoint records dropped); the CLI
+  /// prints them on stderr. Not set: no notice.
+  std::function<void(const std::string&)> notice;
 };
 
 struct SweepOutcome {
   bool complete = false;
   bool interrupted_by_signal = false;  ///< ended by the stop token
   std::size_t rows_total = 0, rows_resumed = 0, rows_computed = 0;
+  /// Checkpoint records dropped on resume (torn, malformed, failed checksum, duplicate); their
+  /// rows are computed again.
+  std::size_t rows_dropped = 0;
   double wall_s = 0;
 };
 
@@ -160,10 +184,12 @@ SweepInputs load_inputs(const SweepConfig& cfg);
 /// asked, and runs.
 RowResult run_row(const SweepConfig& cfg, const SweepInputs& in, std::size_t row);
 
-/// Runs (or resumes) a sweep into `opt.out_dir`: writes DIR/command.json (fingerprint),
-/// appends DIR/checkpoint.jsonl, and when every row is done writes DIR/sweep.csv,
-/// DIR/summary.json and DIR/envelope-<controller>.csv. Throws InputError when DIR holds a
-/// different sweep.
+/// Runs (or resumes) a sweep into `opt.out_dir`: locks DIR (a second process on it fails at
+/// once, naming the holder's pid), writes DIR/command.json (fingerprint of the resolved
+/// inputs), appends DIR/checkpoint.jsonl, and when every row is done writes DIR/sweep.csv,
+/// DIR/summary.json and DIR/envelope-<controller>.csv as one output set (output_set.hpp).
+/// Throws InputError when DIR holds a different sweep (naming what differs) or the grid has
+/// more than opt.max_runs runs.
 SweepOutcome run_sweep(const SweepConfig& cfg, const SweepRunOptions& opt);
 
 /// sweep.csv text for complete results (rows in grid order, numbers as %.17g).
@@ -172,7 +198,7 @@ std::string sweep_csv(const SweepConfig& cfg, const std::vector<RowResult>& rows
 /// Number formatted with round-trip precision (%.17g).
 std::string fmt_exact(double x);
 
-/// The canonical fingerprint of a config (command options and input file contents).
+/// The canonical fingerprint of a config: the resolved inputs (see sweep/checkpoint.hpp).
 std::string sweep_fingerprint_json(const SweepConfig& cfg);
 
 }  // namespace auvdx::studies

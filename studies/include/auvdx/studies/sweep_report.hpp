@@ -12,6 +12,29 @@
 
 namespace auvdx::studies {
 
+/// sweep.csv as text: the header and the rows of cells, each row as wide as the header.
+struct SweepCsv {
+  std::vector<std::string> columns;
+  std::vector<std::vector<std::string>> rows;
+  /// Position of a column by name; InputError(file, name, "missing column") if absent.
+  std::size_t column(const std::string& name, const std::string& file) const;
+};
+
+/// Parses sweep.csv text (`name` names it in errors): a header with unique column names
+/// including point, controller and status, then rows as wide as the header (fields may be
+/// "quoted", "" inside quotes is a quote), each with a point ≥ 0 and a known status. Throws
+/// InputError (name, key, problem) on anything else; never crashes or hangs on any input.
+SweepCsv parse_sweep_csv(const std::string& text, const std::string& name);
+
+/// The actuator limits the sweep's runs used, as summary.json records them.
+struct SweepLimits {
+  bool known = false;  ///< false: summary.json does not record them (older auvdx)
+  bool enforced = true;
+  double tau_u_N = 0, tau_q_N_m = 0, tau_r_N_m = 0;
+  std::string vehicle;
+  std::vector<std::string> swept;  ///< axes that sweep one of the limits
+};
+
 /// A finished sweep read back from DIR/summary.json and DIR/sweep.csv.
 struct SweepTable {
   std::string dir;
@@ -19,6 +42,7 @@ struct SweepTable {
   std::vector<std::vector<double>> axis_values;
   std::vector<std::string> controllers;  ///< "qv", "cl" in sweep order
   Threshold threshold;                   ///< the sweep's
+  SweepLimits limits;                    ///< the actuator limits its runs used
   std::vector<std::string> columns;      ///< sweep.csv header
   /// Per controller, per grid point: status and the row's cells (by column).
   std::vector<std::vector<RowStatus>> status;
@@ -31,7 +55,12 @@ struct SweepTable {
   double value(std::size_t controller, std::size_t point, std::size_t column) const;
 };
 
-/// Reads DIR; InputError when DIR holds no finished sweep (says to run or resume it).
+/// Parses summary.json text into the grid, threshold and limits of `t` (axes, units, values).
+void parse_sweep_summary(const std::string& text, const std::string& name, SweepTable& t);
+
+/// Reads DIR; InputError when DIR holds no finished sweep (says to run or resume it), or
+/// when sweep.csv does not match summary.json (columns by name, one row per point and
+/// controller, axis values of each row at its point).
 SweepTable read_sweep(const std::string& dir);
 
 struct ReportOptions {
@@ -40,11 +69,22 @@ struct ReportOptions {
   std::string out_html;             ///< default: DIR/report.html (figures beside it)
 };
 
+/// The actuator limits of the runs in one sentence, e.g. "Actuator limits (vehicle ROPOS):
+/// |τ_u| ≤ 1400 N, |τ_q| ≤ 1768 N·m, |τ_r| ≤ 350 N·m, enforced."
+std::string limits_sentence(const SweepLimits& l);
+
 /// One summary sentence per line, e.g. "QV meets RMS_e_L ≤ 1.5 on 78 % of the grid (…)".
 std::vector<std::string> summary_sentences(const SweepTable& t, const std::string& index,
                                            std::optional<double> threshold);
 
-/// Writes the report; returns the HTML path. Without gnuplot the page has no figures and a
+/// Refuses a report target that is not a new file or a report auvdx wrote: InputError(flag,
+/// "out", …) for a non-regular file (device, FIFO, directory, symbolic link) or an existing
+/// file that is not an auvdx coupling-sensitivity report (e.g. the sweep's own sweep.csv).
+void check_report_target(const std::string& path, const std::string& flag);
+
+/// Writes the report; returns the HTML path. The figures are rendered into a staging
+/// directory beside the page and moved into place, the page last (temp + rename), so a
+/// failure leaves the previous report whole. Without gnuplot the page has no figures and a
 /// note goes to stderr.
 std::string write_report(const SweepTable& t, const ReportOptions& opt);
 

@@ -1,7 +1,6 @@
 // `auvdx sweep`: a grid over the CG offset (x_g, z_g) and other parameters by name, one
 // closed-loop run per point and controller, in parallel, resumable; writes sweep.csv,
 // summary.json and the per-controller envelopes.
-#include <cmath>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -23,58 +22,62 @@ struct SweepCmdOptions {
   long retune_budget = 60;
   int jobs = 0;
   long max_points = -1;
+  long max_runs = static_cast<long>(kDefaultMaxRuns);
   bool no_limits = false;
 };
 
-ControllerKind parse_controller(const std::string& s) {
-  if (s == "qv") return ControllerKind::kQV;
-  if (s == "cl") return ControllerKind::kCL;
-  throw InputError("--controllers", s, "unknown controller; allowed: qv, cl");
+/// A closed-loop controller name (qv, cl); `flag` and `key` name the InputError.
+ControllerKind parse_closed_loop(const std::string& s, const std::string& flag,
+                                 const std::string& key) {
+  const ControllerKind k = kControllerNames.parse(s, flag, key);
+  if (k == ControllerKind::kOpenLoop)
+    throw InputError(flag, key, "'" + s + "' has no gains to sweep; allowed: qv, cl");
+  return k;
 }
 
-SweepConfig make_config(const SweepCmdOptions& o) {
-  SweepConfig cfg;
-  cfg.scenario_file = o.scenario;
-  cfg.no_limits = o.no_limits;
-  cfg.controllers.clear();
-  std::size_t start = 0;
-  while (start <= o.controllers.size()) {
-    const std::size_t comma = o.controllers.find(',', start);
-    const std::string name =
-        o.controllers.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    const ControllerKind k = parse_controller(name);
-    for (ControllerKind seen : cfg.controllers)
-      if (seen == k)
-        throw InputError("--controllers", o.controllers, "controller '" + name + "' given twice");
-    cfg.controllers.push_back(k);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
+std::vector<ControllerKind> parse_controllers(const std::string& list) {
+  std::vector<ControllerKind> out;
+  for (const std::string& name : split(list, ',')) {
+    const ControllerKind k = parse_closed_loop(name, "--controllers", "controllers");
+    if (std::find(out.begin(), out.end(), k) != out.end())
+      throw InputError("--controllers", "controllers",
+                       "'" + name + "' given twice in '" + list + "'; allowed: each once");
+    out.push_back(k);
   }
-  // --gains FILE (all controllers) or --gains qv=FILE --gains cl=FILE.
-  if (!o.gains.empty()) {
-    const bool all = o.gains.size() == 1 && o.gains[0].find('=') == std::string::npos;
-    if (all) {
-      cfg.gains_files = o.gains;
-    } else {
-      cfg.gains_files.assign(cfg.controllers.size(), "");
-      for (const std::string& g : o.gains) {
-        const std::size_t eq = g.find('=');
-        if (eq == std::string::npos)
-          throw InputError("--gains", g,
-                           "with several --gains give each as CONTROLLER=FILE (qv=…, cl=…)");
-        const ControllerKind k = parse_controller(g.substr(0, eq));
-        bool found = false;
-        for (std::size_t c = 0; c < cfg.controllers.size(); ++c) {
-          if (cfg.controllers[c] == k) {
-            cfg.gains_files[c] = g.substr(eq + 1);
-            found = true;
-          }
-        }
-        if (!found)
-          throw InputError("--gains", g, "controller not in --controllers " + o.controllers);
-      }
-    }
+  return out;
+}
+
+/// --gains FILE (every controller) or --gains qv=FILE --gains cl=FILE (each at most once).
+std::vector<std::string> parse_gains(const std::vector<std::string>& args,
+                                     const std::vector<ControllerKind>& ctrls,
+                                     const std::string& ctrl_list) {
+  if (args.empty()) return {};
+  if (args.size() == 1 && args[0].find('=') == std::string::npos) return args;
+  std::vector<std::string> files(ctrls.size());
+  std::vector<char> given(ctrls.size(), 0);
+  for (const std::string& g : args) {
+    const std::size_t eq = g.find('=');
+    if (eq == std::string::npos)
+      throw InputError("--gains", "gains",
+                       "'" + g +
+                           "': with several --gains give each as CONTROLLER=FILE "
+                           "(qv=…, cl=…)");
+    const std::string name = g.substr(0, eq);
+    const ControllerKind k = parse_closed_loop(name, "--gains", "controller");
+    const auto it = std::find(ctrls.begin(), ctrls.end(), k);
+    if (it == ctrls.end())
+      throw InputError("--gains", name, "controller not in --controllers " + ctrl_list);
+    const std::size_t c = static_cast<std::size_t>(it - ctrls.begin());
+    if (given[c])
+      throw InputError("--gains", name,
+                       "gains given twice for " + name + "; allowed: one --gains per controller");
+    given[c] = 1;
+    files[c] = g.substr(eq + 1);
   }
+  return files;
+}
+
+std::vector<Axis> make_axes(const SweepCmdOptions& o) {
   std::optional<double> xg0, zg0;
   if (o.xg.empty() || o.zg.empty()) {
     // A CG axis not given is the scenario's (or vehicle's) CG, a single value.
@@ -82,14 +85,26 @@ SweepConfig make_config(const SweepCmdOptions& o) {
     xg0 = s.vehicle().x_g_m();
     zg0 = s.vehicle().z_g_m();
   }
-  cfg.axes.push_back(make_cg_axis("x_g", o.xg.empty() ? fmt_exact(*xg0) : o.xg));
-  cfg.axes.push_back(make_cg_axis("z_g", o.zg.empty() ? fmt_exact(*zg0) : o.zg));
+  std::vector<Axis> axes;
+  axes.push_back(make_cg_axis("x_g", o.xg.empty() ? fmt_exact(*xg0) : o.xg));
+  axes.push_back(make_cg_axis("z_g", o.zg.empty() ? fmt_exact(*zg0) : o.zg));
   for (const std::string& p : o.params) {
     Axis a = parse_param_axis(p);
-    for (const Axis& b : cfg.axes)
-      if (b.param.name == a.param.name) throw InputError("--param", p, "parameter swept twice");
-    cfg.axes.push_back(std::move(a));
+    for (const Axis& b : axes)
+      if (b.param.name == a.param.name)
+        throw InputError("--param", a.param.name, "parameter swept twice; allowed: once");
+    axes.push_back(std::move(a));
   }
+  return axes;
+}
+
+SweepConfig make_config(const SweepCmdOptions& o) {
+  SweepConfig cfg;
+  cfg.scenario_file = o.scenario;
+  cfg.no_limits = o.no_limits;
+  cfg.controllers = parse_controllers(o.controllers);
+  cfg.gains_files = parse_gains(o.gains, cfg.controllers, o.controllers);
+  cfg.axes = make_axes(o);
   cfg.threshold = parse_threshold(o.threshold);
   if (!o.retune_space.empty()) {
     RetuneSettings rs;
@@ -107,7 +122,9 @@ int run_sweep_cmd(const SweepCmdOptions& o, const StopToken& stop) {
   ro.out_dir = o.out;
   ro.jobs = o.jobs;
   ro.max_points = o.max_points;
+  ro.max_runs = static_cast<std::size_t>(o.max_runs);
   ro.stop = stop;
+  ro.notice = [](const std::string& s) { std::cerr << s << "\n"; };
   const SweepOutcome r = run_sweep(cfg, ro);
   if (!r.complete) {
     std::cerr << "auvdx sweep: stopped "
@@ -124,23 +141,22 @@ int run_sweep_cmd(const SweepCmdOptions& o, const StopToken& stop) {
   return 0;
 }
 
-}  // namespace
-
-void register_sweep(CLI::App& app, CliContext& ctx) {
-  auto opt = std::make_shared<SweepCmdOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "sweep", "Map QV and CL performance over the CG offset (x_g, z_g) and other parameters");
+std::string sweep_footer() {
   std::string footer =
       "A range is a:b:n (n evenly spaced values, both ends included) or a single value.\n"
       "Each grid point is one closed-loop run per controller, run in parallel (TBB).\n"
       "Writes DIR/sweep.csv (one row per point and controller: parameters, status, every\n"
       "index incl. saturation times), DIR/summary.json (envelope fraction and boundary per\n"
-      "controller) and DIR/envelope-<controller>.csv. Points where M is not positive\n"
-      "definite (or the CG lies outside the hull) get status 'infeasible'.\n"
+      "controller, the actuator limits used) and DIR/envelope-<controller>.csv, together as\n"
+      "one set. Points where M is not positive definite (or the CG lies outside the hull)\n"
+      "get status 'infeasible'.\n"
       "Envelope: points with status ok and INDEX <= VALUE (--threshold); its boundary: the\n"
       "envelope points with a grid neighbour (one step along any axis) outside it.\n"
       "Resumable: finished runs are appended to DIR/checkpoint.jsonl; after Ctrl-C (or a\n"
-      "kill) run the same command again. A different command on the same DIR is refused.\n\n"
+      "kill) run the same command again. A sweep with other inputs (gains, vehicle,\n"
+      "scenario, axes, threshold, retune settings) on the same DIR is refused, naming what\n"
+      "differs; one process writes a DIR at a time. A grid above 1000000 runs needs\n"
+      "--max-runs.\n\n"
       "--param names: x_g/z_g are --xg/--zg; scenario: W, disturbance_scale, initial_x_m,\n"
       "initial_y_m, initial_z_m, initial_theta_rad, initial_psi_rad (offsets added to the\n"
       "scenario's initial pose), duration_s; vehicle fields by key or section.key, e.g.\n"
@@ -157,7 +173,26 @@ void register_sweep(CLI::App& app, CliContext& ctx) {
         "\n  auvdx sweep --scenario data/scenarios/qv-linear.yaml --xg -0.2:0.2:5 --zg 0:0.3:4 \\\n"
         "      --retune SPACE.yaml --retune-budget 60 --out out/envelope";
   }
-  sub->footer(footer);
+  return footer;
+}
+
+void add_retune_options(CLI::App* sub, SweepCmdOptions& o) {
+  sub->add_option("--retune", o.retune_space,
+                  "Search-space file: tune every point before scoring it (performance envelope)")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--retune-budget", o.retune_budget,
+                  "Cost evaluations per point and controller (default 60)")
+      ->check(CLI::Range(1L, 1000000L));
+  sub->add_option("--retune-method", o.retune_method, "Tuning method (default nlopt:LN_BOBYQA)");
+}
+
+}  // namespace
+
+void register_sweep(CLI::App& app, CliContext& ctx) {
+  auto opt = std::make_shared<SweepCmdOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "sweep", "Map QV and CL performance over the CG offset (x_g, z_g) and other parameters");
+  sub->footer(sweep_footer());
   sub->add_option("--scenario", opt->scenario, "Scenario file (YAML)")
       ->required()
       ->check(CLI::ExistingFile);
@@ -166,8 +201,8 @@ void register_sweep(CLI::App& app, CliContext& ctx) {
   sub->add_option("--param", opt->params, "NAME=a:b:n, another swept parameter (repeatable)");
   sub->add_option("--controllers", opt->controllers, "Comma-separated: qv,cl (default qv,cl)");
   sub->add_option("--gains", opt->gains,
-                  "Gains FILE for every controller, or CONTROLLER=FILE (repeatable); default: "
-                  "the scenario's gains");
+                  "Gains FILE for every controller, or CONTROLLER=FILE (once per controller); "
+                  "default: the scenario's gains");
   sub->add_option("--threshold", opt->threshold,
                   "Envelope criterion INDEX=VALUE (default RMS_e_L=1.5)");
   sub->add_option("--jobs", opt->jobs, "Threads (default: all cores)")->check(CLI::Range(0, 1024));
@@ -175,16 +210,10 @@ void register_sweep(CLI::App& app, CliContext& ctx) {
   sub->add_option("--max-points", opt->max_points,
                   "Stop after N newly computed runs (for testing interruption)")
       ->check(CLI::Range(0L, 1000000000L));
-  if (retune_available()) {
-    sub->add_option("--retune", opt->retune_space,
-                    "Search-space file: tune every point before scoring it (performance envelope)")
-        ->check(CLI::ExistingFile);
-    sub->add_option("--retune-budget", opt->retune_budget,
-                    "Cost evaluations per point and controller (default 60)")
-        ->check(CLI::Range(1L, 1000000L));
-    sub->add_option("--retune-method", opt->retune_method,
-                    "Tuning method (default nlopt:LN_BOBYQA)");
-  }
+  sub->add_option("--max-runs", opt->max_runs,
+                  "Largest grid (points x controllers) to accept (default 1000000)")
+      ->check(CLI::Range(1L, 1000000000000L));
+  if (retune_available()) add_retune_options(sub, *opt);
   sub->add_option("--out", opt->out, "Output directory")->required();
   sub->callback([opt, &ctx] { ctx.exit_code = run_sweep_cmd(*opt, ctx.stop); });
 }

@@ -1,34 +1,47 @@
 // `auvdx report DIR`: the coupling-sensitivity report of a finished sweep (heat maps over
 // (x_g, z_g) for QV, CL and QV − CL, envelope boundaries, line plots for 1-D sweeps, a computed
-// summary), as one HTML page with SVG/PNG figures from gnuplot.
+// summary stating the actuator limits used), as one HTML page with SVG/PNG figures.
 #include <iostream>
 #include <memory>
 #include <optional>
 
+#include "auvdx/core/errors.hpp"
 #include "auvdx/studies/commands.hpp"
 #include "auvdx/studies/sweep_report.hpp"
 
 namespace auvdx::studies {
 
 namespace {
+
 struct ReportCmdOptions {
-  std::string dir, index, out;
-  std::optional<double> threshold;
+  std::string dir, index, out, threshold;
 };
 
 void run_report(const ReportCmdOptions& o) {
+  std::optional<double> thr;
+  if (!o.threshold.empty()) {
+    thr = parse_finite(o.threshold);
+    if (!thr)
+      throw InputError("--threshold", o.index.empty() ? "threshold" : o.index,
+                       "value '" + o.threshold +
+                           "' is not a finite number; allowed: a finite "
+                           "number");
+  }
+  // Refuse a bad target before reading anything else.
+  if (!o.out.empty()) check_report_target(o.out, "--out");
   const SweepTable t = read_sweep(o.dir);
   ReportOptions ro;
   ro.index = o.index;
-  ro.threshold = o.threshold;
+  ro.threshold = thr;
   ro.out_html = o.out;
   const std::string index = o.index.empty() ? t.threshold.index : o.index;
-  std::optional<double> thr = o.threshold;
   if (!thr && index == t.threshold.index) thr = t.threshold.value;
+  std::cout << limits_sentence(t.limits) << "\n";
   for (const std::string& s : summary_sentences(t, index, thr)) std::cout << s << "\n";
   const std::string html = write_report(t, ro);
   std::cout << "wrote " << html << "\n";
 }
+
 }  // namespace
 
 void register_report(CLI::App& app, CliContext&) {
@@ -40,8 +53,10 @@ void register_report(CLI::App& app, CliContext&) {
       "writes DIR/report.html with heat maps of the index over the first two swept axes\n"
       "(x_g, z_g) for each controller and for QV − CL, diverged points as black crosses,\n"
       "infeasible CG points as grey squares and the envelope boundary as a line; a 1-D sweep\n"
-      "gets line plots. The summary sentences are also printed.\n"
-      "The envelope uses the sweep's --threshold unless --index/--threshold say otherwise.\n\n"
+      "gets line plots. The page states the actuator limits the runs used. The summary\n"
+      "sentences are also printed.\n"
+      "The envelope uses the sweep's --threshold unless --index/--threshold say otherwise.\n"
+      "--out must be a new file or a report auvdx wrote (never a device or another file).\n\n"
       "Examples:\n"
       "  auvdx report out/sweep-complex\n"
       "  auvdx report out/sweep-complex --index MIAC_tau_q\n"
@@ -53,7 +68,8 @@ void register_report(CLI::App& app, CliContext&) {
                   "Index to map (a sweep.csv column, e.g. RMS_e_L, MIAC_tau_q; default: the "
                   "sweep's threshold index)");
   sub->add_option("--threshold", opt->threshold,
-                  "Envelope threshold for --index (default: the sweep's, for its index)");
+                  "Envelope threshold for --index, a finite number (default: the sweep's, for "
+                  "its index)");
   sub->add_option("--out", opt->out, "HTML file (default DIR/report.html; figures beside it)");
   sub->callback([opt] { run_report(*opt); });
 }

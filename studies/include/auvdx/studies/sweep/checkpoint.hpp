@@ -1,0 +1,54 @@
+#pragma once
+/// \file sweep/checkpoint.hpp
+/// What makes a sweep resumable and safe to resume.
+///
+/// Fingerprint (DIR/command.json). The RESOLVED inputs of the sweep, not the flags that
+/// named them: per controller its kind, the value of every gain, the nominal-model settings
+/// and anti-windup; the vehicle (every parameter, CG, actuator limits and whether they are
+/// enforced); the scenario (trajectory, disturbance, initial state, duration, step,
+/// divergence bounds, open-loop table); every axis with its values; the threshold; the retune
+/// settings and the resolved search space. A resume whose fingerprint differs is refused,
+/// naming each differing entry (e.g. "controllers.cl.gains.k_x (was 0.2, now 0.3)").
+///
+/// Checkpoint record (one line of DIR/checkpoint.jsonl). A JSON object with the row, its
+/// result and "checksum": the FNV-1a 64-bit hash (16 hex digits) of the canonical JSON of
+/// the record without the checksum (nlohmann::json::dump(), keys sorted, no spaces). A
+/// record that is torn, malformed or fails its checksum is dropped and its row recomputed.
+#include <cstdint>
+#include <string>
+
+#include "auvdx/studies/sweep.hpp"
+
+namespace auvdx::studies {
+
+/// FNV-1a, 64 bit, of `text`.
+std::uint64_t fnv1a64(const std::string& text);
+
+/// One checkpoint record: the row and its result.
+struct CheckpointRecord {
+  std::size_t row = 0;
+  RowResult result;
+};
+
+/// The record as one line of checkpoint.jsonl (no newline), with its checksum.
+std::string format_checkpoint_record(std::size_t row, const RowResult& r);
+
+/// Parses one line of checkpoint.jsonl (without its newline). `n_indices` is the number of
+/// indices a run that is not infeasible carries (Indices::names().size()). Throws InputError
+/// ("checkpoint.jsonl", key, problem) on anything that is not a record this version wrote:
+/// not JSON, a missing or ill-typed field, a wrong number of indices, a checksum mismatch.
+/// Never crashes or hangs on any input.
+CheckpointRecord parse_checkpoint_record(const std::string& line, std::size_t n_indices);
+
+/// The rows a checkpoint file's text holds (only the valid records, first record per row);
+/// `dropped` counts the lines that were not valid records (torn, malformed, failed checksum,
+/// out of the grid, duplicates).
+struct CheckpointContents {
+  std::vector<CheckpointRecord> records;
+  std::string valid_text;  ///< the valid records, one per line
+  std::size_t dropped = 0;
+};
+CheckpointContents parse_checkpoint(const std::string& text, std::size_t n_rows,
+                                    std::size_t n_indices);
+
+}  // namespace auvdx::studies

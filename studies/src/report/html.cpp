@@ -1,0 +1,173 @@
+// The report page (built with the one page writer, HtmlPage) and how it is written: figures
+// rendered in a staging directory beside the page, moved into place, the page last.
+#include "auvdx/studies/html.hpp"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "auvdx/core/errors.hpp"
+#include "auvdx/studies/gnuplot.hpp"
+#include "auvdx/studies/output.hpp"
+#include "internal.hpp"
+
+namespace auvdx::studies {
+
+namespace fs = std::filesystem;
+using namespace report_detail;
+
+namespace {
+
+constexpr const char* kTitle = "auvdx coupling-sensitivity report";
+
+HtmlPage::Table grid_table(const SweepTable& t) {
+  HtmlPage::Table tab;
+  tab.header = {"parameter", "values"};
+  for (std::size_t k = 0; k < t.axis_names.size(); ++k) {
+    const auto& v = t.axis_values[k];
+    const std::string name =
+        t.axis_names[k] + (t.axis_units[k].empty() ? "" : " [" + t.axis_units[k] + "]");
+    tab.rows.push_back({name, v.size() == 1 ? fmt_num(v[0])
+                                            : std::to_string(v.size()) + " values from " +
+                                                  fmt_num(v.front()) + " to " + fmt_num(v.back())});
+  }
+  return tab;
+}
+
+/// Link prefix from the page's directory to the sweep's ("" when they are the same).
+std::string data_prefix(const SweepTable& t, const fs::path& html_dir) {
+  std::error_code ec;
+  const std::string rel = fs::relative(fs::path(t.dir), html_dir, ec).string();
+  return ec || rel.empty() || rel == "." ? "" : rel + "/";
+}
+
+std::string page(const SweepTable& t, const std::string& index, std::optional<double> thr,
+                 const std::vector<ReportFigure>& figs, bool plots, const fs::path& html_dir) {
+  HtmlPage pg(kTitle);
+  pg.heading(1, "Coupling-sensitivity report");
+  pg.paragraph_html(
+      "Sweep in <code>" + html_escape(t.dir) + "</code>, index <b>" + html_escape(index) + "</b>" +
+      (thr ? ", envelope: status ok and " + html_escape(index) + " ≤ " + html_escape(fmt_num(*thr))
+           : std::string()) +
+      ".");
+  pg.paragraph(limits_sentence(t.limits));
+  pg.heading(2, "Summary").list(summary_sentences(t, index, thr));
+  pg.heading(2, "Grid").table(grid_table(t));
+  if (thr) {
+    pg.paragraph(
+        "How to read the envelope: a grid point belongs to a controller's envelope "
+        "when its run ended normally (no divergence) and " +
+        index + " ≤ " + fmt_num(*thr) +
+        ". The boundary line separates envelope cells from neighbouring cells outside "
+        "it; the edge of the swept region is not a boundary. A CG offset inside the "
+        "envelope is one where that controller, with these gains and these actuator "
+        "limits, meets the requirement.");
+  }
+  pg.heading(2, "Figures");
+  if (!plots) pg.paragraph("No figures: gnuplot was not found on PATH (install gnuplot-nox).");
+  if (plots && figs.empty()) pg.paragraph("No figures (a single grid point, or none rendered).");
+  for (const ReportFigure& f : figs) {
+    pg.figure(f.stem + ".svg", f.caption);
+    pg.paragraph_html("<a href=\"" + html_escape(f.stem) + ".png\">" + html_escape(f.stem) +
+                      ".png</a>");
+  }
+  const std::string pre = html_escape(data_prefix(t, html_dir));
+  pg.paragraph_html("Data: <a href=\"" + pre + "sweep.csv\">sweep.csv</a>, <a href=\"" + pre +
+                    "summary.json\">summary.json</a>.");
+  return pg.str();
+}
+
+/// A staging directory beside the page, removed on every exit path.
+class Staging {
+ public:
+  explicit Staging(const fs::path& dir)
+      : path_(dir / (".report-staging-" + std::to_string(::getpid()))) {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+    fs::create_directories(path_, ec);
+    if (ec) throw InputError(dir.string(), "", "cannot be written: " + ec.message());
+  }
+  ~Staging() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  Staging(const Staging&) = delete;
+  Staging& operator=(const Staging&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+/// Moves the rendered figure files from staging into `dir`, refusing first (before moving
+/// anything) any target that exists and is not a regular file.
+void move_figures(const std::vector<ReportFigure>& figs, const fs::path& staging,
+                  const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const ReportFigure& f : figs)
+    for (const char* ext : {".svg", ".png"}) names.push_back(f.stem + ext);
+  for (const std::string& n : names) {
+    std::error_code ec;
+    const fs::file_status st = fs::symlink_status(dir / n, ec);
+    if (fs::exists(st) && !fs::is_regular_file(st))
+      throw InputError((dir / n).string(), "",
+                       "exists and is not a regular file; allowed: a "
+                       "figure file auvdx wrote");
+  }
+  for (const std::string& n : names) fs::rename(staging / n, dir / n);
+}
+
+}  // namespace
+
+void check_report_target(const std::string& path, const std::string& flag) {
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(path, ec);
+  if (!fs::exists(st)) return;
+  if (!fs::is_regular_file(st)) {
+    throw InputError(flag, "out",
+                     "'" + path +
+                         "' is not a regular file (a device, FIFO, directory or "
+                         "symbolic link); allowed: a new file or a report auvdx wrote");
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::string head(65536, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  const std::string title = std::string("<title>") + kTitle + "</title>";
+  if (head.rfind("<!DOCTYPE html>", 0) != 0 || head.find(title) == std::string::npos) {
+    throw InputError(flag, "out",
+                     "'" + path +
+                         "' exists and is not a coupling-sensitivity report auvdx "
+                         "wrote; allowed: a new file or such a report (choose another --out)");
+  }
+}
+
+std::string write_report(const SweepTable& t, const ReportOptions& opt) {
+  const std::string index = opt.index.empty() ? t.threshold.index : opt.index;
+  t.column(index);
+  std::optional<double> thr = opt.threshold;
+  if (!thr && index == t.threshold.index) thr = t.threshold.value;
+  const std::string html_path = opt.out_html.empty() ? t.dir + "/report.html" : opt.out_html;
+  check_report_target(html_path, opt.out_html.empty() ? "DIR" : "--out");
+  const fs::path html_dir =
+      fs::path(html_path).has_parent_path() ? fs::path(html_path).parent_path() : fs::path(".");
+  ensure_output_dir(html_dir.string());
+  const Staging staging(fs::absolute(html_dir));
+  std::vector<ReportFigure> figs;
+  std::string notes;
+  const bool plots = gnuplot_available();
+  if (plots) {
+    figs = render_figures(t, index, thr, staging.path().string(), &notes);
+    if (!notes.empty()) std::cerr << "auvdx report: " << notes << "\n";
+  } else {
+    std::cerr << "auvdx report: gnuplot not found on PATH (install gnuplot-nox); writing the "
+                 "report without figures\n";
+  }
+  move_figures(figs, staging.path(), fs::absolute(html_dir));
+  write_file_atomic(html_path, page(t, index, thr, figs, plots, html_dir));
+  return html_path;
+}
+
+}  // namespace auvdx::studies

@@ -1,0 +1,35 @@
+#pragma once
+// Functions shared by the report's source files (not part of the public API).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "auvdx/studies/sweep_report.hpp"
+
+namespace auvdx::studies::report_detail {
+
+/// Envelope of controller c for column `col` ≤ thr (the sweep's definition, sweep.hpp).
+Envelope envelope_of(const SweepTable& t, std::size_t c, std::size_t col, double thr);
+
+/// "QV" for "qv".
+std::string upper(const std::string& s);
+
+/// "78 %".
+std::string pct(double fraction);
+
+/// The limits in a few words for figure titles: "limits enforced" / "no limits".
+std::string limits_label(const SweepLimits& l);
+
+/// A figure of the report: its file stem (stem.svg, stem.png) and caption.
+struct ReportFigure {
+  std::string stem, caption;
+};
+
+/// Writes the figures' data into `workdir` and renders them there with one gnuplot process
+/// (line plots for a 1-D sweep, heat maps otherwise). Returns the figures rendered; notes
+/// (gnuplot errors, slices not drawn) are appended to `notes`.
+std::vector<ReportFigure> render_figures(const SweepTable& t, const std::string& index,
+                                         std::optional<double> thr, const std::string& workdir,
+                                         std::string* notes);
+
+}  // namespace auvdx::studies::report_detail

@@ -1,0 +1,231 @@
+// Reading a finished sweep back: sweep.csv by column name, summary.json, and the check that
+// both describe the same grid.
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "auvdx/core/errors.hpp"
+#include "auvdx/core/metrics.hpp"
+#include "auvdx/studies/sweep_report.hpp"
+
+namespace auvdx::studies {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::vector<std::string> parse_csv_line(const std::string& line) {
+  std::vector<std::string> f;
+  std::string cur;
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char ch = line[i];
+    if (quoted) {
+      if (ch == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        cur += '"';
+        ++i;
+      } else if (ch == '"') {
+        quoted = false;
+      } else {
+        cur += ch;
+      }
+    } else if (ch == '"') {
+      quoted = true;
+    } else if (ch == ',') {
+      f.push_back(std::move(cur));
+      cur.clear();
+    } else {
+      cur += ch;
+    }
+  }
+  f.push_back(std::move(cur));
+  return f;
+}
+
+/// A non-negative decimal integer of at most 18 digits; nullopt otherwise.
+std::optional<std::size_t> parse_index(const std::string& s) {
+  if (s.empty() || s.size() > 18) return std::nullopt;
+  std::size_t v = 0;
+  for (char c : s) {
+    if (c < '0' || c > '9') return std::nullopt;
+    v = v * 10 + static_cast<std::size_t>(c - '0');
+  }
+  return v;
+}
+
+std::string read_regular(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))
+    throw InputError(path, "", "is not a regular file; allowed: the file 'auvdx sweep' wrote");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "cannot be read");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string line_key(std::size_t lineno) {
+  return "line " + std::to_string(lineno);
+}
+
+}  // namespace
+
+std::size_t SweepCsv::column(const std::string& name, const std::string& file) const {
+  const auto it = std::find(columns.begin(), columns.end(), name);
+  if (it == columns.end()) throw InputError(file, name, "missing column");
+  return static_cast<std::size_t>(it - columns.begin());
+}
+
+SweepCsv parse_sweep_csv(const std::string& text, const std::string& name) {
+  SweepCsv csv;
+  std::size_t start = 0, lineno = 0;
+  while (start < text.size()) {
+    std::size_t nl = text.find('\n', start);
+    if (nl == std::string::npos) nl = text.size();
+    std::string line = text.substr(start, nl - start);
+    start = nl + 1;
+    ++lineno;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::vector<std::string> f = parse_csv_line(line);
+    if (lineno == 1) {
+      csv.columns = std::move(f);
+      continue;
+    }
+    if (f.size() != csv.columns.size()) {
+      throw InputError(name, line_key(lineno),
+                       "has " + std::to_string(f.size()) + " fields; allowed: " +
+                           std::to_string(csv.columns.size()) + " (one per header column)");
+    }
+    csv.rows.push_back(std::move(f));
+  }
+  if (csv.columns.empty()) throw InputError(name, "header", "empty file; allowed: a sweep.csv");
+  const std::set<std::string> unique(csv.columns.begin(), csv.columns.end());
+  if (unique.size() != csv.columns.size())
+    throw InputError(name, "header", "a column name appears twice; allowed: unique names");
+  const std::size_t c_point = csv.column("point", name), c_status = csv.column("status", name);
+  csv.column("controller", name);
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+    if (!parse_index(csv.rows[r][c_point]))
+      throw InputError(name, line_key(r + 2), "point is not an integer ≥ 0");
+    parse_row_status(csv.rows[r][c_status], name);
+  }
+  return csv;
+}
+
+void parse_sweep_summary(const std::string& text, const std::string& name, SweepTable& t) {
+  try {
+    const json sum = json::parse(text);
+    if (sum.at("format").get<std::string>() != "auvdx-sweep-1") throw std::runtime_error("format");
+    for (const auto& a : sum.at("axes")) {
+      t.axis_names.push_back(a.at("name").get<std::string>());
+      t.axis_units.push_back(a.at("unit").get<std::string>());
+      t.axis_values.push_back(a.at("values").get<std::vector<double>>());
+      if (t.axis_values.back().empty()) throw std::runtime_error("an axis without values");
+    }
+    if (t.axis_names.empty()) throw std::runtime_error("no axes");
+    t.threshold.index = sum.at("threshold").at("index").get<std::string>();
+    t.threshold.value = sum.at("threshold").at("value").get<double>();
+    if (sum.contains("actuator_limits")) {
+      const json& l = sum.at("actuator_limits");
+      t.limits.known = true;
+      t.limits.enforced = l.at("enforced").get<bool>();
+      t.limits.tau_u_N = l.at("tau_u_N").get<double>();
+      t.limits.tau_q_N_m = l.at("tau_q_N_m").get<double>();
+      t.limits.tau_r_N_m = l.at("tau_r_N_m").get<double>();
+      t.limits.vehicle = l.at("vehicle").get<std::string>();
+      t.limits.swept = l.at("swept").get<std::vector<std::string>>();
+    }
+  } catch (const std::exception& e) {
+    throw InputError(name, "", std::string("not a sweep summary (") + e.what() + ")");
+  }
+}
+
+namespace {
+
+/// Places the rows of `csv` on the grid of `t` (controllers in order of appearance), checking
+/// one row per point and controller and each row's axis values against the summary.
+void place_rows(SweepTable& t, SweepCsv&& csv, const std::string& path) {
+  const std::size_t c_point = csv.column("point", path), c_ctrl = csv.column("controller", path);
+  const std::size_t c_status = csv.column("status", path);
+  std::vector<std::size_t> c_axis;
+  for (const std::string& a : t.axis_names) c_axis.push_back(csv.column(a, path));
+  std::map<std::string, std::size_t> ctrl_pos;
+  for (const auto& f : csv.rows)
+    if (ctrl_pos.emplace(f[c_ctrl], ctrl_pos.size()).second) t.controllers.push_back(f[c_ctrl]);
+  const std::size_t np = grid_size(t.dims()), nc = t.controllers.size();
+  if (nc == 0 || csv.rows.size() / nc != np || csv.rows.size() % nc != 0)
+    throw InputError(path, "rows",
+                     std::to_string(csv.rows.size()) + " rows; allowed: one per " +
+                         "point of summary.json and controller");
+  t.status.assign(nc, std::vector<RowStatus>(np, RowStatus::kInfeasible));
+  t.cells.assign(nc, std::vector<std::vector<std::string>>(np));
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+    std::vector<std::string>& f = csv.rows[r];
+    const std::size_t p = static_cast<std::size_t>(std::strtoull(f[c_point].c_str(), nullptr, 10));
+    const std::size_t c = ctrl_pos.at(f[c_ctrl]);
+    if (p >= np || !t.cells[c][p].empty())
+      throw InputError(path, "line " + std::to_string(r + 2), "point outside the grid or repeated");
+    const std::vector<std::size_t> co = point_coords(t.dims(), p);
+    for (std::size_t k = 0; k < c_axis.size(); ++k) {
+      if (std::strtod(f[c_axis[k]].c_str(), nullptr) != t.axis_values[k][co[k]])
+        throw InputError(path, t.axis_names[k],
+                         "line " + std::to_string(r + 2) + ": value does not match summary.json");
+    }
+    t.status[c][p] = parse_row_status(f[c_status], path);
+    t.cells[c][p] = std::move(f);
+  }
+  t.columns = std::move(csv.columns);
+}
+
+}  // namespace
+
+std::vector<std::size_t> SweepTable::dims() const {
+  std::vector<std::size_t> d;
+  for (const auto& v : axis_values) d.push_back(v.size());
+  return d;
+}
+
+std::size_t SweepTable::column(const std::string& name) const {
+  const auto it = std::find(columns.begin(), columns.end(), name);
+  if (it == columns.end() || name == "point" || name == "controller" || name == "status" ||
+      name == "reason") {
+    throw InputError("--index", name,
+                     "not a column of " + dir + "/sweep.csv; allowed: " + join(Indices::names()));
+  }
+  return static_cast<std::size_t>(it - columns.begin());
+}
+
+double SweepTable::value(std::size_t c, std::size_t p, std::size_t col) const {
+  const std::string& s = cells[c][p][col];
+  if (s.empty()) return NAN;
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size() ? v : NAN;
+}
+
+SweepTable read_sweep(const std::string& dir) {
+  SweepTable t;
+  t.dir = dir;
+  const std::string sum_path = dir + "/summary.json", csv_path = dir + "/sweep.csv";
+  std::error_code ec;
+  if (!fs::exists(sum_path, ec) || !fs::exists(csv_path, ec)) {
+    const bool started = fs::exists(dir + "/checkpoint.jsonl", ec);
+    throw InputError(dir, "sweep.csv",
+                     started ? "the sweep in this directory is not finished; run the same "
+                               "'auvdx sweep' command again to resume it"
+                             : "no sweep results here (expected summary.json and sweep.csv "
+                               "written by 'auvdx sweep --out DIR')");
+  }
+  parse_sweep_summary(read_regular(sum_path), sum_path, t);
+  place_rows(t, parse_sweep_csv(read_regular(csv_path), csv_path), csv_path);
+  return t;
+}
+
+}  // namespace auvdx::studies

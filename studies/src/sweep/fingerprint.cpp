@@ -1,0 +1,213 @@
+// The fingerprint of a sweep's resolved inputs (DIR/command.json) and the message naming
+// what differs when a resume finds another sweep in DIR.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "auvdx/core/errors.hpp"
+#include "auvdx/studies/output.hpp"
+#include "internal.hpp"
+
+#if __has_include("auvdx/tuning/space.hpp")
+#include "auvdx/tuning/space.hpp"
+#define AUVDX_FP_HAS_TUNING 1
+#else
+#define AUVDX_FP_HAS_TUNING 0
+#endif
+
+namespace auvdx::studies {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kFormat = "auvdx-sweep-2";
+
+json vec_json(const Vec5d& v) {
+  return json::array({v[0], v[1], v[2], v[3], v[4]});
+}
+
+json signal_json(const Signal& s) {
+  json sin = json::array();
+  for (const Sinusoid& x : s.sinusoids)
+    sin.push_back(
+        {{"amplitude", x.amplitude}, {"omega_rad_s", x.omega_rad_s}, {"phase_rad", x.phase_rad}});
+  return {{"polynomial", s.polynomial}, {"sinusoids", sin}};
+}
+
+json scenario_json(const Scenario& sc) {
+  json traj = json::array(), dist = json::array(), table = json::array();
+  for (const Signal& s : sc.trajectory.axis) traj.push_back(signal_json(s));
+  for (const Signal& s : sc.disturbance.channel) dist.push_back(signal_json(s));
+  for (const OpenLoopInput::Row& r : sc.open_loop.table)
+    table.push_back({r.t_s, r.tau_u_N, r.tau_q_N_m, r.tau_r_N_m});
+  const DivergenceBounds& d = sc.divergence;
+  return {{"duration_s", sc.duration_s},
+          {"time_step_s", sc.time_step_s},
+          {"initial_pose", vec_json(sc.initial_pose)},
+          {"initial_velocity", vec_json(sc.initial_velocity)},
+          {"trajectory", {{"kind", sc.trajectory.kind}, {"axes", traj}}},
+          {"disturbance",
+           {{"kind", sc.disturbance.kind}, {"scale", sc.disturbance.scale}, {"channels", dist}}},
+          {"divergence",
+           {{"max_position_error_m", d.max_position_error_m},
+            {"max_speed_m_s", d.max_speed_m_s},
+            {"max_rate_rad_s", d.max_rate_rad_s},
+            {"max_pitch_rad", d.max_pitch_rad}}},
+          {"open_loop", table}};
+}
+
+json vehicle_json(const Vehicle& v) {
+  json fields = json::object();
+  for (const ParamInfo& f : vehicle_param_table()) fields[field_key(f)] = v.params().*f.member;
+  return {{"name", v.name()}, {"limits_enforced", v.limits_enforced()}, {"parameters", fields}};
+}
+
+json controller_json(const ControllerConfig& c) {
+  json gains = json::object();
+  Gains<double> g = c.gains.gains;
+  for (std::size_t i = 0; i < kGainInfo.size(); ++i)
+    gains[kGainInfo[i].name] = gain_ref(g, static_cast<int>(i));
+  const NominalSettings& n = c.nominal;
+  return {{"gains", gains},
+          {"nominal_model",
+           {{"error_W", n.error_W},
+            {"rule", kNominalRuleNames.name(n.rule)},
+            {"sign", n.sign},
+            {"seed", n.seed},
+            {"bound_W", n.bound_W ? json(*n.bound_W) : json(nullptr)}}},
+          {"anti_windup", c.anti_windup}};
+}
+
+json retune_json(const RetuneSettings& rs, const SweepInputs& in) {
+  json j = {{"budget", rs.budget}, {"method", rs.method}, {"seed", rs.seed}};
+#if AUVDX_FP_HAS_TUNING
+  if (in.space) {
+    json free = json::array();
+    for (const tuning::ParamSpec& p : in.space->free)
+      free.push_back({{"name", p.name}, {"lo", p.lo}, {"hi", p.hi}, {"log", p.log}});
+    const tuning::CostWeights& w = in.space->weights;
+    j["space"] = {{"free", free},
+                  {"weights",
+                   {{"rms_e_L", w.rms_e_L},
+                    {"rms_e_A", w.rms_e_A},
+                    {"effort", w.effort},
+                    {"saturation", w.saturation},
+                    {"divergence_penalty", w.divergence_penalty}}},
+                  {"aggregate", tuning::kAggregateNames.name(in.space->aggregate)}};
+  }
+#else
+  (void)in;
+#endif
+  return j;
+}
+
+std::string short_dump(const json& j) {
+  std::string s = sweep_detail::safe_dump(j);
+  return s.size() > 60 ? s.substr(0, 57) + "..." : s;
+}
+
+void collect_differences(const json& a, const json& b, const std::string& path,
+                         std::vector<std::string>& out) {
+  if (a == b) return;
+  const std::string here = path.empty() ? "format" : path;
+  if (a.is_object() && b.is_object()) {
+    for (const auto& [k, v] : b.items()) {
+      const std::string p = path.empty() ? k : path + "." + k;
+      if (!a.contains(k))
+        out.push_back(p + " (absent in DIR, now " + short_dump(v) + ")");
+      else
+        collect_differences(a[k], v, p, out);
+    }
+    for (const auto& [k, v] : a.items())
+      if (!b.contains(k)) out.push_back((path.empty() ? k : path + "." + k) + " (no longer given)");
+    return;
+  }
+  if (a.is_array() && b.is_array() && a.size() == b.size()) {
+    for (std::size_t i = 0; i < a.size(); ++i)
+      collect_differences(a[i], b[i], path + "[" + std::to_string(i) + "]", out);
+    return;
+  }
+  if (a.is_array() && b.is_array()) {
+    out.push_back(here + " (" + std::to_string(a.size()) + " values, now " +
+                  std::to_string(b.size()) + ")");
+    return;
+  }
+  out.push_back(here + " (was " + short_dump(a) + ", now " + short_dump(b) + ")");
+}
+
+json read_fingerprint(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) > (64u << 20))
+    throw InputError(path, "", "is not a sweep fingerprint; use another --out DIR");
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  try {
+    return json::parse(ss.str());
+  } catch (const json::exception&) {
+    throw InputError(path, "", "is not a sweep fingerprint; use another --out DIR");
+  }
+}
+
+}  // namespace
+
+namespace sweep_detail {
+
+json fingerprint(const SweepConfig& cfg, const SweepInputs& in) {
+  AUVDX_ASSERT(in.base.size() == cfg.controllers.size(), "one base run per controller");
+  json j;
+  j["format"] = kFormat;
+  j["scenario"] = scenario_json(in.base.front().scenario());
+  j["vehicle"] = vehicle_json(in.base.front().vehicle());
+  json ctrls = json::object(), order = json::array();
+  for (std::size_t c = 0; c < cfg.controllers.size(); ++c) {
+    ctrls[to_string(cfg.controllers[c])] = controller_json(in.base[c].controller());
+    order.push_back(to_string(cfg.controllers[c]));
+  }
+  j["controllers"] = ctrls;
+  j["controller_order"] = order;
+  json axes = json::array();
+  for (const Axis& a : cfg.axes) axes.push_back({{"name", a.param.name}, {"values", a.values}});
+  j["axes"] = axes;
+  j["threshold"] = {{"index", cfg.threshold.index}, {"value", cfg.threshold.value}};
+  j["retune"] = cfg.retune ? retune_json(*cfg.retune, in) : json(nullptr);
+  return j;
+}
+
+std::string describe_difference(const json& old_fp, const json& new_fp) {
+  std::vector<std::string> diffs;
+  collect_differences(old_fp, new_fp, "", diffs);
+  if (diffs.empty()) return "nothing";
+  const std::size_t shown = std::min<std::size_t>(diffs.size(), 6);
+  std::vector<std::string> head(diffs.begin(), diffs.begin() + static_cast<long>(shown));
+  std::string s = join(head, "; ");
+  if (shown < diffs.size()) s += "; and " + std::to_string(diffs.size() - shown) + " more";
+  return s;
+}
+
+void check_or_write_fingerprint(const std::string& dir, const json& fp) {
+  const std::string cmd_path = dir + "/command.json", ck_path = dir + "/checkpoint.jsonl";
+  std::error_code ec;
+  if (fs::exists(cmd_path, ec)) {
+    // Compare as written (names with invalid UTF-8 are stored replaced).
+    const json now = json::parse(safe_dump(fp));
+    const json old = read_fingerprint(cmd_path);
+    if (old == now) return;
+    throw InputError(
+        dir, "command.json",
+        "this directory holds a different sweep; differs in: " + describe_difference(old, now) +
+            ". Use another --out DIR, or delete DIR to start over");
+  }
+  fs::remove(ck_path, ec);
+  write_file_atomic(cmd_path, safe_dump(fp, 2) + "\n");
+}
+
+}  // namespace sweep_detail
+
+std::string sweep_fingerprint_json(const SweepConfig& cfg) {
+  return sweep_detail::safe_dump(sweep_detail::fingerprint(cfg, load_inputs(cfg)), 2);
+}
+
+}  // namespace auvdx::studies

@@ -1,0 +1,47 @@
+#pragma once
+// Functions shared by the sweep's source files (not part of the public API).
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "auvdx/studies/output_set.hpp"
+#include "auvdx/studies/sweep.hpp"
+#include "auvdx/studies/sweep/checkpoint.hpp"
+
+namespace auvdx::studies::sweep_detail {
+
+/// Position of the threshold's index in Indices::names(); InputError(--threshold) if unknown.
+std::size_t threshold_index_pos(const Threshold& t);
+
+/// The per-controller envelopes of complete results (rows in grid order).
+std::vector<Envelope> sweep_envelopes(const SweepConfig& cfg, const std::vector<RowResult>& rows,
+                                      std::size_t index_pos);
+
+/// The fingerprint of the resolved inputs (sweep/checkpoint.hpp).
+nlohmann::json fingerprint(const SweepConfig& cfg, const SweepInputs& in);
+
+/// "a.b (was X, now Y); …" for the entries that differ (at most a few, then "and N more").
+std::string describe_difference(const nlohmann::json& old_fp, const nlohmann::json& new_fp);
+
+/// Refuses DIR when its command.json is another sweep's; writes command.json (and clears a
+/// stale checkpoint) when there is none.
+void check_or_write_fingerprint(const std::string& dir, const nlohmann::json& fp);
+
+/// Reads DIR/checkpoint.jsonl (if any) and rewrites it with the valid records only.
+CheckpointContents load_checkpoint(const std::string& path, std::size_t n_rows);
+
+/// summary.json of complete results.
+nlohmann::json sweep_summary(const SweepConfig& cfg, const SweepInputs& in,
+                             const std::vector<RowResult>& rows, const std::vector<Envelope>& env);
+
+/// envelope-<controller>.csv of one envelope.
+std::string envelope_csv(const SweepConfig& cfg, const Envelope& e);
+
+/// Stages sweep.csv, summary.json and envelope-*.csv into `set` (the caller commits).
+void stage_sweep_outputs(OutputSet& set, const SweepConfig& cfg, const SweepInputs& in,
+                         const std::vector<RowResult>& rows);
+
+/// The JSON text of a value, invalid UTF-8 replaced (never throws on a name or path).
+std::string safe_dump(const nlohmann::json& j, int indent = -1);
+
+}  // namespace auvdx::studies::sweep_detail

@@ -1,0 +1,171 @@
+// The final outputs of a complete sweep: sweep.csv, summary.json and envelope-<controller>.csv.
+#include "auvdx/core/metrics.hpp"
+#include "auvdx/studies/output.hpp"
+#include "internal.hpp"
+
+namespace auvdx::studies {
+
+using nlohmann::json;
+
+namespace {
+
+std::string csv_quote(const std::string& s) {
+  std::string out = "\"";
+  for (char ch : s) {
+    if (ch == '"') out += '"';
+    out += ch == '\n' || ch == '\r' ? ' ' : ch;
+  }
+  return out + "\"";
+}
+
+std::string csv_header(const SweepConfig& cfg) {
+  std::string out = "point";
+  for (const Axis& a : cfg.axes) (out += ',') += a.param.name;
+  out += ",controller,status,diverged_at_s";
+  for (const std::string& n : Indices::names()) (out += ',') += n;
+  if (cfg.retune) {
+    out += ",tune_start_cost,tune_final_cost,tune_evaluations,tune_termination";
+    for (const auto& g : kGainInfo) out += std::string(",gain_") + g.name;
+  }
+  return out + ",reason\n";
+}
+
+/// ",start,final,evaluations,termination,gain…" of a retuned row.
+void append_tuning(std::string& out, const RowResult& r) {
+  out += ",";
+  if (r.tuned) {
+    out += fmt_exact(r.tune_start_cost);
+    (out += ',') += fmt_exact(r.tune_final_cost);
+    (out += ',') += std::to_string(r.tune_evaluations);
+    (out += ',') += csv_quote(r.tune_termination);
+  } else {
+    out += ",,";
+  }
+  for (std::size_t i = 0; i < kGainInfo.size(); ++i) {
+    out += ",";
+    if (i < r.tuned_gains.size()) out += fmt_exact(r.tuned_gains[i]);
+  }
+}
+
+/// "p,v_0,…,v_{K−1}" of grid point p.
+std::string point_prefix(const SweepConfig& cfg, const std::vector<std::size_t>& dims,
+                         std::size_t p) {
+  const std::vector<std::size_t> c = point_coords(dims, p);
+  std::string out = std::to_string(p);
+  for (std::size_t k = 0; k < cfg.axes.size(); ++k)
+    (out += ',') += fmt_exact(cfg.axes[k].values[c[k]]);
+  return out;
+}
+
+json status_counts(const SweepConfig& cfg, const std::vector<RowResult>& rows, std::size_t c) {
+  const std::size_t nc = cfg.controllers.size();
+  long n[3] = {0, 0, 0};
+  for (std::size_t row = c; row < rows.size(); row += nc) ++n[static_cast<int>(rows[row].status)];
+  return {{"ok", n[0]}, {"diverged", n[1]}, {"infeasible", n[2]}};
+}
+
+/// The actuator limits the runs used: the vehicle's values, whether they were enforced, and
+/// the axes that sweep one of them.
+json limits_json(const SweepConfig& cfg, const SweepInputs& in) {
+  const Vehicle& v = in.base.front().vehicle();
+  const std::array<double, 3> lim = v.actuator_limits();
+  json swept = json::array();
+  for (const Axis& a : cfg.axes) {
+    if (a.param.kind == ParamKind::kVehicleField && a.param.field != nullptr &&
+        a.param.field->role == ParamRole::kLimit)
+      swept.push_back(a.param.name);
+  }
+  return {{"vehicle", v.name()}, {"enforced", v.limits_enforced()},
+          {"tau_u_N", lim[0]},   {"tau_q_N_m", lim[1]},
+          {"tau_r_N_m", lim[2]}, {"swept", swept}};
+}
+
+}  // namespace
+
+std::string sweep_csv(const SweepConfig& cfg, const std::vector<RowResult>& rows) {
+  const std::vector<std::size_t> dims = grid_dims(cfg.axes);
+  const std::size_t nc = cfg.controllers.size();
+  const std::size_t n_indices = Indices::names().size();
+  std::string out = csv_header(cfg);
+  for (std::size_t row = 0; row < rows.size(); ++row) {
+    const RowResult& r = rows[row];
+    out += point_prefix(cfg, dims, row / nc);
+    (((out += ',') += to_string(cfg.controllers[row % nc])) += ',') += to_string(r.status);
+    out += ',';
+    if (r.status == RowStatus::kDiverged) out += fmt_exact(r.diverged_at_s);
+    for (std::size_t i = 0; i < n_indices; ++i) {
+      out += ",";
+      if (i < r.indices.size()) out += fmt_exact(r.indices[i]);
+    }
+    if (cfg.retune) append_tuning(out, r);
+    ((out += ',') += csv_quote(r.reason)) += '\n';
+  }
+  return out;
+}
+
+namespace sweep_detail {
+
+json sweep_summary(const SweepConfig& cfg, const SweepInputs& in,
+                   const std::vector<RowResult>& rows, const std::vector<Envelope>& env) {
+  const std::size_t np = grid_size(grid_dims(cfg.axes));
+  json j;
+  j["format"] = "auvdx-sweep-1";
+  j["scenario"] = cfg.scenario_file;
+  j["no_limits"] = cfg.no_limits;
+  j["actuator_limits"] = limits_json(cfg, in);
+  j["retune"] = cfg.retune ? json{{"space", cfg.retune->space_file},
+                                  {"budget", cfg.retune->budget},
+                                  {"method", cfg.retune->method},
+                                  {"seed", cfg.retune->seed}}
+                           : json(nullptr);
+  json axes = json::array();
+  for (const Axis& a : cfg.axes)
+    axes.push_back(
+        {{"name", a.param.name}, {"range", a.spec}, {"unit", a.param.unit}, {"values", a.values}});
+  j["axes"] = axes;
+  j["points"] = np;
+  j["threshold"] = {{"index", cfg.threshold.index}, {"value", cfg.threshold.value}};
+  j["envelope_definition"] =
+      "points with status ok and " + cfg.threshold.index + " <= " + fmt_exact(cfg.threshold.value) +
+      "; boundary: envelope points with a grid neighbour (one step along any axis) outside it";
+  json per = json::object();
+  for (std::size_t c = 0; c < cfg.controllers.size(); ++c) {
+    json boundary = json::array();
+    for (std::size_t p = 0; p < np; ++p)
+      if (env[c].boundary[p]) boundary.push_back(p);
+    json s = status_counts(cfg, rows, c);
+    s["envelope_points"] = env[c].count;
+    s["envelope_fraction"] = env[c].fraction;
+    s["boundary_points"] = boundary;
+    per[to_string(cfg.controllers[c])] = s;
+  }
+  j["controllers"] = per;
+  return j;
+}
+
+std::string envelope_csv(const SweepConfig& cfg, const Envelope& e) {
+  const std::vector<std::size_t> dims = grid_dims(cfg.axes);
+  std::string out = "point";
+  for (const Axis& a : cfg.axes) (out += ',') += a.param.name;
+  out += ",in_envelope,boundary\n";
+  for (std::size_t p = 0; p < e.inside.size(); ++p) {
+    out += point_prefix(cfg, dims, p);
+    out += e.inside[p] ? ",1" : ",0";
+    out += e.boundary[p] ? ",1\n" : ",0\n";
+  }
+  return out;
+}
+
+void stage_sweep_outputs(OutputSet& set, const SweepConfig& cfg, const SweepInputs& in,
+                         const std::vector<RowResult>& rows) {
+  const std::vector<Envelope> env = sweep_envelopes(cfg, rows, threshold_index_pos(cfg.threshold));
+  set.write("sweep.csv", sweep_csv(cfg, rows));
+  for (std::size_t c = 0; c < cfg.controllers.size(); ++c)
+    set.write(std::string("envelope-") + to_string(cfg.controllers[c]) + ".csv",
+              envelope_csv(cfg, env[c]));
+  set.write("summary.json", safe_dump(sweep_summary(cfg, in, rows, env), 2) + "\n");
+}
+
+}  // namespace sweep_detail
+
+}  // namespace auvdx::studies
