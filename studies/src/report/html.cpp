@@ -2,8 +2,12 @@
 // rendered in a staging directory beside the page, moved into place, the page last.
 #include "auvdx/studies/html.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -79,12 +83,27 @@ std::string page(const SweepTable& t, const std::string& index, std::optional<do
   return pg.str();
 }
 
+constexpr const char* kStagingPrefix = ".report-staging-";
+
+/// Removes staging directories of report processes that no longer run (killed mid-write).
+void remove_stale_staging(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind(kStagingPrefix, 0) != 0) continue;
+    const long pid = std::strtol(n.c_str() + std::strlen(kStagingPrefix), nullptr, 10);
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)
+      fs::remove_all(e.path(), ec);
+  }
+}
+
 /// A staging directory beside the page, removed on every exit path.
 class Staging {
  public:
   explicit Staging(const fs::path& dir)
-      : path_(dir / (".report-staging-" + std::to_string(::getpid()))) {
+      : path_(dir / (kStagingPrefix + std::to_string(::getpid()))) {
     std::error_code ec;
+    remove_stale_staging(dir);
     fs::remove_all(path_, ec);
     fs::create_directories(path_, ec);
     if (ec) throw InputError(dir.string(), "", "cannot be written: " + ec.message());
