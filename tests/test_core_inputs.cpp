@@ -118,7 +118,7 @@ TEST_F(GainsFile, GoodFileLoadsEq26) {
 TEST_F(GainsFile, Errors) {
   bad(replace(good, "k_x_per_s: 0.2\n", ""), {"k_x_per_s", {"missing"}});
   bad(replace(good, "beta2_rad_per_N_m: 0.2", "beta2_rad_per_N_m: 0"),
-      {"beta2_rad_per_N_m", {"(0,"}});
+      {"beta2_rad_per_N_m", {"allowed: [1e-06,"}});
   bad(replace(good, "Gamma1_N: 0.1", "Gamma1_N: -1"), {"Gamma1_N", {"allowed: [0,"}});
   bad(replace(good, "k_x_per_s: 0.2", "k_x_per_s: 0.2\nk_y_per_s: 1"),
       {"k_y_per_s", {"unknown key"}});

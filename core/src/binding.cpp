@@ -80,9 +80,9 @@ Parameter resolve_parameter(const std::string& name, const std::string& source) 
     const GainInfo& g = kGainInfo[gi];
     p.kind = ParamKind::kGain;
     p.index = gi;
-    p.lo = 0.0;
+    p.lo = g.min;
     p.hi = kGainMax;
-    p.lo_exclusive = !g.zero_allowed;
+    p.lo_exclusive = !g.zero_allowed && g.min == 0.0;
     p.unit = g.unit;
     p.meaning = std::string_view("gain ");
     p.meaning += g.name;

@@ -62,8 +62,9 @@ GainSet read_gains(Reader& r) {
   for (std::size_t i = 0; i < kGainInfo.size(); ++i) {
     const GainInfo& info = kGainInfo[i];
     double& dst = gain_ref(g.gains, static_cast<int>(i));
-    dst = info.zero_allowed ? r.number(info.file_key, 0.0, kGainMax, info.def)
-                            : r.positive(info.file_key, kGainMax, info.def);
+    dst = info.zero_allowed || info.min > 0
+              ? r.number(info.file_key, info.min, kGainMax, info.def)
+              : r.positive(info.file_key, kGainMax, info.def);
   }
   r.finish();
   return g;
@@ -223,6 +224,8 @@ ScenarioFile read_scenario(Reader& r, const std::string& base_dir) {
     sc.divergence.max_speed_m_s = d->positive("max_speed_m_s", 1e4, 20.0);
     sc.divergence.max_rate_rad_s = d->positive("max_rate_rad_s", 1e3, 10.0);
     sc.divergence.max_pitch_rad = d->positive("max_pitch_rad", 1.5, 1.4);
+    sc.divergence.max_command_ratio =
+        d->number("max_command_ratio", 1.0, 1e12, DivergenceBounds{}.max_command_ratio);
     d->finish();
   }
   if (auto o = r.child("open_loop", true)) {
