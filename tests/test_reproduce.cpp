@@ -10,12 +10,20 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
 #include "auvdx/core/errors.hpp"
+#include "auvdx/core/loader.hpp"
+#include "auvdx/studies/common/checks.hpp"
 #include "auvdx/studies/gnuplot.hpp"
+#include "auvdx/studies/html.hpp"
+#include "auvdx/studies/output.hpp"
+#include "auvdx/studies/output_set.hpp"
 #include "auvdx/studies/reproduce.hpp"
+#include "auvdx/studies/simulate/memory.hpp"
 
 namespace {
 
@@ -167,33 +175,63 @@ std::vector<std::string> html_refs(const std::string& html) {
   return refs;
 }
 
-TEST(Reproduce, HtmlReferencesOnlyFiguresThatExist) {
+TEST(Reproduce, HtmlReferencesEveryRenderedFigureByNameAndOnlyThose) {
+  ASSERT_TRUE(gnuplot_available()) << "gnuplot is required (CI installs gnuplot-nox)";
   const fs::path out = fresh_dir("html");
   Reproduction r = all_cases();
   write_reproduction(r, out.string(), true, 0);
   const std::string html = read_all(out / "report.html");
   const auto refs = html_refs(html);
+  const std::set<std::string> ref_set(refs.begin(), refs.end());
   for (const std::string& ref : refs) EXPECT_TRUE(fs::exists(out / ref)) << ref;
-  if (gnuplot_available()) {
-    // Nine figures per case, each an <img> PNG linking to its SVG.
-    EXPECT_EQ(refs.size(), 2 * 9 * r.cases.size());
-    EXPECT_TRUE(r.figures_note.empty()) << r.figures_note;
-  } else {
-    EXPECT_TRUE(refs.empty());
+  EXPECT_TRUE(r.figures_note.empty()) << r.figures_note;
+  // Each figure of each case, by its key, is rendered (SVG and PNG) and shown.
+  for (const CaseResult& c : r.cases) {
+    for (const std::string& k : run_figure_keys()) {
+      const std::string stem = "figures/" + c.id + "/" + c.id + "_" + k;
+      EXPECT_TRUE(ref_set.count(stem + ".png")) << stem;
+      EXPECT_TRUE(fs::exists(out / (stem + ".svg"))) << stem;
+    }
   }
+  // The output set lists exactly the files in the directory (no scratch .dat or scripts).
+  const std::vector<std::string> listed = manifest_files(out.string());
+  std::set<std::string> on_disk;
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    const std::string rel = fs::relative(e.path(), out).string();
+    if (e.is_regular_file() && rel != "manifest.json" && rel != ".auvdx.lock") on_disk.insert(rel);
+  }
+  EXPECT_EQ(std::set<std::string>(listed.begin(), listed.end()), on_disk);
   // A figure that was not rendered is not referenced: drop one and re-render the HTML.
-  if (!r.figures.empty()) {
-    const std::string id = r.figures.begin()->first;
-    const FigureFile gone = r.figures.begin()->second.front();
-    r.figures.begin()->second.erase(r.figures.begin()->second.begin());
-    const std::string html2 = report_html(r, "figures");
-    EXPECT_EQ(html2.find(gone.stem + ".png"), std::string::npos);
-    EXPECT_EQ(html_refs(html2).size(), refs.size() - 2);
-  }
+  const std::string id = r.figures.begin()->first;
+  const FigureFile gone = r.figures.begin()->second.front();
+  r.figures.begin()->second.erase(r.figures.begin()->second.begin());
+  const std::string html2 = report_html(r, "figures");
+  EXPECT_EQ(html2.find(gone.stem + ".png"), std::string::npos);
+  EXPECT_EQ(html_refs(html2).size(), refs.size() - 1);
   // Verdicts are in the page.
   for (const CaseVerdict& v : r.verdicts)
     EXPECT_NE(html.find(html_escape(v.text)), std::string::npos);
   fs::remove_all(out);
+}
+
+TEST(Reproduce, ReportAndMarkdownStateTheLimitsOfTheRunsNotTheRoposDefaults) {
+  ReproduceOptions o;
+  o.data_dir = AUVDX_DATA_DIR;
+  o.show_progress = false;
+  o.keep_series = false;
+  o.case_ids = {"qv-linear"};
+  o.reading.limits = std::array<double, 3>{1500.0, 1800.0, 400.0};
+  const Reproduction r = run_reproduction(o);
+  ASSERT_EQ(r.cases.size(), 1u);
+  EXPECT_EQ(r.cases[0].limits, (std::array<double, 3>{1500.0, 1800.0, 400.0}));
+  const std::string html = report_html(r, "figures");
+  const std::string md = table2_markdown(r);
+  for (const std::string* text : {&html, &md}) {
+    EXPECT_NE(text->find("|τ_u| ≤ 1500 N, |τ_q| ≤ 1800 N·m, |τ_r| ≤ 400 N·m"), std::string::npos)
+        << *text;
+    EXPECT_EQ(text->find("≤ 1400"), std::string::npos);
+    EXPECT_EQ(text->find("≤ 1768"), std::string::npos);
+  }
 }
 
 TEST(Reproduce, SameNumbersForOneAndTwoThreads) {
@@ -468,7 +506,7 @@ TEST(ReproduceCli, WithoutGnuplotWritesTablesAndHtmlAndSaysSoOnStderr) {
 }
 
 TEST(ReproduceCli, RelativeOutputDirectoryGetsFiguresAndReadmeAssets) {
-  if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not installed";
+  ASSERT_TRUE(gnuplot_available()) << "gnuplot is required (CI installs gnuplot-nox)";
   const fs::path work = fresh_dir("relative");
   fs::create_directories(work);
   const fs::path err = work / "stderr.txt";
@@ -506,6 +544,187 @@ TEST(ReproduceCli, BadCaseIdExitsWithCode2AndWritesNothing) {
   ASSERT_TRUE(WIFEXITED(st));
   EXPECT_EQ(WEXITSTATUS(st), 2);
   EXPECT_FALSE(fs::exists(out));
+}
+
+// --- Output sets -------------------------------------------------------------------------
+
+/// A gnuplot stand-in that kills the auvdx process rendering with it (kill -9 of that one
+/// process, found among its own ancestors by pid), as an interruption during the figures.
+fs::path killing_gnuplot(const fs::path& dir) {
+  fs::create_directories(dir);
+  const fs::path script = dir / "gnuplot";
+  std::ofstream(script)
+      << "#!/bin/sh\n"
+         "p=$PPID\n"
+         "while [ \"$p\" -gt 1 ]; do\n"
+         "  if [ \"$(cat /proc/$p/comm)\" = auvdx ]; then kill -9 \"$p\"; exit 1; fi\n"
+         "  p=$(awk '{print $4}' /proc/$p/stat)\n"
+         "done\n"
+         "exit 1\n";
+  fs::permissions(script, fs::perms::owner_all);
+  return dir;
+}
+
+/// The files of an output directory and their contents, without the lock (it holds a pid)
+/// and without the staging area an interrupted run leaves for the next one to clear.
+std::map<std::string, std::string> files_of(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    const std::string rel = fs::relative(e.path(), dir).string();
+    if (rel == ".auvdx.lock" || rel.rfind(".staging-", 0) == 0) continue;
+    if (e.is_regular_file()) out[rel] = read_all(e.path());
+  }
+  return out;
+}
+
+TEST(ReproduceCli, KilledWhileRenderingFiguresLeavesTheCompleteOldSet) {
+  const fs::path work = fresh_dir("killed");
+  const fs::path out = work / "out";
+  const std::string bin = std::string(AUVDX_BIN) + " reproduce --data " + AUVDX_DATA_DIR;
+  // The old set: one case, no figures.
+  ASSERT_EQ(std::system((bin + " --cases qv-linear --no-figures --out " + out.string() +
+                         " > /dev/null 2>&1")
+                            .c_str()),
+            0);
+  const auto old_files = files_of(out);
+  ASSERT_TRUE(old_files.count("table2.csv") && old_files.count("report.html"));
+  // Another case with figures; the process is killed while gnuplot runs.
+  const fs::path fake = killing_gnuplot(work / "bin");
+  const std::string cmd = "PATH=" + fake.string() + ":$PATH " + bin + " --cases cl-linear --out " +
+                          out.string() + " > /dev/null 2>&1";
+  const int st = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFSIGNALED(st) || (WIFEXITED(st) && WEXITSTATUS(st) != 0)) << st;
+  // Every file of the old set is there, unchanged, and nothing of the new one.
+  const std::map<std::string, std::string> now = files_of(out);
+  EXPECT_EQ(now, old_files);
+  // The next run clears the staging left behind and writes its complete set.
+  ASSERT_EQ(std::system((bin + " --cases cl-linear --no-figures --out " + out.string() +
+                         " > /dev/null 2>&1")
+                            .c_str()),
+            0);
+  for (const auto& e : fs::directory_iterator(out)) {
+    EXPECT_NE(e.path().filename().string().rfind(".staging-", 0), 0u) << e.path();
+  }
+  EXPECT_NE(read_all(out / "table2.csv").find("cl-linear"), std::string::npos);
+  EXPECT_EQ(read_all(out / "table2.csv").find("qv-linear"), std::string::npos);
+  fs::remove_all(work);
+}
+
+// --- The paper table on hostile input --------------------------------------------------------
+
+TEST(ReproducePaperTable, HostileInputOnlyEverThrowsInputErrorNamingTheFile) {
+  const std::string ok = table_yaml(full_values());
+  const std::vector<std::string> hostile{
+      "",
+      "[1, 2]",
+      "source: x\ncases: 5\n",
+      "source: x\ncases: []\n",
+      "source: x\ncases: [7]\n",
+      "[a, b]: 1\ncases: []\n",
+      "source: {a: 1}\ncases: []\n",
+      ok + "source: twice\n",
+      "source: test\ncases:\n  - id: a\n    id: b\n",
+      "source: test\ncases:\n  - {id: [x], scenario: s.yaml, values: {}}\n",
+      "source: test\ncases:\n  - {id: 'a/b', scenario: s.yaml, values: {" + full_values() + "}}\n",
+      "source: test\ncases:\n  - {id: '..', scenario: s.yaml, values: {" + full_values() + "}}\n",
+      "source: \"\xff\xfe\"\ncases: []\n",
+      "source: test\ncases:\n  - {id: a, label: \"\xc3\x28\", scenario: s.yaml, values: {" +
+          full_values() + "}}\n",
+      "source: test\ncases:\n  - {id: a, scenario: s.yaml, values: {" + full_values() +
+          ", [k]: 1}}\n",
+      "source: test\ncases:\n  - {id: a, scenario: s.yaml, values: {" + full_values("mean_K") +
+          ", mean_K: .nan}}\n",
+      std::string(200, '[') + std::string(200, ']'),
+      "a: &x [*x]\n",
+      "\t\x01\x02: :\n",
+  };
+  for (const std::string& text : hostile) {
+    try {
+      parse_paper_table(text, "hostile.yaml");
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const auvdx::InputError& e) {
+      EXPECT_EQ(e.file(), "hostile.yaml") << e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "not an InputError: " << e.what() << " for: " << text;
+    }
+  }
+  EXPECT_NO_THROW(parse_paper_table(ok, "ok.yaml"));
+  EXPECT_EQ(parse_paper_table(ok, "ok.yaml").cases[0].scenario_file, "s.yaml");
+}
+
+// --- Shared input checks -------------------------------------------------------------------
+
+TEST(StudiesChecks, Utf8ValidationRefusesMalformedSequencesWithSourceAndKey) {
+  EXPECT_TRUE(valid_utf8("plain ASCII"));
+  EXPECT_TRUE(valid_utf8("θ_e, ‖e_L‖, 𝜏"));
+  for (const std::string bad : {"\xff", "caf\xe9", "\xc0\xaf", "\xe0\x80\xaf", "\xed\xa0\x80",
+                                "\xf4\x90\x80\x80", "\xe2\x82", "\x80"}) {
+    EXPECT_FALSE(valid_utf8(bad)) << bad;
+  }
+  try {
+    require_utf8("s.yaml", "name", std::string("QV \xe9t\xe9"));
+    FAIL() << "accepted Latin-1";
+  } catch (const auvdx::InputError& e) {
+    EXPECT_EQ(e.file(), "s.yaml");
+    EXPECT_EQ(e.key(), "name");
+    EXPECT_NE(e.problem().find("0xE9"), std::string::npos) << e.problem();
+    EXPECT_NE(e.problem().find("offset 3"), std::string::npos) << e.problem();
+  }
+}
+
+TEST(StudiesChecks, JsonWithNonUtf8TextIsAnInputErrorNamingTheKeyNeverAJsonException) {
+  nlohmann::json j;
+  j["ok"] = "fine";
+  j["cases"] = nlohmann::json::array({nlohmann::json{{"scenario", std::string("a\xffz")}}});
+  try {
+    json_text(j, "summary.json");
+    FAIL() << "no error";
+  } catch (const auvdx::InputError& e) {
+    EXPECT_EQ(e.file(), "summary.json");
+    EXPECT_EQ(e.key(), "cases[0].scenario");
+  }
+  j["cases"][0]["scenario"] = "a.yaml";
+  EXPECT_EQ(json_text(j, "summary.json"), j.dump(2) + "\n");
+}
+
+TEST(StudiesChecks, SeedsAreNonNegativeIntegersNeverWrapped) {
+  EXPECT_EQ(parse_seed("--seed", "seed", "0"), 0u);
+  EXPECT_EQ(parse_seed("--seed", "seed", "18446744073709551615"), UINT64_MAX);
+  for (const std::string bad : {"-5", "+5", "1.5", "", "1e3", "18446744073709551616", "0x10"}) {
+    try {
+      parse_seed("--seed", "seed", bad);
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const auvdx::InputError& e) {
+      EXPECT_EQ(e.file(), "--seed");
+      EXPECT_EQ(e.key(), "seed");
+      EXPECT_NE(e.problem().find("allowed"), std::string::npos);
+    }
+  }
+}
+
+TEST(StudiesChecks, MemoryEstimateCountsEverySampleAndTheDefaultIsAQuarterOfRam) {
+  auvdx::ScenarioFile sf =
+      auvdx::load_scenario(std::string(AUVDX_DATA_DIR) + "/scenarios/qv-linear.yaml");
+  sf.scenario.duration_s = 1e6;
+  const auvdx::RunSpec run = auvdx::make_run(sf);
+  const MemoryEstimate e = estimate_run_memory(run, true);
+  EXPECT_EQ(e.samples, 20000001);  // 1e6 s / 0.05 s + 1
+  EXPECT_EQ(e.timeseries_bytes, 20000001u * sizeof(auvdx::Sample<double>));
+  EXPECT_GE(e.timeseries_bytes, 20000001u * 42u * 8u);  // at least the 42 CSV columns
+  EXPECT_EQ(e.metrics_bytes, 20000001u * 48u);
+  EXPECT_EQ(estimate_run_memory(run, false).timeseries_bytes, 0u);
+  ASSERT_GT(physical_memory_bytes(), 0u);
+  EXPECT_EQ(default_memory_limit_bytes(), physical_memory_bytes() / 4);
+  EXPECT_EQ(memory_limit_bytes(64.0, "--max-memory-mb"), 64u << 20);
+  try {
+    check_memory(e.total(), e.samples, 64u << 20, "--max-memory-mb");
+    FAIL() << "accepted 8 GB under a 64 MiB limit";
+  } catch (const auvdx::InputError& err) {
+    EXPECT_EQ(err.file(), "--max-memory-mb");
+    EXPECT_NE(err.problem().find("20000001 samples"), std::string::npos) << err.problem();
+    EXPECT_NE(err.problem().find("--duration"), std::string::npos) << err.problem();
+  }
+  EXPECT_THROW(memory_limit_bytes(std::nan(""), "--max-memory-mb"), auvdx::InputError);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // a poor start, determinism across thread counts and concurrent calls, bad space files.
 #include <gtest/gtest.h>
 #include <tbb/parallel_for.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cmath>
@@ -9,9 +10,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/loader.hpp"
+#include "auvdx/core/text.hpp"
 #include "auvdx/studies/commands.hpp"
 #include "auvdx/tuning/space.hpp"
 #include "auvdx/tuning/tuner.hpp"
@@ -131,25 +135,32 @@ weights: {rms_e_L: 1, rms_e_A: 0, effort: 0, saturation: 0}
   EXPECT_DOUBLE_EQ(c.cost, c.indices.rms_e_L);
 }
 
-TEST(TuningCost, DivergedRunCostsMoreTheEarlierItDiverged) {
-  // A tight position-error bound makes the poor start diverge; the earlier bound trips
-  // earlier and must cost more; both costs are finite.
-  auto at = [](double bound) {
+TEST(TuningCost, DivergedRunCostsItsIndicesPlusThePenaltyForTheTimeLeft) {
+  // J = w_L·RMS‖e_L‖ + w_A·RMS‖e_A‖ + w_u·Σ MIAC_i/τ_i,max + w_s·Σ t_sat,i/T
+  //     + P·(1 + (T − t_div)/T), recomputed here from the case's own indices.
+  const SearchSpace sp = small_space();
+  const CostWeights& w = sp.weights;
+  int diverged = 0;
+  for (double bound : {0.5, 4.8, 5.4, 1e3}) {
     RunSpec s = setup_for("qv-linear.yaml", 60);
     make_poor(s);
     Scenario sc = s.scenario();
     sc.divergence.max_position_error_m = bound;
     s = s.with_scenario(sc);
-    const SearchSpace sp = small_space();
-    return case_costs({s}, sp, start_point({s}, sp)).front();
-  };
-  const CaseCost early = at(4.8), late = at(5.4);
-  ASSERT_TRUE(early.diverged);
-  ASSERT_TRUE(late.diverged);
-  ASSERT_LT(early.diverged_at_s, late.diverged_at_s);
-  EXPECT_TRUE(std::isfinite(early.cost));
-  EXPECT_GT(early.cost, late.cost);
-  EXPECT_GT(late.cost, 100.0);  // the penalty P = 100 at least
+    const CaseCost c = case_costs({s}, sp, start_point({s}, sp)).front();
+    const double T = s.scenario().duration_s;
+    const auto lim = s.vehicle().actuator_limits();
+    double j = w.rms_e_L * c.indices.rms_e_L + w.rms_e_A * c.indices.rms_e_A;
+    for (int i = 0; i < 3; ++i) {
+      j += w.effort * c.indices.miac[i] / lim[i] + w.saturation * c.indices.saturated_s[i] / T;
+    }
+    if (c.diverged) {
+      ++diverged;
+      j += w.divergence_penalty * (1.0 + (T - c.diverged_at_s) / T);
+    }
+    EXPECT_NEAR(c.cost, j, 1e-12 * j) << "bound " << bound;
+  }
+  EXPECT_GE(diverged, 1);  // the 0.5-m bound trips on the initial 4.5-m offset
 }
 
 struct MethodCase {
@@ -312,6 +323,57 @@ TEST(TuningSpaceFile, BadFilesFailWithClearMessages) {
                      "free[1].name", "once");
 }
 
+// A SearchSpace is built only by make_space/load_space/parse_space, and its free parameters
+// and their binding cannot be changed apart.
+static_assert(std::is_const_v<decltype(SearchSpace::free)>);
+static_assert(std::is_const_v<decltype(SearchSpace::binding)>);
+static_assert(!std::is_default_constructible_v<SearchSpace>);
+static_assert(!std::is_copy_assignable_v<SearchSpace>);
+
+TEST(TuningSpaceFile, BoundsOutsideWhatAParameterAcceptsAreRefused) {
+  // Absurd log bounds would evaluate k_x = inf (old behaviour); the gain accepts (0, 1e7].
+  expect_space_error("free: [{name: k_x, lo: 1e-300, hi: 1e300, scale: log}]", "free[0].hi",
+                     "(0, 1e+07]");
+  expect_space_error("free: [{name: Gamma1, lo: -1, hi: 1}]", "free[0].lo", "[0, 1e+07]");
+  expect_space_error("free: [{name: k_x, lo: 0, hi: 1}]", "free[0].lo", "(0, 1e+07]");
+  // A positive lo whose ratio hi/lo overflows cannot be searched in ln p.
+  expect_space_error("free: [{name: k_x, lo: 5e-324, hi: 1, scale: log}]", "free[0].lo",
+                     "finite hi/lo");
+  // The same rule from code.
+  try {
+    make_space({{"beta2", 0.1, 2e7, true}}, "code-space");
+    FAIL() << "accepted beta2 up to 2e7";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "code-space");
+    EXPECT_EQ(e.key(), "free[0].hi");
+  }
+}
+
+TEST(TuningSpaceFile, EveryPointOfASpaceIsAValueItsParameterAccepts) {
+  // from_unit stays inside [lo, hi] for every u, and every such value passes the binding's
+  // own range check (the one simulate's loaders apply), also at the extreme bounds.
+  const SearchSpace extreme = parse_space(
+      "free: [{name: k_x, lo: 1e-300, hi: 1e7, scale: log}, "
+      "{name: Gamma3, lo: 0, hi: 1e6}, {name: phi_u, lo: 1e-3, hi: 1e6, scale: log}]",
+      "extreme.yaml");
+  for (const std::string f :
+       {"gains-qv.yaml", "gains-qv-robust.yaml", "gains-and-cg.yaml", "remus-gains.yaml"}) {
+    const SearchSpace sp = load_space(kData + "/spaces/" + f);
+    for (const SearchSpace* s : {&sp, &extreme}) {
+      for (std::size_t i = 0; i < s->free.size(); ++i) {
+        const ParamSpec& p = s->free[i];
+        for (double u = 0.0; u <= 1.0; u += 1.0 / 64) {
+          const double x = from_unit(p, u);
+          ASSERT_TRUE(x >= p.lo && x <= p.hi) << p.name << " u = " << u << " x = " << x;
+          EXPECT_NO_THROW(s->binding.check_value(i, x, "test")) << p.name << " x = " << x;
+        }
+        EXPECT_EQ(from_unit(p, 0.0), p.lo) << p.name;
+        EXPECT_EQ(from_unit(p, 1.0), p.hi) << p.name;
+      }
+    }
+  }
+}
+
 TEST(TuningSpaceFile, BundledSpacesLoad) {
   const SearchSpace a = load_space(kData + "/spaces/gains-qv.yaml");
   EXPECT_EQ(a.free.size(), 12u);
@@ -362,7 +424,9 @@ void run_cli(std::vector<std::string> args) {
 }
 
 TEST(TuningCli, WritesLoadableGainsHistoryAndSummary) {
-  const std::string out = (std::filesystem::temp_directory_path() / "auvdx-test-tune").string();
+  const std::string out =
+      (std::filesystem::temp_directory_path() / ("auvdx-test-tune-" + std::to_string(::getpid())))
+          .string();
   std::filesystem::remove_all(out);
   run_cli({"--scenario", kData + "/scenarios/qv-linear.yaml", "--scenario",
            kData + "/scenarios/cl-linear.yaml", "--space", kData + "/spaces/gains-qv.yaml",
@@ -393,13 +457,50 @@ TEST(TuningCli, WritesLoadableGainsHistoryAndSummary) {
 }
 
 TEST(TuningCli, UnknownAlgorithmIsAnInputErrorBeforeAnyOutput) {
-  const std::string out = (std::filesystem::temp_directory_path() / "auvdx-test-tune-bad").string();
+  const std::string out = (std::filesystem::temp_directory_path() /
+                           ("auvdx-test-tune-bad-" + std::to_string(::getpid())))
+                              .string();
   std::filesystem::remove_all(out);
   EXPECT_THROW(run_cli({"--scenario", kData + "/scenarios/qv-linear.yaml", "--space",
                         kData + "/spaces/gains-qv.yaml", "--method", "nlopt:GN_CRS3", "--duration",
                         "5", "--out", out}),
                InputError);
   EXPECT_FALSE(std::filesystem::exists(out));
+  std::filesystem::remove_all(out);
+}
+
+TEST(TuningCli, NonFiniteNumbersAndNegativeSeedsAreRefusedNamingTheFlagBeforeAnyOutput) {
+  const std::string out = (std::filesystem::temp_directory_path() /
+                           ("auvdx-test-tune-flags-" + std::to_string(::getpid())))
+                              .string();
+  std::filesystem::remove_all(out);
+  const std::vector<std::string> base{"--scenario", kData + "/scenarios/qv-linear.yaml",
+                                      "--space",    kData + "/spaces/gains-qv.yaml",
+                                      "--budget",   "2",
+                                      "--jobs",     "1",
+                                      "--out",      out};
+  const std::vector<std::pair<std::vector<std::string>, std::string>> bad{
+      {{"--duration", "nan"}, "--duration"},
+      {{"--duration", "inf"}, "--duration"},
+      {{"--wall", "nan"}, "--wall"},
+      {{"--seed", "-5"}, "--seed"},
+      {{"--seed", "1.5"}, "--seed"},
+      {{"--max-memory-mb", "nan"}, "--max-memory-mb"},
+      {{"--duration", "1e6", "--max-memory-mb", "64"}, "--max-memory-mb"}};
+  for (const auto& [extra, flag] : bad) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), extra.begin(), extra.end());
+    try {
+      run_cli(args);
+      ADD_FAILURE() << "accepted " << join(extra, " ");
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), flag) << e.what();
+      EXPECT_NE(e.problem().find("allowed"), std::string::npos) << e.what();
+    } catch (const CLI::ParseError& e) {  // a CLI11 range check (also exit 2, flag named)
+      EXPECT_NE(std::string(e.what()).find(flag), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(std::filesystem::exists(out)) << join(extra, " ");
+  }
   std::filesystem::remove_all(out);
 }
 

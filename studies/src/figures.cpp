@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "auvdx/core/text.hpp"
 #include "auvdx/studies/gnuplot.hpp"
 #include "auvdx/studies/output.hpp"
 
@@ -14,35 +15,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Columns of the .dat files (gnuplot is 1-based).
-enum Col {
-  kT = 1,
-  kX,
-  kY,
-  kZ,
-  kTheta,
-  kPsi,
-  kU,
-  kV,
-  kW,
-  kQ,
-  kR,
-  kXe,
-  kYe,
-  kZe,
-  kThetaE,
-  kPsiE,
-  kTauU,
-  kTauQ,
-  kTauR,
-  kK,
-  kDz1,
-  kDz2,
-  kDz3,
-  kXd,
-  kYd,
-  kZd
-};
+/// Columns of the .dat files, by name; plots look them up with col() (gnuplot is 1-based).
+const std::vector<std::string>& dat_columns() {
+  static const std::vector<std::string> cols{
+      "t",     "x", "y",      "z",      "theta",  "psi",     "u",     "v",     "w",
+      "q",     "r", "x_e",    "y_e",    "z_e",    "theta_e", "psi_e", "tau_u", "tau_q",
+      "tau_r", "K", "dzeta1", "dzeta2", "dzeta3", "x_d",     "y_d",   "z_d"};
+  return cols;
+}
+
+std::size_t col(const std::string& name) {
+  return column_number(dat_columns(), name);
+}
 
 const char* kRunStyles[] = {"lc rgb '#1f77b4' lw 1.6 dt 1", "lc rgb '#d62728' lw 1.3 dt 2",
                             "lc rgb '#2ca02c' lw 1.3 dt 3", "lc rgb '#9467bd' lw 1.3 dt 4"};
@@ -66,8 +50,7 @@ std::string dat_file(const std::string& prefix, std::size_t i) {
 std::string dat_content(const std::vector<Sample<double>>& s, int max_points) {
   std::ostringstream os;
   os << std::setprecision(7);
-  os << "# t x y z theta psi u v w q r x_e y_e z_e theta_e psi_e tau_u tau_q tau_r K dzeta1"
-        " dzeta2 dzeta3 x_d y_d z_d   (SI units: s, m, rad, m/s, rad/s, N, N m, J)\n";
+  os << "# " << join(dat_columns(), " ") << "   (SI units: s, m, rad, m/s, rad/s, N, N m, J)\n";
   const std::size_t n = s.size();
   const std::size_t stride =
       std::max<std::size_t>(1, (n + static_cast<std::size_t>(max_points) - 1) /
@@ -90,7 +73,7 @@ std::string dat_content(const std::vector<Sample<double>>& s, int max_points) {
 }
 
 struct Panel {
-  int col;
+  std::string column;  ///< a name of dat_columns()
   std::string ylabel;
   double limit = 0;  ///< > 0: draw ±limit
 };
@@ -115,8 +98,8 @@ class BodyBuilder {
       os << "plot ";
       for (std::size_t r = 0; r < in_.runs.size(); ++r) {
         if (r) os << ", ";
-        os << gq(dat_file(prefix_, r)) << " using " << kT << ":" << panels[p].col << " with lines "
-           << run_style(r) << " title " << gq(in_.runs[r].label);
+        os << gq(dat_file(prefix_, r)) << " using " << col("t") << ":" << col(panels[p].column)
+           << " with lines " << run_style(r) << " title " << gq(in_.runs[r].label);
       }
       if (panels[p].limit > 0) {
         os << ", " << panels[p].limit << " with lines lc rgb '#444444' dt 3 lw 1 title 'limit'"
@@ -129,15 +112,16 @@ class BodyBuilder {
   }
 
   /// One panel with one line per (run, column).
-  std::string single(const std::string& title, const std::string& ylabel, int col) const {
+  std::string single(const std::string& title, const std::string& ylabel,
+                     const std::string& column) const {
     std::ostringstream os;
     os << "set title " << gq(title) << "\nset grid\nset key top right\n";
     os << "set xrange [0:" << t_end_ << "]\nset xlabel 't [s]'\nset ylabel " << gq(ylabel) << "\n";
     os << "plot ";
     for (std::size_t r = 0; r < in_.runs.size(); ++r) {
       if (r) os << ", ";
-      os << gq(dat_file(prefix_, r)) << " using " << kT << ":" << col << " with lines "
-         << run_style(r) << " title " << gq(in_.runs[r].label);
+      os << gq(dat_file(prefix_, r)) << " using " << col("t") << ":" << col(column)
+         << " with lines " << run_style(r) << " title " << gq(in_.runs[r].label);
     }
     os << "\n";
     return os.str();
@@ -148,11 +132,12 @@ class BodyBuilder {
     os << "set title " << gq(title) << "\nset grid\nset key top left\n";
     os << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset zlabel 'z [m] (down)' rotate parallel\n";
     os << "set zrange [*:*] reverse\nset view 60,30\nset xyplane relative 0\n";
-    os << "splot " << gq(dat_file(prefix_, 0)) << " using " << kXd << ":" << kYd << ":" << kZd
-       << " with lines lc rgb '#000000' lw 2 dt 1 title 'p_d (desired)'";
+    os << "splot " << gq(dat_file(prefix_, 0)) << " using " << col("x_d") << ":" << col("y_d")
+       << ":" << col("z_d") << " with lines lc rgb '#000000' lw 2 dt 1 title 'p_d (desired)'";
     for (std::size_t r = 0; r < in_.runs.size(); ++r) {
-      os << ", " << gq(dat_file(prefix_, r)) << " using " << kX << ":" << kY << ":" << kZ
-         << " with lines " << run_style(r) << " title " << gq("p, " + in_.runs[r].label);
+      os << ", " << gq(dat_file(prefix_, r)) << " using " << col("x") << ":" << col("y") << ":"
+         << col("z") << " with lines " << run_style(r) << " title "
+         << gq("p, " + in_.runs[r].label);
     }
     os << "\n";
     return os.str();
@@ -162,11 +147,11 @@ class BodyBuilder {
     std::ostringstream os;
     os << "set title " << gq(title) << "\nset grid\nset key top left\n";
     os << "set xlabel 'x [m]'\nset ylabel 'y [m]'\n";
-    os << "plot " << gq(dat_file(prefix_, 0)) << " using " << kXd << ":" << kYd
+    os << "plot " << gq(dat_file(prefix_, 0)) << " using " << col("x_d") << ":" << col("y_d")
        << " with lines lc rgb '#000000' lw 2 dt 1 title 'p_d (desired)'";
     for (std::size_t r = 0; r < in_.runs.size(); ++r) {
-      os << ", " << gq(dat_file(prefix_, r)) << " using " << kX << ":" << kY << " with lines "
-         << run_style(r) << " title " << gq("p, " + in_.runs[r].label);
+      os << ", " << gq(dat_file(prefix_, r)) << " using " << col("x") << ":" << col("y")
+         << " with lines " << run_style(r) << " title " << gq("p, " + in_.runs[r].label);
     }
     os << "\n";
     return os.str();
@@ -177,6 +162,51 @@ class BodyBuilder {
   std::string prefix_;
   double t_end_;
 };
+
+struct FigureSpec {
+  std::string key, caption, body;
+  int w, h;
+};
+
+/// Every figure of run_figure_keys(): key, caption, gnuplot body, size.
+std::vector<FigureSpec> figure_specs(const BodyBuilder& b, const RunFigureInput& in) {
+  const std::string& T = in.title;
+  return {
+      {"trajectory_3d", "Desired p_d and actual p trajectory in 3-D (z down), m",
+       b.trajectory_3d(T + ": trajectory p_d vs p"), 800, 650},
+      {"plan", "Desired and actual trajectory, plan view x–y, m", b.plan(T + ": plan view"), 1000,
+       520},
+      {"errors_linear", "Linear position errors x_e, y_e, z_e (body frame, (15)–(17)), m",
+       b.stacked(T + ": linear errors",
+                 {{"x_e", "x_e [m]"}, {"y_e", "y_e [m]"}, {"z_e", "z_e [m]"}}),
+       900, 750},
+      {"errors_angular", "Angular position errors θ_e, ψ_e, rad",
+       b.stacked(T + ": angular errors",
+                 {{"theta_e", "{/Symbol q}_e [rad]"}, {"psi_e", "{/Symbol y}_e [rad]"}}),
+       900, 560},
+      {"velocities_linear", "Linear velocities u, v, w, m/s",
+       b.stacked(T + ": linear velocities", {{"u", "u [m/s]"}, {"v", "v [m/s]"}, {"w", "w [m/s]"}}),
+       900, 750},
+      {"velocities_angular", "Angular velocities q, r, rad/s",
+       b.stacked(T + ": angular velocities", {{"q", "q [rad/s]"}, {"r", "r [rad/s]"}}), 900, 560},
+      {"forces",
+       "Applied force τ_u (N) and torques τ_q, τ_r (N·m), actuator limits dotted (with "
+       "limits off the applied value is the command)",
+       b.stacked(T + ": force and torques applied",
+                 {{"tau_u", "{/Symbol t}_u [N]", in.limits[0]},
+                  {"tau_q", "{/Symbol t}_q [N m]", in.limits[1]},
+                  {"tau_r", "{/Symbol t}_r [N m]", in.limits[2]}}),
+       900, 750},
+      {"energy", "Kinetic energy K = ½νᵀMν (true M), J",
+       b.single(T + ": kinetic energy", "K [J]", "K"), 900, 450},
+      {"dzeta", "Velocity deformation Δζ_i = ζ_i − ν_i (i = 1, 2, 3), m/s",
+       b.stacked(T + ": {/Symbol D}{/Symbol z}_i = {/Symbol z}_i - {/Symbol n}_i",
+                 {{"dzeta1", "{/Symbol D}{/Symbol z}_1 [m/s]"},
+                  {"dzeta2", "{/Symbol D}{/Symbol z}_2 [m/s]"},
+                  {"dzeta3", "{/Symbol D}{/Symbol z}_3 [m/s]"}}),
+       900, 750},
+  };
+}
 
 }  // namespace
 
@@ -251,49 +281,13 @@ std::vector<FigureFile> write_run_figures(const RunFigureInput& in, const std::s
                       dat_content(s, in.max_points));
   }
   const BodyBuilder b(in, prefix, t_end);
-  const std::string& T = in.title;
-  struct Spec {
-    std::string key, caption, body;
-    int w, h;
-  };
-  const std::vector<Spec> specs{
-      {"trajectory_3d", "Desired p_d and actual p trajectory in 3-D (z down), m",
-       b.trajectory_3d(T + ": trajectory p_d vs p"), 800, 650},
-      {"plan", "Desired and actual trajectory, plan view x–y, m", b.plan(T + ": plan view"), 1000,
-       520},
-      {"errors_linear", "Linear position errors x_e, y_e, z_e (body frame, (15)–(17)), m",
-       b.stacked(T + ": linear errors", {{kXe, "x_e [m]"}, {kYe, "y_e [m]"}, {kZe, "z_e [m]"}}),
-       900, 750},
-      {"errors_angular", "Angular position errors θ_e, ψ_e, rad",
-       b.stacked(T + ": angular errors",
-                 {{kThetaE, "{/Symbol q}_e [rad]"}, {kPsiE, "{/Symbol y}_e [rad]"}}),
-       900, 560},
-      {"velocities_linear", "Linear velocities u, v, w, m/s",
-       b.stacked(T + ": linear velocities", {{kU, "u [m/s]"}, {kV, "v [m/s]"}, {kW, "w [m/s]"}}),
-       900, 750},
-      {"velocities_angular", "Angular velocities q, r, rad/s",
-       b.stacked(T + ": angular velocities", {{kQ, "q [rad/s]"}, {kR, "r [rad/s]"}}), 900, 560},
-      {"forces",
-       "Applied force τ_u (N) and torques τ_q, τ_r (N·m), actuator limits dotted (with "
-       "limits off the applied value is the command)",
-       b.stacked(T + ": force and torques applied", {{kTauU, "{/Symbol t}_u [N]", in.limits[0]},
-                                                     {kTauQ, "{/Symbol t}_q [N m]", in.limits[1]},
-                                                     {kTauR, "{/Symbol t}_r [N m]", in.limits[2]}}),
-       900, 750},
-      {"energy", "Kinetic energy K = ½νᵀMν (true M), J",
-       b.single(T + ": kinetic energy", "K [J]", kK), 900, 450},
-      {"dzeta", "Velocity deformation Δζ_i = ζ_i − ν_i (i = 1, 2, 3), m/s",
-       b.stacked(T + ": {/Symbol D}{/Symbol z}_i = {/Symbol z}_i - {/Symbol n}_i",
-                 {{kDz1, "{/Symbol D}{/Symbol z}_1 [m/s]"},
-                  {kDz2, "{/Symbol D}{/Symbol z}_2 [m/s]"},
-                  {kDz3, "{/Symbol D}{/Symbol z}_3 [m/s]"}}),
-       900, 750},
-  };
+  const std::vector<FigureSpec> specs = figure_specs(b, in);
+
   std::vector<FigureJob> jobs;
-  for (const Spec& s : specs) jobs.push_back({prefix + "_" + s.key, s.body, s.w, s.h});
+  for (const FigureSpec& s : specs) jobs.push_back({prefix + "_" + s.key, s.body, s.w, s.h});
   const std::vector<std::string> done = render_figure_batch(jobs, dir, error);
   std::vector<FigureFile> out;
-  for (const Spec& s : specs) {
+  for (const FigureSpec& s : specs) {
     const std::string stem = prefix + "_" + s.key;
     if (std::find(done.begin(), done.end(), stem) != done.end())
       out.push_back({s.key, stem, s.caption});

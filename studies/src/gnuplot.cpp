@@ -1,9 +1,11 @@
 #include "auvdx/studies/gnuplot.hpp"
 
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -33,13 +35,39 @@ bool gnuplot_available() {
   return available;
 }
 
+namespace {
+
+/// Runs `gnuplot SCRIPT` in `wd` with stdout and stderr to `log`, without a shell (paths
+/// may hold any character). Returns true on exit status 0.
+bool spawn_gnuplot(const std::string& wd, const std::string& script, const std::string& log) {
+  const pid_t pid = ::fork();
+  if (pid < 0) return false;
+  if (pid == 0) {
+    // Child: only async-signal-safe calls before exec.
+    if (::chdir(wd.c_str()) != 0) ::_exit(126);
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, STDOUT_FILENO);
+      ::dup2(fd, STDERR_FILENO);
+    }
+    ::execlp("gnuplot", "gnuplot", script.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return false;
+  }
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+}  // namespace
+
 bool run_gnuplot(const std::string& script, const std::string& workdir, std::string* error) {
   if (!gnuplot_available()) {
     if (error) *error = "gnuplot not found on PATH (install Debian package gnuplot-nox)";
     return false;
   }
-  // Absolute paths: the command changes into the directory before running gnuplot. The
-  // script name is unique per process and call, so threads may render into one directory.
+  // The script name is unique per process and call, so threads may render into one directory.
   static std::atomic<long> counter{0};
   const std::string wd = fs::absolute(workdir).string();
   const std::string script_path = (fs::path(wd) / (".plot." + std::to_string(::getpid()) + "." +
@@ -48,12 +76,14 @@ bool run_gnuplot(const std::string& script, const std::string& workdir, std::str
   {
     std::ofstream out(script_path);
     out << script;
+    out.flush();
+    if (!out) {
+      if (error) *error = "cannot write the gnuplot script in " + wd;
+      return false;
+    }
   }
   const std::string log = script_path + ".log";
-  const std::string cmd =
-      "cd '" + workdir + "' && gnuplot '" + script_path + "' > '" + log + "' 2>&1";
-  const int rc = std::system(cmd.c_str());
-  bool ok = rc != -1 && WIFEXITED(rc) && WEXITSTATUS(rc) == 0;
+  const bool ok = spawn_gnuplot(wd, script_path, log);
   if (!ok && error) {
     std::ifstream in(log);
     std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -40,8 +40,8 @@ std::string status_text(const RunSummary& s) {
 }
 
 std::string limits_text(const std::array<double, 3>& l) {
-  return "|τ_u| ≤ " + fmt_num(l[0]) + " N, |τ_q| ≤ " + fmt_num(l[1]) + " N·m, |τ_r| ≤ " +
-         fmt_num(l[2]) + " N·m";
+  return "|τ_u| ≤ " + fmt_value(l[0]) + " N, |τ_q| ≤ " + fmt_value(l[1]) + " N·m, |τ_r| ≤ " +
+         fmt_value(l[2]) + " N·m";
 }
 
 std::string limits_used(const Reproduction& r) {

@@ -21,9 +21,11 @@ struct FigureRun {
 };
 
 struct RunFigureInput {
-  std::string title;                                    ///< e.g. "QV, linear t."
-  std::vector<FigureRun> runs;                          ///< first solid, then dashed, dotted
-  std::array<double, 3> limits{1400.0, 1768.0, 350.0};  ///< |τ_u| N, |τ_q| N·m, |τ_r| N·m
+  std::string title;            ///< e.g. "QV, linear t."
+  std::vector<FigureRun> runs;  ///< first solid, then dashed, dotted
+  /// The actuator limits drawn on the force panel: |τ_u| N, |τ_q| N·m, |τ_r| N·m (the run's
+  /// vehicle's; a limit ≤ 0 is not drawn).
+  std::array<double, 3> limits{};
   int max_points = 1500;  ///< samples per series drawn (evenly decimated; the data is exact)
 };
 
