@@ -1,12 +1,17 @@
 // `auvdx simulate` end to end: output files and their keys, errors with exit code 2 and no
-// output left behind, a diverged run reported as a result, --help with examples.
+// output left behind, a diverged run reported as a result, --help with examples; refused
+// flags (non-finite numbers, memory above the limit, non-UTF-8 paths) and output sets of
+// simulate and tune that survive a refusal or a kill -9 whole.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 namespace {
@@ -132,6 +137,118 @@ TEST(CliSimulate, HelpHasExamples) {
   r = sh(bin() + " --help");
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("simulate"), std::string::npos);
+}
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+/// The files of an output directory and their contents, without the lock (it holds a pid)
+/// and without the staging area an interrupted run leaves for the next one to clear.
+std::map<std::string, std::string> files_of(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    const std::string rel = fs::relative(e.path(), dir).string();
+    if (rel == ".auvdx.lock" || rel.rfind(".staging-", 0) == 0) continue;
+    if (e.is_regular_file()) out[rel] = read_all(e.path());
+  }
+  return out;
+}
+
+TEST(CliSimulate, NonFiniteNumericFlagsAreRefusedNamingTheFlagAndWriteNothing) {
+  const fs::path out = fresh_dir("nan");
+  const std::string base = bin() + " simulate --scenario " + data("scenarios/qv-linear.yaml");
+  for (const std::string flag : {"--dt", "--duration", "--xg", "--zg", "--max-memory-mb"}) {
+    for (const char* v : {"nan", "inf", "-inf"}) {
+      const Result r = sh(base + " " + flag + " " + v + " --out " + out.string());
+      EXPECT_EQ(r.code, 2) << flag << " " << v << ": " << r.out;
+      EXPECT_NE(r.out.find(flag), std::string::npos) << flag << " " << v << ": " << r.out;
+      EXPECT_FALSE(fs::exists(out)) << flag << " " << v;
+    }
+  }
+}
+
+TEST(CliSimulate, ARunAboveTheMemoryLimitIsRefusedWithTheEstimateBeforeItStarts) {
+  // 1e6 s at 0.05 s: 2e7 samples, several GB of time series; refused at once.
+  const fs::path out = fresh_dir("memory");
+  const auto t0 = std::chrono::steady_clock::now();
+  const Result r = sh(bin() + " simulate --scenario " + data("scenarios/qv-linear.yaml") +
+                      " --duration 1e6 --max-memory-mb 512 --out " + out.string());
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("20000001 samples"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("MiB"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--max-memory-mb"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--dt"), std::string::npos) << r.out;  // how to lower it
+  EXPECT_LT(s, 30.0) << "the run was started";
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(CliSimulate, NonUtf8ScenarioPathIsRefusedByNameAndTheOldSetStays) {
+  // A scenario reached through a path with byte 0xff (its vehicle and gains beside it).
+  const fs::path work = fresh_dir("utf8");
+  fs::create_directories(work / "scenarios");
+  for (const char* d : {"vehicles", "gains", "disturbances"})
+    fs::create_directory_symlink(data(d), work / d);
+  const fs::path bad = work / "scenarios" / "qv-\xff.yaml";
+  fs::create_symlink(data("scenarios/qv-linear.yaml"), bad);
+  const fs::path out = work / "out";
+  const std::string good = bin() + " simulate --scenario " + data("scenarios/qv-linear.yaml") +
+                           " --duration 20 --out " + out.string();
+  ASSERT_EQ(sh(good).code, 0);
+  const auto old_set = files_of(out);
+  ASSERT_TRUE(old_set.count("timeseries.csv") && old_set.count("summary.json"));
+  const Result r =
+      sh(bin() + " simulate --scenario '" + bad.string() + "' --duration 10 --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("UTF-8"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("type_error"), std::string::npos) << r.out;
+  EXPECT_EQ(files_of(out), old_set);
+  fs::remove_all(work);
+}
+
+TEST(CliTune, NanDurationAndNegativeSeedAreRefusedBeforeAnyOutput) {
+  const fs::path out = fresh_dir("tune-flags");
+  const std::string base = bin() + " tune --scenario " + data("scenarios/qv-linear.yaml") +
+                           " --space " + data("spaces/gains-qv.yaml") +
+                           " --method nlopt:LN_BOBYQA --budget 2 --jobs 1 --out " + out.string();
+  for (const std::string extra : {"--duration nan", "--seed -5", "--wall nan", "--seed 1e3"}) {
+    const Result r = sh(base + " " + extra);
+    EXPECT_EQ(r.code, 2) << extra << ": " << r.out;
+    EXPECT_NE(r.out.find(extra.substr(0, extra.find(' '))), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(out)) << extra;
+  }
+}
+
+TEST(CliTune, KilledWhileRenderingTheReportLeavesTheCompleteOldSet) {
+  const fs::path work = fresh_dir("tune-killed");
+  const fs::path out = work / "out";
+  // A gnuplot stand-in that kills the auvdx process running it (found among its ancestors).
+  fs::create_directories(work / "bin");
+  std::ofstream(work / "bin" / "gnuplot")
+      << "#!/bin/sh\np=$PPID\nwhile [ \"$p\" -gt 1 ]; do\n"
+         "  if [ \"$(cat /proc/$p/comm)\" = auvdx ]; then kill -9 \"$p\"; exit 1; fi\n"
+         "  p=$(awk '{print $4}' /proc/$p/stat)\ndone\nexit 1\n";
+  fs::permissions(work / "bin" / "gnuplot", fs::perms::owner_all);
+  const std::string base = bin() + " tune --scenario " + data("scenarios/qv-linear.yaml") +
+                           " --space " + data("spaces/gains-qv.yaml") +
+                           " --method nlopt:LN_BOBYQA --duration 5 --jobs 1 --out " + out.string();
+  ASSERT_EQ(sh("AUVDX_NO_GNUPLOT=1 " + base + " --budget 3").code, 0);
+  const auto old_set = files_of(out);
+  for (const char* f : {"gains.yaml", "history.csv", "summary.json", "report.html",
+                        "timeseries-before.csv", "timeseries-after.csv"})
+    ASSERT_TRUE(old_set.count(f)) << f;
+  const Result killed = sh("PATH=" + (work / "bin").string() + ":$PATH " + base + " --budget 5");
+  EXPECT_NE(killed.code, 0) << killed.out;
+  EXPECT_EQ(files_of(out), old_set);
+  // The next run replaces the whole set and clears what the killed one left.
+  ASSERT_EQ(sh("AUVDX_NO_GNUPLOT=1 " + base + " --budget 4").code, 0);
+  const std::string history = read_all(out / "history.csv");
+  EXPECT_EQ(std::count(history.begin(), history.end(), '\n'), 5);  // header + 4 evaluations
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_NE(e.path().filename().string().rfind(".staging-", 0), 0u) << e.path();
+  fs::remove_all(work);
 }
 
 }  // namespace
