@@ -283,10 +283,11 @@ std::vector<std::string> nlopt_algorithm_names() {
   return v;
 }
 
-TuneResult tune(const std::vector<RunSpec>& cases, const SearchSpace& space,
-                const TuneOptions& opt) {
+namespace {
+
+void check_options(const std::vector<RunSpec>& cases, const SearchSpace& space,
+                   const TuneOptions& opt, const Method& method) {
   if (cases.empty()) throw std::invalid_argument("tune: no cases");
-  const Method method = parse_method(opt.method);
   if (method.kind == Method::kCeres && space.aggregate != Aggregate::kMean) {
     throw InputError(space.file, "aggregate",
                      std::string("'") + kAggregateNames.name(space.aggregate) +
@@ -299,31 +300,39 @@ TuneResult tune(const std::vector<RunSpec>& cases, const SearchSpace& space,
     throw InputError("--starts", "starts", "must be at least 1; allowed: an integer >= 1");
   }
   validate_space(cases, space);
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::size_t n = space.free.size();
-  const int starts = opt.starts;
-  const bool parallel = opt.jobs != 1;
+}
 
-  // Start points: start 0 is the given point, the others uniform in the unit box from a
-  // generator seeded by (seed, start) alone, so they do not depend on the thread count.
-  std::vector<std::vector<double>> x0(starts);
+/// Start points: start 0 is the given point, the others uniform in the unit box from a
+/// generator seeded by (seed, start) alone, so they do not depend on the thread count.
+std::vector<std::vector<double>> start_points(const std::vector<RunSpec>& cases,
+                                              const SearchSpace& space, const TuneOptions& opt) {
+  std::vector<std::vector<double>> x0(opt.starts);
   x0[0] = start_point(cases, space);
-  for (int k = 1; k < starts; ++k) {
+  for (int k = 1; k < opt.starts; ++k) {
     std::seed_seq seq{static_cast<std::uint32_t>(opt.seed),
                       static_cast<std::uint32_t>(opt.seed >> 32), static_cast<std::uint32_t>(k)};
     std::mt19937_64 rng(seq);
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < space.free.size(); ++i) {
       const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
       x0[k].push_back(from_unit(space.free[i], u));
     }
   }
-  // The starts are the points of one study on the engine (results by start index, so
-  // identical for any thread count). Each start watches the stop token itself, so every
-  // start is scheduled and a stopped one ends at once with its start point evaluated.
-  struct StartRun {
-    std::shared_ptr<Objective> obj;
-    StartResult res;
-  };
+  return x0;
+}
+
+struct StartRun {
+  std::shared_ptr<Objective> obj;
+  StartResult res;
+};
+
+/// The starts are the points of one study on the engine (results by start index, so
+/// identical for any thread count). Each start watches the stop token itself, so every
+/// start is scheduled and a stopped one ends at once with its start point evaluated.
+std::vector<StartRun> run_starts(const std::vector<RunSpec>& cases, const SearchSpace& space,
+                                 const TuneOptions& opt, const Method& method,
+                                 const std::vector<std::vector<double>>& x0) {
+  const int starts = opt.starts;
+  const bool parallel = opt.jobs != 1;
   Study<StartRun> study;
   study.size = static_cast<std::size_t>(starts);
   study.evaluate = [&](std::size_t k) {
@@ -352,44 +361,56 @@ TuneResult tune(const std::vector<RunSpec>& cases, const SearchSpace& space,
   std::vector<std::optional<StartRun>> stored;
   run_study(study, stored, eo);
   std::vector<StartRun> runs = take_results(std::move(stored));
-  std::vector<Objective*> objs(starts);
-  std::vector<StartResult> res(starts);
-  for (int k = 0; k < starts; ++k) {
-    objs[k] = runs[k].obj.get();
-    res[k] = runs[k].res;
-  }
-
   // A start stopped before its first evaluation (interrupted at once) still reports its start.
   for (int k = 0; k < starts; ++k) {
-    if (objs[k]->history_cost.empty()) (*objs[k])(x0[k]);
+    if (runs[k].obj->history_cost.empty()) (*runs[k].obj)(x0[k]);
   }
+  return runs;
+}
 
+/// The best start's point and the history of every start, in start order.
+TuneResult merge_starts(const std::vector<StartRun>& runs, const std::vector<double>& x0,
+                        const TuneOptions& opt) {
+  const int starts = static_cast<int>(runs.size());
   TuneResult r;
   r.method = opt.method;
   int best = 0;
   for (int k = 1; k < starts; ++k) {
-    if (objs[k]->best_cost() < objs[best]->best_cost()) best = k;
+    if (runs[k].obj->best_cost() < runs[best].obj->best_cost()) best = k;
   }
   r.best_start = best;
-  r.start_cost = objs[0]->history_cost.front();
-  r.final_cost = objs[best]->best_cost();
-  r.final_params = objs[best]->best_x();
-  r.start_params = x0[0];
+  r.start_cost = runs[0].obj->history_cost.front();
+  r.final_cost = runs[best].obj->best_cost();
+  r.final_params = runs[best].obj->best_x();
+  r.start_params = x0;
   r.evaluations = 0;
-  for (int k = 0; k < starts; ++k) {
-    r.evaluations += objs[k]->evaluations();
-    r.history_cost.insert(r.history_cost.end(), objs[k]->history_cost.begin(),
-                          objs[k]->history_cost.end());
-    r.history_params.insert(r.history_params.end(), objs[k]->history_params.begin(),
-                            objs[k]->history_params.end());
-    r.jacobian_evaluations += res[k].jacobian_evaluations;
+  for (const StartRun& sr : runs) {
+    const Objective& o = *sr.obj;
+    r.evaluations += o.evaluations();
+    r.history_cost.insert(r.history_cost.end(), o.history_cost.begin(), o.history_cost.end());
+    r.history_params.insert(r.history_params.end(), o.history_params.begin(),
+                            o.history_params.end());
+    r.jacobian_evaluations += sr.res.jacobian_evaluations;
   }
   r.termination =
       (starts > 1 ? "start " + std::to_string(best) + " of " + std::to_string(starts) + ": "
                   : std::string()) +
-      res[best].termination;
-  r.ceres_start_cost = res[0].ceres_start_cost;
-  r.ceres_final_cost = res[best].ceres_final_cost;
+      runs[best].res.termination;
+  r.ceres_start_cost = runs[0].res.ceres_start_cost;
+  r.ceres_final_cost = runs[best].res.ceres_final_cost;
+  return r;
+}
+
+}  // namespace
+
+TuneResult tune(const std::vector<RunSpec>& cases, const SearchSpace& space,
+                const TuneOptions& opt) {
+  const Method method = parse_method(opt.method);
+  check_options(cases, space, opt, method);
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<std::vector<double>> x0 = start_points(cases, space, opt);
+  const std::vector<StartRun> runs = run_starts(cases, space, opt, method, x0);
+  TuneResult r = merge_starts(runs, x0[0], opt);
   const RunSpec tuned = apply_point({cases.front()}, space, r.final_params).front();
   r.gains = tuned.controller().gains;
   r.gains.name = "tuned (" + opt.method + ")";
