@@ -35,6 +35,8 @@ elseif(AUVDX_SANITIZE_KIND STREQUAL "thread")
   # instrumented by TSan; that warning stays a warning (the fences are not in auvdx code).
   target_compile_options(auvdx_warnings INTERFACE ${AUVDX_SANITIZE_FLAGS} -fno-omit-frame-pointer
                                                   -Wno-error=tsan)
+  # TSan needs a oneTBB built with -fsanitize=thread (found or built here; see the file).
+  include(core/cmake/tsan_tbb.cmake)
 elseif(NOT AUVDX_SANITIZE_KIND MATCHES "^(off|no|false|0|)$")
   message(FATAL_ERROR "AUVDX_SANITIZE=${AUVDX_SANITIZE}: allowed values are OFF, ON, address, thread")
 endif()

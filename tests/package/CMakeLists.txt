@@ -16,5 +16,6 @@ add_test(NAME package_consumer
                  -DLAUNCHER=${AUVDX_PACKAGE_LAUNCHER}
                  -DGENERATOR=${CMAKE_GENERATOR}
                  -DEXPECT_VERSION=${PROJECT_VERSION}
+                 -DTBB_DIR=${TBB_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/run_package_test.cmake)
 set_tests_properties(package_consumer PROPERTIES TIMEOUT 600 LABELS package)

@@ -1,7 +1,7 @@
 # Driver of the package_consumer test (see CMakeLists.txt beside it).
 #   -DBUILD_DIR=<auvdx build> -DEXAMPLES_DIR=<studies/examples> -DCONFIG=<build type>
 #   -DCXX_COMPILER=<c++> -DLAUNCHER=<ccache or empty> -DGENERATOR=<generator>
-#   -DEXPECT_VERSION=<project version>
+#   -DEXPECT_VERSION=<project version> -DTBB_DIR=<the oneTBB package this build used>
 # Fails on the first step that fails; the temporary directory is removed in every case.
 cmake_minimum_required(VERSION 3.22)
 if(NOT CONFIG)
@@ -76,7 +76,7 @@ function(probe name expect_ok version components)
   execute_process(COMMAND ${CMAKE_COMMAND} -S ${work}/probe -B ${work}/probe-build
                           -G ${GENERATOR} -DCMAKE_CXX_COMPILER=${CXX_COMPILER}
                           -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
-                          -DREQ_VERSION=${version} "-DREQ_COMPONENTS=${components}"
+                          -DTBB_DIR=${TBB_DIR} -DREQ_VERSION=${version} "-DREQ_COMPONENTS=${components}"
                   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(expect_ok AND NOT rc EQUAL 0)
     fail("probe ${name}: find_package failed:\n${out}\n${err}")
@@ -99,10 +99,11 @@ endif()
 probe("tuning only" TRUE 0.2.0 "tuning")
 expect("tuning only" "${probe_out}" "probe: target auvdx::core" "probe: target auvdx::tuning")
 
-# The consumer sees only the prefix (and the system's own packages).
+# The consumer sees only the prefix (and the system's own packages; the oneTBB of this build,
+# which differs from the system's in a ThreadSanitizer build).
 set(configure_args -S ${EXAMPLES_DIR} -B ${consumer} -G ${GENERATOR}
     -DCMAKE_BUILD_TYPE=${CONFIG} -DCMAKE_CXX_COMPILER=${CXX_COMPILER}
-    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF)
+    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DTBB_DIR=${TBB_DIR})
 if(LAUNCHER)
   list(APPEND configure_args -DCMAKE_CXX_COMPILER_LAUNCHER=${LAUNCHER})
 endif()
