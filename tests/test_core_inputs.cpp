@@ -278,5 +278,21 @@ TEST(CodeAndFile, BetaBelowTheFloorIsRefusedFromCodeAndFromAFile) {
   EXPECT_EQ(problem(from_file), problem(from_code)) << from_file;
 }
 
+TEST(GainsSave, NamesWithQuotesBackslashesAndControlCharactersRoundTrip) {
+  GainSet g = load_gains(test::data("gains/eq26-qv-linear.yaml"));
+  g.name = "tuned \"best\" C:\\runs\tnew";
+  g.source = "line one\nline two";
+  g.gains.k_x = 0.123456789012345678;
+  const std::string dir = ::testing::TempDir() + "auvdx-save-gains-" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/gains.yaml";
+  save_gains(g, path);
+  const GainSet back = load_gains(path);
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(back.name, g.name);
+  EXPECT_EQ(back.source, g.source);
+  EXPECT_EQ(back.gains.k_x, g.gains.k_x);  // %.17g round trip
+}
+
 }  // namespace
 }  // namespace auvdx

@@ -62,9 +62,8 @@ GainSet read_gains(Reader& r) {
   for (std::size_t i = 0; i < kGainInfo.size(); ++i) {
     const GainInfo& info = kGainInfo[i];
     double& dst = gain_ref(g.gains, static_cast<int>(i));
-    dst = info.zero_allowed || info.min > 0
-              ? r.number(info.file_key, info.min, kGainMax, info.def)
-              : r.positive(info.file_key, kGainMax, info.def);
+    dst = info.zero_allowed || info.min > 0 ? r.number(info.file_key, info.min, kGainMax, info.def)
+                                            : r.positive(info.file_key, kGainMax, info.def);
   }
   r.finish();
   return g;
@@ -258,6 +257,26 @@ ScenarioFile read_scenario(Reader& r, const std::string& base_dir) {
   return file;
 }
 
+/// A YAML double-quoted scalar: backslash, quote and control characters escaped.
+std::string yaml_quoted(const std::string& s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (c < 0x20) {
+      static const char* hex = "0123456789abcdef";
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+
 std::string parent_dir(const std::string& path) {
   return fs::path(path).parent_path().string();
 }
@@ -300,8 +319,8 @@ Disturbance load_disturbance(const std::string& path) {
 void save_gains(const GainSet& g, const std::string& path) {
   std::ostringstream os;
   os << std::setprecision(17);
-  os << "name: \"" << g.name << "\"\n";
-  os << "source: \"" << g.source << "\"\n";
+  os << "name: " << yaml_quoted(g.name) << "\n";
+  os << "source: " << yaml_quoted(g.source) << "\n";
   for (std::size_t i = 0; i < kGainInfo.size(); ++i) {
     os << kGainInfo[i].file_key << ": " << gain_ref(g.gains, static_cast<int>(i)) << "\n";
   }
