@@ -13,6 +13,13 @@ option(AUVDX_FUZZ "Build the libFuzzer targets tests/fuzz/fuzz_* (clang only)" O
 if(AUVDX_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "AUVDX_FUZZ needs clang (libFuzzer); configure with -DCMAKE_CXX_COMPILER=clang++")
 endif()
+if(AUVDX_FUZZ)
+  # A fuzz build looks for crashes, not lint: clang's warnings (which g++ does not give) are
+  # shown but do not stop it. The normal g++ build keeps -Werror.
+  get_target_property(auvdx_fuzz_warning_opts auvdx_warnings INTERFACE_COMPILE_OPTIONS)
+  list(REMOVE_ITEM auvdx_fuzz_warning_opts -Werror)
+  set_target_properties(auvdx_warnings PROPERTIES INTERFACE_COMPILE_OPTIONS "${auvdx_fuzz_warning_opts}")
+endif()
 
 find_package(GTest REQUIRED)
 include(GoogleTest)

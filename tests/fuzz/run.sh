@@ -14,7 +14,8 @@
 # Prints one line per target: executions, seconds, new findings.
 #
 # Environment: JOBS (build parallelism, default 2), FUZZ_ARGS (extra libFuzzer flags, e.g.
-# "-fork=1 -ignore_crashes=1" to go on after a crash).
+# "-fork=1 -ignore_crashes=1" to go on after a crash), NO_BUILD=1 (use BUILD_DIR as it is,
+# e.g. for two runs at once on one build).
 set -euo pipefail
 
 if [[ $# -lt 2 || $# -gt 3 ]]; then
@@ -47,6 +48,7 @@ else
   targets=("$target")
 fi
 
+if [[ ${NO_BUILD:-0} != 1 ]]; then
 command -v clang++ >/dev/null || { echo "$0: clang++ not found (Debian: apt-get install clang)" >&2; exit 1; }
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
@@ -54,6 +56,7 @@ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPI
   "${launcher[@]}" -DAUVDX_FUZZ=ON -DAUVDX_BUILD_BENCHMARKS=OFF \
   "-DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
   >"$build.configure.log" 2>&1 || { cat "$build.configure.log" >&2; exit 1; }
+fi
 
 # A target whose parser is not declared yet (see tests/fuzz/CMakeLists.txt) is not built.
 available=$(cmake --build "$build" --target help 2>/dev/null | sed -n 's/^\.\.\. \(fuzz_[a-z_]*\)$/\1/p')
@@ -66,7 +69,9 @@ for t in "${targets[@]}"; do
   fi
 done
 [[ ${#built[@]} -gt 0 ]] || exit 1
-cmake --build "$build" -j"$jobs" --target "${built[@]/#/fuzz_}"
+if [[ ${NO_BUILD:-0} != 1 ]]; then
+  cmake --build "$build" -j"$jobs" --target "${built[@]/#/fuzz_}"
+fi
 
 mkdir -p "$build/fuzz-logs"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
