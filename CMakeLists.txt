@@ -31,10 +31,7 @@ if(AUVDX_SANITIZE_KIND MATCHES "^(on|yes|true|1|address)$")
                                                   -Wno-error=maybe-uninitialized)
 elseif(AUVDX_SANITIZE_KIND STREQUAL "thread")
   set(AUVDX_SANITIZE_FLAGS -fsanitize=thread)
-  # GCC 12 warns (-Wtsan) that std::atomic_thread_fence, used inside oneTBB's headers, is not
-  # instrumented by TSan; that warning stays a warning (the fences are not in auvdx code).
-  target_compile_options(auvdx_warnings INTERFACE ${AUVDX_SANITIZE_FLAGS} -fno-omit-frame-pointer
-                                                  -Wno-error=tsan)
+  target_compile_options(auvdx_warnings INTERFACE ${AUVDX_SANITIZE_FLAGS} -fno-omit-frame-pointer)
   # TSan needs a oneTBB built with -fsanitize=thread (found or built here; see the file).
   include(core/cmake/tsan_tbb.cmake)
 elseif(NOT AUVDX_SANITIZE_KIND MATCHES "^(off|no|false|0|)$")

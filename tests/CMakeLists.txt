@@ -38,6 +38,8 @@ target_link_libraries(test_core_jet PRIVATE Ceres::ceres)
 auvdx_add_core_test(test_core_inputs test_core_inputs.cpp)
 auvdx_add_core_test(test_core_alloc test_core_alloc.cpp)
 auvdx_add_core_test(test_engine test_engine.cpp)
+auvdx_add_tuning_test(test_uncertainty test_uncertainty.cpp)
+auvdx_add_tuning_test(test_estimators test_estimators.cpp)
 
 # The umbrella header names every public header of core and tuning.
 add_test(NAME umbrella_header_complete

@@ -2,12 +2,18 @@ find_package(NLopt REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(TBB REQUIRED)
 find_package(yaml-cpp REQUIRED)
+# Header-only Boost (Sobol sequences, Student t and erf) inside the sources only: not needed
+# by a consumer of the installed library.
+find_package(Boost 1.74 REQUIRED)
 
 add_library(auvdx_tuning
   src/space.cpp
   src/cost.cpp
   src/tuner.cpp
-  src/ceres.cpp)
+  src/ceres.cpp
+  src/uncertainty.cpp
+  src/sampling.cpp
+  src/estimators.cpp)
 add_library(auvdx::tuning ALIAS auvdx_tuning)
 target_compile_features(auvdx_tuning PUBLIC cxx_std_20)
 target_include_directories(auvdx_tuning PUBLIC
@@ -17,5 +23,6 @@ target_include_directories(auvdx_tuning PUBLIC
 # core, the private libraries are exported as $<LINK_ONLY:...> for the static archive.
 target_link_libraries(auvdx_tuning
   PUBLIC auvdx::core
-  PRIVATE NLopt::nlopt Ceres::ceres TBB::tbb yaml-cpp $<BUILD_INTERFACE:auvdx_warnings>)
+  PRIVATE NLopt::nlopt Ceres::ceres TBB::tbb yaml-cpp $<BUILD_INTERFACE:Boost::headers>
+          $<BUILD_INTERFACE:auvdx_warnings>)
 set_target_properties(auvdx_tuning PROPERTIES EXPORT_NAME tuning)

@@ -3,7 +3,8 @@
 /// The umbrella header: the public API of every installed auvdx component.
 ///  - core (always): the run description (Vehicle, ControllerConfig, Scenario, RunSpec), the
 ///    simulation and its indices, the parameter binding, the study engine, the file loaders.
-///  - tuning (when installed beside core): search spaces and tune().
+///  - tuning (when installed beside core): search spaces and tune(); uncertainty files,
+///    sampling designs (random, Sobol, Saltelli, Morris) and their estimators.
 /// Link auvdx::core, and auvdx::tuning to use the tuning part.
 #include "auvdx/core/binding.hpp"
 #include "auvdx/core/constants.hpp"
@@ -28,8 +29,11 @@
 
 #if __has_include("auvdx/tuning/tuner.hpp")
 #define AUVDX_HAS_TUNING 1
+#include "auvdx/tuning/estimators.hpp"
+#include "auvdx/tuning/sampling.hpp"
 #include "auvdx/tuning/space.hpp"
 #include "auvdx/tuning/tuner.hpp"
+#include "auvdx/tuning/uncertainty.hpp"
 #else
 #define AUVDX_HAS_TUNING 0
 #endif
