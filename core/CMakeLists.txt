@@ -2,6 +2,7 @@ find_package(TBB REQUIRED)
 
 add_library(auvdx_core
   src/errors.cpp
+  src/text.cpp
   src/vehicle.cpp
   src/trajectory.cpp
   src/disturbance.cpp

@@ -655,11 +655,11 @@ TEST(ReproducePaperTable, HostileInputOnlyEverThrowsInputErrorNamingTheFile) {
 // --- Shared input checks -------------------------------------------------------------------
 
 TEST(StudiesChecks, Utf8ValidationRefusesMalformedSequencesWithSourceAndKey) {
-  EXPECT_TRUE(valid_utf8("plain ASCII"));
-  EXPECT_TRUE(valid_utf8("θ_e, ‖e_L‖, 𝜏"));
+  EXPECT_TRUE(auvdx::valid_utf8("plain ASCII"));
+  EXPECT_TRUE(auvdx::valid_utf8("θ_e, ‖e_L‖, 𝜏"));
   for (const std::string bad : {"\xff", "caf\xe9", "\xc0\xaf", "\xe0\x80\xaf", "\xed\xa0\x80",
                                 "\xf4\x90\x80\x80", "\xe2\x82", "\x80"}) {
-    EXPECT_FALSE(valid_utf8(bad)) << bad;
+    EXPECT_FALSE(auvdx::valid_utf8(bad)) << bad;
   }
   try {
     require_utf8("s.yaml", "name", std::string("QV \xe9t\xe9"));

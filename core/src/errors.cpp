@@ -20,7 +20,7 @@ std::string compose(const std::string& file, const std::string& key, const std::
 }  // namespace
 
 InputError::InputError(std::string file, std::string key, std::string problem)
-    : std::runtime_error(compose(file, key, problem)),
+    : std::runtime_error(utf8_sanitized(compose(file, key, problem))),
       file_(std::move(file)),
       key_(std::move(key)),
       problem_(std::move(problem)) {}
@@ -48,9 +48,9 @@ void check_positive(const std::string& source, const std::string& key, double x,
     throw InputError(source, key, "expected a finite number, got '" + fmt_value(x) + "'");
   }
   if (!(x > 0.0) || x > hi) {
-    throw InputError(source, key,
-                     "value " + fmt_value(x) + " is out of range; allowed: (0, " + fmt_value(hi) +
-                         "]");
+    throw InputError(
+        source, key,
+        "value " + fmt_value(x) + " is out of range; allowed: (0, " + fmt_value(hi) + "]");
   }
 }
 
@@ -61,29 +61,6 @@ void assertion_failed(const char* expr, const char* file, int line, const char* 
 
 double wrap_angle(double a) {
   return a - kTwoPi * std::ceil((a - kPi) / kTwoPi);
-}
-
-std::string join(const std::vector<std::string>& items, std::string_view sep) {
-  std::string s;
-  for (std::size_t i = 0; i < items.size(); ++i) {
-    if (i) s += sep;
-    s += items[i];
-  }
-  return s;
-}
-
-std::vector<std::string> split(std::string_view text, char sep) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t pos = text.find(sep, start);
-    if (pos == std::string_view::npos) {
-      out.emplace_back(text.substr(start));
-      return out;
-    }
-    out.emplace_back(text.substr(start, pos - start));
-    start = pos + 1;
-  }
 }
 
 }  // namespace auvdx

@@ -5,57 +5,12 @@
 #include <cstdio>
 
 #include "auvdx/core/errors.hpp"
+#include "auvdx/core/text.hpp"
 
 namespace auvdx::studies {
 
-namespace {
-
-/// Length of the well-formed UTF-8 sequence starting at s[i], or 0 when it is not one.
-std::size_t utf8_sequence(std::string_view s, std::size_t i) {
-  const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
-  const unsigned char c = b(i);
-  if (c < 0x80) return 1;
-  std::size_t n = 0;
-  unsigned char lo = 0x80, hi = 0xBF;  // allowed range of the second byte
-  if (c >= 0xC2 && c <= 0xDF) {
-    n = 2;
-  } else if (c >= 0xE0 && c <= 0xEF) {
-    n = 3;
-    if (c == 0xE0) lo = 0xA0;  // no overlong forms
-    if (c == 0xED) hi = 0x9F;  // no surrogates
-  } else if (c >= 0xF0 && c <= 0xF4) {
-    n = 4;
-    if (c == 0xF0) lo = 0x90;
-    if (c == 0xF4) hi = 0x8F;  // ≤ U+10FFFF
-  } else {
-    return 0;
-  }
-  if (i + n > s.size()) return 0;
-  if (b(i + 1) < lo || b(i + 1) > hi) return 0;
-  for (std::size_t k = 2; k < n; ++k) {
-    if (b(i + k) < 0x80 || b(i + k) > 0xBF) return 0;
-  }
-  return n;
-}
-
-/// Offset of the first byte that does not start a well-formed sequence, or npos.
-std::size_t first_invalid(std::string_view s) {
-  for (std::size_t i = 0; i < s.size();) {
-    const std::size_t n = utf8_sequence(s, i);
-    if (n == 0) return i;
-    i += n;
-  }
-  return std::string_view::npos;
-}
-
-}  // namespace
-
-bool valid_utf8(std::string_view s) {
-  return first_invalid(s) == std::string_view::npos;
-}
-
 void require_utf8(const std::string& source, const std::string& key, const std::string& text) {
-  const std::size_t at = first_invalid(text);
+  const std::size_t at = first_invalid_utf8(text);
   if (at == std::string_view::npos) return;
   char byte[8];
   std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>(text[at]));

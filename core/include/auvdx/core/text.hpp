@@ -17,6 +17,17 @@ std::string join(const std::vector<std::string>& items, std::string_view sep = "
 /// Splits on `sep`; empty fields are kept ("a,,b" → {"a", "", "b"}); "" → {""}.
 std::vector<std::string> split(std::string_view text, char sep);
 
+/// True when `s` is well-formed UTF-8 (no overlong forms, no surrogates, at most U+10FFFF).
+bool valid_utf8(std::string_view s);
+/// Offset of the first byte of `s` that does not start a well-formed UTF-8 sequence, or npos.
+std::size_t first_invalid_utf8(std::string_view s);
+/// `s` with every byte that is not part of well-formed UTF-8, and every ASCII control
+/// character, written as \xNN; at most `max_bytes` bytes of it, then "…". For messages.
+std::string printable(std::string_view s, std::size_t max_bytes = 200);
+/// `s` with only the bytes that are not well-formed UTF-8 written as \xNN (everything else,
+/// line breaks included, kept): what every InputError message is passed through.
+std::string utf8_sanitized(std::string_view s);
+
 /// One enumeration's names: the single table from which to_string and parsing are derived.
 template <class E, std::size_t N>
 struct EnumNames {
@@ -38,8 +49,8 @@ struct EnumNames {
     for (const auto& [v, n] : entries) {
       if (text == n) return v;
     }
-    throw InputError(file, key, "'" + std::string(text) + "' is not allowed; allowed: " +
-                                    join(names()));
+    throw InputError(file, key,
+                     "'" + std::string(text) + "' is not allowed; allowed: " + join(names()));
   }
 };
 

@@ -20,13 +20,9 @@
 #include <string_view>
 #include <vector>
 
-namespace auvdx {
+#include "auvdx/core/text.hpp"
 
-/// True when `s` is well-formed UTF-8 (no overlong forms, no surrogates, at most U+10FFFF).
-bool valid_utf8(std::string_view s);
-/// `s` with every byte that is not part of well-formed UTF-8, and every ASCII control
-/// character, written as \xNN; at most `max_bytes` bytes of it, then "…". For messages.
-std::string printable(std::string_view s, std::size_t max_bytes = 200);
+namespace auvdx {
 
 class YamlReader {
  public:

@@ -9,11 +9,9 @@
 #include <string_view>
 
 #include "auvdx/core/run.hpp"
+#include "auvdx/core/text.hpp"
 
 namespace auvdx::studies {
-
-/// True when `s` is well-formed UTF-8 (no overlong forms, no surrogates, ≤ U+10FFFF).
-bool valid_utf8(std::string_view s);
 
 /// InputError(source, key, "… is not valid UTF-8 (byte 0xNN at offset K); allowed: UTF-8
 /// text") unless `text` is valid UTF-8.
