@@ -18,7 +18,6 @@ using Reader = YamlReader;
 namespace fs = std::filesystem;
 
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 Vehicle read_vehicle(Reader& r) {
   VehicleParams p;
@@ -143,20 +142,9 @@ Trajectory read_trajectory(Reader& r) {
   return tr;
 }
 
-ScenarioFile read_scenario(Reader& r, const std::string& base_dir) {
-  using L = ScenarioLimits;
-  ScenarioFile file;
-  Scenario& sc = file.scenario;
-  sc.file = r.file();
-  sc.name = r.string("name", fs::path(r.file()).stem().string());
-  sc.description = r.string("description", std::string());
-  file.vehicle_file = resolve(base_dir, r.string("vehicle", std::string()));
-  file.gains_file = resolve(base_dir, r.string("gains", std::string()));
-  file.controller = kControllerNames.parse(
-      r.choice("controller", kControllerNames.names(), std::string("qv")), r.file(), "controller");
-  sc.duration_s = r.positive("duration_s", L::kMaxDuration_s);
-  sc.time_step_s = r.positive("time_step_s", L::kMaxTimeStep_s, 0.05);
-  if (sc.time_step_s > sc.duration_s) r.fail("time_step_s", "must not exceed duration_s");
+using L = ScenarioLimits;
+
+void read_initial_state(Reader& r, Scenario& sc) {
   if (auto p = r.child("initial_pose", true)) {
     const double P = L::kMaxPosition_m;
     sc.initial_pose << p->number("x_m", -P, P, 0.0), p->number("y_m", -P, P, 0.0),
@@ -172,86 +160,119 @@ ScenarioFile read_scenario(Reader& r, const std::string& base_dir) {
         v->number("r_rad_s", -Q, Q, 0.0);
     v->finish();
   }
-  if (auto cg = r.child("centre_of_gravity", true)) {
-    if (cg->has("x_g_m"))
-      file.x_g_m = cg->number("x_g_m", -50, 50);
-    else
-      cg->accept("x_g_m");
-    if (cg->has("z_g_m"))
-      file.z_g_m = cg->number("z_g_m", -50, 50);
-    else
-      cg->accept("z_g_m");
-    cg->finish();
+}
+
+void read_cg_override(Reader& r, ScenarioFile& file) {
+  auto cg = r.child("centre_of_gravity", true);
+  if (!cg) return;
+  if (cg->has("x_g_m"))
+    file.x_g_m = cg->number("x_g_m", -50, 50);
+  else
+    cg->accept("x_g_m");
+  if (cg->has("z_g_m"))
+    file.z_g_m = cg->number("z_g_m", -50, 50);
+  else
+    cg->accept("z_g_m");
+  cg->finish();
+}
+
+void read_scenario_disturbance(Reader& r, const std::string& base_dir, Scenario& sc) {
+  auto d = r.child("disturbance", true);
+  if (!d) return;
+  if (!d->has("file")) {
+    sc.disturbance = read_disturbance(*d);
+    return;
   }
-  {
-    auto t = r.child("trajectory");
-    sc.trajectory = read_trajectory(*t);
+  const std::string f = resolve(base_dir, d->string("file"));
+  d->finish();
+  if (!fs::exists(f)) {
+    d->fail(
+        "file",
+        "'" + f + "' not found; allowed: a disturbance file path relative to the scenario file");
   }
-  if (auto d = r.child("disturbance", true)) {
-    if (d->has("file")) {
-      const std::string f = resolve(base_dir, d->string("file"));
-      d->finish();
-      if (!fs::exists(f))
-        d->fail("file",
-                "'" + f +
-                    "' not found; allowed: a disturbance file path relative to the scenario file");
-      sc.disturbance = load_disturbance(f);
-    } else {
-      sc.disturbance = read_disturbance(*d);
+  sc.disturbance = load_disturbance(f);
+}
+
+void read_nominal(Reader& r, NominalSettings& nm) {
+  auto n = r.child("nominal_model", true);
+  if (!n) return;
+  nm.error_W = n->number("error_W", 0.0, 0.95, 0.2);
+  nm.rule =
+      kNominalRuleNames.parse(n->choice("rule", kNominalRuleNames.names(), std::string("scale")),
+                              r.file(), n->key_path("rule"));
+  nm.sign = n->number("sign", -1, 1, 1.0);
+  if (nm.sign != 1.0 && nm.sign != -1.0) n->fail("sign", "allowed: 1 or -1");
+  nm.seed = static_cast<std::uint64_t>(n->number("seed", 0, 4294967295.0, 1.0));
+  if (n->has("bound_W")) {
+    nm.bound_W = n->number("bound_W", 0.0, 10.0);
+  } else {
+    n->accept("bound_W");
+  }
+  n->finish();
+}
+
+void read_divergence(Reader& r, DivergenceBounds& b) {
+  auto d = r.child("divergence", true);
+  if (!d) return;
+  b.max_position_error_m = d->positive("max_position_error_m", 1e7, 100.0);
+  b.max_speed_m_s = d->positive("max_speed_m_s", 1e4, 20.0);
+  b.max_rate_rad_s = d->positive("max_rate_rad_s", 1e3, 10.0);
+  b.max_pitch_rad = d->positive("max_pitch_rad", 1.5, 1.4);
+  b.max_command_ratio =
+      d->number("max_command_ratio", 1.0, 1e12, DivergenceBounds{}.max_command_ratio);
+  d->finish();
+}
+
+void read_open_loop(Reader& r, OpenLoopInput& ol) {
+  auto o = r.child("open_loop", true);
+  if (!o) return;
+  if (o->has("table")) {
+    ol.table.clear();
+    for (Reader& row : o->children("table")) {
+      OpenLoopInput::Row rw{row.number("t_s", 0, 1e7), row.number("tau_u_N", -1e8, 1e8, 0.0),
+                            row.number("tau_q_N_m", -1e8, 1e8, 0.0),
+                            row.number("tau_r_N_m", -1e8, 1e8, 0.0)};
+      row.finish();
+      if (!ol.table.empty() && rw.t_s <= ol.table.back().t_s) {
+        o->fail("table", "rows must have strictly increasing t_s");
+      }
+      ol.table.push_back(rw);
     }
+    if (ol.table.empty()) o->fail("table", "needs at least one row");
+    o->accept("tau_u_N");
+    o->accept("tau_q_N_m");
+    o->accept("tau_r_N_m");
+  } else {
+    ol.table = {{0.0, o->number("tau_u_N", -1e8, 1e8, 0.0), o->number("tau_q_N_m", -1e8, 1e8, 0.0),
+                 o->number("tau_r_N_m", -1e8, 1e8, 0.0)}};
+    o->accept("table");
   }
-  if (auto n = r.child("nominal_model", true)) {
-    NominalSettings& nm = file.nominal;
-    nm.error_W = n->number("error_W", 0.0, 0.95, 0.2);
-    nm.rule =
-        kNominalRuleNames.parse(n->choice("rule", kNominalRuleNames.names(), std::string("scale")),
-                                r.file(), n->key_path("rule"));
-    nm.sign = n->number("sign", -1, 1, 1.0);
-    if (nm.sign != 1.0 && nm.sign != -1.0) n->fail("sign", "allowed: 1 or -1");
-    nm.seed = static_cast<std::uint64_t>(n->number("seed", 0, 4294967295.0, 1.0));
-    if (n->has("bound_W")) {
-      nm.bound_W = n->number("bound_W", 0.0, 10.0);
-    } else {
-      n->accept("bound_W");
-    }
-    n->finish();
-  }
+  o->finish();
+}
+
+ScenarioFile read_scenario(Reader& r, const std::string& base_dir) {
+  ScenarioFile file;
+  Scenario& sc = file.scenario;
+  sc.file = r.file();
+  sc.name = r.string("name", fs::path(r.file()).stem().string());
+  sc.description = r.string("description", std::string());
+  file.vehicle_file = resolve(base_dir, r.string("vehicle", std::string()));
+  file.gains_file = resolve(base_dir, r.string("gains", std::string()));
+  file.controller = kControllerNames.parse(
+      r.choice("controller", kControllerNames.names(), std::string("qv")), r.file(), "controller");
+  sc.duration_s = r.positive("duration_s", L::kMaxDuration_s);
+  sc.time_step_s = r.positive("time_step_s", L::kMaxTimeStep_s, 0.05);
+  if (sc.time_step_s > sc.duration_s) r.fail("time_step_s", "must not exceed duration_s");
+  read_initial_state(r, sc);
+  read_cg_override(r, file);
+  auto trajectory = r.child("trajectory");
+  sc.trajectory = read_trajectory(*trajectory);
+  read_scenario_disturbance(r, base_dir, sc);
+  read_nominal(r, file.nominal);
   file.actuator_limits = r.boolean("actuator_limits", true);
   file.anti_windup = r.boolean("anti_windup", false);
-  if (auto d = r.child("divergence", true)) {
-    sc.divergence.max_position_error_m = d->positive("max_position_error_m", 1e7, 100.0);
-    sc.divergence.max_speed_m_s = d->positive("max_speed_m_s", 1e4, 20.0);
-    sc.divergence.max_rate_rad_s = d->positive("max_rate_rad_s", 1e3, 10.0);
-    sc.divergence.max_pitch_rad = d->positive("max_pitch_rad", 1.5, 1.4);
-    sc.divergence.max_command_ratio =
-        d->number("max_command_ratio", 1.0, 1e12, DivergenceBounds{}.max_command_ratio);
-    d->finish();
-  }
-  if (auto o = r.child("open_loop", true)) {
-    if (o->has("table")) {
-      sc.open_loop.table.clear();
-      for (Reader& row : o->children("table")) {
-        OpenLoopInput::Row rw{row.number("t_s", 0, 1e7), row.number("tau_u_N", -1e8, 1e8, 0.0),
-                              row.number("tau_q_N_m", -1e8, 1e8, 0.0),
-                              row.number("tau_r_N_m", -1e8, 1e8, 0.0)};
-        row.finish();
-        if (!sc.open_loop.table.empty() && rw.t_s <= sc.open_loop.table.back().t_s) {
-          o->fail("table", "rows must have strictly increasing t_s");
-        }
-        sc.open_loop.table.push_back(rw);
-      }
-      if (sc.open_loop.table.empty()) o->fail("table", "needs at least one row");
-      o->accept("tau_u_N");
-      o->accept("tau_q_N_m");
-      o->accept("tau_r_N_m");
-    } else {
-      sc.open_loop.table = {{0.0, o->number("tau_u_N", -1e8, 1e8, 0.0),
-                             o->number("tau_q_N_m", -1e8, 1e8, 0.0),
-                             o->number("tau_r_N_m", -1e8, 1e8, 0.0)}};
-      o->accept("table");
-    }
-    o->finish();
-  }
+  read_divergence(r, sc.divergence);
+  read_open_loop(r, sc.open_loop);
   r.finish();
   sc.validate(r.file());
   return file;

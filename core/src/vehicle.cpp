@@ -10,7 +10,6 @@
 namespace auvdx {
 
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
 using P = VehicleParams;
 using R = ParamRole;
 
