@@ -101,7 +101,7 @@ TEST(Reproduce, QvCrossTrackErrorIsBelowClOnTheLinearTrajectory) {
 }
 
 TEST(Reproduce, ComplexCasesLoseTheTrajectoryOnlyWithLimitsOn) {
-  // DESIGN.md's known finding: with τ_r limited to 350 N·m the complex runs lose the
+  // The known finding (core/MODEL.md, "Known finding kept visible"): with τ_r limited to 350 N·m the complex runs lose the
   // trajectory; with limits off they track.
   const Reproduction& r = all_cases();
   for (const CaseVerdict& v : r.verdicts) {

@@ -1,5 +1,5 @@
 name: "(28)"
-source: "Herman 2024, eq. (28): CL controller, linear and complex trajectories. phi: DESIGN.md default."
+source: "Herman 2024, eq. (28): CL controller, linear and complex trajectories. phi: the default boundary layer of core/MODEL.md (R10)."
 k_x_per_s: 0.2
 k_theta_per_s: 4.0
 k_psi_per_s: 6.0

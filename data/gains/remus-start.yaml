@@ -3,7 +3,7 @@
 # (Γ) and multiplied by it where they are compliances (β) — the first guess an engineer
 # porting the ROPOS set would make, before tuning.
 name: "REMUS start (scaled from (26))"
-source: "Herman 2024 eq. (26), Γ/74, β·74 (mass ratio ROPOS/REMUS); phi: DESIGN.md default"
+source: "Herman 2024 eq. (26), Γ/74, β·74 (mass ratio ROPOS/REMUS); phi: the default boundary layer of core/MODEL.md (R10)"
 k_x_per_s: 0.2
 k_theta_per_s: 1.0
 k_psi_per_s: 0.8

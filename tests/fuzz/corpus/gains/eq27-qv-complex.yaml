@@ -1,5 +1,5 @@
 name: "(27)"
-source: "Herman 2024, eq. (27): QV controller, complex trajectory. phi: DESIGN.md default."
+source: "Herman 2024, eq. (27): QV controller, complex trajectory. phi: the default boundary layer of core/MODEL.md (R10)."
 k_x_per_s: 0.2
 k_theta_per_s: 1.0
 k_psi_per_s: 1.0

@@ -1,7 +1,7 @@
 # A neutral start for the heuristic: every gain at the geometric centre of its log range in
 # data/spaces/gains-qv.yaml (√(lo·hi)); no knowledge of the paper's sets beyond those ranges.
 name: "neutral (centre of gains-qv.yaml)"
-source: "geometric centre of each log range of data/spaces/gains-qv.yaml; phi: DESIGN.md default"
+source: "geometric centre of each log range of data/spaces/gains-qv.yaml; phi: the default boundary layer of core/MODEL.md (R10)"
 k_x_per_s: 0.2
 k_theta_per_s: 1.0
 k_psi_per_s: 0.8
