@@ -194,4 +194,38 @@ TEST(OutputSet, KilledWriterLeavesTheOldSetAndTheNextRunCleansUp) {
     EXPECT_EQ(e.path().filename().string().find(".staging-"), std::string::npos);
 }
 
+TEST(OutputSet, NamedSetsShareADirectoryWithoutTouchingEachOther) {
+  TempDir d;
+  commit_set(d.str(), "results");
+  {
+    OutputSet report(d.str(), "report", {}, "report.html");
+    EXPECT_THROW(report.write("a.csv", "x"), InputError);  // another set's file
+    report.write("report.html", "<p>1</p>");
+    report.write("fig.png", "png 1");
+    report.commit();
+  }
+  {
+    OutputSet report(d.str(), "report", {}, "report.html");
+    report.write("report.html", "<p>2</p>");
+    report.write("fig.png", "png 2");
+  }  // an abandoned second report
+  EXPECT_EQ(read(d.path / "report.html"), "<p>1</p>");
+  EXPECT_EQ(manifest_files(d.str()), (std::vector<std::string>{"a.csv", "sub/b.txt"}));
+  EXPECT_EQ(manifest_files(d.str(), "report.html"),
+            (std::vector<std::string>{"fig.png", "report.html"}));
+  commit_set(d.str(), "again");  // the results set is replaced, the report set stays
+  EXPECT_EQ(read(d.path / "a.csv"), "a again");
+  EXPECT_EQ(read(d.path / "fig.png"), "png 1");
+}
+
+TEST(OutputSet, AnAdoptedFileMayBeReplaced) {
+  TempDir d;
+  write(d.path / "report.html", "a report written before manifests existed");
+  OutputSet s(d.str(), "report", {}, "report.html");
+  s.adopt("report.html");
+  s.write("report.html", "new");
+  s.commit();
+  EXPECT_EQ(read(d.path / "report.html"), "new");
+}
+
 }  // namespace

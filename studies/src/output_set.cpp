@@ -56,7 +56,7 @@ void check_name(const std::string& dir, const std::string& name) {
   const fs::path p(name);
   bool ok = !name.empty() && p.is_relative();
   for (const auto& part : p) ok = ok && part != ".." && part != ".";
-  ok = ok && name != kManifest && name != kLockName && name.rfind('.', 0) != 0;
+  ok = ok && name.rfind("manifest", 0) != 0 && name != kLockName && name.rfind('.', 0) != 0;
   AUVDX_ASSERT(ok, "output-set file names are relative paths without '..' or a leading dot");
   (void)dir;
 }
@@ -68,12 +68,31 @@ void move_file(const fs::path& from, const fs::path& to) {
 
 }  // namespace
 
-std::vector<std::string> manifest_files(const std::string& dir) {
-  return manifest_entries(fs::path(dir) / kManifest, nullptr);
+std::string manifest_name(const std::string& set_name) {
+  return set_name.empty() ? std::string(kManifest) : "manifest-" + set_name + ".json";
 }
 
-OutputSet::OutputSet(std::string dir, std::string command, std::vector<std::string> kept)
-    : dir_(std::move(dir)), command_(std::move(command)), kept_(std::move(kept)) {
+/// True when `name` is prefix + tag + a process id (digits only).
+bool is_journal_of(const std::string& name, const std::string& prefix, const std::string& tag) {
+  const std::string head = prefix + tag;
+  if (name.size() <= head.size() || name.rfind(head, 0) != 0) return false;
+  return std::all_of(name.begin() + static_cast<long>(head.size()), name.end(),
+                     [](char c) { return c >= '0' && c <= '9'; });
+}
+
+std::vector<std::string> manifest_files(const std::string& dir, const std::string& set_name) {
+  return manifest_entries(fs::path(dir) / manifest_name(set_name), nullptr);
+}
+
+OutputSet::OutputSet(std::string dir, std::string command, std::vector<std::string> kept,
+                     std::string set_name)
+    : dir_(std::move(dir)),
+      command_(std::move(command)),
+      manifest_(manifest_name(set_name)),
+      tag_(set_name.empty() ? std::string() : set_name + "-"),
+      kept_(std::move(kept)) {
+  AUVDX_ASSERT(set_name.find('/') == std::string::npos && set_name.rfind('.', 0) != 0,
+               "a set name is a plain file name");
   std::error_code ec;
   if (fs::exists(dir_, ec) && !fs::is_directory(dir_, ec)) {
     throw InputError(dir_, "", "exists and is not a directory; allowed: an output directory");
@@ -101,16 +120,16 @@ OutputSet::OutputSet(std::string dir, std::string command, std::vector<std::stri
   // Recover what an interrupted commit left, then clear stale staging and temp files.
   for (const auto& e : fs::directory_iterator(dir_)) {
     const std::string n = e.path().filename().string();
-    if (n.rfind(kPreviousPrefix, 0) != 0 || !e.is_directory()) continue;
+    if (!is_journal_of(n, kPreviousPrefix, tag_) || !e.is_directory()) continue;
     const std::string txn = n.substr(std::strlen(kPreviousPrefix));
     std::string current_txn;
-    manifest_entries(fs::path(dir_) / kManifest, &current_txn);
+    manifest_entries(fs::path(dir_) / manifest_, &current_txn);
     if (current_txn != txn) {
       // The new manifest never landed. Once the old set was completely aside (the marker),
       // new files may have been moved in: take them out. Then put the old set back.
       const fs::path staging = fs::path(dir_) / (kStagingPrefix + txn);
       if (fs::exists(e.path() / kAsideMarker, ec)) {
-        for (const std::string& f : manifest_entries(staging / kManifest, nullptr)) {
+        for (const std::string& f : manifest_entries(staging / manifest_, nullptr)) {
           fs::remove(fs::path(dir_) / f, ec);
         }
         fs::remove(e.path() / kAsideMarker, ec);
@@ -125,13 +144,24 @@ OutputSet::OutputSet(std::string dir, std::string command, std::vector<std::stri
     }
     fs::remove_all(e.path(), ec);
   }
+  // Stale staging of this set, and temp files auvdx's atomic writes leave beside a file of
+  // this set when killed ("NAME.tmp" or "NAME.tmp.PID").
+  std::vector<std::string> own = manifest_files(dir_, set_name);
+  own.insert(own.end(), kept_.begin(), kept_.end());
   for (const auto& e : fs::directory_iterator(dir_)) {
     const std::string n = e.path().filename().string();
-    const bool stale_staging = n.rfind(kStagingPrefix, 0) == 0;
-    const bool stale_tmp = n.find(".tmp") != std::string::npos && e.is_regular_file();
-    if (stale_staging || stale_tmp) fs::remove_all(e.path(), ec);
+    bool stale = e.is_directory() && is_journal_of(n, kStagingPrefix, tag_);
+    const std::size_t t = n.rfind(".tmp");
+    if (!stale && t != std::string::npos && e.is_regular_file()) {
+      const std::string rest = n.substr(t + 4);
+      const bool pid_suffix =
+          rest.empty() || (rest[0] == '.' && rest.size() > 1 &&
+                           std::all_of(rest.begin() + 1, rest.end(), ::isdigit));
+      stale = pid_suffix && std::find(own.begin(), own.end(), n.substr(0, t)) != own.end();
+    }
+    if (stale) fs::remove_all(e.path(), ec);
   }
-  staging_ = (fs::path(dir_) / (kStagingPrefix + pid)).string();
+  staging_ = (fs::path(dir_) / (kStagingPrefix + tag_ + pid)).string();
   fs::create_directories(staging_, ec);
   if (ec) throw InputError(dir_, "", "cannot be written: " + ec.message());
 }
@@ -147,8 +177,9 @@ std::string OutputSet::staged_path(const std::string& name) {
   const fs::path target = fs::path(dir_) / name;
   std::error_code ec;
   if (fs::exists(target, ec)) {
-    const std::vector<std::string> old = manifest_files(dir_);
-    const bool ours = std::find(old.begin(), old.end(), name) != old.end();
+    const std::vector<std::string> old = manifest_entries(fs::path(dir_) / manifest_, nullptr);
+    const bool ours = std::find(old.begin(), old.end(), name) != old.end() ||
+                      std::find(adopted_.begin(), adopted_.end(), name) != adopted_.end();
     const bool kept = std::find(kept_.begin(), kept_.end(), name) != kept_.end();
     if (!ours || kept || !fs::is_regular_file(target, ec)) {
       throw InputError(dir_, name,
@@ -168,6 +199,11 @@ void OutputSet::add_existing(const std::string& name) {
   AUVDX_ASSERT(fs::is_regular_file(fs::path(staging_) / name, ec),
                "add_existing names a file that was not staged");
   if (std::find(files_.begin(), files_.end(), name) == files_.end()) files_.push_back(name);
+}
+
+void OutputSet::adopt(const std::string& name) {
+  check_name(dir_, name);
+  adopted_.push_back(name);
 }
 
 void OutputSet::write(const std::string& name, const std::string& content) {
@@ -197,26 +233,29 @@ void OutputSet::commit() {
   m["transaction"] = txn;
   m["files"] = names;
   {
-    std::ofstream out(fs::path(staging_) / kManifest, std::ios::binary | std::ios::trunc);
+    std::ofstream out(fs::path(staging_) / manifest_, std::ios::binary | std::ios::trunc);
     out << m.dump(2) << "\n";
     out.flush();
     if (!out) {
-      throw std::runtime_error(staging_ + "/manifest.json: write failed; nothing in " + dir_ +
+      throw std::runtime_error(staging_ + "/" + manifest_ + ": write failed; nothing in " + dir_ +
                                " was changed");
     }
   }
   // 1. The old set (and its manifest) aside; 2. the new files in; 3. the manifest last.
   const fs::path dir(dir_), previous = dir / (kPreviousPrefix + txn);
   fs::create_directories(previous);
-  std::vector<std::string> old = manifest_files(dir_);
-  old.push_back(kManifest);
+  std::vector<std::string> old = manifest_entries(dir / manifest_, nullptr);
+  for (const std::string& a : adopted_) {
+    if (std::find(old.begin(), old.end(), a) == old.end()) old.push_back(a);
+  }
+  old.push_back(manifest_);
   std::error_code ec;
   for (const std::string& f : old) {
     if (fs::is_regular_file(dir / f, ec)) move_file(dir / f, previous / f);
   }
   std::ofstream(previous / kAsideMarker).put('\n');
   for (const std::string& f : names) move_file(fs::path(staging_) / f, dir / f);
-  fs::rename(fs::path(staging_) / kManifest, dir / kManifest);
+  fs::rename(fs::path(staging_) / manifest_, dir / manifest_);
   committed_ = true;
   fs::remove_all(previous, ec);
   fs::remove_all(staging_, ec);

@@ -15,6 +15,7 @@
 #include "auvdx/core/errors.hpp"
 #include "auvdx/studies/gnuplot.hpp"
 #include "auvdx/studies/output.hpp"
+#include "auvdx/studies/output_set.hpp"
 #include "internal.hpp"
 
 namespace auvdx::studies {
@@ -83,61 +84,6 @@ std::string page(const SweepTable& t, const std::string& index, std::optional<do
   return pg.str();
 }
 
-constexpr const char* kStagingPrefix = ".report-staging-";
-
-/// Removes staging directories of report processes that no longer run (killed mid-write).
-void remove_stale_staging(const fs::path& dir) {
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec)) {
-    const std::string n = e.path().filename().string();
-    if (n.rfind(kStagingPrefix, 0) != 0) continue;
-    const long pid = std::strtol(n.c_str() + std::strlen(kStagingPrefix), nullptr, 10);
-    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)
-      fs::remove_all(e.path(), ec);
-  }
-}
-
-/// A staging directory beside the page, removed on every exit path.
-class Staging {
- public:
-  explicit Staging(const fs::path& dir)
-      : path_(dir / (kStagingPrefix + std::to_string(::getpid()))) {
-    std::error_code ec;
-    remove_stale_staging(dir);
-    fs::remove_all(path_, ec);
-    fs::create_directories(path_, ec);
-    if (ec) throw InputError(dir.string(), "", "cannot be written: " + ec.message());
-  }
-  ~Staging() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  Staging(const Staging&) = delete;
-  Staging& operator=(const Staging&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
-/// Moves the rendered figure files from staging into `dir`, refusing first (before moving
-/// anything) any target that exists and is not a regular file.
-void move_figures(const std::vector<ReportFigure>& figs, const fs::path& staging,
-                  const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const ReportFigure& f : figs)
-    for (const char* ext : {".svg", ".png"}) names.push_back(f.stem + ext);
-  for (const std::string& n : names) {
-    std::error_code ec;
-    const fs::file_status st = fs::symlink_status(dir / n, ec);
-    if (fs::exists(st) && !fs::is_regular_file(st))
-      throw InputError((dir / n).string(), "",
-                       "exists and is not a regular file; allowed: a "
-                       "figure file auvdx wrote");
-  }
-  for (const std::string& n : names) fs::rename(staging / n, dir / n);
-}
-
 }  // namespace
 
 void check_report_target(const std::string& path, const std::string& flag) {
@@ -172,20 +118,32 @@ std::string write_report(const SweepTable& t, const ReportOptions& opt) {
   check_report_target(html_path, opt.out_html.empty() ? "DIR" : "--out");
   const fs::path html_dir =
       fs::path(html_path).has_parent_path() ? fs::path(html_path).parent_path() : fs::path(".");
-  ensure_output_dir(html_dir.string());
-  const Staging staging(fs::absolute(html_dir));
+  const std::string page_name = fs::path(html_path).filename().string();
+  // The page and its figures are one output set of their own (named after the page), beside
+  // the sweep's set: they appear together or not at all, under the directory's lock.
+  OutputSet set(html_dir.string(), "auvdx report", {}, page_name);
+  std::error_code ec;
+  const bool old_report = fs::is_regular_file(html_path, ec);  // check_report_target passed
   std::vector<ReportFigure> figs;
   std::string notes;
   const bool plots = gnuplot_available();
   if (plots) {
-    figs = render_figures(t, index, thr, staging.path().string(), &notes);
+    figs = render_figures(t, index, thr, set.staging_dir(), &notes);
     if (!notes.empty()) std::cerr << "auvdx report: " << notes << "\n";
   } else {
     std::cerr << "auvdx report: gnuplot not found on PATH (install gnuplot-nox); writing the "
                  "report without figures\n";
   }
-  move_figures(figs, staging.path(), fs::absolute(html_dir));
-  write_file_atomic(html_path, page(t, index, thr, figs, plots, html_dir));
+  for (const ReportFigure& f : figs) {
+    for (const char* ext : {".svg", ".png"}) {
+      if (old_report) set.adopt(f.stem + ext);
+      set.staged_path(f.stem + ext);  // refuses a file of another kind in the way
+      set.add_existing(f.stem + ext);
+    }
+  }
+  if (old_report) set.adopt(page_name);
+  set.write(page_name, page(t, index, thr, figs, plots, html_dir));
+  set.commit();
   return html_path;
 }
 

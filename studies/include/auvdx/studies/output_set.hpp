@@ -15,9 +15,14 @@
 /// So after any failure DIR holds the complete old set or the complete new set.
 ///
 /// DIR may also hold files that are not part of the set (a sweep's checkpoint.jsonl and
-/// command.json): an OutputSet only moves the files it wrote and those the old manifest lists.
-/// A non-empty DIR with neither a manifest nor files the caller allows is refused, so an
-/// output directory pointed at the wrong place is never overwritten.
+/// command.json, the user's own files): an OutputSet only moves the files it wrote and those
+/// its old manifest lists, and refuses to replace an existing file that no manifest of its
+/// set lists (unless the caller adopts it, having checked it is its own kind of file), so an
+/// output directory pointed at the wrong place never loses a file.
+///
+/// Several sets may share a directory (a sweep's results and the reports written beside
+/// them): each named set has its own manifest (manifest-NAME.json) and journal; the lock is
+/// per directory.
 #include <string>
 #include <vector>
 
@@ -28,7 +33,8 @@ class OutputSet {
   /// Locks `dir` (creating it), recovers an interrupted commit, clears stale staging.
   /// `command` names the set in the manifest (e.g. "auvdx simulate"); `kept` lists names of
   /// files other than a previous set that may already be in DIR (e.g. a sweep's checkpoint).
-  OutputSet(std::string dir, std::string command, std::vector<std::string> kept = {});
+  OutputSet(std::string dir, std::string command, std::vector<std::string> kept = {},
+            std::string set_name = "");
   ~OutputSet();
   OutputSet(const OutputSet&) = delete;
   OutputSet& operator=(const OutputSet&) = delete;
@@ -41,6 +47,12 @@ class OutputSet {
   void write(const std::string& name, const std::string& content);
   /// Registers a file a writer put at staged_path(name) itself.
   void add_existing(const std::string& name);
+  /// Allows replacing an existing DIR/name that no manifest lists (the caller has checked it
+  /// is a file of its own kind, e.g. a report written before manifests existed).
+  void adopt(const std::string& name);
+  /// The staging directory (a writer that renders several files at once works there, then
+  /// registers each with add_existing).
+  const std::string& staging_dir() const { return staging_; }
   /// Moves the whole set into DIR (see the file comment). After commit() the object only
   /// holds the lock until it is destroyed.
   void commit();
@@ -48,13 +60,14 @@ class OutputSet {
   const std::vector<std::string>& files() const { return files_; }
 
  private:
-  std::string dir_, command_, staging_;
-  std::vector<std::string> kept_, files_;
+  std::string dir_, command_, staging_, manifest_, tag_;
+  std::vector<std::string> kept_, files_, adopted_;
   int lock_fd_ = -1;
   bool committed_ = false;
 };
 
-/// Reads DIR/manifest.json: the files of the set in DIR (empty if there is none).
-std::vector<std::string> manifest_files(const std::string& dir);
+/// Reads DIR's manifest of set `set_name` (manifest.json for the unnamed set): the files of
+/// that set in DIR (empty if there is none).
+std::vector<std::string> manifest_files(const std::string& dir, const std::string& set_name = "");
 
 }  // namespace auvdx::studies
