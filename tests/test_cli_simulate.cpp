@@ -14,6 +14,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "test_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -139,22 +141,8 @@ TEST(CliSimulate, HelpHasExamples) {
   EXPECT_NE(r.out.find("simulate"), std::string::npos);
 }
 
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-/// The files of an output directory and their contents, without the lock (it holds a pid)
-/// and without the staging area an interrupted run leaves for the next one to clear.
-std::map<std::string, std::string> files_of(const fs::path& dir) {
-  std::map<std::string, std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    const std::string rel = fs::relative(e.path(), dir).string();
-    if (rel == ".auvdx.lock" || rel.rfind(".staging-", 0) == 0) continue;
-    if (e.is_regular_file()) out[rel] = read_all(e.path());
-  }
-  return out;
-}
+using auvdx::test::files_of;
+using auvdx::test::read_all;
 
 TEST(CliSimulate, NonFiniteNumericFlagsAreRefusedNamingTheFlagAndWriteNothing) {
   const fs::path out = fresh_dir("nan");

@@ -24,6 +24,7 @@
 #include "auvdx/studies/output_set.hpp"
 #include "auvdx/studies/reproduce.hpp"
 #include "auvdx/studies/simulate/memory.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -37,12 +38,8 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using auvdx::test::files_of;
+using auvdx::test::read_all;
 
 /// The ten real runs, done once for the suite.
 const Reproduction& all_cases() {
@@ -101,8 +98,8 @@ TEST(Reproduce, QvCrossTrackErrorIsBelowClOnTheLinearTrajectory) {
 }
 
 TEST(Reproduce, ComplexCasesLoseTheTrajectoryOnlyWithLimitsOn) {
-  // The known finding (core/MODEL.md, "Known finding kept visible"): with τ_r limited to 350 N·m the complex runs lose the
-  // trajectory; with limits off they track.
+  // The known finding (core/MODEL.md, "Known finding kept visible"): with τ_r limited to 350 N·m
+  // the complex runs lose the trajectory; with limits off they track.
   const Reproduction& r = all_cases();
   for (const CaseVerdict& v : r.verdicts) {
     const bool complex = v.id.find("complex") != std::string::npos;
@@ -563,18 +560,6 @@ fs::path killing_gnuplot(const fs::path& dir) {
          "exit 1\n";
   fs::permissions(script, fs::perms::owner_all);
   return dir;
-}
-
-/// The files of an output directory and their contents, without the lock (it holds a pid)
-/// and without the staging area an interrupted run leaves for the next one to clear.
-std::map<std::string, std::string> files_of(const fs::path& dir) {
-  std::map<std::string, std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    const std::string rel = fs::relative(e.path(), dir).string();
-    if (rel == ".auvdx.lock" || rel.rfind(".staging-", 0) == 0) continue;
-    if (e.is_regular_file()) out[rel] = read_all(e.path());
-  }
-  return out;
 }
 
 TEST(ReproduceCli, KilledWhileRenderingFiguresLeavesTheCompleteOldSet) {

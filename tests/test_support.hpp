@@ -1,6 +1,9 @@
 #pragma once
 // Shared helpers for the core suites: bundled data paths and quick setups.
 #include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -28,6 +31,26 @@ RunSpec edit_scenario(const RunSpec& r, F f) {
 /// The run with the vehicle's actuator limits only monitored, not enforced.
 inline RunSpec without_limits(const RunSpec& r) {
   return r.with_vehicle(r.vehicle().with_limits_enforced(false));
+}
+
+/// A whole file's bytes.
+inline std::string read_all(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// The files of an output directory and their contents, without the lock (it holds a pid)
+/// and without the staging area an interrupted run leaves for the next one to clear.
+inline std::map<std::string, std::string> files_of(const std::filesystem::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
+    const std::string rel = std::filesystem::relative(e.path(), dir).string();
+    if (rel == ".auvdx.lock" || rel.rfind(".staging-", 0) == 0) continue;
+    if (e.is_regular_file()) out[rel] = read_all(e.path());
+  }
+  return out;
 }
 
 /// Every vehicle file bundled in data/vehicles (invariants run on each).

@@ -1,6 +1,7 @@
 // Text helpers: lists, UTF-8 validation and printable renderings for messages.
 #include "auvdx/core/text.hpp"
 
+#include <algorithm>
 #include <cstdint>
 
 namespace auvdx {
@@ -68,9 +69,12 @@ bool valid_utf8(std::string_view s) {
   return true;
 }
 
-std::string printable(std::string_view s, std::size_t max_bytes) {
+/// The one escaping loop: bytes outside well-formed UTF-8 (and, with `controls`, ASCII
+/// control characters) as \xNN; at most `max_bytes` bytes, then "…".
+std::string escaped(std::string_view s, bool controls, std::size_t max_bytes) {
   static const char* hex = "0123456789abcdef";
   std::string out;
+  out.reserve(std::min(s.size(), max_bytes));
   for (std::size_t i = 0; i < s.size();) {
     if (out.size() >= max_bytes) {
       out += "…";
@@ -78,7 +82,7 @@ std::string printable(std::string_view s, std::size_t max_bytes) {
     }
     const std::size_t n = utf8_sequence(s, i);
     const auto c = static_cast<unsigned char>(s[i]);
-    if (n == 0 || c < 0x20 || c == 0x7F) {
+    if (n == 0 || (controls && (c < 0x20 || c == 0x7F))) {
       out += "\\x";
       out += hex[c >> 4];
       out += hex[c & 0xF];
@@ -89,6 +93,10 @@ std::string printable(std::string_view s, std::size_t max_bytes) {
     }
   }
   return out;
+}
+
+std::string printable(std::string_view s, std::size_t max_bytes) {
+  return escaped(s, true, max_bytes);
 }
 
 std::size_t first_invalid_utf8(std::string_view s) {
@@ -101,23 +109,7 @@ std::size_t first_invalid_utf8(std::string_view s) {
 }
 
 std::string utf8_sanitized(std::string_view s) {
-  static const char* hex = "0123456789abcdef";
-  std::string out;
-  out.reserve(s.size());
-  for (std::size_t i = 0; i < s.size();) {
-    const std::size_t n = utf8_sequence(s, i);
-    if (n == 0) {
-      const auto c = static_cast<unsigned char>(s[i]);
-      out += "\\x";
-      out += hex[c >> 4];
-      out += hex[c & 0xF];
-      ++i;
-    } else {
-      out.append(s.substr(i, n));
-      i += n;
-    }
-  }
-  return out;
+  return escaped(s, false, std::string::npos);
 }
 
 }  // namespace auvdx

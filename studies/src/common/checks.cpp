@@ -56,4 +56,13 @@ void require_utf8_run(const RunSpec& run, const RunSources& from) {
   require_utf8(from.gains_file, "source", g.source);
 }
 
+RunSpec make_checked_run(const ScenarioFile& file, const RunOverrides& ov) {
+  RunSpec run = make_run(file, ov);
+  RunSources from;
+  from.vehicle_file = ov.vehicle_file.empty() ? file.vehicle_file : ov.vehicle_file;
+  from.gains_file = ov.gains_file.empty() ? file.gains_file : ov.gains_file;
+  require_utf8_run(run, from);
+  return run;
+}
+
 }  // namespace auvdx::studies

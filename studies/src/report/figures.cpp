@@ -225,13 +225,19 @@ std::string limits_caption(const SweepLimits& l) {
   return s;
 }
 
-/// Values and marks of controller c's heat map.
-HeatData controller_heat(const SweepTable& t, std::size_t c, std::size_t col) {
-  const std::size_t np = grid_size(t.dims());
+/// A heat map of `np` points with no value and no marks yet.
+HeatData empty_heat(std::size_t np) {
   HeatData h;
   h.value.assign(np, NAN);
   h.diverged.assign(np, 0);
   h.infeasible.assign(np, 0);
+  return h;
+}
+
+/// Values and marks of controller c's heat map.
+HeatData controller_heat(const SweepTable& t, std::size_t c, std::size_t col) {
+  const std::size_t np = grid_size(t.dims());
+  HeatData h = empty_heat(np);
   for (std::size_t p = 0; p < np; ++p) {
     if (t.status[c][p] == RowStatus::kOk) h.value[p] = t.value(c, p, col);
     h.diverged[p] = t.status[c][p] == RowStatus::kDiverged;
@@ -243,10 +249,7 @@ HeatData controller_heat(const SweepTable& t, std::size_t c, std::size_t col) {
 /// Values and marks of the QV − CL heat map (a, b: positions of qv and cl).
 HeatData difference_heat(const SweepTable& t, std::size_t a, std::size_t b, std::size_t col) {
   const std::size_t np = grid_size(t.dims());
-  HeatData h;
-  h.value.assign(np, NAN);
-  h.diverged.assign(np, 0);
-  h.infeasible.assign(np, 0);
+  HeatData h = empty_heat(np);
   for (std::size_t p = 0; p < np; ++p) {
     const bool oa = t.status[a][p] == RowStatus::kOk, ob = t.status[b][p] == RowStatus::kOk;
     if (oa && ob) h.value[p] = t.value(a, p, col) - t.value(b, p, col);

@@ -50,12 +50,7 @@ RunSpec make_setup(const SimulateOptions& o) {
   ov.x_g_m = o.xg;
   ov.z_g_m = o.zg;
   ov.no_limits = o.no_limits;
-  RunSpec setup = make_run(sf, ov);
-  RunSources from;
-  from.vehicle_file = o.vehicle.empty() ? sf.vehicle_file : o.vehicle;
-  from.gains_file = o.gains.empty() ? sf.gains_file : o.gains;
-  require_utf8_run(setup, from);
-  return setup;
+  return make_checked_run(sf, ov);
 }
 
 void run_simulate(const SimulateOptions& o) {

@@ -49,12 +49,7 @@ std::vector<RunSpec> load_cases(const TuneCommandOptions& o) {
     ov.vehicle_file = o.vehicle;
     ov.gains_file = o.gains;
     ov.no_limits = o.no_limits;
-    RunSpec run = make_run(sf, ov);
-    RunSources from;
-    from.vehicle_file = o.vehicle.empty() ? sf.vehicle_file : o.vehicle;
-    from.gains_file = o.gains.empty() ? sf.gains_file : o.gains;
-    require_utf8_run(run, from);
-    cases.push_back(std::move(run));
+    cases.push_back(make_checked_run(sf, ov));
   }
   return cases;
 }

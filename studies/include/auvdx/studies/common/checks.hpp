@@ -8,6 +8,7 @@
 #include <string>
 #include <string_view>
 
+#include "auvdx/core/loader.hpp"
 #include "auvdx/core/run.hpp"
 #include "auvdx/core/text.hpp"
 
@@ -38,5 +39,9 @@ struct RunSources {
 /// Checks every string of a run that reaches summary.json (scenario file path and name,
 /// vehicle name, gains name and source) is valid UTF-8, naming the file and key of each.
 void require_utf8_run(const RunSpec& run, const RunSources& from);
+
+/// make_run(file, ov) with every string of the run that reaches an output checked as UTF-8
+/// (the sources named as the override flags or the scenario's files).
+RunSpec make_checked_run(const ScenarioFile& file, const RunOverrides& ov);
 
 }  // namespace auvdx::studies
