@@ -71,10 +71,12 @@ int Exogenous::stage_of(double t) const {
 
 void Exogenous::eval(int stage, ReferencePoint& ref, Vec5d& f) const {
   const double t = base_ + kStageOffset[stage] * h_;
-  std::array<std::array<double, 4>, 3> axis;
   for (int i = 0; i < 3; ++i) {
     const Poly& p = poly_[i];
-    for (int k = 0; k < 4; ++k) axis[i][k] = horner(p.c[k].data(), p.n[k], t);
+    ref.p[i] = horner(p.c[0].data(), p.n[0], t);
+    ref.dp[i] = horner(p.c[1].data(), p.n[1], t);
+    ref.ddp[i] = horner(p.c[2].data(), p.n[2], t);
+    ref.dddp[i] = horner(p.c[3].data(), p.n[3], t);
   }
   std::array<double, 5> dist;
   for (int i = 0; i < 5; ++i) dist[i] = horner(poly_[3 + i].c[0].data(), poly_[3 + i].n[0], t);
@@ -86,13 +88,8 @@ void Exogenous::eval(int stage, ReferencePoint& ref, Vec5d& f) const {
       continue;
     }
     const double c = cos_[j] * tm.rot_c[stage] - sin_[j] * tm.rot_s[stage];
-    add_sinusoid(tm.amplitude, tm.omega, s, c, axis[tm.signal].data());
-  }
-  for (int i = 0; i < 3; ++i) {
-    ref.p[i] = axis[i][0];
-    ref.dp[i] = axis[i][1];
-    ref.ddp[i] = axis[i][2];
-    ref.dddp[i] = axis[i][3];
+    const int a = tm.signal;
+    add_sinusoid(tm.amplitude, tm.omega, s, c, ref.p[a], ref.dp[a], ref.ddp[a], ref.dddp[a]);
   }
   for (int i = 0; i < 5; ++i) f[i] = scale_ * dist[i];
 }

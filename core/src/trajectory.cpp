@@ -24,7 +24,8 @@ std::array<double, 4> Signal::eval(double t) const {
   for (int k = 0; k < 4; ++k) out[k] = horner(d[k].data(), static_cast<int>(d[k].size()), t);
   for (const Sinusoid& s : sinusoids) {
     const double a = s.omega_rad_s * t + s.phase_rad;
-    add_sinusoid(s.amplitude, s.omega_rad_s, std::sin(a), std::cos(a), out.data());
+    add_sinusoid(s.amplitude, s.omega_rad_s, std::sin(a), std::cos(a), out[0], out[1], out[2],
+                 out[3]);
   }
   return out;
 }

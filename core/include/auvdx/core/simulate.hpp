@@ -188,25 +188,31 @@ inline std::string fmt_g(double x) {
   return buf;
 }
 
+/// The reason for an absurd controller state on channel i (cold path: built only once).
+[[gnu::cold]] inline std::string absurd_reason(int i, bool on_f, double value, double ratio,
+                                               double limit) {
+  static const char* const kChannel[3] = {"u", "q", "r"};
+  static const char* const kUnit[3] = {"N", "N m", "N m"};
+  return std::string(on_f ? "disturbance estimate |f_hat_" : "command |tau_cmd_") + kChannel[i] +
+         "| = " + fmt_g(value) + " " + kUnit[i] + " beyond " + fmt_g(ratio) + " x the tau_" +
+         kChannel[i] + " limit " + fmt_g(limit) + " " + kUnit[i];
+}
+
 /// Reading R26 (core/MODEL.md): a closed-loop run also diverges on its controller state.
 /// The law's command or its disturbance estimate beyond `ratio` times the actuator limit of
 /// its channel (closed loop only: an open-loop command is the user's input, not a state).
 template <class T>
 bool controller_state_absurd(double ratio, const std::array<double, 3>& limit, const Sample<T>& sm,
                              std::string& reason) {
-  static const char* const kChannel[3] = {"u", "q", "r"};
-  static const char* const kUnit[3] = {"N", "N m", "N m"};
   for (int i = 0; i < 3; ++i) {
     const double bound = ratio * limit[i];
     const double f = std::abs(value_of(sm.f_hat[i])), tc = std::abs(value_of(sm.tau_cmd[i]));
-    if (!std::isfinite(f) || !std::isfinite(tc) || f > bound || tc > bound) {
-      const bool on_f = !std::isfinite(f) || f > bound;
-      reason = std::string(on_f ? "disturbance estimate |f_hat_" : "command |tau_cmd_") +
-               kChannel[i] + "| = " + fmt_g(on_f ? f : tc) + " " + kUnit[i] + " beyond " +
-               fmt_g(ratio) + " x the tau_" + kChannel[i] + " limit " + fmt_g(limit[i]) + " " +
-               kUnit[i];
-      return true;
-    }
+    // One comparison each: NaN and ±inf fail `<= bound` too.
+    if (f <= bound && tc <= bound) [[likely]]
+      continue;
+    const bool on_f = !(f <= bound);
+    reason = absurd_reason(i, on_f, on_f ? f : tc, ratio, limit[i]);
+    return true;
   }
   return false;
 }

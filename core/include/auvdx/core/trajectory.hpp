@@ -43,14 +43,14 @@ inline double horner(const double* c, int n, double t) {
 }
 
 /// Adds one sinusoid A sin(φ) (φ = ωt + phase, given as sin φ, cos φ) and its first three
-/// derivatives to out[0..3]: the one implementation of a sinusoid's derivatives.
-inline void add_sinusoid(double A, double w, double s, double c, double* out) {
-  out[0] += A * s;
-  out[1] += A * w * c;
-  out[2] -= A * w * w * s;
-  out[3] -= A * w * w * w * c;
+/// derivatives to v, d1, d2, d3: the one implementation of a sinusoid's derivatives.
+inline void add_sinusoid(double A, double w, double s, double c, double& v, double& d1, double& d2,
+                         double& d3) {
+  v += A * s;
+  d1 += A * w * c;
+  d2 -= A * w * w * s;
+  d3 -= A * w * w * w * c;
 }
-
 /// The desired position and its first three time derivatives at one instant.
 struct ReferencePoint {
   Eigen::Vector3d p, dp, ddp, dddp;
