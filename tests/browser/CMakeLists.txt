@@ -4,6 +4,10 @@
 # browser_check.py (Python 3 standard library only, DevTools protocol over a pipe).
 # Without Chromium these tests FAIL (they never skip): CI installs it.
 
+# Debian's own interpreter (installed by .ci/setup), not a shim of a per-user Python manager.
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
 find_package(Python3 3.8 COMPONENTS Interpreter)
 
 set(AUVDX_BROWSER_CHECK ${CMAKE_CURRENT_SOURCE_DIR}/browser_check.py)
