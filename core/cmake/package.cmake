@@ -37,6 +37,8 @@ endif()
 
 if(TARGET auvdx)
   install(TARGETS auvdx RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # The bundled data, found by an installed auvdx at ../share/auvdx beside its bin directory.
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/auvdx)
 endif()
 
 # A sanitized static library cannot be linked without its sanitizer runtime: an installed

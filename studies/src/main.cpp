@@ -11,9 +11,18 @@
 #include "auvdx/version.hpp"
 
 namespace auvdx::studies {
+/// The bundled data: $AUVDX_DATA_DIR, ./data, the installed copy (../share/auvdx beside the
+/// executable's directory), or the source tree it was built from.
 std::string data_dir() {
+  namespace fs = std::filesystem;
   if (const char* d = std::getenv("AUVDX_DATA_DIR")) return d;
-  if (std::filesystem::exists("data/paper/table2.yaml")) return "data";
+  if (fs::exists("data/paper/table2.yaml")) return "data";
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "auvdx";
+    if (fs::exists(installed / "paper" / "table2.yaml", ec)) return installed.string();
+  }
   return AUVDX_DATA_DIR;
 }
 }  // namespace auvdx::studies
