@@ -68,6 +68,8 @@ void move_file(const fs::path& from, const fs::path& to) {
 
 }  // namespace
 
+namespace {
+
 std::string manifest_name(const std::string& set_name) {
   return set_name.empty() ? std::string(kManifest) : "manifest-" + set_name + ".json";
 }
@@ -79,6 +81,15 @@ bool is_journal_of(const std::string& name, const std::string& prefix, const std
   return std::all_of(name.begin() + static_cast<long>(head.size()), name.end(),
                      [](char c) { return c >= '0' && c <= '9'; });
 }
+
+/// The entries of a directory, listed before any is removed or renamed.
+std::vector<fs::directory_entry> entries_of(const std::string& dir) {
+  std::vector<fs::directory_entry> out;
+  for (const auto& e : fs::directory_iterator(dir)) out.push_back(e);
+  return out;
+}
+
+}  // namespace
 
 std::vector<std::string> manifest_files(const std::string& dir, const std::string& set_name) {
   return manifest_entries(fs::path(dir) / manifest_name(set_name), nullptr);
@@ -118,7 +129,7 @@ OutputSet::OutputSet(std::string dir, std::string command, std::vector<std::stri
     // The pid is informational; the lock itself is held.
   }
   // Recover what an interrupted commit left, then clear stale staging and temp files.
-  for (const auto& e : fs::directory_iterator(dir_)) {
+  for (const auto& e : entries_of(dir_)) {
     const std::string n = e.path().filename().string();
     if (!is_journal_of(n, kPreviousPrefix, tag_) || !e.is_directory()) continue;
     const std::string txn = n.substr(std::strlen(kPreviousPrefix));
@@ -148,7 +159,7 @@ OutputSet::OutputSet(std::string dir, std::string command, std::vector<std::stri
   // this set when killed ("NAME.tmp" or "NAME.tmp.PID").
   std::vector<std::string> own = manifest_files(dir_, set_name);
   own.insert(own.end(), kept_.begin(), kept_.end());
-  for (const auto& e : fs::directory_iterator(dir_)) {
+  for (const auto& e : entries_of(dir_)) {
     const std::string n = e.path().filename().string();
     bool stale = e.is_directory() && is_journal_of(n, kStagingPrefix, tag_);
     const std::size_t t = n.rfind(".tmp");
