@@ -690,5 +690,85 @@ TEST(Divergence, AbsurdControllerStateIsReportedAsDiverged) {
   EXPECT_FALSE(run(base).status.diverged);
 }
 
+/// The run with CL's model variant set (and the controller switched to CL).
+RunSpec cl_with(const RunSpec& r, NominalSettings::ClModel m) {
+  ControllerConfig c = r.controller();
+  c.kind = ControllerKind::kCL;
+  c.nominal.cl_model = m;
+  return r.with_controller(c);
+}
+
+TEST(ClModel, DiagonalInertiaDropsTheCouplingsAndKeepsTheRestoringCg) {
+  const VehicleParams p = load_vehicle(test::data("vehicles/ropos.yaml")).params();
+  NominalSettings s;  // scale rule, W = 0.2
+  s.cl_model = NominalSettings::ClModel::kDiagonalInertia;
+  const double xg = 0.05, zg = 0.1;
+  const NominalModel<double> d = make_nominal<double>(p, xg, zg, ControllerKind::kCL, s);
+  EXPECT_EQ(d.md.m14, 0.0);
+  EXPECT_EQ(d.md.m25, 0.0);
+  EXPECT_EQ(d.md.m34, 0.0);
+  EXPECT_EQ(d.md.m_zg, 0.0);
+  EXPECT_EQ(d.Y14, 0.0);
+  EXPECT_EQ(d.Y25, 0.0);
+  EXPECT_EQ(d.N4, d.md.m44);
+  EXPECT_EQ(d.t_mzg, 0.0);
+  // At rest and pitched, the nominal forces are the restoring moment alone, with the true CG
+  // and the nominal (scaled) weight: F4 = −1.2 m g (z_g sin θ + x_g cos θ).
+  const double th = 0.3;
+  const Vec5d F = generalised_forces(d.md, Vec5d::Zero().eval(), std::sin(th), std::cos(th));
+  const double W = 1.2 * p.mass_kg * p.gravity_m_s2;
+  EXPECT_NEAR(F[3], -W * (zg * std::sin(th) + xg * std::cos(th)), 1e-9 * W);
+  EXPECT_EQ(F[0], 0.0);
+  EXPECT_EQ(F[4], 0.0);
+  // The default CL model has no restoring moment at all.
+  const NominalModel<double> n =
+      make_nominal<double>(p, xg, zg, ControllerKind::kCL, NominalSettings{});
+  EXPECT_EQ(generalised_forces(n.md, Vec5d::Zero().eval(), std::sin(th), std::cos(th))[3], 0.0);
+  // QV ignores the variant.
+  const NominalModel<double> q1 = make_nominal<double>(p, xg, zg, ControllerKind::kQV, s);
+  const NominalModel<double> q0 =
+      make_nominal<double>(p, xg, zg, ControllerKind::kQV, NominalSettings{});
+  EXPECT_EQ(q1.md.m14, q0.md.m14);
+  EXPECT_EQ(q1.t_mzg, q0.t_mzg);
+}
+
+TEST(ClModel, VariantsAgreeWithoutCgAndDifferWithIt) {
+  RunOverrides at_zero;
+  at_zero.x_g_m = at_zero.z_g_m = 0.0;
+  const RunSpec centred = test::setup("qv-linear.yaml", at_zero);
+  const RunResult a = run(cl_with(centred, NominalSettings::ClModel::kNoCg), true);
+  const RunResult b = run(cl_with(centred, NominalSettings::ClModel::kDiagonalInertia), true);
+  ASSERT_EQ(a.timeseries.size(), b.timeseries.size());
+  for (std::size_t k = 0; k < a.timeseries.size(); ++k)
+    ASSERT_EQ(a.timeseries[k].tau, b.timeseries[k].tau) << k;  // bit for bit
+  const RunSpec shifted = test::setup("qv-complex-2.yaml");    // x_g = −0.1, z_g = 0.2
+  const double no_cg = run(cl_with(shifted, NominalSettings::ClModel::kNoCg)).indices.rms_e_L;
+  const double diag =
+      run(cl_with(shifted, NominalSettings::ClModel::kDiagonalInertia)).indices.rms_e_L;
+  const double qv = run(shifted).indices.rms_e_L;
+  EXPECT_NE(no_cg, diag);
+  EXPECT_NE(qv, diag);
+}
+
+TEST(ClModel, ScenarioKeyIsReadAndCheckedByName) {
+  const std::string dir = test::data("scenarios");
+  std::string text = test::read_all(test::data("scenarios/cl-linear.yaml"));
+  const std::size_t at = text.find("nominal_model:\n");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t line = at + std::string("nominal_model:\n").size();
+  std::string good = text, bad = text;
+  good.insert(line, "  cl_model: diagonal_inertia\n");
+  bad.insert(line, "  cl_model: diagonal\n");
+  EXPECT_EQ(parse_scenario(good, "s.yaml", dir).nominal.cl_model,
+            NominalSettings::ClModel::kDiagonalInertia);
+  try {
+    parse_scenario(bad, "s.yaml", dir);
+    FAIL() << "cl_model: diagonal accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "nominal_model.cl_model");
+    EXPECT_NE(e.problem().find("no_cg, diagonal_inertia"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace auvdx

@@ -208,6 +208,9 @@ void read_nominal(Reader& r, NominalSettings& nm) {
   } else {
     n->accept("bound_W");
   }
+  nm.cl_model =
+      kClModelNames.parse(n->choice("cl_model", kClModelNames.names(), std::string("no_cg")),
+                          r.file(), n->key_path("cl_model"));
   n->finish();
 }
 

@@ -76,7 +76,8 @@ json controller_json(const ControllerConfig& c) {
             {"rule", kNominalRuleNames.name(n.rule)},
             {"sign", n.sign},
             {"seed", n.seed},
-            {"bound_W", n.bound_W ? json(*n.bound_W) : json(nullptr)}}},
+            {"bound_W", n.bound_W ? json(*n.bound_W) : json(nullptr)},
+            {"cl_model", kClModelNames.name(n.cl_model)}}},
           {"anti_windup", c.anti_windup}};
 }
 

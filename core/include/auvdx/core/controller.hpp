@@ -42,7 +42,20 @@ struct NominalSettings {
   /// Bound used for p̃ = W_b|p̂| in the robust gains Π_i; unset: W_b = error_W. Lets the
   /// robust term be studied apart from the model error it is meant to cover.
   std::optional<double> bound_W;
+  /// How CL's internal model leaves out the CG (Reading R21, core/MODEL.md):
+  ///  - kNoCg: x_g = z_g = 0 everywhere in CL's model (the default, the paper's CL);
+  ///  - kDiagonalInertia: only the inertial couplings m14, m25, m34 (and the m z_g Coriolis
+  ///    terms they bring) are dropped; the restoring moment keeps the true CG, in the
+  ///    feedforward and in the bounds. Separates the inertial-coupling effect of the CG from
+  ///    the restoring one. QV ignores it.
+  enum class ClModel { kNoCg, kDiagonalInertia };
+  ClModel cl_model = ClModel::kNoCg;
 };
+
+/// The one name table of NominalSettings::ClModel: "no_cg", "diagonal_inertia".
+inline constexpr EnumNames<NominalSettings::ClModel, 2> kClModelNames{
+    {{{NominalSettings::ClModel::kNoCg, "no_cg"},
+      {NominalSettings::ClModel::kDiagonalInertia, "diagonal_inertia"}}}};
 
 /// The one name table of NominalSettings::Rule: "scale", "random".
 inline constexpr EnumNames<NominalSettings::Rule, 2> kNominalRuleNames{
@@ -74,6 +87,7 @@ struct NominalModel {
   T N1, N4, N5;  ///< N̂1 = m̂11, N̂4 = m̂44 − m̂14²/m̂11 − m̂34²/m̂33, N̂5 = m̂55 − m̂25²/m̂22
   T W;  ///< relative error bound
   T t_m, t_m11, t_m22, t_m33, t_m14, t_m25, t_m34, t_N1, t_N4, t_N5, t_weight;
+  T t_mzg;  ///< p̃ of the m z_g Coriolis coefficient: W|m̂| |z_g| (0 without inertial couplings)
 };
 
 template <class T>
@@ -84,7 +98,23 @@ NominalModel<T> make_nominal(const VehicleParams& p, const T& x_g, const T& z_g,
   // Reading R21 (core/MODEL.md): CL is the same law on the nominal model with x_g = z_g = 0.
   // Reading R18 (core/MODEL.md): p̂ = factor·p for inertial and damping parameters only.
   const bool coupled = kind == ControllerKind::kQV;
-  n.md = make_model<T>(p, coupled ? x_g : T(0.0), coupled ? z_g : T(0.0), nominal_factors(s));
+  const bool diagonal = !coupled && s.cl_model == NominalSettings::ClModel::kDiagonalInertia;
+  const bool keep_cg = coupled || diagonal;
+  n.md = make_model<T>(p, keep_cg ? x_g : T(0.0), keep_cg ? z_g : T(0.0), nominal_factors(s));
+  if (diagonal) {
+    // The inertial couplings dropped, the CG kept for the restoring moment g4.
+    Model<T>& d = n.md;
+    d.m14 = d.m25 = d.m34 = d.m_zg = T(0.0);
+    Eigen::Matrix<T, 3, 3> a = Eigen::Matrix<T, 3, 3>::Zero();
+    a(0, 0) = d.m11;
+    a(1, 1) = d.m33;
+    a(2, 2) = d.m44;
+    d.inv_uwq = a.inverse();
+    Eigen::Matrix<T, 2, 2> b = Eigen::Matrix<T, 2, 2>::Zero();
+    b(0, 0) = d.m22;
+    b(1, 1) = d.m55;
+    d.inv_vr = b.inverse();
+  }
   const Model<T>& m = n.md;
   n.Y14 = -m.m14 / m.m11;
   n.Y25 = -m.m25 / m.m22;
@@ -105,6 +135,7 @@ NominalModel<T> make_nominal(const VehicleParams& p, const T& x_g, const T& z_g,
   n.t_N4 = n.W * abs(n.N4);
   n.t_N5 = n.W * abs(n.N5);
   n.t_weight = n.W * abs(m.weight);
+  n.t_mzg = diagonal ? T(0.0) : n.t_m * abs(m.z_g);
   return n;
 }
 
@@ -252,11 +283,11 @@ ControlOutput<T> control(const NominalModel<T>& n, const Gains<T>& g, const Actu
       n.t_m11 * abs(u * q) + n.t_m14 * q * q + W * abs(d.d33) * abs(w) + W * abs(d.d34) * abs(q);
   // Reading R17 (core/MODEL.md): (m̃33 − m̃11)|uw| of B3 and (m̃11 − m̃22)|uv| of B5 are
   // negative as printed; taken in absolute value.
-  const T B3 = n.t_m * abs(n.md.z_g) * abs(v * r) + abs(n.t_m33 - n.t_m11) * abs(u * w) +
-               n.t_m34 * abs(u * q) + n.t_m14 * abs(w * q) + W * abs(d.d41) * abs(u) +
-               W * abs(d.d43) * abs(w) + W * abs(d.d44) * abs(q) +
+  const T B3 = n.t_mzg * abs(v * r) + abs(n.t_m33 - n.t_m11) * abs(u * w) + n.t_m34 * abs(u * q) +
+               n.t_m14 * abs(w * q) + W * abs(d.d41) * abs(u) + W * abs(d.d43) * abs(w) +
+               W * abs(d.d44) * abs(q) +
                n.t_weight * abs(n.md.z_g * in.s_theta + n.md.x_g * in.c_theta);
-  const T B4 = n.t_m * abs(n.md.z_g) * abs(q * r) + n.t_m11 * abs(u * r) + W * abs(d.d22) * abs(v) +
+  const T B4 = n.t_mzg * abs(q * r) + n.t_m11 * abs(u * r) + W * abs(d.d22) * abs(v) +
                W * abs(d.d25) * abs(r);
   const T B5 = n.t_m25 * abs(u * r) + abs(n.t_m11 - n.t_m22) * abs(u * v) +
                W * abs(d.d52) * abs(v) + W * abs(d.d55) * abs(r);

@@ -83,6 +83,7 @@ Eigen::Matrix<double, 5, 5> mass_matrix(const VehicleParams& p);
 template <class T>
 struct Model {
   T m, m11, m22, m33, m44, m55, m14, m25, m34;
+  T m_zg;  ///< m z_g of the Coriolis couplings (0 in a diagonal-inertia model)
   T x_g, z_g;
   T weight;  ///< W = B = m g, N
   T X_u, Y_v, Z_w, M_q, N_r, X_q, Y_r, Z_q, M_u, M_w, N_v;
@@ -122,6 +123,7 @@ Model<T> make_model(const VehicleParams& p, const T& x_g, const T& z_g,
   md.m14 = md.m * z_g;
   md.m25 = md.m * x_g;
   md.m34 = -md.m * x_g;
+  md.m_zg = md.m * z_g;
   md.weight = md.m * T(p.gravity_m_s2);
   md.X_u = val(&VehicleParams::X_u);
   md.Y_v = val(&VehicleParams::Y_v);
@@ -192,7 +194,7 @@ Vec5<T> generalised_forces(const Model<T>& md, const Vec5<T>& nu, const T& s_the
                            const T& c_theta) {
   const T &u = nu[0], &v = nu[1], &w = nu[2], &q = nu[3], &r = nu[4];
   const DampingCoeffs<T> d = damping_coeffs(md, nu);
-  const T mzg = md.m * md.z_g;
+  const T& mzg = md.m_zg;
   Vec5<T> F;
   F[0] = -md.m33 * w * q - md.m34 * q * q + md.m25 * r * r + md.m22 * v * r - d.d11 * u - d.d14 * q;
   F[1] = -mzg * q * r - md.m11 * u * r - d.d22 * v - d.d25 * r;
