@@ -32,6 +32,8 @@ endif()
 # Core suites (issue 2).
 auvdx_add_core_test(test_core_physics test_core_physics.cpp)
 auvdx_add_core_test(test_core_dynamics test_core_dynamics.cpp)
+auvdx_add_core_test(test_control_law test_control_law.cpp)
+auvdx_add_core_test(test_run_model test_run_model.cpp)
 find_package(Ceres REQUIRED)
 auvdx_add_core_test(test_core_jet test_core_jet.cpp)
 target_link_libraries(test_core_jet PRIVATE Ceres::ceres)
