@@ -64,6 +64,7 @@ if(AUVDX_BUILD_CLI)
   target_compile_definitions(test_reproduce PRIVATE AUVDX_BIN="$<TARGET_FILE:auvdx>")
   add_dependencies(test_reproduce auvdx)
   auvdx_add_test(test_sweep test_sweep.cpp)
+  auvdx_add_test(test_sweep_guards test_sweep_guards.cpp)
   auvdx_add_test(test_output_set test_output_set.cpp)
   target_link_libraries(test_output_set PRIVATE nlohmann_json::nlohmann_json)
 

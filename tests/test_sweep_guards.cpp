@@ -1,0 +1,300 @@
+// Sweep guards: the fingerprint of resolved inputs, checksummed checkpoint records, one writer
+// per directory and whole output sets, run limits, refused flags, report targets, the report's
+// reading of sweep.csv by column name and its limits sentence.
+#include <gtest/gtest.h>
+
+#include "sweep_test_support.hpp"
+
+using namespace sweep_test;
+
+namespace {
+
+// A scenario in `dir` that names its own copy of the gains (26) and, if given, a vehicle
+// file; everything else as data/scenarios/qv-linear.yaml.
+std::string scenario_copy(const std::string& dir, const std::string& vehicle = "") {
+  fs::create_directories(dir);
+  fs::copy_file(data("gains/eq26-qv-linear.yaml"), dir + "/gains.yaml",
+                fs::copy_options::overwrite_existing);
+  std::string text = slurp(data("scenarios/qv-linear.yaml"));
+  const std::string data_dir = std::string(AUVDX_DATA_DIR) + "/";
+  for (std::size_t at; (at = text.find("../")) != std::string::npos;) text.replace(at, 3, data_dir);
+  text.replace(text.find(data_dir + "gains/eq26-qv-linear.yaml"),
+               (data_dir + "gains/eq26-qv-linear.yaml").size(), dir + "/gains.yaml");
+  if (!vehicle.empty()) {
+    const std::string ropos = data_dir + "vehicles/ropos.yaml";
+    text.replace(text.find(ropos), ropos.size(), vehicle);
+  }
+  write_text(dir + "/scenario.yaml", text);
+  return dir + "/scenario.yaml";
+}
+
+// Replaces the first `from` in file `path` by `to`.
+void edit_file(const std::string& path, const std::string& from, const std::string& to) {
+  std::string text = slurp(path);
+  const std::size_t at = text.find(from);
+  ASSERT_NE(at, std::string::npos) << from;
+  text.replace(at, from.size(), to);
+  write_text(path, text);
+}
+
+// Runs `auvdx ARGS…` in process (the CLI11 app with the sweep and report commands); returns
+// the InputError message ("" when the command ran without one).
+std::string cli_error(std::vector<std::string> args) {
+  CLI::App app("auvdx");
+  CliContext ctx;
+  register_sweep(app, ctx);
+  register_report(app, ctx);
+  std::reverse(args.begin(), args.end());
+  try {
+    app.parse(args);
+  } catch (const InputError& e) {
+    return e.what();
+  } catch (const CLI::ParseError& e) {
+    return std::string("CLI parse error: ") + e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+// Finding: with only QV's gains given, CL's gains (from the scenario) were not fingerprinted;
+// editing them between an interrupted run and its resume mixed two gain sets.
+TEST(SweepFingerprint, EditingScenarioGainsBetweenRunAndResumeIsRefused) {
+  const std::string in = fresh_dir("fp-inputs"), d = fresh_dir("fp-out");
+  SweepConfig cfg = small_config();
+  cfg.scenario_file = scenario_copy(in);
+  cfg.gains_files = {data("gains/eq26-qv-linear.yaml"), ""};  // qv=FILE; cl: the scenario's
+  SweepRunOptions o = quiet(d, 1);
+  o.max_points = 2;
+  run_sweep(cfg, o);
+  edit_file(in + "/gains.yaml", "k_x_per_s: 0.2", "k_x_per_s: 0.3");
+  const std::string msg = input_error([&] { run_sweep(cfg, o); });
+  EXPECT_NE(msg.find("different sweep"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("controllers.cl.gains.k_x (was 0.2, now 0.3)"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("controllers.qv"), std::string::npos) << msg;  // QV's gains did not change
+  // The fingerprint holds values, not file names: the same gains under another name resume.
+  edit_file(in + "/gains.yaml", "k_x_per_s: 0.3", "k_x_per_s: 0.2");
+  fs::copy_file(data("gains/eq26-qv-linear.yaml"), in + "/same-qv.yaml");
+  cfg.gains_files[0] = in + "/same-qv.yaml";
+  o.max_points = -1;
+  EXPECT_TRUE(run_sweep(cfg, o).complete);
+}
+
+TEST(SweepFingerprint, CoversVehicleScenarioAxesThresholdAndNotFlags) {
+  const std::string in = fresh_dir("fp2-inputs");
+  SweepConfig cfg = small_config();
+  fs::create_directories(in);
+  fs::copy_file(data("vehicles/ropos.yaml"), in + "/vehicle.yaml");
+  cfg.scenario_file = scenario_copy(in, in + "/vehicle.yaml");
+  const auto fp = nlohmann::json::parse(sweep_fingerprint_json(cfg));
+  EXPECT_EQ(fp["vehicle"]["parameters"]["actuator_limits.tau_u_N"].get<double>(), 1400.0);
+  EXPECT_EQ(fp["controllers"]["qv"]["gains"]["k_x"].get<double>(), 0.2);
+  EXPECT_EQ(fp["scenario"]["duration_s"].get<double>(), 200.0);
+  EXPECT_EQ(fp["axes"][1]["values"].size(), 3u);
+  EXPECT_EQ(fp["threshold"]["value"].get<double>(), 1.0);
+  EXPECT_EQ(sweep_fingerprint_json(cfg).find(in), std::string::npos);  // no file names
+  edit_file(in + "/vehicle.yaml", "tau_u_N: 1400", "tau_u_N: 900");
+  const auto fp2 = nlohmann::json::parse(sweep_fingerprint_json(cfg));
+  EXPECT_EQ(fp2["vehicle"]["parameters"]["actuator_limits.tau_u_N"].get<double>(), 900.0);
+  edit_file(in + "/scenario.yaml", "duration_s: 200", "duration_s: 150");
+  EXPECT_EQ(nlohmann::json::parse(sweep_fingerprint_json(cfg))["scenario"]["duration_s"], 150.0);
+}
+
+// Finding: a hand-edited checkpoint line was accepted as a finished run.
+TEST(SweepCheckpoint, EditedRecordIsDroppedAndRecomputed) {
+  const SweepConfig cfg = small_config();
+  const std::string ref = fresh_dir("ck-ref"), d = fresh_dir("ck-edit");
+  ASSERT_TRUE(run_sweep(cfg, quiet(ref, 2)).complete);
+  SweepRunOptions o = quiet(d, 1);
+  o.max_points = 5;
+  run_sweep(cfg, o);
+  // Change the first record's RMS_e_L-like numbers without breaking the JSON.
+  const std::string ck = d + "/checkpoint.jsonl";
+  std::string text = slurp(ck);
+  const std::size_t at = text.find("\"indices\":[") + 11;
+  text.insert(at, "12345.5");
+  text.erase(at + 7, text.find(',', at + 7) - (at + 7));
+  write_text(ck, text);
+  std::vector<std::string> notices;
+  o.max_points = -1;
+  o.notice = [&](const std::string& s) { notices.push_back(s); };
+  const SweepOutcome r = run_sweep(cfg, o);
+  ASSERT_TRUE(r.complete);
+  EXPECT_EQ(r.rows_dropped, 1u);
+  EXPECT_EQ(r.rows_resumed, 4u);
+  ASSERT_EQ(notices.size(), 1u);
+  EXPECT_NE(notices[0].find("dropped 1 checkpoint record"), std::string::npos) << notices[0];
+  EXPECT_EQ(slurp(d + "/sweep.csv"), slurp(ref + "/sweep.csv"));
+}
+
+TEST(SweepCheckpoint, RecordRoundTripAndMalformedRecordsThrow) {
+  RowResult r;
+  r.indices.assign(Indices::names().size(), 0.25);
+  r.reason = "x";
+  const std::string line = format_checkpoint_record(7, r);
+  const CheckpointRecord back = parse_checkpoint_record(line, r.indices.size());
+  EXPECT_EQ(back.row, 7u);
+  EXPECT_EQ(back.result.indices, r.indices);
+  std::string edited = line;
+  edited.replace(edited.find("\"row\":7"), 7, "\"row\":8");
+  EXPECT_NE(
+      input_error([&] { parse_checkpoint_record(edited, r.indices.size()); }).find("checksum"),
+      std::string::npos);
+  const std::string deep(100000, '[');
+  for (const std::string& bad :
+       {std::string(), std::string("{"), std::string("null"), std::string("[1,2]"), deep,
+        std::string("{\"row\":-1,\"checksum\":\"0\"}"), std::string("\xff\xfe"),
+        line.substr(0, line.size() / 2)}) {
+    EXPECT_THROW(parse_checkpoint_record(bad, r.indices.size()), InputError) << bad.substr(0, 40);
+  }
+  // Wrong number of indices for an ok run.
+  EXPECT_THROW(parse_checkpoint_record(line, r.indices.size() + 1), InputError);
+}
+
+// Finding: two sweeps on one --out ran at once.
+TEST(SweepOutputs, SecondWriterFailsNamingThePidAndOutputsAreOneSet) {
+  const SweepConfig cfg = small_config();
+  const std::string d = fresh_dir("lock");
+  {
+    const OutputSet holder(d, "auvdx sweep", {"command.json", "checkpoint.jsonl"});
+    const std::string msg = input_error([&] { run_sweep(cfg, quiet(d, 1)); });
+    EXPECT_NE(msg.find("pid " + std::to_string(::getpid())), std::string::npos) << msg;
+    EXPECT_FALSE(fs::exists(d + "/command.json"));
+  }
+  ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete);
+  std::vector<std::string> set = manifest_files(d);
+  std::sort(set.begin(), set.end());
+  EXPECT_EQ(set, (std::vector<std::string>{"envelope-cl.csv", "envelope-qv.csv", "summary.json",
+                                           "sweep.csv"}));
+}
+
+// Finding: a 2-million-run grid was accepted without a word.
+TEST(SweepOutputs, GridAboveTheRunLimitNeedsMaxRuns) {
+  SweepConfig big = small_config();
+  big.axes[0] = make_cg_axis("x_g", "-0.3:0.3:1001");
+  big.axes[1] = make_cg_axis("z_g", "0:0.4:1001");
+  const std::string d = fresh_dir("max-runs");
+  const std::string msg = input_error([&] { run_sweep(big, quiet(d, 1)); });
+  EXPECT_NE(msg.find("--max-runs"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("2004002"), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(d));  // refused before anything is written
+  SweepRunOptions o = quiet(d, 1);
+  o.max_runs = 17;  // the small grid has 18 runs
+  EXPECT_NE(input_error([&] { run_sweep(small_config(), o); }).find("18"), std::string::npos);
+  o.max_runs = 18;
+  EXPECT_TRUE(run_sweep(small_config(), o).complete);
+}
+
+// Findings: --gains qv=A --gains qv=B kept the last; NaN passed --threshold of report.
+TEST(SweepCli, RepeatedGainsAndNonFiniteNumbersRefused) {
+  const std::string d = fresh_dir("cli");
+  const std::string sc = data("scenarios/qv-linear.yaml");
+  const std::string qv = data("gains/eq26-qv-linear.yaml");
+  const std::string twice = cli_error({"sweep", "--scenario", sc, "--xg", "0", "--zg", "0",
+                                       "--gains", "qv=" + qv, "--gains", "qv=" + qv, "--out", d});
+  EXPECT_NE(twice.find("--gains"), std::string::npos) << twice;
+  EXPECT_NE(twice.find("twice"), std::string::npos) << twice;
+  for (const char* thr : {"RMS_e_L=nan", "RMS_e_L=inf"}) {
+    const std::string m = cli_error(
+        {"sweep", "--scenario", sc, "--xg", "0", "--zg", "0", "--threshold", thr, "--out", d});
+    EXPECT_NE(m.find("not a finite number"), std::string::npos) << m;
+  }
+  EXPECT_NE(cli_error({"sweep", "--scenario", sc, "--xg", "nan", "--out", d}).find("--xg"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(d));
+  SweepConfig cfg = small_config();
+  ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete);
+  for (const char* bad : {"nan", "inf", "-inf"}) {
+    const std::string m = cli_error({"report", d, std::string("--threshold=") + bad});
+    EXPECT_NE(m.find("--threshold"), std::string::npos) << bad << ": " << m;
+  }
+}
+
+// Finding: report --out overwrote whatever it was pointed at.
+TEST(SweepReportTarget, RefusesFilesThatAreNotItsReports) {
+  const SweepConfig cfg = small_config();
+  const std::string d = fresh_dir("target");
+  ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete);
+  const SweepTable t = read_sweep(d);
+  const std::string csv = slurp(d + "/sweep.csv");
+  ReportOptions ro;
+  ro.out_html = d + "/sweep.csv";
+  EXPECT_NE(input_error([&] { write_report(t, ro); }).find("not a coupling-sensitivity report"),
+            std::string::npos);
+  EXPECT_EQ(slurp(d + "/sweep.csv"), csv);
+  const std::string fifo = d + "/fifo.html";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  ro.out_html = fifo;
+  EXPECT_NE(input_error([&] { write_report(t, ro); }).find("not a regular file"),
+            std::string::npos);
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  fs::create_symlink(d + "/sweep.csv", d + "/link.html");
+  ro.out_html = d + "/link.html";
+  EXPECT_NE(input_error([&] { write_report(t, ro); }).find("not a regular file"),
+            std::string::npos);
+  EXPECT_NE(cli_error({"report", d, "--out", d + "/summary.json"}).find("--out"),
+            std::string::npos);
+  // A report it wrote may be replaced.
+  ro.out_html = d + "/r.html";
+  write_report(t, ro);
+  EXPECT_NO_THROW(write_report(t, ro));
+  for (const auto& e : fs::directory_iterator(d))  // no staging left behind
+    EXPECT_EQ(e.path().filename().string().find(".report-staging"), std::string::npos);
+}
+
+// Issue 8: the report states the limits the sweep used, not the ROPOS defaults.
+TEST(SweepReport, StatesTheActuatorLimitsTheSweepUsed) {
+  const std::string in = fresh_dir("limits-inputs");
+  fs::create_directories(in);
+  fs::copy_file(data("vehicles/ropos.yaml"), in + "/vehicle.yaml");
+  edit_file(in + "/vehicle.yaml", "tau_u_N: 1400", "tau_u_N: 900");
+  SweepConfig cfg = small_config();
+  cfg.scenario_file = scenario_copy(in, in + "/vehicle.yaml");
+  const std::string d = fresh_dir("limits"), dn = fresh_dir("limits-off");
+  ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete);
+  const SweepTable t = read_sweep(d);
+  EXPECT_TRUE(t.limits.known && t.limits.enforced);
+  EXPECT_EQ(t.limits.tau_u_N, 900.0);
+  const std::string html = slurp(write_report(t, ReportOptions{}));
+  EXPECT_NE(html.find("|τ_u| ≤ 900 N"), std::string::npos);
+  EXPECT_EQ(html.find("1400"), std::string::npos);
+  cfg.no_limits = true;
+  ASSERT_TRUE(run_sweep(cfg, quiet(dn, 2)).complete);
+  const std::string off = slurp(write_report(read_sweep(dn), ReportOptions{}));
+  EXPECT_NE(off.find("not enforced"), std::string::npos);
+}
+
+TEST(SweepReport, ColumnsAreReadByName) {
+  const std::string d = fresh_dir("by-name");
+  ASSERT_TRUE(run_sweep(small_config(), quiet(d, 2)).complete);
+  const std::vector<std::string> before = summary_sentences(read_sweep(d), "MIAE_y_e", 0.5);
+  // Reverse the column order of every line.
+  const SweepCsv csv = parse_sweep_csv(slurp(d + "/sweep.csv"), "sweep.csv");
+  std::string out;
+  auto line = [&](std::vector<std::string> f) {
+    std::reverse(f.begin(), f.end());
+    for (std::string& x : f) x = "\"" + x + "\"";
+    out += auvdx::join(f, ",") + "\n";
+  };
+  line(csv.columns);
+  for (const auto& r : csv.rows) line(r);
+  write_text(d + "/sweep.csv", out);
+  EXPECT_EQ(summary_sentences(read_sweep(d), "MIAE_y_e", 0.5), before);
+}
+
+TEST(SweepReport, SweepCsvParserThrowsOnMalformedText) {
+  const std::string ok = "point,x_g,controller,status,RMS_e_L,reason\n0,0,qv,ok,1.5,\"\"\n";
+  const SweepCsv csv = parse_sweep_csv(ok, "s.csv");
+  ASSERT_EQ(csv.rows.size(), 1u);
+  EXPECT_EQ(csv.rows[0][csv.column("RMS_e_L", "s.csv")], "1.5");
+  for (const std::string& bad :
+       {std::string(), std::string("point,controller\n0,qv\n"),
+        std::string("point,controller,status\n0,qv\n"),
+        std::string("point,controller,status\n-1,qv,ok\n"),
+        std::string("point,controller,status\n0,qv,fine\n"),
+        std::string("point,point,controller,status\n0,0,qv,ok\n"),
+        std::string("point,controller,status\n99999999999999999999,qv,ok\n"),
+        std::string("\"point,controller,status\n")}) {
+    EXPECT_THROW(parse_sweep_csv(bad, "s.csv"), InputError) << bad;
+  }
+}
