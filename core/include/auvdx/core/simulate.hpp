@@ -11,6 +11,7 @@
 
 #include "auvdx/core/constants.hpp"
 #include "auvdx/core/controller.hpp"
+#include "auvdx/core/errors.hpp"
 #include "auvdx/core/exogenous.hpp"
 #include "auvdx/core/integrator.hpp"
 #include "auvdx/core/run.hpp"
@@ -181,21 +182,14 @@ bool all_finite(const SimState<T>& y) {
   return true;
 }
 
-/// "%g" of a double (divergence messages: no 300-digit fixed-point numbers).
-inline std::string fmt_g(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", x);
-  return buf;
-}
-
 /// The reason for an absurd controller state on channel i (cold path: built only once).
 [[gnu::cold]] inline std::string absurd_reason(int i, bool on_f, double value, double ratio,
                                                double limit) {
   static const char* const kChannel[3] = {"u", "q", "r"};
   static const char* const kUnit[3] = {"N", "N m", "N m"};
   return std::string(on_f ? "disturbance estimate |f_hat_" : "command |tau_cmd_") + kChannel[i] +
-         "| = " + fmt_g(value) + " " + kUnit[i] + " beyond " + fmt_g(ratio) + " x the tau_" +
-         kChannel[i] + " limit " + fmt_g(limit) + " " + kUnit[i];
+         "| = " + fmt_value(value) + " " + kUnit[i] + " beyond " + fmt_value(ratio) +
+         " x the tau_" + kChannel[i] + " limit " + fmt_value(limit) + " " + kUnit[i];
 }
 
 /// Reading R26 (core/MODEL.md): a closed-loop run also diverges on its controller state.
