@@ -58,6 +58,9 @@ int main(int argc, char** argv) {
   auvdx::studies::register_reproduce(app, ctx);
   auvdx::studies::register_sweep(app, ctx);
   auvdx::studies::register_report(app, ctx);
+  auvdx::studies::register_montecarlo(app, ctx);
+  auvdx::studies::register_sensitivity(app, ctx);
+  auvdx::studies::register_merge(app, ctx);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

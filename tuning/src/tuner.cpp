@@ -358,6 +358,7 @@ std::vector<StartRun> run_starts(const std::vector<RunSpec>& cases, const Search
   };
   EngineOptions eo;
   eo.jobs = opt.jobs;
+  eo.backend = opt.backend;
   std::vector<std::optional<StartRun>> stored;
   run_study(study, stored, eo);
   std::vector<StartRun> runs = take_results(std::move(stored));

@@ -53,6 +53,8 @@ class StopSource {
   std::shared_ptr<std::atomic<bool>> flag_;
 };
 
+class Backend;
+
 struct EngineOptions {
   int jobs = 0;           ///< threads; 0 = all cores; 1 = serial in the calling thread
   std::size_t batch = 1;  ///< points per evaluate_batch call
@@ -62,6 +64,9 @@ struct EngineOptions {
   /// Called after each committed batch with (points computed so far in this call, points to
   /// compute), serialised.
   std::function<void(std::size_t done, std::size_t total)> progress;
+  /// Where the points are evaluated; null: a ThreadBackend of `jobs` threads in this process.
+  /// The caller owns it (the CLI makes one per process: threads, or MPI ranks).
+  Backend* backend = nullptr;
 };
 
 struct EngineOutcome {
@@ -84,6 +89,9 @@ class Backend {
   /// Runs the job; returns when every point of `todo` is committed or the stop token /
   /// max_points ended scheduling. Returns the number of points committed.
   virtual std::size_t execute(const EngineJob& job, const EngineOptions& opt) = 0;
+  /// True in the one process that writes outputs and stores (every process but MPI ranks
+  /// other than 0).
+  virtual bool writer() const { return true; }
 };
 
 /// TBB in this process: a task arena of `jobs` threads (jobs = 1: serial, no TBB).
@@ -145,10 +153,11 @@ EngineOutcome run_study(const Study<R>& study, std::vector<std::optional<R>>& st
   return out;
 }
 
-/// run_study on a ThreadBackend.
+/// run_study on opt.backend, or on a ThreadBackend when it is null.
 template <class R>
 EngineOutcome run_study(const Study<R>& study, std::vector<std::optional<R>>& stored,
                         const EngineOptions& opt) {
+  if (opt.backend != nullptr) return run_study(study, stored, opt, *opt.backend);
   ThreadBackend backend;
   return run_study(study, stored, opt, backend);
 }

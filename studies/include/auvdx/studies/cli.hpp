@@ -11,6 +11,12 @@ namespace auvdx::studies {
 struct CliContext {
   StopToken stop;
   int exit_code = 0;
+  /// The process's study backend (null: threads in this process). Every study of a command
+  /// passes it in EngineOptions::backend.
+  Backend* backend = nullptr;
+  /// Whether this process writes the command's outputs (false only on MPI ranks other than 0,
+  /// which evaluate points and write nothing).
+  bool writer() const { return backend == nullptr || backend->writer(); }
 };
 
 }  // namespace auvdx::studies

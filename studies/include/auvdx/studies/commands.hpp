@@ -19,5 +19,8 @@ void register_tune(CLI::App& app, CliContext& ctx);
 void register_reproduce(CLI::App& app, CliContext& ctx);
 void register_sweep(CLI::App& app, CliContext& ctx);
 void register_report(CLI::App& app, CliContext& ctx);
+void register_montecarlo(CLI::App& app, CliContext& ctx);
+void register_sensitivity(CLI::App& app, CliContext& ctx);
+void register_merge(CLI::App& app, CliContext& ctx);
 
 }  // namespace auvdx::studies

@@ -37,6 +37,8 @@ struct TuneOptions {
   /// its next evaluation as if its budget were spent; tune() returns the best point evaluated
   /// so far with termination "interrupted".
   StopToken stop;
+  /// The study backend of the multi-start (null: threads in this process).
+  Backend* backend = nullptr;
 };
 
 struct TuneResult {
