@@ -55,6 +55,50 @@ std::vector<std::string> vehicle_names() {
   return out;
 }
 
+bool is_model_error_role(ParamRole r) {
+  return r == ParamRole::kInertial || r == ParamRole::kDamping;
+}
+
+constexpr std::string_view kNominalErrorPrefix = "nominal_error.";
+
+std::vector<std::string> nominal_error_names() {
+  std::vector<std::string> out;
+  for (const ParamInfo& p : vehicle_param_table()) {
+    if (!is_model_error_role(p.role)) continue;
+    out.push_back(std::string(kNominalErrorPrefix) + field_key(p));
+  }
+  return out;
+}
+
+Parameter resolve_nominal_error(const std::string& name, const std::string& source) {
+  const std::string field = name.substr(kNominalErrorPrefix.size());
+  const ParamInfo* info = find_vehicle_param(field);
+  if (info == nullptr || !is_model_error_role(info->role)) {
+    throw InputError(source, name,
+                     std::string(info == nullptr ? "unknown vehicle field '"
+                                                 : "not an inertial or damping parameter: '") +
+                         field +
+                         "'; allowed: nominal-model errors of the inertial and damping fields " +
+                         join(nominal_error_names()));
+  }
+  Parameter p;
+  p.name = name;
+  p.kind = ParamKind::kNominalError;
+  p.field = info;
+  p.lo = -1.0;
+  p.hi = 1.0;
+  p.lo_exclusive = true;
+  p.hi_exclusive = true;
+  p.meaning = std::string("relative error of the nominal ") + info->meaning;
+  return p;
+}
+
+std::size_t field_index(const ParamInfo* f) {
+  const auto table = vehicle_param_table();
+  AUVDX_ASSERT(f >= table.data() && f < table.data() + table.size(), "not a vehicle field");
+  return static_cast<std::size_t>(f - table.data());
+}
+
 std::vector<std::string> gain_names() {
   std::vector<std::string> out;
   for (const GainInfo& g : kGainInfo) out.push_back(g.name);
@@ -69,6 +113,7 @@ std::vector<std::string> bindable_names() {
   out.push_back("z_g");
   for (const auto& n : scenario_names()) out.push_back(n);
   for (const auto& n : vehicle_names()) out.push_back(n);
+  for (const auto& n : nominal_error_names()) out.push_back(n);
   return out;
 }
 
@@ -107,6 +152,7 @@ Parameter resolve_parameter(const std::string& name, const std::string& source) 
       return p;
     }
   }
+  if (name.rfind(kNominalErrorPrefix, 0) == 0) return resolve_nominal_error(name, source);
   if (const ParamInfo* info = find_vehicle_param(name)) {
     if (info->role == ParamRole::kNotModelled) {
       throw InputError(source, name,
@@ -128,7 +174,9 @@ Parameter resolve_parameter(const std::string& name, const std::string& source) 
   throw InputError(source, name,
                    "unknown parameter; allowed: gains " + join(gain_names()) +
                        "; the CG x_g, z_g; scenario parameters " + join(scenario_names()) +
-                       "; vehicle fields (by key or section.key) " + join(vehicle_names()));
+                       "; vehicle fields (by key or section.key) " + join(vehicle_names()) +
+                       "; nominal-model errors nominal_error.<inertial or damping field> " +
+                       join(nominal_error_names()));
 }
 
 Binding::Binding(const std::vector<std::string>& names, const std::string& source) {
@@ -153,11 +201,12 @@ std::vector<std::string> Binding::names() const {
 void Binding::check_value(std::size_t i, double value, const std::string& source) const {
   const Parameter& p = (*this)[i];
   const bool below = p.lo_exclusive ? !(value > p.lo) : !(value >= p.lo);
-  if (!std::isfinite(value) || below || value > p.hi) {
+  const bool above = p.hi_exclusive ? !(value < p.hi) : !(value <= p.hi);
+  if (!std::isfinite(value) || below || above) {
     throw InputError(source, p.name,
                      "value " + fmt_value(value) + " is outside the allowed range " +
                          (p.lo_exclusive ? "(" : "[") + fmt_value(p.lo) + ", " + fmt_value(p.hi) +
-                         "]" + (p.unit.empty() ? "" : " " + p.unit));
+                         (p.hi_exclusive ? ")" : "]") + (p.unit.empty() ? "" : " " + p.unit));
   }
 }
 
@@ -204,6 +253,10 @@ RunSpec Binding::apply(const RunSpec& base, std::span<const double> values,
         sc.duration_s = v;
         scenario_changed = true;
         break;
+      case ParamKind::kNominalError:
+        cc.nominal.param_error[field_index(p.field)] = v;
+        controller_changed = true;
+        break;
     }
   }
   RunSpec r = base;
@@ -242,6 +295,9 @@ std::vector<double> Binding::values(const RunSpec& r) const {
         break;
       case ParamKind::kDuration:
         out.push_back(r.scenario().duration_s);
+        break;
+      case ParamKind::kNominalError:
+        out.push_back(nominal_factors(r.controller().nominal)[field_index(p.field)] - 1.0);
         break;
     }
   }

@@ -28,6 +28,9 @@ ParamFactors nominal_factors(const NominalSettings& s) {
       const double u01 = static_cast<double>(splitmix64(state) >> 11) * 0x1.0p-53;
       f[i] = 1.0 + s.error_W * (2.0 * u01 - 1.0);
     }
+    // A per-parameter error replaces the rule's factor (the random stream is drawn for every
+    // parameter all the same, so the other parameters keep their factors).
+    if (s.param_error[i]) f[i] = 1.0 + *s.param_error[i];
   }
   return f;
 }
@@ -57,6 +60,26 @@ void ControllerConfig::validate(const std::string& source) const {
         "value " + std::to_string(nominal.seed) + " is out of range; allowed: [0, 4294967295]");
   }
   if (nominal.bound_W) check_range(source, "nominal_model.bound_W", *nominal.bound_W, 0.0, 10.0);
+  const auto table = vehicle_param_table();
+  for (std::size_t i = 0; i < table.size(); ++i) {
+    if (!nominal.param_error[i]) continue;
+    const std::string key = "nominal_model.errors." + field_key(table[i]);
+    if (table[i].role != ParamRole::kInertial && table[i].role != ParamRole::kDamping) {
+      throw InputError(source, key,
+                       "not an inertial or damping parameter; allowed: nominal-model errors on "
+                       "the masses, inertias, added masses and damping coefficients only");
+    }
+    NominalSettings::check_error(source, key, *nominal.param_error[i]);
+  }
+}
+
+void NominalSettings::check_error(const std::string& source, const std::string& key, double e) {
+  if (!(e > -1.0 && e < 1.0)) {
+    throw InputError(source, key,
+                     "value " + fmt_value(e) +
+                         " is outside the allowed range; allowed: a relative error in (-1, 1) "
+                         "(p̂ = (1 + e) p)");
+  }
 }
 
 int gain_index(const std::string& name) {

@@ -211,6 +211,31 @@ void read_nominal(Reader& r, NominalSettings& nm) {
   nm.cl_model =
       kClModelNames.parse(n->choice("cl_model", kClModelNames.names(), std::string("no_cg")),
                           r.file(), n->key_path("cl_model"));
+  // errors: {<vehicle field>: e, …}: per-parameter relative errors p̂ = (1 + e) p.
+  if (auto e = n->child("errors", true)) {
+    const auto table = vehicle_param_table();
+    for (const std::string& k : e->keys()) {
+      const ParamInfo* f = find_vehicle_param(k);
+      if (f == nullptr || (f->role != ParamRole::kInertial && f->role != ParamRole::kDamping)) {
+        std::string allowed;
+        for (const ParamInfo& q : table) {
+          if (q.role != ParamRole::kInertial && q.role != ParamRole::kDamping) continue;
+          allowed += (allowed.empty() ? "" : ", ") + field_key(q);
+        }
+        e->fail(k, std::string(f == nullptr ? "unknown vehicle field"
+                                            : "not an inertial or damping parameter") +
+                       "; allowed: the inertial and damping fields (by key or section.key) " +
+                       allowed);
+      }
+      const std::size_t i = static_cast<std::size_t>(f - table.data());
+      if (nm.param_error[i])
+        e->fail(k, "given twice (by key and section.key); allowed: each field once");
+      const double v = e->number(k, -1.0, 1.0);
+      NominalSettings::check_error(r.file(), e->key_path(k), v);
+      nm.param_error[i] = v;
+    }
+    e->finish();
+  }
   n->finish();
 }
 

@@ -12,7 +12,13 @@
 ///    damping_linear.N_r_Nms, tau_r_N_m), in the vehicle file's unit;
 ///  - W (relative nominal-model error), disturbance_scale, duration_s, and the offsets
 ///    initial_x_m, initial_y_m, initial_z_m, initial_theta_rad, initial_psi_rad added to
-///    the scenario's initial pose.
+///    the scenario's initial pose;
+///  - nominal_error.<field> for every inertial or damping vehicle field (by key or
+///    section.key, e.g. nominal_error.added_mass.X_udot_kg, nominal_error.mass_kg): the
+///    relative error e of that one parameter of the controller's nominal model, p̂ = (1 + e)p,
+///    overriding what W and the nominal rule give it; range (−1, 1). Its value in a run
+///    without an override is the rule's error (sign·W, or W s_i). The bounds p̃ = W_b|p̂| of
+///    the robust gains stay those of W (or nominal_model.bound_W).
 #include <span>
 #include <string>
 #include <vector>
@@ -31,6 +37,7 @@ enum class ParamKind {
   kDisturbanceScale,   ///< factor on every channel of f(t)
   kInitialPoseOffset,  ///< offset added to one component of η(0) (index 0..4)
   kDuration,           ///< scenario duration, s
+  kNominalError,       ///< relative error of one nominal-model parameter (field)
 };
 
 /// One resolved parameter.
@@ -38,9 +45,10 @@ struct Parameter {
   std::string name;  ///< as the user wrote it
   ParamKind kind = ParamKind::kGain;
   int index = 0;                     ///< gain index, or pose component
-  const ParamInfo* field = nullptr;  ///< kVehicleField
+  const ParamInfo* field = nullptr;  ///< kVehicleField, kNominalError
   double lo = 0, hi = 0;             ///< inclusive allowed range
   bool lo_exclusive = false;         ///< (lo, hi] (gains that must be > 0)
+  bool hi_exclusive = false;         ///< [lo, hi) or (lo, hi) (nominal-model errors)
   std::string unit;
   std::string meaning;
   /// True for parameters the Jet path can differentiate (gains and the CG).
@@ -52,7 +60,8 @@ struct Parameter {
 /// Resolves one name; InputError(source, name, "unknown parameter; allowed: …") listing every
 /// bindable name, or naming why a known vehicle field cannot be bound (roll, not modelled).
 Parameter resolve_parameter(const std::string& name, const std::string& source);
-/// Every bindable name (gains, CG, scenario parameters, vehicle fields as section.key).
+/// Every bindable name (gains, CG, scenario parameters, vehicle fields as section.key, then
+/// nominal_error.<section.key> of every inertial and damping field).
 std::vector<std::string> bindable_names();
 
 class Binding {
@@ -79,7 +88,8 @@ class Binding {
   /// definite M) name `source`.
   RunSpec apply(const RunSpec& base, std::span<const double> values,
                 const std::string& source = "code") const;
-  /// The current value of every parameter in `r` (0 for the initial-pose offsets).
+  /// The current value of every parameter in `r` (0 for the initial-pose offsets; for a
+  /// nominal-model error without an override, the error the nominal rule gives it).
   std::vector<double> values(const RunSpec& r) const;
 
   /// The differentiable parameters (gains, CG) set in scalar T, for the Jet path; asserts

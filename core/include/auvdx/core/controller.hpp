@@ -50,6 +50,14 @@ struct NominalSettings {
   ///    the restoring one. QV ignores it.
   enum class ClModel { kNoCg, kDiagonalInertia };
   ClModel cl_model = ClModel::kNoCg;
+  /// Per-parameter relative errors e_i, indexed like vehicle_param_table(): where set,
+  /// p̂_i = (1 + e_i) p_i for that one inertial or damping parameter, overriding what the rule
+  /// gives it (Reading R18, core/MODEL.md); −1 < e_i < 1. Bound by name as
+  /// nominal_error.<vehicle field> (binding.hpp) or read from nominal_model.errors. The
+  /// bounds p̃ = W_b|p̂| of the robust gains stay those of bound_W / error_W.
+  std::array<std::optional<double>, kVehicleParamCount> param_error{};
+  /// InputError(source, key, …) unless −1 < e < 1 (the range of every param_error).
+  static void check_error(const std::string& source, const std::string& key, double e);
 };
 
 /// The one name table of NominalSettings::ClModel: "no_cg", "diagonal_inertia".
