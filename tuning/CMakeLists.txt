@@ -13,7 +13,8 @@ add_library(auvdx_tuning
   src/ceres.cpp
   src/uncertainty.cpp
   src/sampling.cpp
-  src/estimators.cpp)
+  src/estimators.cpp
+  src/local.cpp)
 add_library(auvdx::tuning ALIAS auvdx_tuning)
 target_compile_features(auvdx_tuning PUBLIC cxx_std_20)
 target_include_directories(auvdx_tuning PUBLIC
