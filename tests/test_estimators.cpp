@@ -355,4 +355,60 @@ TEST(Morris, InteractionShowsAsSpread) {
   }
 }
 
+// ---- rank correlation ----------------------------------------------------------------------
+
+TEST(RankCorrelation, RanksAverageTies) {
+  const std::vector<double> x = {10, 20, 20, 5, 20};
+  // sorted: 5 (1), 10 (2), 20 20 20 (3, 4, 5 → 4 each)
+  EXPECT_EQ(ranks(x), (std::vector<double>{2, 4, 4, 1, 4}));
+}
+
+TEST(RankCorrelation, SpearmanOfMonotoneAndHandValues) {
+  std::vector<double> x, up, down;
+  for (int i = 0; i < 50; ++i) {
+    x.push_back(0.1 * i - 2.0);
+    up.push_back(std::exp(x.back()));                 // monotone increasing, not linear
+    down.push_back(-x.back() * x.back() * x.back());  // monotone decreasing
+  }
+  EXPECT_DOUBLE_EQ(spearman(x, up), 1.0);
+  EXPECT_DOUBLE_EQ(spearman(x, down), -1.0);
+  // Hand value without ties: ρ = 1 − 6Σd²/(n(n²−1)); ranks of b: 2 1 4 3 5, Σd² = 4, n = 5.
+  const std::vector<double> a = {1, 2, 3, 4, 5}, b = {0.2, 0.1, 0.4, 0.3, 0.5};
+  EXPECT_NEAR(spearman(a, b), 1.0 - 6.0 * 4.0 / (5.0 * 24.0), 1e-15);
+  const std::vector<double> c = {3, 3, 3, 3, 3};
+  EXPECT_EQ(spearman(a, c), 0.0);
+}
+
+TEST(RankCorrelation, IndependentSamplesGiveSmallRho) {
+  const PointSet u = unit_samples(SampleMethod::kRandom, 4000, 2, 7);
+  std::vector<double> x, y;
+  for (std::size_t i = 0; i < u.rows(); ++i) {
+    x.push_back(u(i, 0));
+    y.push_back(u(i, 1));
+  }
+  // Under independence ρ has standard deviation 1/√(n − 1) ≈ 0.016.
+  EXPECT_LT(std::abs(spearman(x, y)), 0.06);
+}
+
+TEST(Estimators, QuantilesAndStddevFromOneResampleSetMatchSeparateCalls) {
+  const PointSet u = unit_samples(SampleMethod::kRandom, 300, 1, 11);
+  std::vector<double> x;
+  for (std::size_t i = 0; i < u.rows(); ++i) x.push_back(std::exp(3.0 * u(i, 0)));
+  const Bootstrap bs{0.9, 300, 4};
+  const std::vector<double> qs = {0.05, 0.5, 0.95};
+  const std::vector<Estimate> e = quantiles_stddev_ci(x, qs, bs);
+  ASSERT_EQ(e.size(), 4u);
+  for (std::size_t k = 0; k < qs.size(); ++k) {
+    const Estimate one = quantile_ci(x, qs[k], bs);
+    EXPECT_EQ(e[k].value, one.value);
+    EXPECT_EQ(e[k].lo, one.lo);
+    EXPECT_EQ(e[k].hi, one.hi);
+    EXPECT_LT(e[k].lo, e[k].hi);
+  }
+  const Estimate sd = stddev_ci(x, bs);
+  EXPECT_EQ(e[3].value, sd.value);
+  EXPECT_EQ(e[3].lo, sd.lo);
+  EXPECT_EQ(e[3].hi, sd.hi);
+}
+
 }  // namespace

@@ -357,4 +357,53 @@ std::vector<MorrisEffects> morris_effects(const MorrisDesign& design, std::span<
   return out;
 }
 
+std::vector<double> ranks(std::span<const double> x) {
+  const std::size_t n = x.size();
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return x[a] < x[b]; });
+  std::vector<double> r(n);
+  for (std::size_t i = 0; i < n;) {
+    std::size_t j = i + 1;
+    while (j < n && x[order[j]] == x[order[i]]) ++j;
+    // Positions i..j−1 (0-based) hold equal values: each gets the mean rank (i + 1 + j)/2.
+    const double avg = 0.5 * static_cast<double>(i + 1 + j);
+    for (std::size_t k = i; k < j; ++k) r[order[k]] = avg;
+    i = j;
+  }
+  return r;
+}
+
+double spearman(std::span<const double> x, std::span<const double> y) {
+  AUVDX_ASSERT(x.size() == y.size() && x.size() >= 2, "spearman needs two samples of one size");
+  const std::vector<double> rx = ranks(x), ry = ranks(y);
+  const double mx = mean(rx), my = mean(ry);
+  double sxy = 0, sxx = 0, syy = 0;
+  for (std::size_t i = 0; i < rx.size(); ++i) {
+    sxy += (rx[i] - mx) * (ry[i] - my);
+    sxx += (rx[i] - mx) * (rx[i] - mx);
+    syy += (ry[i] - my) * (ry[i] - my);
+  }
+  if (sxx == 0.0 || syy == 0.0) return 0.0;
+  return std::clamp(sxy / std::sqrt(sxx * syy), -1.0, 1.0);
+}
+
+std::vector<Estimate> quantiles_stddev_ci(std::span<const double> x, std::span<const double> qs,
+                                          const Bootstrap& bs) {
+  AUVDX_ASSERT(x.size() >= 2, "a standard-deviation interval needs two values");
+  for (double q : qs) check_q(q);
+  const auto stats = [&](std::span<const double> v) {
+    std::vector<double> sorted(v.begin(), v.end());
+    std::sort(sorted.begin(), sorted.end());
+    std::vector<double> out;
+    for (double q : qs) out.push_back(quantile_sorted(sorted, q));
+    out.push_back(stddev(v));
+    return out;
+  };
+  return bootstrap_many(
+      x.size(), stats(x), [&](std::span<const std::size_t> idx) { return stats(gather(x, idx)); },
+      bs);
+}
+
 }  // namespace auvdx::tuning

@@ -137,4 +137,20 @@ struct MorrisEffects {
 std::vector<MorrisEffects> morris_effects(const MorrisDesign& design, std::span<const double> y,
                                           const Bootstrap& bs = {});
 
+// ---- rank correlation (screening the parameters of a Monte Carlo sample) -----------------
+
+/// The ranks 1..n of x (ascending), ties sharing their average rank.
+std::vector<double> ranks(std::span<const double> x);
+/// Spearman's rank correlation ρ of the pairs (x_i, y_i): Pearson's correlation of their
+/// ranks (ties averaged), in [−1, 1]; 0 when x or y is constant. x and y of one size n ≥ 2.
+double spearman(std::span<const double> x, std::span<const double> y);
+
+/// The type-7 quantiles `qs` of x and its sample standard deviation, each with its bootstrap
+/// interval, from one set of resamples (one sort per resample instead of one per statistic).
+/// Returns qs.size() + 1 estimates: the quantiles in the order of qs, then the standard
+/// deviation; each equals quantile_ci(x, q, bs) and stddev_ci(x, bs) with the same bs (the same
+/// resamples). n ≥ 2.
+std::vector<Estimate> quantiles_stddev_ci(std::span<const double> x, std::span<const double> qs,
+                                          const Bootstrap& bs = {});
+
 }  // namespace auvdx::tuning
