@@ -60,7 +60,7 @@ std::vector<CaseCost> case_costs(const std::vector<RunSpec>& cases, const Search
 
 double cost(const std::vector<RunSpec>& cases, const SearchSpace& space,
             const std::vector<double>& x) {
-  return detail::aggregate(space, case_costs(cases, space, x, true));
+  return detail::aggregate(space, case_costs(sampled_cases(cases, space), space, x, true));
 }
 
 std::vector<double> start_point(const std::vector<RunSpec>& cases, const SearchSpace& space) {

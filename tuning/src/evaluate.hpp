@@ -88,14 +88,11 @@ CaseCost run_case(const RunSpec& s, const SearchSpace& sp, const std::vector<T>&
   return out;
 }
 
-/// Aggregates per-case costs: mean or worst.
+/// Aggregates per-run costs (cases × draws): SearchSpace::aggregate_costs.
 inline double aggregate(const SearchSpace& sp, const std::vector<CaseCost>& c) {
-  double s = 0, m = -std::numeric_limits<double>::infinity();
-  for (const auto& e : c) {
-    s += e.cost;
-    m = std::max(m, e.cost);
-  }
-  return sp.aggregate == Aggregate::kWorst ? m : s / static_cast<double>(c.size());
+  std::vector<double> costs(c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) costs[i] = c[i].cost;
+  return sp.aggregate_costs(costs);
 }
 
 /// Runs `n` independent jobs f(i): in parallel (TBB, isolated so a waiting thread never picks

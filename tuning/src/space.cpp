@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <utility>
 
@@ -13,6 +14,75 @@
 namespace auvdx::tuning {
 
 namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::size_t kMaxDraws = 100000;
+
+const char* const kAggregatesAllowed =
+    "allowed: mean, worst, and over sampled draws quantile:Q or cvar:Q with Q in [0, 1], "
+    "mean+K*std with K >= 0 (e.g. mean+2*std)";
+
+/// aggregate: mean | worst | quantile:Q | cvar:Q | mean+K*std.
+void read_aggregate(YamlReader& r, SearchSpace& s) {
+  const std::string& file = r.file();
+  const std::string a = r.string("aggregate", std::string("mean"));
+  if (a == "mean" || a == "worst") {
+    s.aggregate = kAggregateNames.parse(a, file, "aggregate");
+  } else if (a.starts_with("quantile:") || a.starts_with("cvar:") || a.starts_with("mean+")) {
+    s.robust = parse_robust_aggregate(a, file, "aggregate");
+  } else {
+    throw InputError(file, "aggregate",
+                     "'" + a + "' is not an aggregate; " + std::string(kAggregatesAllowed));
+  }
+}
+
+/// An integer-valued number in [lo, hi] (key optional when `def` is given).
+double read_integer(YamlReader& r, const std::string& key, double lo, double hi,
+                    std::optional<double> def = {}) {
+  const double v = r.number(key, lo, hi, def);
+  if (v != std::floor(v)) {
+    r.fail(key, "value " + fmt_value(v) + " is not an integer; allowed: an integer in [" +
+                    fmt_value(lo) + ", " + fmt_value(hi) + "]");
+  }
+  return v;
+}
+
+/// uncertainty: FILE, draws: K, sampling: random|sobol, seed: S (all or none).
+void read_draws(YamlReader& r, SearchSpace& s) {
+  const std::string& file = r.file();
+  if (!r.has("uncertainty")) {
+    for (const char* k : {"draws", "sampling", "seed"}) {
+      if (r.has(k)) {
+        r.fail(k,
+               "is a setting of sampled draws, and the space has no uncertainty file; allowed: "
+               "uncertainty: FILE with draws: K (and optionally sampling, seed), or none of "
+               "them");
+      }
+    }
+    for (const char* k : {"uncertainty", "draws", "sampling", "seed"}) r.accept(k);
+    return;
+  }
+  const std::string given = r.string("uncertainty");
+  if (!r.has("draws")) {
+    r.fail("draws", "missing: the number K of sampled draws of '" + given +
+                        "'; allowed: an integer in [2, " + std::to_string(kMaxDraws) + "]");
+  }
+  const double k = read_integer(r, "draws", 2, static_cast<double>(kMaxDraws));
+  const SampleMethod m = kSampleMethodNames.parse(
+      r.choice("sampling", kSampleMethodNames.names(), std::string("random")), file, "sampling");
+  const double seed = read_integer(r, "seed", 0, 4294967295.0, 1.0);
+  fs::path path(given);
+  if (path.is_relative()) path = fs::path(file).parent_path() / path;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
+    r.fail("uncertainty", "'" + path.string() +
+                              "' is not a file; allowed: an uncertainty file, its path relative to "
+                              "the space file or absolute");
+  }
+  set_draws(s, load_uncertainty(path.lexically_normal().string()), static_cast<std::size_t>(k), m,
+            static_cast<std::uint64_t>(seed));
+}
 
 SearchSpace parse(YamlReader& r) {
   const std::string& file = r.file();
@@ -53,8 +123,14 @@ SearchSpace parse(YamlReader& r) {
     rd("divergence_penalty", s.weights.divergence_penalty);
     w->finish();
   }
-  s.aggregate = kAggregateNames.parse(
-      r.choice("aggregate", kAggregateNames.names(), std::string("mean")), file, "aggregate");
+  read_aggregate(r, s);
+  read_draws(r, s);
+  if (s.robust && !s.draws) {
+    r.fail("aggregate", "'" + s.robust->spelling() +
+                            "' aggregates sampled draws, and the space has none; allowed without "
+                            "draws: mean, worst (add uncertainty: FILE and draws: K for "
+                            "quantile:Q, cvar:Q, mean+K*std)");
+  }
   r.finish();
   return s;
 }
@@ -112,6 +188,81 @@ SearchSpace make_space(std::vector<ParamSpec> free, const std::string& source) {
   Binding binding(names, source);
   for (std::size_t i = 0; i < free.size(); ++i) check_bounds(free[i], binding[i], i, source);
   return SearchSpace(source, std::move(free), std::move(binding));
+}
+
+std::string SearchSpace::aggregate_spelling() const {
+  return robust ? robust->spelling() : std::string(kAggregateNames.name(aggregate));
+}
+
+double SearchSpace::aggregate_costs(std::span<const double> costs) const {
+  AUVDX_ASSERT(!costs.empty(), "aggregate of no costs");
+  if (robust) return robust->apply(costs);
+  double sum = 0, worst = -INFINITY;
+  for (double c : costs) {
+    sum += c;
+    worst = std::max(worst, c);
+  }
+  return aggregate == Aggregate::kWorst ? worst : sum / static_cast<double>(costs.size());
+}
+
+namespace {
+
+/// The same underlying parameter (free parameters are gains or the CG).
+bool same_parameter(const Parameter& a, const Parameter& b) {
+  if (a.kind != b.kind) return false;
+  return a.kind != ParamKind::kGain || a.index == b.index;
+}
+
+}  // namespace
+
+void set_draws(SearchSpace& space, UncertaintySpec spec, std::size_t count, SampleMethod sampling,
+               std::uint64_t seed) {
+  if (count < 2 || count > kMaxDraws) {
+    throw InputError(space.file, "draws",
+                     "value " + std::to_string(count) +
+                         " is out of range; allowed: an integer in [2, " +
+                         std::to_string(kMaxDraws) + "]");
+  }
+  if (spec.dimension() == 0) {
+    throw InputError(space.file, "uncertainty",
+                     "'" + spec.file + "' has no parameters; allowed: at least one");
+  }
+  if (sampling == SampleMethod::kSobol && spec.dimension() > sobol_max_dimension()) {
+    throw InputError(space.file, "sampling",
+                     "sobol points have at most " + std::to_string(sobol_max_dimension()) +
+                         " coordinates, '" + spec.file + "' has " +
+                         std::to_string(spec.dimension()) + " parameters; allowed: random");
+  }
+  for (std::size_t i = 0; i < space.binding.size(); ++i) {
+    for (std::size_t j = 0; j < spec.binding.size(); ++j) {
+      if (same_parameter(space.binding[i], spec.binding[j])) {
+        throw InputError(space.file, "uncertainty",
+                         "'" + space.free[i].name + "' is free (free[" + std::to_string(i) +
+                             "]) and uncertain ('" + spec.binding[j].name + "', " + spec.keys[j] +
+                             " of '" + spec.file +
+                             "'); allowed: a parameter either tuned or drawn, not both");
+      }
+    }
+  }
+  auto d = std::make_shared<SampledDraws>();
+  d->points = unit_samples(sampling, count, spec.dimension(), seed);
+  d->spec = std::move(spec);
+  d->count = count;
+  d->sampling = sampling;
+  d->seed = seed;
+  space.draws = std::move(d);
+}
+
+std::vector<RunSpec> sampled_cases(const std::vector<RunSpec>& cases, const SearchSpace& space) {
+  if (!space.draws) return cases;
+  const SampledDraws& d = *space.draws;
+  for (const RunSpec& c : cases) d.spec.check_nominal(c);
+  std::vector<RunSpec> out;
+  out.reserve(d.count * cases.size());
+  for (std::size_t k = 0; k < d.count; ++k) {
+    for (const RunSpec& c : cases) out.push_back(d.spec.draw(c, d.points.row(k)));
+  }
+  return out;
 }
 
 std::vector<std::string> free_parameter_names() {

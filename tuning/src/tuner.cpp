@@ -288,10 +288,11 @@ namespace {
 void check_options(const std::vector<RunSpec>& cases, const SearchSpace& space,
                    const TuneOptions& opt, const Method& method) {
   if (cases.empty()) throw std::invalid_argument("tune: no cases");
-  if (method.kind == Method::kCeres && space.aggregate != Aggregate::kMean) {
+  if (method.kind == Method::kCeres && (space.aggregate != Aggregate::kMean || space.robust)) {
     throw InputError(space.file, "aggregate",
-                     std::string("'") + kAggregateNames.name(space.aggregate) +
-                         "' is not a sum of squares; allowed with --method ceres: mean");
+                     "'" + space.aggregate_spelling() +
+                         "' is not a sum of squares; allowed with --method ceres: mean (over the "
+                         "cases and any sampled draws)");
   }
   if (opt.budget < 1) {
     throw InputError("--budget", "budget", "must be at least 1; allowed: an integer >= 1");
@@ -410,7 +411,9 @@ TuneResult tune(const std::vector<RunSpec>& cases, const SearchSpace& space,
   check_options(cases, space, opt, method);
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<std::vector<double>> x0 = start_points(cases, space, opt);
-  const std::vector<StartRun> runs = run_starts(cases, space, opt, method, x0);
+  // Every evaluation runs each case under each sampled draw (the cases alone without draws).
+  const std::vector<RunSpec> sampled = sampled_cases(cases, space);
+  const std::vector<StartRun> runs = run_starts(sampled, space, opt, method, x0);
   TuneResult r = merge_starts(runs, x0[0], opt);
   const RunSpec tuned = apply_point({cases.front()}, space, r.final_params).front();
   r.gains = tuned.controller().gains;

@@ -8,12 +8,32 @@
 ///     - {name: k_x, lo: 0.02, hi: 2.0, scale: log}
 ///     - {name: x_g, lo: -0.1, hi: 0.1}              # scale: linear by default
 ///   weights: {rms_e_L: 1, rms_e_A: 1, effort: 0.05, saturation: 0.5, divergence_penalty: 100}
-///   aggregate: mean                                  # or worst
+///   aggregate: mean                                  # or worst (see below)
+///
+/// Robust tuning over sampled draws (all four keys together; see SampledDraws):
+///
+///   uncertainty: ../uncertainty/coefficients-20pct.yaml   # relative to this file, or absolute
+///   draws: 16                                      # K, an integer in [2, 100000]
+///   sampling: sobol                                # or random (default)
+///   seed: 1                                        # of the unit points (default 1)
+///   aggregate: cvar:0.9    # or mean, worst, quantile:Q, cvar:Q, mean+K*std (estimators.hpp)
+///
+/// Each evaluation then runs every case under each of the K draws (common random numbers: the
+/// same K unit points, drawn once when the space is loaded, for every point and every case) and
+/// aggregates the K × cases costs; the cost is a deterministic function of the point for a
+/// seed. quantile:Q, cvar:Q and mean+K*std need draws.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "auvdx/core/binding.hpp"
 #include "auvdx/core/text.hpp"
+#include "auvdx/tuning/estimators.hpp"
+#include "auvdx/tuning/sampling.hpp"
+#include "auvdx/tuning/uncertainty.hpp"
 
 namespace auvdx::tuning {
 
@@ -39,6 +59,16 @@ struct CostWeights {
   double divergence_penalty = 100.0;
 };
 
+/// The K sampled draws of a robust space: an uncertainty file's parameters at K unit points,
+/// drawn once (unit_samples(sampling, K, spec.dimension(), seed)).
+struct SampledDraws {
+  UncertaintySpec spec;  ///< spec.file: the uncertainty file as resolved
+  std::size_t count = 0;
+  SampleMethod sampling = SampleMethod::kRandom;
+  std::uint64_t seed = 1;
+  PointSet points;  ///< count × spec.dimension()
+};
+
 enum class Aggregate { kMean, kWorst };
 /// The one name table of Aggregate: "mean", "worst".
 inline constexpr EnumNames<Aggregate, 2> kAggregateNames{
@@ -54,7 +84,18 @@ struct SearchSpace {
   const std::vector<ParamSpec> free;
   const Binding binding;  ///< the free parameters, resolved once (same order as `free`)
   CostWeights weights;
-  Aggregate aggregate = Aggregate::kMean;  ///< over the scenario cases
+  Aggregate aggregate = Aggregate::kMean;  ///< over the scenario cases (× draws)
+  /// quantile:Q, cvar:Q or mean+K*std over the K × cases costs; when set it replaces
+  /// `aggregate` (which is then kMean). Needs draws.
+  std::optional<RobustAggregate> robust;
+  /// The sampled draws (null: each case is run once, as given). Set by set_draws.
+  std::shared_ptr<const SampledDraws> draws;
+
+  /// "mean", "worst" or the robust aggregate's spelling (e.g. "cvar:0.9").
+  std::string aggregate_spelling() const;
+  /// The aggregate of the costs of one evaluation (one per run of sampled_cases): mean,
+  /// worst (max) or the robust aggregate, in the order given (deterministic).
+  double aggregate_costs(std::span<const double> costs) const;
 
  private:
   SearchSpace(std::string file, std::vector<ParamSpec> free, Binding binding);
@@ -68,12 +109,26 @@ struct SearchSpace {
 /// `simulate` accepts. Errors name "free[i].lo" or "free[i].hi".
 SearchSpace make_space(std::vector<ParamSpec> free, const std::string& source = "code");
 
+/// Gives `space` K = count draws of `spec` at the unit points unit_samples(sampling, count,
+/// spec.dimension(), seed). InputError(space.file, key, …) for count outside [2, 100000]
+/// ("draws"), a Sobol dimension above sobol_max_dimension() ("sampling"), or a parameter both
+/// free and uncertain ("uncertainty").
+void set_draws(SearchSpace& space, UncertaintySpec spec, std::size_t count, SampleMethod sampling,
+               std::uint64_t seed);
+
+/// The runs of one evaluation of the space on `cases`: the cases as given without draws; with
+/// draws, run k·n + c is spec.draw(cases[c], points.row(k)) for draw k < K and case c < n (the
+/// relative entries checked against each case first: InputError naming the uncertainty file).
+/// tune() and cost() expand the cases this way once; case_costs() takes the runs as given.
+std::vector<RunSpec> sampled_cases(const std::vector<RunSpec>& cases, const SearchSpace& space);
+
 /// Names a space may free: the 15 gains of kGainInfo, then "x_g", "z_g".
 std::vector<std::string> free_parameter_names();
 
 /// Loads and validates a space file. Throws auvdx::InputError(file, key, "…; allowed: …") on
 /// an unknown or repeated parameter, inverted or non-finite bounds, a log scale with a
-/// non-positive bound, an unknown key, weight or aggregate.
+/// non-positive bound, an unknown key, weight or aggregate, a robust aggregate without draws,
+/// draws without an uncertainty file (or the reverse), or an unreadable uncertainty file.
 SearchSpace load_space(const std::string& path);
 /// As load_space, from text (`name` is used as the file name in messages).
 SearchSpace parse_space(const std::string& yaml_text, const std::string& name);
