@@ -190,6 +190,16 @@ TEST(RobustTuning, AShortRobustTuneLowersTheRobustCost) {
   EXPECT_EQ(r.final_cost, cost(cases, sp, r.final_params));
 }
 
+TEST(RobustTuning, BundledRobustSpaceLoadsWithItsDraws) {
+  const SearchSpace sp = load_space(kData + "/spaces/gains-qv-robust-cvar.yaml");
+  ASSERT_TRUE(sp.draws);
+  EXPECT_EQ(sp.aggregate_spelling(), "cvar:0.9");
+  EXPECT_EQ(sp.draws->count, 16u);
+  EXPECT_EQ(sp.draws->sampling, SampleMethod::kSobol);
+  EXPECT_EQ(sp.draws->spec.dimension(), 17u);
+  EXPECT_EQ(sp.draws->spec.file, std::filesystem::path(kCoefficients).lexically_normal().string());
+}
+
 void expect_space_error(const std::string& text, const std::string& key,
                         const std::string& must_contain, const std::string& file = "bad.yaml") {
   try {
