@@ -1,6 +1,7 @@
 find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(SQLite3 REQUIRED)  # the results store (store.hpp)
 
 # The studies library: every source under src/ (one folder per study); main.cpp is the CLI
 # entry point.
@@ -13,7 +14,7 @@ target_include_directories(auvdx_studies PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(auvdx_studies
   PUBLIC auvdx::core TBB::tbb nlohmann_json::nlohmann_json CLI11::CLI11
-  PRIVATE yaml-cpp auvdx_warnings)
+  PRIVATE yaml-cpp SQLite::SQLite3 auvdx_warnings)
 if(TARGET auvdx::tuning)
   target_link_libraries(auvdx_studies PUBLIC auvdx::tuning)
 endif()

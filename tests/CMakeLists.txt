@@ -70,7 +70,11 @@ if(AUVDX_BUILD_CLI)
   auvdx_add_test(test_sweep test_sweep.cpp)
   auvdx_add_test(test_sweep_guards test_sweep_guards.cpp)
   auvdx_add_test(test_output_set test_output_set.cpp)
+  find_package(SQLite3 REQUIRED)
+  auvdx_add_test(test_store test_store.cpp)
+  target_link_libraries(test_store PRIVATE SQLite::SQLite3)
   target_link_libraries(test_output_set PRIVATE nlohmann_json::nlohmann_json)
+  auvdx_add_test(test_sensitivity test_sensitivity.cpp)
 
   # Sub-directories owned by other suites (fuzzing of the loaders, reports in a browser);
   # they may use auvdx_add_test, auvdx_add_tuning_test and auvdx_add_core_test.
@@ -83,3 +87,12 @@ if(AUVDX_BUILD_CLI)
 endif()
 auvdx_add_core_test(test_nominal_errors test_nominal_errors.cpp)
 auvdx_add_tuning_test(test_robust_tuning test_robust_tuning.cpp)
+auvdx_add_core_test(test_batch test_batch.cpp)
+
+# Monte Carlo robustness (issue 11): the library and the `auvdx montecarlo` command.
+if(AUVDX_BUILD_CLI)
+  auvdx_add_test(test_montecarlo test_montecarlo.cpp)
+  target_link_libraries(test_montecarlo PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_montecarlo PRIVATE AUVDX_BIN="$<TARGET_FILE:auvdx>")
+  add_dependencies(test_montecarlo auvdx)
+endif()

@@ -9,6 +9,36 @@
 
 namespace auvdx {
 
+namespace engine_detail {
+
+void put_u64(std::string& out, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+}
+
+std::uint64_t get_u64(const std::string& in, std::size_t& pos) {
+  AUVDX_ASSERT(pos + 8 <= in.size(), "engine: truncated broadcast");
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i)
+    v |= static_cast<std::uint64_t>(static_cast<unsigned char>(in[pos + i])) << (8 * i);
+  pos += 8;
+  return v;
+}
+
+void put_bytes(std::string& out, const std::string& bytes) {
+  put_u64(out, bytes.size());
+  out += bytes;
+}
+
+std::string get_bytes(const std::string& in, std::size_t& pos) {
+  const std::size_t n = get_u64(in, pos);
+  AUVDX_ASSERT(n <= in.size() - pos, "engine: truncated broadcast");
+  std::string s = in.substr(pos, n);
+  pos += n;
+  return s;
+}
+
+}  // namespace engine_detail
+
 std::size_t ThreadBackend::execute(const EngineJob& job, const EngineOptions& opt) {
   const std::size_t batch = std::max<std::size_t>(opt.batch, 1);
   const std::size_t n_batches = (job.todo.size() + batch - 1) / batch;

@@ -6,6 +6,7 @@
 
 #include "auvdx/core/errors.hpp"
 #include "auvdx/studies/output.hpp"
+#include "auvdx/studies/store.hpp"
 #include "internal.hpp"
 
 #if __has_include("auvdx/tuning/space.hpp")
@@ -104,40 +105,6 @@ json retune_json(const RetuneSettings& rs, const SweepInputs& in) {
   return j;
 }
 
-std::string short_dump(const json& j) {
-  std::string s = sweep_detail::safe_dump(j);
-  return s.size() > 60 ? s.substr(0, 57) + "..." : s;
-}
-
-void collect_differences(const json& a, const json& b, const std::string& path,
-                         std::vector<std::string>& out) {
-  if (a == b) return;
-  const std::string here = path.empty() ? "format" : path;
-  if (a.is_object() && b.is_object()) {
-    for (const auto& [k, v] : b.items()) {
-      const std::string p = path.empty() ? k : path + "." + k;
-      if (!a.contains(k))
-        out.push_back(p + " (absent in DIR, now " + short_dump(v) + ")");
-      else
-        collect_differences(a[k], v, p, out);
-    }
-    for (const auto& [k, v] : a.items())
-      if (!b.contains(k)) out.push_back((path.empty() ? k : path + "." + k) + " (no longer given)");
-    return;
-  }
-  if (a.is_array() && b.is_array() && a.size() == b.size()) {
-    for (std::size_t i = 0; i < a.size(); ++i)
-      collect_differences(a[i], b[i], path + "[" + std::to_string(i) + "]", out);
-    return;
-  }
-  if (a.is_array() && b.is_array()) {
-    out.push_back(here + " (" + std::to_string(a.size()) + " values, now " +
-                  std::to_string(b.size()) + ")");
-    return;
-  }
-  out.push_back(here + " (was " + short_dump(a) + ", now " + short_dump(b) + ")");
-}
-
 json read_fingerprint(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) > (64u << 20))
@@ -175,17 +142,6 @@ json fingerprint(const SweepConfig& cfg, const SweepInputs& in) {
   j["threshold"] = {{"index", cfg.threshold.index}, {"value", cfg.threshold.value}};
   j["retune"] = cfg.retune ? retune_json(*cfg.retune, in) : json(nullptr);
   return j;
-}
-
-std::string describe_difference(const json& old_fp, const json& new_fp) {
-  std::vector<std::string> diffs;
-  collect_differences(old_fp, new_fp, "", diffs);
-  if (diffs.empty()) return "nothing";
-  const std::size_t shown = std::min<std::size_t>(diffs.size(), 6);
-  std::vector<std::string> head(diffs.begin(), diffs.begin() + static_cast<long>(shown));
-  std::string s = join(head, "; ");
-  if (shown < diffs.size()) s += "; and " + std::to_string(diffs.size() - shown) + " more";
-  return s;
 }
 
 void check_or_write_fingerprint(const std::string& dir, const json& fp) {

@@ -20,9 +20,6 @@ std::vector<Envelope> sweep_envelopes(const SweepConfig& cfg, const std::vector<
 /// The fingerprint of the resolved inputs (sweep/checkpoint.hpp).
 nlohmann::json fingerprint(const SweepConfig& cfg, const SweepInputs& in);
 
-/// "a.b (was X, now Y); …" for the entries that differ (at most a few, then "and N more").
-std::string describe_difference(const nlohmann::json& old_fp, const nlohmann::json& new_fp);
-
 /// Refuses DIR when its command.json is another sweep's; writes command.json (and clears a
 /// stale checkpoint) when there is none.
 void check_or_write_fingerprint(const std::string& dir, const nlohmann::json& fp);

@@ -20,12 +20,15 @@
 /// lanes) plugs in without changing the study.
 #include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
+
+#include "auvdx/core/errors.hpp"
 
 namespace auvdx {
 
@@ -67,31 +70,46 @@ struct EngineOptions {
   /// Where the points are evaluated; null: a ThreadBackend of `jobs` threads in this process.
   /// The caller owns it (the CLI makes one per process: threads, or MPI ranks).
   Backend* backend = nullptr;
+  /// When set, only the points it accepts are evaluated (e.g. one shard of a study); the
+  /// outcome counts only those. Must give the same answer on every process.
+  std::function<bool(std::size_t point)> select;
 };
 
 struct EngineOutcome {
-  std::size_t total = 0, resumed = 0, computed = 0;
-  bool complete = false;  ///< every point is stored
-  bool stopped = false;   ///< ended by the stop token
+  std::size_t total = 0, resumed = 0, computed = 0;  ///< of the selected points
+  bool complete = false;                             ///< every selected point is stored
+  bool stopped = false;                              ///< ended by the stop token
 };
 
 /// The type-erased job a backend executes: evaluate the points of `todo` (in batches), and
-/// commit each finished point (the engine serialises commits).
+/// commit each finished point (the backend serialises commits, and commits only in the
+/// writer process). A backend over several processes evaluates a point in one process and
+/// commits it in the writer: `encode` turns the evaluated result of a point into bytes there,
+/// `decode` puts those bytes back as the point's evaluated result in the writer, before
+/// `commit`. In such a backend the writer's `todo` is the one that counts (the other
+/// processes have not read the store).
 struct EngineJob {
   std::vector<std::size_t> todo;
   std::function<void(std::span<const std::size_t> points)> evaluate_batch;
   std::function<void(std::size_t point)> commit;
+  std::function<std::string(std::size_t point)> encode;
+  std::function<void(std::size_t point, const std::string& bytes)> decode;
 };
 
 class Backend {
  public:
   virtual ~Backend() = default;
   /// Runs the job; returns when every point of `todo` is committed or the stop token /
-  /// max_points ended scheduling. Returns the number of points committed.
+  /// max_points ended scheduling. Returns the number of points committed (in the writer).
   virtual std::size_t execute(const EngineJob& job, const EngineOptions& opt) = 0;
   /// True in the one process that writes outputs and stores (every process but MPI ranks
   /// other than 0).
   virtual bool writer() const { return true; }
+  /// Number of processes the backend spans (1: this one only).
+  virtual int processes() const { return 1; }
+  /// Copies the writer's `bytes` into `bytes` of every process (called by every process in
+  /// the same order; nothing to do in one process).
+  virtual void broadcast(std::string& bytes) { (void)bytes; }
 };
 
 /// TBB in this process: a task arena of `jobs` threads (jobs = 1: serial, no TBB).
@@ -102,8 +120,9 @@ class ThreadBackend final : public Backend {
 
 /// A study: `size` points; `evaluate` computes one point (a pure function of its index);
 /// `evaluate_batch`, when set, computes several at once; `on_result` receives each newly
-/// computed point (serialised; e.g. a checkpoint append). `encode`/`decode` (optional) turn a
-/// result into bytes and back, for backends that move results between processes.
+/// computed point (serialised, in the writer process only; e.g. a store insert).
+/// `encode`/`decode` turn a result into bytes and back (decode(encode(r)) == r bit for bit),
+/// needed by backends that move results between processes (MPI) and by the results store.
 template <class R>
 struct Study {
   std::size_t size = 0;
@@ -117,14 +136,28 @@ struct Study {
 /// Evaluates every point of `study` not already in `stored` (resume: `stored` holds what a
 /// checkpoint had; it is resized to study.size). Returns the outcome; `stored` holds every
 /// result by index.
+namespace engine_detail {
+/// Length-prefixed fields (the bytes a multi-process backend broadcasts after a study).
+void put_u64(std::string& out, std::uint64_t v);
+std::uint64_t get_u64(const std::string& in, std::size_t& pos);
+void put_bytes(std::string& out, const std::string& bytes);
+std::string get_bytes(const std::string& in, std::size_t& pos);
+}  // namespace engine_detail
+
+/// Evaluates every selected point of `study` not already in `stored` (resume: `stored` holds
+/// what a store had; it is resized to study.size). Returns the outcome; `stored` holds every
+/// result by index. With a backend over several processes this is collective (every process
+/// calls it in the same order): the writer's `stored` decides what is evaluated, and on
+/// return `stored` and the outcome are the writer's on every process.
 template <class R>
 EngineOutcome run_study(const Study<R>& study, std::vector<std::optional<R>>& stored,
                         const EngineOptions& opt, Backend& backend) {
   stored.resize(study.size);
   EngineOutcome out;
-  out.total = study.size;
   EngineJob job;
   for (std::size_t i = 0; i < study.size; ++i) {
+    if (opt.select && !opt.select(i)) continue;
+    ++out.total;
     if (stored[i]) {
       ++out.resumed;
     } else {
@@ -147,9 +180,50 @@ EngineOutcome run_study(const Study<R>& study, std::vector<std::optional<R>>& st
     stored[p] = std::move(fresh[p]);
     if (study.on_result) study.on_result(p, *stored[p]);
   };
+  const int procs = backend.processes();
+  if (procs > 1) {
+    AUVDX_ASSERT(study.encode && study.decode,
+                 "run_study: a multi-process backend needs encode/decode");
+    job.encode = [&](std::size_t p) { return study.encode(*fresh[p]); };
+    job.decode = [&](std::size_t p, const std::string& b) { fresh[p] = study.decode(b); };
+  }
   out.computed = backend.execute(job, opt);
   out.complete = out.resumed + out.computed == out.total;
   out.stopped = opt.stop.stop_requested() && !out.complete;
+  if (procs > 1) {
+    // Every process leaves with the writer's results and outcome.
+    using namespace engine_detail;
+    std::string bytes;
+    if (backend.writer()) {
+      for (std::size_t v : {out.total, out.resumed, out.computed}) put_u64(bytes, v);
+      put_u64(bytes, out.complete ? 1 : 0);
+      put_u64(bytes, out.stopped ? 1 : 0);
+      std::size_t n = 0;
+      for (const auto& r : stored) n += r ? 1 : 0;
+      put_u64(bytes, n);
+      for (std::size_t p = 0; p < stored.size(); ++p) {
+        if (!stored[p]) continue;
+        put_u64(bytes, p);
+        put_bytes(bytes, study.encode(*stored[p]));
+      }
+    }
+    backend.broadcast(bytes);
+    if (!backend.writer()) {
+      std::size_t pos = 0;
+      out.total = get_u64(bytes, pos);
+      out.resumed = get_u64(bytes, pos);
+      out.computed = get_u64(bytes, pos);
+      out.complete = get_u64(bytes, pos) != 0;
+      out.stopped = get_u64(bytes, pos) != 0;
+      const std::size_t n = get_u64(bytes, pos);
+      stored.assign(study.size, std::nullopt);
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t p = get_u64(bytes, pos);
+        AUVDX_ASSERT(p < study.size, "run_study: broadcast point out of range");
+        stored[p] = study.decode(get_bytes(bytes, pos));
+      }
+    }
+  }
   return out;
 }
 
@@ -167,8 +241,6 @@ template <class R>
 std::vector<R> take_results(std::vector<std::optional<R>>&& stored);
 
 }  // namespace auvdx
-
-#include "auvdx/core/errors.hpp"
 
 template <class R>
 std::vector<R> auvdx::take_results(std::vector<std::optional<R>>&& stored) {

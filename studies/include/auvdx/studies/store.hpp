@@ -1,0 +1,222 @@
+#pragma once
+/// \file store.hpp
+/// The results store of every study: one SQLite file per output directory, DIR/store.sqlite,
+/// written by one process (the writer: the only process of a plain run, MPI rank 0), in WAL
+/// mode, each committed point its own transaction (synchronous=NORMAL: a crash or kill -9 of
+/// the process loses at most the points in flight; a power loss may also lose the last
+/// transactions, never corrupt the file). Resume reads what is there.
+///
+/// Schema (schema_version 1):
+///   metadata(key TEXT PRIMARY KEY, value TEXT) with the keys
+///     schema_version  "1"
+///     tool_version    AUVDX_VERSION_STRING of the writer
+///     study           the command's name, e.g. "sweep"
+///     command         the command line after the executable, a JSON array of strings
+///     cwd             the working directory the command ran in (paths in it are relative to it)
+///     fingerprint     canonical JSON (keys sorted, no spaces) of the study's RESOLVED inputs
+///     points          number of points of the whole study (all shards)
+///     shard           "K/N" for a --shard run, "" otherwise
+///   runs(point INTEGER PRIMARY KEY, <the study's columns, typed>, record TEXT NOT NULL)
+///     one row per committed point; the columns are for queries (sqlite3 DIR/store.sqlite …),
+///     `record` is the study's encoding of the result (Study::encode), what resume decodes.
+///
+/// Resume: a store whose schema_version, tool_version, study, fingerprint, points or shard
+/// differ from the command's is refused with an InputError naming DIR/store.sqlite and each
+/// differing entry, "a.b (was X, now Y)". The command line and cwd are recorded, not compared
+/// (--jobs and the spelling of a path do not change results; the fingerprint covers what does).
+///
+/// Shards: `--shard K/N` (1 ≤ K ≤ N) evaluates the points p with p mod N = K − 1 into its own
+/// DIR; such a run writes no outputs (it is incomplete by design) and says so. `auvdx merge
+/// --out DIR SHARD_DIR…` checks that the shards agree (fingerprint, study, version, N), do not
+/// overlap and hold every point exactly once, builds DIR/store.sqlite from them and runs the
+/// recorded command with --out DIR and without --shard: every point is already stored, so it
+/// only writes the outputs — the same bytes as an unsharded run.
+///
+/// How a study adopts it (the contract):
+///   1. Give the Study<R> an `encode`/`decode` pair (decode(encode(r)) == r, bit for bit for
+///      every number; decode throws on text it did not write, e.g. a record edited by hand).
+///   2. Fill a StoreSpec<R>: the DIR, the study's name, the fingerprint JSON of the RESOLVED
+///      inputs (values, not file names), the shard (parse_shard of --shard), the query
+///      columns and `values`, which maps a point and its result to one Value per column.
+///   3. On the writer, hold DIR's OutputSet (lock) before calling, and list
+///      store_files() in its `kept` names.
+///   4. Call run_stored_study instead of run_study, on every process (it is collective under
+///      MPI: every rank calls it in the same order); only the writer opens the store.
+///   5. When the outcome is complete and the shard is not active, write the outputs from
+///      `stored` (writer only). A sharded run writes nothing and says so (shard_notice).
+#include <CLI/CLI.hpp>
+#include <cstddef>
+#include <functional>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "auvdx/core/engine.hpp"
+
+namespace auvdx::studies {
+
+enum class ColumnType { kInteger, kReal, kText };
+
+/// A query column of the runs table (quoted in SQL, so any name but `point` and `record`).
+struct Column {
+  std::string name;
+  ColumnType type = ColumnType::kReal;
+};
+
+/// A column value: NULL, INTEGER, REAL (NaN is stored as NULL) or TEXT.
+using Value = std::variant<std::monostate, long long, double, std::string>;
+
+/// Which points a run evaluates: all, or those with point mod count = index − 1.
+struct ShardSpec {
+  std::size_t index = 0;  ///< K, 1-based; 0 when not sharded
+  std::size_t count = 0;  ///< N; 0 when not sharded
+  bool active() const { return count > 0; }
+  bool owns(std::size_t point) const { return !active() || point % count == index - 1; }
+  /// "K/N", or "" when not sharded.
+  std::string text() const;
+};
+/// Parses "K/N" (1 ≤ K ≤ N ≤ 1000000); "" gives an inactive spec. InputError("--shard", …).
+ShardSpec parse_shard(const std::string& text);
+/// Registers `--shard K/N` on a study's subcommand (the text is parsed by parse_shard).
+void add_shard_option(CLI::App* sub, std::string& target);
+
+/// The file names the store may leave in DIR (for OutputSet's `kept` list).
+std::vector<std::string> store_files();
+/// DIR/store.sqlite.
+std::string store_path(const std::string& dir);
+/// The arguments of this process after the executable (from /proc/self/cmdline).
+std::vector<std::string> command_line();
+/// Canonical JSON text of a fingerprint (keys sorted, no spaces, invalid UTF-8 replaced).
+std::string canonical_json(const nlohmann::json& j);
+/// "a.b (was X, now Y); …" for the entries that differ (at most six, then "and N more").
+std::string describe_difference(const nlohmann::json& old_fp, const nlohmann::json& new_fp);
+
+/// The metadata of a store (see the file comment).
+struct StoreMetadata {
+  std::string study;
+  std::vector<std::string> command;
+  std::string cwd;
+  nlohmann::json fingerprint;
+  std::size_t points = 0;
+  ShardSpec shard;
+  std::string tool_version;  ///< set by the Store (the running version) when written
+  int schema_version = 1;
+};
+
+/// A store opened by its writer. Not thread-safe: the engine serialises commits.
+class Store {
+ public:
+  static constexpr int kSchemaVersion = 1;
+  /// Opens DIR/store.sqlite, creating it with `meta` and `columns` when absent; refuses
+  /// (InputError naming the file) a store whose metadata differ (see the file comment) or a
+  /// file that is not a store.
+  Store(const std::string& dir, const StoreMetadata& meta, const std::vector<Column>& columns);
+  ~Store();
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  /// Every committed (point, record), by point.
+  std::vector<std::pair<std::size_t, std::string>> records() const;
+  /// Commits one point (one transaction; replaces a row of the same point).
+  void put(std::size_t point, const std::vector<Value>& values, const std::string& record);
+  /// Removes a point (its record could not be decoded; it is computed again).
+  void erase(std::size_t point);
+  const std::string& path() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Reads the metadata of an existing store read-only (InputError when it is not a store).
+StoreMetadata read_store_metadata(const std::string& path);
+
+/// Builds out_dir/store.sqlite from the stores of `shard_dirs` (see the file comment) and
+/// returns the merged metadata (shard inactive, command without --shard and with --out
+/// out_dir). Refusals are InputErrors naming the shard dir and what differs, the overlapping
+/// point, or the count and first few missing points. Writes nothing on refusal.
+StoreMetadata merge_stores(const std::string& out_dir, const std::vector<std::string>& shard_dirs);
+
+/// What a study needs from the store (see the contract in the file comment).
+template <class R>
+struct StoreSpec {
+  std::string dir;
+  std::string study;  ///< the command's name, e.g. "sweep"
+  /// The command line to record; empty: command_line() of this process.
+  std::vector<std::string> command;
+  nlohmann::json fingerprint;
+  ShardSpec shard;
+  std::vector<Column> columns;
+  /// One Value per column for a committed point.
+  std::function<std::vector<Value>(std::size_t point, const R& result)> values;
+  /// One-line notices for the user (records dropped because they did not decode).
+  std::function<void(const std::string&)> notice;
+};
+
+struct StoredOutcome : EngineOutcome {
+  std::size_t dropped = 0;  ///< stored records that did not decode (computed again)
+};
+
+/// The metadata a spec records for a study of `points` points.
+StoreMetadata make_metadata(const std::string& study, const std::vector<std::string>& command,
+                            const nlohmann::json& fingerprint, std::size_t points,
+                            const ShardSpec& shard);
+
+/// The sentence a sharded run prints instead of writing outputs.
+std::string shard_notice(const std::string& dir, const ShardSpec& shard, const EngineOutcome& o);
+
+/// Loads what DIR's store holds, evaluates the missing points of the shard on eo.backend,
+/// commits each into the store as it finishes (writer only), and returns with `stored`
+/// holding every stored result (on every process). Collective under MPI.
+template <class R>
+StoredOutcome run_stored_study(const Study<R>& study, const StoreSpec<R>& spec,
+                               std::vector<std::optional<R>>& stored, EngineOptions eo) {
+  AUVDX_ASSERT(study.encode && study.decode && spec.values, "run_stored_study: codec and values");
+  const bool writer = eo.backend == nullptr || eo.backend->writer();
+  StoredOutcome out;
+  stored.assign(study.size, std::nullopt);
+  std::unique_ptr<Store> store;
+  if (writer) {
+    store = std::make_unique<Store>(
+        spec.dir,
+        make_metadata(spec.study, spec.command.empty() ? command_line() : spec.command,
+                      spec.fingerprint, study.size, spec.shard),
+        spec.columns);
+    for (auto& [p, rec] : store->records()) {
+      bool ok = p < study.size && spec.shard.owns(p);
+      if (ok) {
+        try {
+          stored[p] = study.decode(rec);
+        } catch (const std::exception&) {
+          ok = false;
+        }
+      }
+      if (!ok) {
+        store->erase(p);
+        ++out.dropped;
+      }
+    }
+    if (out.dropped > 0 && spec.notice)
+      spec.notice(spec.study + ": dropped " + std::to_string(out.dropped) + " record" +
+                  (out.dropped == 1 ? "" : "s") + " of " + store->path() +
+                  " that did not decode (edited?); their points are computed again");
+  }
+  Study<R> s = study;
+  s.on_result = [&](std::size_t p, const R& r) {
+    store->put(p, spec.values(p, r), study.encode(r));
+    if (study.on_result) study.on_result(p, r);
+  };
+  if (spec.shard.active()) {
+    const ShardSpec shard = spec.shard;
+    std::function<bool(std::size_t)> outer = eo.select;
+    eo.select = [shard, outer](std::size_t p) { return shard.owns(p) && (!outer || outer(p)); };
+  }
+  static_cast<EngineOutcome&>(out) = run_study(s, stored, eo);
+  return out;
+}
+
+}  // namespace auvdx::studies
