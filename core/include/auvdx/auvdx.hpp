@@ -2,10 +2,12 @@
 /// \file auvdx.hpp
 /// The umbrella header: the public API of every installed auvdx component.
 ///  - core (always): the run description (Vehicle, ControllerConfig, Scenario, RunSpec), the
-///    simulation and its indices, the parameter binding, the study engine, the file loaders.
+///    simulation and its indices (one run, or many in lockstep: batch.hpp), the parameter binding,
+///    the study engine, the file loaders.
 ///  - tuning (when installed beside core): search spaces and tune(); uncertainty files,
 ///    sampling designs (random, Sobol, Saltelli, Morris) and their estimators.
 /// Link auvdx::core, and auvdx::tuning to use the tuning part.
+#include "auvdx/core/batch.hpp"
 #include "auvdx/core/binding.hpp"
 #include "auvdx/core/constants.hpp"
 #include "auvdx/core/controller.hpp"

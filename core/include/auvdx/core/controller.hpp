@@ -174,7 +174,8 @@ template <class T>
 struct ControlOutput {
   std::array<T, 3> tau_cmd;  ///< τ_u, τ_q, τ_r as commanded by the law (τ_q from sat τ_u)
   std::array<T, 3> tau;      ///< as applied to the plant
-  std::array<bool, 3> saturated{false, false, false};
+  /// Beyond the limit (per lane for a lane-parallel T, scalar.hpp).
+  std::array<mask_t<T>, 3> saturated{};
   std::array<T, 3> d_int;       ///< time derivative of ∫ζ_e
   std::array<T, 3> d_fhat;      ///< f̂̇ = S/β
   std::array<T, 3> mu;          ///< μ_du, μ_dq, μ_dr
@@ -228,23 +229,26 @@ VirtualCommands<T> virtual_commands(const Gains<T>& g, const ControlInput<T>& in
   // Reading R13 (core/MODEL.md): every quantity carries its exact time derivative along the
   // motion (η̇ = J(η)ν, ṗ_d, p̈_d, p⃛_d), so μ̇ is exact.
   // Reference velocity and acceleration as duals (derivatives p̈_d, p⃛_d).
-  const D xd1(T(ref.dp[0]), T(ref.ddp[0])), yd1(T(ref.dp[1]), T(ref.ddp[1])),
-      zd1(T(ref.dp[2]), T(ref.ddp[2]));
-  const D xd2(T(ref.ddp[0]), T(ref.dddp[0])), yd2(T(ref.ddp[1]), T(ref.dddp[1])),
-      zd2(T(ref.ddp[2]), T(ref.dddp[2]));
-  // (14) and §2.2: θ_d, ψ_d, u_d, q_d, r_d with their time derivatives.
-  const DesiredMotion<D> dm = desired_motion(xd1, yd1, zd1, xd2, yd2, zd2);
-  const D &ud = dm.ud, &ctd = dm.c_theta_d, &std_ = dm.s_theta_d, &cpd = dm.c_psi_d,
-          &spd = dm.s_psi_d, &qd = dm.q_d, &rd = dm.r_d;
+  using D0 = Dual<double>;
+  const D0 xd1(ref.dp[0], ref.ddp[0]), yd1(ref.dp[1], ref.ddp[1]), zd1(ref.dp[2], ref.ddp[2]);
+  const D0 xd2(ref.ddp[0], ref.dddp[0]), yd2(ref.ddp[1], ref.dddp[1]), zd2(ref.ddp[2], ref.dddp[2]);
+  // (14) and §2.2: θ_d, ψ_d, u_d, q_d, r_d with their time derivatives. They depend on time
+  // only, so they are computed in double and lifted to T (the same values; a Jet's derivative
+  // parts are zero either way, and a lane-parallel T shares them across its lanes).
+  const DesiredMotion<D0> dm = desired_motion(xd1, yd1, zd1, xd2, yd2, zd2);
+  auto lift = [](const D0& x) { return D(T(x.v), T(x.d)); };
+  const D ud = lift(dm.ud), ctd = lift(dm.c_theta_d), std_ = lift(dm.s_theta_d),
+          cpd = lift(dm.c_psi_d), spd = lift(dm.s_psi_d), qd = lift(dm.q_d),
+          rd_over_ctd = lift(dm.r_d / dm.c_theta_d);
   // (15)–(17). Reading R7 (core/MODEL.md): rotated with the vehicle's own θ, ψ.
   const auto [xe, ye, ze] = body_frame_errors(st, ct, sp, cp, ex, ey, ez);
   const D s_te = st * ctd - ct * std_;  // sin(θ − θ_d)
   const D c_pe = cp * cpd + sp * spd;   // cos(ψ − ψ_d)
   const D s_pe = sp * cpd - cp * spd;   // sin(ψ − ψ_d)
   VirtualCommands<T> vc;
-  vc.mu_u = ud * (c_pe * ct * ctd + st * std_) - g.k_x * xe;   // (A9)
-  vc.mu_q = qd + ud * ze * c_pe - g.k_theta * s_te;            // (A10)
-  vc.mu_r = (rd / ctd - ud * ye * ctd - g.k_psi * s_pe) * ct;  // (A11)
+  vc.mu_u = ud * (c_pe * ct * ctd + st * std_) - g.k_x * xe;      // (A9)
+  vc.mu_q = qd + ud * ze * c_pe - g.k_theta * s_te;               // (A10)
+  vc.mu_r = (rd_over_ctd - ud * ye * ctd - g.k_psi * s_pe) * ct;  // (A11)
   vc.x_e = xe.v;
   vc.y_e = ye.v;
   vc.z_e = ze.v;
@@ -317,7 +321,7 @@ ControlOutput<T> control(const NominalModel<T>& n, const Gains<T>& g, const Actu
   }
   // law = (τ_u, τ_ζ4, τ_r). Reading R19 (core/MODEL.md): saturate τ_u first, then
   // τ_q = τ_ζ4 − Ŷ14 sat(τ_u); limits from the vehicle, monitored even when not enforced.
-  auto sat = [&](const T& x, int i, bool& flag) {
+  auto sat = [&](const T& x, int i, mask_t<T>& flag) {
     return saturate(x, act.limit[i], act.limits_on, flag);
   };
   out.tau_cmd[0] = law[0];
@@ -329,9 +333,9 @@ ControlOutput<T> control(const NominalModel<T>& n, const Gains<T>& g, const Actu
   // Reading R20 (core/MODEL.md): optional anti-windup, ∫ζ_e and f̂ of a saturated channel
   // are not integrated (only when the limits are enforced).
   for (int i = 0; i < 3; ++i) {
-    const bool frozen = act.anti_windup && act.limits_on && out.saturated[i];
-    out.d_int[i] = frozen ? T(0.0) : out.zeta_e[i];
-    out.d_fhat[i] = frozen ? T(0.0) : out.S[i] / g.beta[i];
+    const mask_t<T> frozen = act.anti_windup && act.limits_on && out.saturated[i];
+    out.d_int[i] = select(frozen, T(0.0), out.zeta_e[i]);
+    out.d_fhat[i] = select(frozen, T(0.0), out.S[i] / g.beta[i]);
   }
   return out;
 }

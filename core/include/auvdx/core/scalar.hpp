@@ -28,6 +28,33 @@ bool is_finite_value(const T& x) {
   return std::isfinite(value_of(x));
 }
 
+/// How many closed loops a scalar carries and what its truth values are: one loop and `bool`
+/// for double and Jets; a lane-parallel scalar (the batched runs, core/src/lanes.hpp)
+/// specialises this with its lane count and a per-lane mask.
+template <class T>
+struct ScalarTraits {
+  using Mask = bool;
+  static constexpr int lanes = 1;
+};
+template <class T>
+using mask_t = typename ScalarTraits<T>::Mask;
+template <class T>
+inline constexpr int lanes_of = ScalarTraits<T>::lanes;
+
+/// a if c, else b: the branch of a law written so that a lane-parallel scalar can take it as
+/// a masked select (its own overload); for double and Jets exactly the ternary.
+template <class T>
+T select(bool c, const T& a, const T& b) {
+  return c ? a : b;
+}
+
+/// `f(double) -> double` applied to the value of x, as a T: per-lane bookkeeping done on
+/// value_of() (e.g. wrapping an angle). A lane-parallel scalar applies it lane by lane.
+template <class T, class F>
+T map_value(const T& x, F&& f) {
+  return T(f(value_of(x)));
+}
+
 /// Forward-mode dual number over any scalar T: v + d·ε with ε² = 0. Used for exact time
 /// derivatives along the motion (μ̇ = ∂μ/∂t + ∂μ/∂η·J(η)ν); because T may itself be a Jet,
 /// the exact μ̇ is also differentiable with respect to the tuned parameters.

@@ -29,9 +29,9 @@ struct Sample {
   Vec5<T> zeta;            ///< controller's quasi-velocities ζ = Ŷ⁻¹ν (ν for CL)
   std::array<T, 5> error;  ///< x_e, y_e, z_e (body, (15)–(17)), θ_e, ψ_e (wrapped)
   std::array<T, 3> mu, tau_cmd, tau, S, f_hat, int_e;
-  std::array<bool, 3> saturated;
-  T kinetic_energy;     ///< ½ νᵀMν with the true M
-  Eigen::Vector3d p_d;  ///< desired position
+  std::array<mask_t<T>, 3> saturated;  ///< per lane for a lane-parallel T (scalar.hpp)
+  T kinetic_energy;                    ///< ½ νᵀMν with the true M
+  Eigen::Vector3d p_d;                 ///< desired position
   double theta_d, psi_d;
 };
 
@@ -87,14 +87,28 @@ struct Rhs {
   const ClosedLoop<T>& cl;
   Exogenous& exo;
   Sample<T>* sample = nullptr;  ///< filled when non-null
+  /// Batched runs only: each lane's disturbance scale (`exo` then evaluates f unscaled).
+  const T* disturbance_scale = nullptr;
 
-  void operator()(double t, const SimState<T>& y, SimState<T>& dy) {
+  // Flattened: the law, the plant and every scalar operation inline into one body, which
+  // for a lane-parallel or Jet T keeps the operands in registers instead of passing them
+  // through memory call by call (inlining changes no rounding: no FMA, no reassociation).
+  [[gnu::flatten]] void operator()(double t, const SimState<T>& y, SimState<T>& dy) {
     using std::cos;
     using std::sin;
     const Scenario& sc = cl.run.scenario();
     const Vec5<T> eta = y.template segment<5>(0);
     const Vec5<T> nu = y.template segment<5>(5);
-    const T st = sin(eta[3]), ct = cos(eta[3]), sp = sin(eta[4]), cp = cos(eta[4]);
+    T st, ct, sp, cp;
+    if constexpr (lanes_of < T >> 1) {
+      sincos(eta[3], st, ct);
+      sincos(eta[4], sp, cp);
+    } else {
+      st = sin(eta[3]);
+      ct = cos(eta[3]);
+      sp = sin(eta[4]);
+      cp = cos(eta[4]);
+    }
     const Vec5<T> eta_dot = kinematics(nu, st, ct, sp, cp);
     ReferencePoint ref;
     Vec5d f;
@@ -131,11 +145,19 @@ struct Rhs {
     }
     // Reading R5 (core/MODEL.md): the disturbance f(t) is added to the right-hand side of (5).
     Vec5<T> gen = generalised_forces(cl.plant, nu, st, ct);
-    gen[0] += tau[0] + T(f[0]);
-    gen[1] += T(f[1]);
-    gen[2] += T(f[2]);
-    gen[3] += tau[1] + T(f[3]);
-    gen[4] += tau[2] + T(f[4]);
+    std::array<T, 5> fT;
+    for (int i = 0; i < 5; ++i) {
+      if constexpr (lanes_of < T >> 1) {
+        fT[i] = *disturbance_scale * T(f[i]);
+      } else {
+        fT[i] = T(f[i]);
+      }
+    }
+    gen[0] += tau[0] + fT[0];
+    gen[1] += fT[1];
+    gen[2] += fT[2];
+    gen[3] += tau[1] + fT[3];
+    gen[4] += tau[2] + fT[4];
     dy.template segment<5>(0) = eta_dot;
     dy.template segment<5>(5) = plant_acceleration(cl.plant, gen);
 
@@ -156,8 +178,11 @@ struct Rhs {
     for (int i = 0; i < 3; ++i) sm.error[i] = co.body_error[i];
     // Reading R8 (core/MODEL.md): the reported ψ_e is wrapped to (−π, π]; θ_e is not.
     sm.error[3] = eta[3] - T(att.theta_d);
-    const double raw = value_of(eta[4]) - att.psi_d;
-    sm.error[4] = eta[4] - T(att.psi_d) + T(wrap_angle(raw) - raw);
+    const double psi_d = att.psi_d;
+    sm.error[4] = eta[4] - T(psi_d) + map_value(eta[4], [psi_d](double e) {
+                    const double raw = e - psi_d;
+                    return wrap_angle(raw) - raw;
+                  });
     sm.mu = co.mu;
     sm.tau_cmd = co.tau_cmd;
     sm.tau = co.tau;

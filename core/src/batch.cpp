@@ -1,0 +1,318 @@
+#include "auvdx/core/batch.hpp"
+
+#include <algorithm>
+#include <array>
+#include <initializer_list>
+#include <type_traits>
+
+#include "lanes.hpp"
+
+namespace auvdx {
+
+namespace {
+
+// ---- structure of a run (what lanes of one batch share) ----
+
+bool same_signal(const Signal& a, const Signal& b) {
+  if (a.polynomial != b.polynomial || a.sinusoids.size() != b.sinusoids.size()) return false;
+  for (std::size_t i = 0; i < a.sinusoids.size(); ++i) {
+    const Sinusoid &x = a.sinusoids[i], &y = b.sinusoids[i];
+    if (x.amplitude != y.amplitude || x.omega_rad_s != y.omega_rad_s ||
+        x.phase_rad != y.phase_rad) {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool same_bounds(const DivergenceBounds& a, const DivergenceBounds& b) {
+  return a.max_position_error_m == b.max_position_error_m && a.max_speed_m_s == b.max_speed_m_s &&
+         a.max_rate_rad_s == b.max_rate_rad_s && a.max_pitch_rad == b.max_pitch_rad &&
+         a.max_command_ratio == b.max_command_ratio;
+}
+
+bool closed_loop(const RunSpec& r) {
+  return r.controller().kind != ControllerKind::kOpenLoop;
+}
+
+// ---- packing per-lane double structures into lane-parallel ones ----
+
+template <class T, class F>
+void visit_scalars(Model<T>& m, F&& f) {
+  for (T* p : {&m.m,    &m.m11,  &m.m22,  &m.m33,    &m.m44,  &m.m55,  &m.m14,  &m.m25,  &m.m34,
+               &m.m_zg, &m.x_g,  &m.z_g,  &m.weight, &m.X_u,  &m.Y_v,  &m.Z_w,  &m.M_q,  &m.N_r,
+               &m.X_q,  &m.Y_r,  &m.Z_q,  &m.M_u,    &m.M_w,  &m.N_v,  &m.X_uu, &m.Y_vv, &m.Z_ww,
+               &m.M_qq, &m.N_rr, &m.X_qq, &m.Y_rr,   &m.Z_qq, &m.M_uu, &m.M_ww, &m.N_vv}) {
+    f(*p);
+  }
+  for (int i = 0; i < 9; ++i) f(m.inv_uwq.data()[i]);
+  for (int i = 0; i < 4; ++i) f(m.inv_vr.data()[i]);
+}
+// Every field above is packed: a field added to Model must be added to the list.
+static_assert(sizeof(Model<double>) == (35 + 9 + 4) * sizeof(double),
+              "Model<T> changed: update visit_scalars(Model)");
+
+template <class T, class F>
+void visit_scalars(NominalModel<T>& n, F&& f) {
+  visit_scalars(n.md, f);
+  for (T* p :
+       {&n.Y14, &n.Y25, &n.Y34, &n.N1, &n.N4, &n.N5, &n.W, &n.t_m, &n.t_m11, &n.t_m22, &n.t_m33,
+        &n.t_m14, &n.t_m25, &n.t_m34, &n.t_N1, &n.t_N4, &n.t_N5, &n.t_weight, &n.t_mzg}) {
+    f(*p);
+  }
+}
+constexpr std::size_t round_up(std::size_t n, std::size_t a) {
+  return (n + a - 1) / a * a;
+}
+static_assert(sizeof(NominalModel<double>) == round_up(sizeof(Model<double>) + 19 * sizeof(double),
+                                                       alignof(NominalModel<double>)),
+              "NominalModel<T> changed: update visit_scalars(NominalModel)");
+
+template <class T, class F>
+void visit_scalars(Gains<T>& g, F&& f) {
+  for (int i = 0; i < static_cast<int>(kGainInfo.size()); ++i) f(gain_ref(g, i));
+}
+static_assert(sizeof(Gains<double>) == 15 * sizeof(double), "Gains<T> changed");
+
+template <class T, class F>
+void visit_scalars(SimState<T>& y, F&& f) {
+  for (int i = 0; i < 16; ++i) f(y[i]);
+}
+
+/// The lane-parallel X whose lane j is src[j] (X = Model, NominalModel, Gains, SimState).
+template <class XL, class XD>
+XL pack(const std::array<XD, kLanes>& src) {
+  std::array<std::vector<double>, kLanes> fields;
+  for (int j = 0; j < kLanes; ++j) {
+    XD copy = src[j];
+    visit_scalars(copy, [&](double& v) { fields[j].push_back(v); });
+  }
+  XL out;
+  std::size_t k = 0;
+  visit_scalars(out, [&](auto& v) {
+    alignas(64) std::array<double, kLanes> a;
+    for (int j = 0; j < kLanes; ++j) a[j] = fields[j][k];
+    v = std::remove_reference_t<decltype(v)>::load(a.data());
+    ++k;
+  });
+  return out;
+}
+
+/// Lane j of a lane-parallel state.
+SimState<double> lane_state(const std::array<std::array<double, kLanes>, 16>& y, int j) {
+  SimState<double> s;
+  for (int i = 0; i < 16; ++i) s[i] = y[i][j];
+  return s;
+}
+
+template <class L>
+void store_state(const SimState<L>& y, std::array<std::array<double, kLanes>, 16>& out) {
+  for (int i = 0; i < 16; ++i) y[i].store(out[i].data());
+}
+
+/// One batch: runs[0..live) are real, the rest pad the batch (copies of a real run).
+template <class Lanes>
+void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live, RunResult* out) {
+  const RunSpec& r0 = *runs[0];
+  // The shared time-only inputs, unscaled: each lane scales its disturbance itself.
+  Scenario shared = r0.scenario();
+  shared.disturbance.scale = 1.0;
+  const double h = shared.time_step_s;
+  const long n = shared.sample_count() - 1;
+
+  std::array<Model<double>, kLanes> plants;
+  std::array<NominalModel<double>, kLanes> nominals;
+  std::array<Gains<double>, kLanes> gains;
+  std::array<SimState<double>, kLanes> starts;
+  alignas(64) std::array<double, kLanes> scale;
+  for (int j = 0; j < kLanes; ++j) {
+    const ClosedLoop<double> c = make_closed_loop<double>(*runs[j]);
+    plants[j] = c.plant;
+    nominals[j] = c.nominal;
+    gains[j] = c.gains;
+    starts[j] = initial_state<double>(runs[j]->scenario());
+    scale[j] = runs[j]->scenario().disturbance.scale;
+  }
+  const ClosedLoop<Lanes> cl{r0, pack<Model<Lanes>>(plants), pack<NominalModel<Lanes>>(nominals),
+                             pack<Gains<Lanes>>(gains), actuator_settings(r0)};
+  const SimState<Lanes> y0 = pack<SimState<Lanes>>(starts);
+  const Lanes dist_scale = Lanes::load(scale.data());
+
+  Exogenous exo(shared, h);
+  detail::Rhs<Lanes> rhs{cl, exo};
+  rhs.disturbance_scale = &dist_scale;
+  Sample<Lanes> sample;
+  SimState<Lanes> y = y0, k1;
+  std::array<SimStatus, kLanes> status;
+  std::vector<MetricsAccumulator> acc;
+  acc.reserve(live);
+  for (int j = 0; j < live; ++j) acc.emplace_back(h, n + 1);
+  LaneMask active(false);
+  {
+    alignas(64) std::array<double, kLanes> on{};
+    for (int j = 0; j < live; ++j) on[j] = 1.0;
+    active = Lanes::load(on.data()) > Lanes(0.0);
+  }
+  std::array<bool, kLanes> is_active{};
+  for (int j = 0; j < live; ++j) is_active[j] = true;
+  int n_active = live;
+
+  // Each active lane's sample goes to its accumulator, exactly as run()'s observer does.
+  auto observe = [&]() {
+    alignas(64) std::array<std::array<double, kLanes>, 5> e;
+    alignas(64) std::array<std::array<double, kLanes>, 3> tau;
+    alignas(64) std::array<double, kLanes> K;
+    for (int i = 0; i < 5; ++i) sample.error[i].store(e[i].data());
+    for (int i = 0; i < 3; ++i) sample.tau[i].store(tau[i].data());
+    sample.kinetic_energy.store(K.data());
+    for (int j = 0; j < live; ++j) {
+      if (!is_active[j]) continue;
+      acc[j].add(
+          sample.t, {e[0][j], e[1][j], e[2][j], e[3][j], e[4][j]},
+          {tau[0][j], tau[1][j], tau[2][j]},
+          {sample.saturated[0].lane(j), sample.saturated[1].lane(j), sample.saturated[2].lane(j)},
+          K[j]);
+    }
+  };
+
+  const Scenario& s = shared;
+  rhs.sample = &sample;
+  rhs(0.0, y, k1);
+  observe();
+  Sample<double> lane_sample;
+  std::array<std::array<double, kLanes>, 16> ys, ks;
+  std::array<std::array<double, kLanes>, 3> fh, tc;
+  for (long i = 0; i < n && n_active > 0; ++i) {
+    const double t = static_cast<double>(i) * h;
+    const double t_next = static_cast<double>(i + 1) * h;
+    rhs.sample = nullptr;
+    y = bs3_step(rhs, t, y, k1, h);
+    rhs.sample = &sample;
+    exo.set_base(t_next);
+    rhs(t_next, y, k1);
+    // The checks of simulate(), lane by lane, in the same order and with the same messages.
+    store_state(y, ys);
+    store_state(k1, ks);
+    for (int c = 0; c < 3; ++c) {
+      sample.f_hat[c].store(fh[c].data());
+      sample.tau_cmd[c].store(tc[c].data());
+    }
+    bool any_ended = false;
+    for (int j = 0; j < live; ++j) {
+      if (!is_active[j]) continue;
+      SimStatus& st = status[j];
+      for (int c = 0; c < 3; ++c) {
+        lane_sample.f_hat[c] = fh[c][j];
+        lane_sample.tau_cmd[c] = tc[c][j];
+      }
+      const SimState<double> yj = lane_state(ys, j);
+      if (detail::check_divergence(s.divergence, yj, sample.p_d, st.reason) ||
+          detail::controller_state_absurd(s.divergence.max_command_ratio, cl.actuators.limit,
+                                          lane_sample, st.reason) ||
+          !detail::all_finite(lane_state(ks, j))) {
+        if (st.reason.empty()) st.reason = "non-finite state derivative";
+        st.diverged = true;
+        st.diverged_at_s = t_next;
+        st.steps = i;
+        st.end_time_s = t;
+        is_active[j] = false;
+        --n_active;
+        any_ended = true;
+      }
+    }
+    if (any_ended) {
+      // A lane that ended restarts from its initial state at every step from now on (its
+      // values are no longer used; this keeps them finite and cheap).
+      alignas(64) std::array<double, kLanes> on{};
+      for (int j = 0; j < live; ++j) on[j] = is_active[j] ? 1.0 : 0.0;
+      active = Lanes::load(on.data()) > Lanes(0.0);
+    }
+    observe();
+    if (n_active < live) {
+      for (int c = 0; c < 16; ++c) {
+        y[c] = select(active, y[c], y0[c]);
+        k1[c] = select(active, k1[c], Lanes(0.0));
+      }
+    }
+  }
+  for (int j = 0; j < live; ++j) {
+    if (is_active[j]) {
+      status[j].steps = n;
+      status[j].end_time_s = static_cast<double>(n) * h;
+    }
+    out[j].status = std::move(status[j]);
+    out[j].indices = acc[j].finish();
+  }
+}
+
+}  // namespace
+
+int batch_lanes() {
+  return kLanes;
+}
+
+int batch_register_width() {
+  return lanes_detail::kWidth;
+}
+
+bool batch_compatible(const RunSpec& a, const RunSpec& b) {
+  const ControllerConfig &ca = a.controller(), &cb = b.controller();
+  const Scenario &sa = a.scenario(), &sb = b.scenario();
+  if (!closed_loop(a) || ca.kind != cb.kind || ca.anti_windup != cb.anti_windup) return false;
+  if (a.vehicle().actuator_limits() != b.vehicle().actuator_limits() ||
+      a.vehicle().limits_enforced() != b.vehicle().limits_enforced()) {
+    return false;
+  }
+  if (sa.duration_s != sb.duration_s || sa.time_step_s != sb.time_step_s ||
+      !same_bounds(sa.divergence, sb.divergence)) {
+    return false;
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (!same_signal(sa.trajectory.axis[i], sb.trajectory.axis[i])) return false;
+  }
+  for (int i = 0; i < 5; ++i) {
+    if (!same_signal(sa.disturbance.channel[i], sb.disturbance.channel[i])) return false;
+  }
+  return true;
+}
+
+std::vector<RunResult> run_batch(std::span<const RunSpec> runs, BatchMath math) {
+  std::vector<RunResult> out(runs.size());
+  // Groups of runs with the same structure, in order of first appearance.
+  std::vector<std::vector<std::size_t>> groups;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    if (!closed_loop(runs[i])) {
+      out[i] = run(runs[i]);
+      continue;
+    }
+    auto g = std::find_if(groups.begin(), groups.end(), [&](const std::vector<std::size_t>& gr) {
+      return batch_compatible(runs[gr.front()], runs[i]);
+    });
+    if (g == groups.end()) {
+      groups.push_back({i});
+    } else {
+      g->push_back(i);
+    }
+  }
+  std::array<RunResult, kLanes> lane_out;
+  for (const auto& gr : groups) {
+    for (std::size_t b = 0; b < gr.size(); b += kLanes) {
+      const int live = static_cast<int>(std::min<std::size_t>(kLanes, gr.size() - b));
+      if (live == 1 && math == BatchMath::kExact) {  // the same bits, without the padding
+        out[gr[b]] = run(runs[gr[b]]);
+        continue;
+      }
+      std::array<const RunSpec*, kLanes> lane_runs;
+      for (int j = 0; j < kLanes; ++j) lane_runs[j] = &runs[gr[b + std::min(j, live - 1)]];
+      if (math == BatchMath::kExact) {
+        simulate_lanes<LanesT<LaneMath::kLibm>>(lane_runs, live, lane_out.data());
+      } else {
+        simulate_lanes<LanesT<LaneMath::kVector>>(lane_runs, live, lane_out.data());
+      }
+      for (int j = 0; j < live; ++j) out[gr[b + j]] = std::move(lane_out[j]);
+    }
+  }
+  return out;
+}
+
+}  // namespace auvdx

@@ -1,0 +1,209 @@
+// Batched runs (batch.hpp): every lane computes exactly what a single run computes, whatever
+// else is in its batch (other parameter values, lanes that diverge, padding), each lane keeps
+// its own status, and runs of different structure are grouped or run alone.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "auvdx/core/batch.hpp"
+#include "test_support.hpp"
+
+namespace auvdx {
+namespace {
+
+// The agreement issue 12 asks of batched runs off the actuator limits (batch.hpp,
+// BatchMath::kVector); observed: 2e-14 on these 300-s runs, SSE2 and AVX-512 builds.
+constexpr double kVectorMathTolerance = 1e-12;
+
+RunSpec with_gain(const RunSpec& r, double k_x_factor, double gamma1) {
+  ControllerConfig c = r.controller();
+  c.gains.gains.k_x *= k_x_factor;
+  c.gains.gains.Gamma[0] = gamma1;
+  return r.with_controller(std::move(c));
+}
+
+RunSpec with_W(const RunSpec& r, double W) {
+  ControllerConfig c = r.controller();
+  c.nominal.error_W = W;
+  return r.with_controller(std::move(c));
+}
+
+RunSpec shortened(const RunSpec& r, double seconds) {
+  return test::edit_scenario(r, [&](Scenario& s) { s.duration_s = seconds; });
+}
+
+/// A run that diverges early: it starts 150 m from the reference (beyond the 100-m bound).
+RunSpec diverging(const RunSpec& r) {
+  return test::edit_scenario(r, [](Scenario& s) { s.initial_pose[1] = 150.0; });
+}
+
+/// Runs that differ in every kind of data a lane may carry.
+std::vector<RunSpec> varied(const RunSpec& base) {
+  std::vector<RunSpec> v;
+  v.push_back(base);
+  v.push_back(with_gain(base, 1.5, 2.0));
+  v.push_back(base.with_vehicle(base.vehicle().with_cg(0.05, 0.1, "test")));
+  v.push_back(with_W(base, 0.05));
+  v.push_back(test::edit_scenario(base, [](Scenario& s) { s.disturbance.scale = 1.7; }));
+  v.push_back(test::edit_scenario(base, [](Scenario& s) {
+    s.initial_pose[1] = 0.5;
+    s.initial_pose[4] = 0.2;
+  }));
+  v.push_back(with_gain(base, 0.7, 0.0));
+  VehicleParams p = base.vehicle().params();
+  p.X_u *= 1.3;
+  p.M_qq *= 0.8;
+  v.push_back(base.with_vehicle(Vehicle(p, "test", base.vehicle().limits_enforced())));
+  v.push_back(base.with_vehicle(base.vehicle().with_cg(-0.03, 0.02, "test")));
+  return v;
+}
+
+/// Same status and the same indices, bit for bit.
+void expect_same(const RunResult& a, const RunResult& b, const std::string& what) {
+  EXPECT_EQ(a.status.diverged, b.status.diverged) << what;
+  EXPECT_EQ(a.status.diverged_at_s, b.status.diverged_at_s) << what;
+  EXPECT_EQ(a.status.reason, b.status.reason) << what;
+  EXPECT_EQ(a.status.steps, b.status.steps) << what;
+  EXPECT_EQ(a.status.end_time_s, b.status.end_time_s) << what;
+  EXPECT_EQ(a.indices.samples, b.indices.samples) << what;
+  const auto na = a.indices.named(), nb = b.indices.named();
+  ASSERT_EQ(na.size(), nb.size());
+  for (std::size_t i = 0; i < na.size(); ++i) {
+    EXPECT_EQ(na[i].second, nb[i].second) << what << ": " << na[i].first;
+  }
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(a.indices.settling_s[i], b.indices.settling_s[i]) << what;
+}
+
+TEST(Batch, LanesAreWholeSimdRegisters) {
+  EXPECT_GE(batch_lanes(), 2);
+  EXPECT_EQ(batch_lanes() % batch_register_width(), 0);
+}
+
+TEST(Batch, EveryLaneEqualsItsScalarRun) {
+  // QV complex with the limits on (it saturates) and off, CL linear: each lane of a batch
+  // gives exactly the single run's status and indices.
+  for (const RunSpec& base :
+       {shortened(test::setup("qv-complex-1.yaml"), 120.0),
+        shortened(test::without_limits(test::setup("qv-complex-1.yaml")), 120.0),
+        shortened(test::setup("cl-linear.yaml"), 80.0)}) {
+    const std::vector<RunSpec> runs = varied(base);
+    const std::vector<RunResult> batched = run_batch(runs);
+    ASSERT_EQ(batched.size(), runs.size());
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      EXPECT_FALSE(batched[i].status.diverged) << base.name() << " run " << i;
+      expect_same(batched[i], run(runs[i]), base.name() + " run " + std::to_string(i));
+    }
+  }
+}
+
+TEST(Batch, ALaneDoesNotDependOnItsBatch) {
+  const RunSpec base = shortened(test::setup("qv-complex-2.yaml"), 60.0);
+  const RunSpec point = with_gain(base, 1.2, 1.5);
+  const RunResult alone = run_batch(std::vector<RunSpec>{point}).front();
+  // In a full batch at every position, among other parameter values.
+  std::vector<RunSpec> others = varied(base);
+  others.resize(static_cast<std::size_t>(batch_lanes()) - 1, base);
+  for (int pos = 0; pos < batch_lanes(); ++pos) {
+    std::vector<RunSpec> runs = others;
+    runs.insert(runs.begin() + pos, point);
+    expect_same(run_batch(runs)[static_cast<std::size_t>(pos)], alone,
+                "position " + std::to_string(pos));
+  }
+  // With every other lane diverging at the first sample (and after padding).
+  std::vector<RunSpec> runs(static_cast<std::size_t>(batch_lanes()) - 1, diverging(base));
+  runs.push_back(point);
+  const std::vector<RunResult> r = run_batch(runs);
+  expect_same(r.back(), alone, "among diverging lanes");
+  runs.erase(runs.begin() + 2, runs.end());
+  runs.push_back(point);
+  expect_same(run_batch(runs).back(), alone, "padded batch");
+}
+
+TEST(Batch, EachLaneHasItsOwnStatus) {
+  const RunSpec base = shortened(test::setup("qv-complex-1.yaml"), 60.0);
+  // Lanes that diverge at different times, for different reasons, beside lanes that finish.
+  ControllerConfig wild = base.controller();
+  wild.gains.gains.beta = {kBetaMin, kBetaMin, kBetaMin};
+  wild.gains.gains.Gamma = {1e6, 1e6, 1e6};
+  const std::vector<RunSpec> runs{
+      base,
+      diverging(base),
+      base.with_controller(wild),
+      with_gain(base, 2.0, 1.0),
+      test::edit_scenario(base, [](Scenario& s) { s.divergence.max_speed_m_s = 0.3; }),
+      with_W(base, 0.4)};
+  const std::vector<RunResult> batched = run_batch(runs);
+  int diverged = 0;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const RunResult single = run(runs[i]);
+    expect_same(batched[i], single, "run " + std::to_string(i));
+    diverged += batched[i].status.diverged ? 1 : 0;
+  }
+  EXPECT_TRUE(batched[1].status.diverged);
+  EXPECT_NE(batched[1].status.reason.find("position error"), std::string::npos)
+      << batched[1].status.reason;
+  EXPECT_FALSE(batched[0].status.diverged);
+  EXPECT_EQ(batched[0].status.steps, 1200);
+  EXPECT_FALSE(batched[3].status.diverged);
+  EXPECT_GE(diverged, 2);
+  EXPECT_LT(diverged, static_cast<int>(runs.size()));
+}
+
+TEST(Batch, VectorMathLanesAreIndependentAndCloseToScalar) {
+  // xsimd's sin, cos, tanh: not libm's bits, but a lane still depends on its own run only,
+  // and the indices of a run off the limits stay close to the scalar run's.
+  const RunSpec base = shortened(test::without_limits(test::setup("qv-complex-1.yaml")), 300.0);
+  const std::vector<RunSpec> runs = varied(base);
+  const std::vector<RunResult> batched = run_batch(runs, BatchMath::kVector);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const RunResult single = run(runs[i]);
+    ASSERT_FALSE(batched[i].status.diverged);
+    EXPECT_EQ(batched[i].status.steps, single.status.steps);
+    const auto a = batched[i].indices.named(), b = single.indices.named();
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      if (a[k].first.rfind("saturated_s_", 0) == 0) continue;  // counts of a threshold
+      worst = std::max(worst,
+                       std::abs(a[k].second - b[k].second) / std::max(1e-3, std::abs(b[k].second)));
+    }
+  }
+  EXPECT_LT(worst, kVectorMathTolerance);
+  std::printf("worst relative index difference, vector math vs scalar: %.3g\n", worst);
+  // The same lane alone (padded) and among the others.
+  const RunResult alone = run_batch(std::vector<RunSpec>{runs[3]}, BatchMath::kVector)[0];
+  expect_same(batched[3], alone, "vector math, alone vs in a batch");
+}
+
+TEST(Batch, RunsOfDifferentStructureAreGroupedOrRunAlone) {
+  const RunSpec qv = shortened(test::setup("qv-linear.yaml"), 40.0);
+  const RunSpec cl = shortened(test::setup("cl-complex-1.yaml"), 40.0);
+  const RunSpec open = shortened(test::setup("ropos-open-loop.yaml"), 40.0);
+  EXPECT_TRUE(batch_compatible(qv, with_gain(qv, 2.0, 1.0)));
+  EXPECT_TRUE(batch_compatible(qv, qv.with_vehicle(qv.vehicle().with_cg(0.02, 0.05, "test"))));
+  EXPECT_FALSE(batch_compatible(qv, cl));
+  EXPECT_FALSE(batch_compatible(open, open));
+  EXPECT_FALSE(batch_compatible(qv, shortened(qv, 30.0)));
+  EXPECT_FALSE(batch_compatible(qv, test::without_limits(qv)));
+  EXPECT_FALSE(batch_compatible(
+      qv, test::edit_scenario(qv, [](Scenario& s) { s.trajectory.axis[0].polynomial[1] = 0.9; })));
+  EXPECT_TRUE(batch_compatible(
+      qv, test::edit_scenario(qv, [](Scenario& s) { s.disturbance.scale = 0.5; })));
+  // Interleaved: each result lands at its own index.
+  const std::vector<RunSpec> runs{qv,
+                                  cl,
+                                  open,
+                                  with_gain(qv, 1.3, 1.0),
+                                  with_gain(cl, 0.8, 1.0),
+                                  shortened(qv, 30.0),
+                                  with_gain(qv, 0.9, 0.5)};
+  const std::vector<RunResult> batched = run_batch(runs);
+  ASSERT_EQ(batched.size(), runs.size());
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    expect_same(batched[i], run(runs[i]), "run " + std::to_string(i));
+  }
+  EXPECT_TRUE(run_batch(std::span<const RunSpec>{}).empty());
+}
+
+}  // namespace
+}  // namespace auvdx
