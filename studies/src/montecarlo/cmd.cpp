@@ -1,14 +1,181 @@
-// The `montecarlo` subcommand (registration; the study is built in this folder).
-#include <stdexcept>
+// `auvdx montecarlo`: N draws of an uncertainty file, run by each controller on the same draws
+// (common random numbers), through the study engine; writes samples.csv, summary.json,
+// report.html and figures as one set.
+#include <algorithm>
+#include <iostream>
+#include <memory>
 
+#include "auvdx/core/errors.hpp"
 #include "auvdx/studies/commands.hpp"
+#include "auvdx/studies/common/checks.hpp"
+#include "auvdx/studies/montecarlo.hpp"
+#include "auvdx/studies/output.hpp"
 
 namespace auvdx::studies {
 
-void register_montecarlo(CLI::App& app, CliContext&) {
+namespace {
+
+struct MonteCarloCmdOptions {
+  std::string scenario, vehicle, uncertainty, controllers = "qv,cl", sampling = "random";
+  std::string seed = "1", out;
+  std::vector<std::string> gains, thresholds;
+  long samples = 1000;
+  int jobs = 0;
+  long max_points = -1;
+  bool no_limits = false;
+};
+
+/// "qv,cl" → the closed-loop controllers, each once.
+std::vector<ControllerKind> controller_list(const std::string& list) {
+  std::vector<ControllerKind> out;
+  for (const std::string& name : split(list, ',')) {
+    const ControllerKind k = kControllerNames.parse(name, "--controllers", "controllers");
+    if (k == ControllerKind::kOpenLoop)
+      throw InputError("--controllers", name,
+                       "an open loop has no gains to study; allowed: qv, cl");
+    if (std::find(out.begin(), out.end(), k) != out.end())
+      throw InputError("--controllers", name, "given twice in '" + list + "'; allowed: each once");
+    out.push_back(k);
+  }
+  return out;
+}
+
+/// --gains FILE (every controller) or CONTROLLER=FILE at most once per controller, as for
+/// sweep; a controller without one keeps the scenario's gains ("").
+std::vector<std::string> gains_list(const std::vector<std::string>& args,
+                                    const std::vector<ControllerKind>& ctrls) {
+  if (args.size() == 1 && args[0].find('=') == std::string::npos) return args;
+  std::vector<std::string> files(args.empty() ? 0 : ctrls.size());
+  for (const std::string& g : args) {
+    const std::size_t eq = g.find('=');
+    if (eq == std::string::npos)
+      throw InputError("--gains", g,
+                       "with several --gains give each as CONTROLLER=FILE (qv=…, cl=…)");
+    const std::string name = g.substr(0, eq);
+    const ControllerKind k = kControllerNames.parse(name, "--gains", "controller");
+    const auto it = std::find(ctrls.begin(), ctrls.end(), k);
+    if (it == ctrls.end()) throw InputError("--gains", name, "controller not in --controllers");
+    std::string& slot = files[static_cast<std::size_t>(it - ctrls.begin())];
+    if (!slot.empty())
+      throw InputError("--gains", name, "gains given twice; allowed: one --gains per controller");
+    slot = g.substr(eq + 1);
+    if (slot.empty()) throw InputError("--gains", name, "no file after '='");
+  }
+  return files;
+}
+
+MonteCarloConfig make_config(const MonteCarloCmdOptions& o) {
+  MonteCarloConfig cfg;
+  require_utf8("--scenario", "scenario", o.scenario);
+  cfg.scenario_file = o.scenario;
+  cfg.vehicle_file = o.vehicle;
+  cfg.uncertainty_file = o.uncertainty;
+  cfg.no_limits = o.no_limits;
+  cfg.controllers = controller_list(o.controllers);
+  cfg.gains_files = gains_list(o.gains, cfg.controllers);
+  if (o.samples < 2)
+    throw InputError("--samples", "samples",
+                     std::to_string(o.samples) + " draws cannot give an interval; allowed: N >= 2");
+  cfg.settings.samples = static_cast<std::size_t>(o.samples);
+  cfg.settings.sampling = tuning::kSampleMethodNames.parse(o.sampling, "--sampling", "sampling");
+  cfg.settings.seed = parse_seed("--seed", "seed", o.seed);
+  for (const std::string& t : o.thresholds) {
+    const Threshold th = parse_failure_threshold(t);
+    for (const Threshold& prev : cfg.settings.thresholds)
+      if (prev.index == th.index)
+        throw InputError("--threshold", th.index, "index given twice; allowed: each once");
+    cfg.settings.thresholds.push_back(th);
+  }
+  return cfg;
+}
+
+int run_montecarlo_cmd(const MonteCarloCmdOptions& o, CliContext& ctx) {
+  const MonteCarloConfig cfg = make_config(o);
+  const MonteCarloInputs in = load_montecarlo_inputs(cfg);
+  std::optional<OutputSet> set;  // the lock first: a second writer fails before any run
+  if (ctx.writer()) set.emplace(o.out, "auvdx montecarlo");
+  MonteCarloRunOptions ro;
+  ro.jobs = o.jobs;
+  ro.stop = ctx.stop;
+  ro.backend = ctx.backend;
+  ro.max_points = o.max_points;
+  ro.show_progress = ctx.writer();
+  const MonteCarloResult r = run_montecarlo(in, cfg.settings, ro);
+  if (!r.outcome.complete) {
+    if (ctx.writer())
+      std::cerr << "auvdx montecarlo: stopped "
+                << (r.outcome.stopped ? "by a signal" : "after --max-points") << " with "
+                << r.outcome.computed << " of " << r.outcome.total
+                << " runs done; nothing written (run the command again)\n";
+    return 1;
+  }
+  if (!ctx.writer()) return 0;
+  stage_montecarlo_outputs(*set, "", in, cfg.settings, r);
+  set->commit();
+  const MonteCarloSummary sum = summarize_montecarlo(in, cfg.settings, r);
+  std::cout << montecarlo_verdict(in, cfg.settings, sum) << "\n";
+  std::cout << "montecarlo: " << r.outcome.total << " runs in " << fmt_num(r.wall_s, 3)
+            << " s; wrote " << o.out << "/samples.csv, " << o.out << "/summary.json, " << o.out
+            << "/report.html\n";
+  return 0;
+}
+
+const char* kFooter =
+    "N unit points (--sampling random: seeded pseudo-random; sobol: scrambled Sobol, N a power\n"
+    "of two, refused otherwise) become N draws of the uncertain parameters of FILE (format:\n"
+    "tuning/uncertainty.hpp, e.g. data/uncertainty/*.yaml); every controller runs the SAME\n"
+    "draws (common random numbers). Runs go through the study engine in parallel; the results\n"
+    "are identical for any --jobs. A run fails when it diverges or an index exceeds a\n"
+    "--threshold INDEX<=VALUE (repeatable; any one exceeded fails); a draw whose vehicle\n"
+    "cannot exist is 'infeasible' and left out of the estimates.\n"
+    "Writes, as one set: DIR/samples.csv (one row per draw and controller: sample, case, each\n"
+    "parameter's value, status, diverged_at_s, failed, every index, reason), DIR/summary.json\n"
+    "(per controller: P(failure) with its Wilson 95 % interval; per index the 5/25/50/75/95 %\n"
+    "quantiles and the std with bootstrap intervals, the mean with its t interval, Spearman\n"
+    "rank correlation with each parameter; paired differences of the first controller minus\n"
+    "the second; the estimates at N = 2, 4, 8, ...), DIR/report.html with a verdict, how the\n"
+    "estimates settle as N grows, ECDFs, histograms and the indices against their most\n"
+    "influential parameters (DIR/figures/).\n\n"
+    "Examples:\n"
+    "  auvdx montecarlo --scenario data/scenarios/qv-complex-1.yaml \\\n"
+    "      --uncertainty data/uncertainty/coefficients-20pct.yaml --samples 1000 \\\n"
+    "      --gains qv=data/gains/eq27-qv-complex.yaml --gains cl=data/gains/eq28-cl.yaml \\\n"
+    "      --out out/mc-complex\n"
+    "  auvdx montecarlo --scenario data/scenarios/qv-linear.yaml --controllers qv \\\n"
+    "      --uncertainty data/uncertainty/operating-conditions.yaml --sampling sobol \\\n"
+    "      --samples 512 --threshold RMS_e_L<=0.5 --threshold RMS_e_A<=0.1 --out out/mc-ops";
+
+}  // namespace
+
+void register_montecarlo(CLI::App& app, CliContext& ctx) {
+  auto opt = std::make_shared<MonteCarloCmdOptions>();
   CLI::App* sub =
       app.add_subcommand("montecarlo", "Monte Carlo robustness over uncertain parameters");
-  sub->callback([] { throw std::runtime_error("montecarlo: not available in this build"); });
+  sub->footer(kFooter);
+  sub->add_option("--scenario", opt->scenario, "Scenario file (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--vehicle", opt->vehicle, "Vehicle file (default: the scenario's)")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--uncertainty", opt->uncertainty, "Uncertainty file (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--samples", opt->samples, "Draws N (default 1000; sobol: a power of two)");
+  sub->add_option("--controllers", opt->controllers, "Comma-separated: qv,cl (default qv,cl)");
+  sub->add_option("--gains", opt->gains,
+                  "Gains FILE for every controller, or CONTROLLER=FILE (once per controller); "
+                  "default: the scenario's gains");
+  sub->add_option("--sampling", opt->sampling, "random | sobol (default random)");
+  sub->add_option("--seed", opt->seed, "Seed of the draws and the bootstrap (default 1)");
+  sub->add_option("--threshold", opt->thresholds,
+                  "Failure criterion INDEX<=VALUE (repeatable), e.g. RMS_e_L<=0.5");
+  sub->add_option("--jobs", opt->jobs, "Threads (default: all cores)")->check(CLI::Range(0, 1024));
+  sub->add_flag("--no-limits", opt->no_limits, "Do not apply the actuator limits");
+  sub->add_option("--max-points", opt->max_points,
+                  "Stop after N newly computed runs (for testing interruption)")
+      ->check(CLI::Range(0L, 1000000000L));
+  sub->add_option("--out", opt->out, "Output directory")->required();
+  sub->callback([opt, &ctx] { ctx.exit_code = run_montecarlo_cmd(*opt, ctx); });
 }
 
 }  // namespace auvdx::studies

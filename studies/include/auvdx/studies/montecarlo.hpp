@@ -58,7 +58,8 @@ struct MonteCarloInputs {
   tuning::UncertaintySpec uncertainty;
 };
 
-/// Checks and assembles inputs: at least one case, distinct non-empty labels, and
+/// Checks and assembles inputs: at least one case, distinct labels of letters, digits, '_',
+/// '-' and '.' (they name CSV values, JSON keys and figure legends), and
 /// uncertainty.check_nominal(case.nominal) for every case (an uncertainty file that does not
 /// fit the vehicle is an InputError naming the file and the entry's key). `source` names the
 /// cases in messages.
