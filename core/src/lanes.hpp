@@ -314,12 +314,17 @@ struct ScalarBinaryOpTraits<double, auvdx::LanesT<M>, BinaryOp> {
 
 namespace auvdx {
 
-/// ν̇ = M⁻¹(F + τ + f): vehicle.hpp's plant_acceleration in double, lane by lane, so that each
-/// lane rounds exactly as the scalar path does whatever order Eigen's vectorised 3×3 product
-/// sums in for the build's instruction set (it differs with the packet size and with FMA).
+/// ν̇ = M⁻¹(F + τ + f) of vehicle.hpp's plant_acceleration, rounded in each lane exactly as
+/// the scalar path rounds it. The scalar path's 3×3 product is Eigen's, whose summation order
+/// depends on the build: with 2- or 4-double packets and no FMA (SSE2, AVX2) rows 0 and 1 are
+/// one packet, (p0 + p1) + p2, and row 2 its scalar tail, p0 + (p1 + p2), which the lanes
+/// repeat; otherwise (AVX-512, which Eigen builds with FMA) each lane calls the double product
+/// itself. test_batch checks the outcome bit for bit in each build.
 template <LaneMath M>
 Vec5<LanesT<M>> plant_acceleration(const Model<LanesT<M>>& md, const Vec5<LanesT<M>>& g) {
   using L = LanesT<M>;
+  Vec5<L> nu_dot;
+#if defined(__FMA__) || defined(__AVX512F__)
   alignas(64) std::array<std::array<double, kLanes>, 13> inv;
   alignas(64) std::array<std::array<double, kLanes>, 5> gen, out;
   for (int k = 0; k < 9; ++k) md.inv_uwq.data()[k].store(inv[k].data());
@@ -334,8 +339,17 @@ Vec5<LanesT<M>> plant_acceleration(const Model<LanesT<M>>& md, const Vec5<LanesT
     const Vec5d a = plant_acceleration(lane, gj);
     for (int k = 0; k < 5; ++k) out[k][j] = a[k];
   }
-  Vec5<L> nu_dot;
   for (int k = 0; k < 5; ++k) nu_dot[k] = L::load(out[k].data());
+#else
+  const L a[3] = {g[0], g[2], g[3]};
+  const auto& m = md.inv_uwq;
+  const auto& v = md.inv_vr;
+  nu_dot[0] = (m(0, 0) * a[0] + m(0, 1) * a[1]) + m(0, 2) * a[2];
+  nu_dot[1] = v(0, 0) * g[1] + v(0, 1) * g[4];
+  nu_dot[2] = (m(1, 0) * a[0] + m(1, 1) * a[1]) + m(1, 2) * a[2];
+  nu_dot[3] = m(2, 0) * a[0] + (m(2, 1) * a[1] + m(2, 2) * a[2]);
+  nu_dot[4] = v(1, 0) * g[1] + v(1, 1) * g[4];
+#endif
   return nu_dot;
 }
 

@@ -6,6 +6,8 @@
 // Run: ./build/tests/bench/bench_batch --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 
+#include <ctime>
+
 #include "auvdx/core/batch.hpp"
 #include "auvdx/core/engine.hpp"
 #include "auvdx/core/loader.hpp"
@@ -93,7 +95,16 @@ struct Sweep {
   }
 };
 
-void sweep(benchmark::State& state, bool batched) {
+// CPU time of the whole process (every thread), s: on a shared machine the wall time of 2
+// threads depends on the other jobs; the CPU time per run does not.
+double process_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// batched: evaluate_batch = run_batch with `math`; otherwise run() point by point.
+void sweep(benchmark::State& state, bool batched, auvdx::BatchMath math) {
   const Sweep sw;
   auvdx::Study<RunResult> study;
   study.size = Sweep::kPoints;
@@ -103,7 +114,7 @@ void sweep(benchmark::State& state, bool batched) {
       std::vector<RunSpec> specs;
       specs.reserve(pts.size());
       for (std::size_t p : pts) specs.push_back(sw.spec(p));
-      std::vector<RunResult> r = auvdx::run_batch(specs);
+      std::vector<RunResult> r = auvdx::run_batch(specs, math);
       std::move(r.begin(), r.end(), out.begin());
     };
   }
@@ -111,9 +122,12 @@ void sweep(benchmark::State& state, bool batched) {
   opt.jobs = static_cast<int>(state.range(0));
   opt.batch = batched ? 32 : 1;
   long diverged = 0;
+  double cpu = 0.0;
   for (auto _ : state) {
     std::vector<std::optional<RunResult>> stored;
+    const double cpu0 = process_cpu_s();
     const auvdx::EngineOutcome o = auvdx::run_study(study, stored, opt);
+    cpu = process_cpu_s() - cpu0;
     benchmark::DoNotOptimize(o.computed);
     diverged = 0;
     for (const auto& r : stored) diverged += r->status.diverged ? 1 : 0;
@@ -121,10 +135,11 @@ void sweep(benchmark::State& state, bool batched) {
   state.counters["runs_per_s"] = benchmark::Counter(static_cast<double>(Sweep::kPoints),
                                                     benchmark::Counter::kIsIterationInvariantRate);
   state.counters["diverged"] = static_cast<double>(diverged);
+  state.counters["cpu_ms_per_run"] = 1e3 * cpu / static_cast<double>(Sweep::kPoints);
 }
 
 void BM_Sweep41x41x2Complex_Scalar(benchmark::State& state) {
-  sweep(state, false);
+  sweep(state, false, auvdx::BatchMath::kExact);
 }
 BENCHMARK(BM_Sweep41x41x2Complex_Scalar)
     ->Arg(2)
@@ -134,9 +149,19 @@ BENCHMARK(BM_Sweep41x41x2Complex_Scalar)
     ->UseRealTime();
 
 void BM_Sweep41x41x2Complex_Batched(benchmark::State& state) {
-  sweep(state, true);
+  sweep(state, true, auvdx::BatchMath::kExact);
 }
 BENCHMARK(BM_Sweep41x41x2Complex_Batched)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
+
+void BM_Sweep41x41x2Complex_BatchedVectorMath(benchmark::State& state) {
+  sweep(state, true, auvdx::BatchMath::kVector);
+}
+BENCHMARK(BM_Sweep41x41x2Complex_BatchedVectorMath)
     ->Arg(2)
     ->ArgName("threads")
     ->Iterations(1)
