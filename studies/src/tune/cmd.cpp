@@ -37,6 +37,45 @@ void check_flags(const TuneCommandOptions& o) {
   }
   require_utf8("--space", "space", o.space);
   for (const std::string& f : o.scenarios) require_utf8("--scenario", "scenario", f);
+  if (o.mc_samples && (*o.mc_samples < 0 || *o.mc_samples == 1 || *o.mc_samples > 10000000)) {
+    throw InputError("--mc-samples", "mc-samples",
+                     "value " + std::to_string(*o.mc_samples) +
+                         "; allowed: 0 (no Monte Carlo report) or an integer in [2, 10000000]");
+  }
+}
+
+/// The Monte Carlo report's settings of a robust space (samples 0 without draws or when
+/// --mc-samples is 0): the space's sampling, the seed of its draws + 1.
+MonteCarloSettings montecarlo_settings(const TuneCommandOptions& o, const tuning::SearchSpace& sp) {
+  MonteCarloSettings m;
+  m.samples = 0;
+  if (!sp.draws) {
+    if ((o.mc_samples && *o.mc_samples > 0) || !o.mc_thresholds.empty()) {
+      const bool samples = o.mc_samples && *o.mc_samples > 0;
+      throw InputError(samples ? "--mc-samples" : "--threshold",
+                       samples ? "mc-samples" : "threshold",
+                       "the space '" + sp.file +
+                           "' has no sampled draws, so there is no Monte Carlo report; allowed: "
+                           "--mc-samples and --threshold with a space that sets uncertainty and "
+                           "draws");
+    }
+    return m;
+  }
+  for (const std::string& t : o.mc_thresholds) m.thresholds.push_back(parse_failure_threshold(t));
+  const long n = o.mc_samples.value_or(kTuneMonteCarloSamples);
+  if (n == 0) return m;
+  const tuning::SampledDraws& d = *sp.draws;
+  if (d.sampling == tuning::SampleMethod::kSobol && (n & (n - 1)) != 0) {
+    throw InputError("--mc-samples", "mc-samples",
+                     "value " + std::to_string(n) +
+                         " with the space's sobol sampling; allowed: a "
+                         "power of two (scrambled Sobol points are balanced only for 2^k points)");
+  }
+  m.samples = static_cast<std::size_t>(n);
+  m.sampling = d.sampling;
+  m.seed = d.seed + 1;
+  check_montecarlo_settings(m, d.spec);
+  return m;
 }
 
 /// The cases: each scenario with the overrides of the command line.
@@ -96,6 +135,13 @@ void print_outcome(const TuneCommandOptions& o, const TuneInputs& in, const Tune
               << " m (pass --xg/--zg to simulate)\n";
   }
   std::cout << "wrote " << o.out << "/{gains.yaml,history.csv,summary.json,report.html}\n";
+  if (out.mc) {
+    const MonteCarloSummary sum = summarize_montecarlo(*out.mc_inputs, in.montecarlo, *out.mc);
+    std::cout << "Monte Carlo of the tuned and start gains, " << in.montecarlo.samples
+              << " fresh draws of '" << sp.draws->spec.file << "':\n"
+              << montecarlo_verdict(*out.mc_inputs, in.montecarlo, sum) << "\nwrote " << o.out
+              << "/montecarlo/{samples.csv,summary.json,report.html}\n";
+  }
 }
 
 }  // namespace
@@ -112,7 +158,21 @@ TuneInputs prepare_tune(const TuneCommandOptions& o) {
   in.options.jobs = o.jobs;
   in.options.max_wall_s = o.wall_s;
   in.options.starts = o.starts;
+  in.montecarlo = montecarlo_settings(o, *in.space);
   return in;
+}
+
+std::vector<MonteCarloCase> tune_montecarlo_cases(const TuneInputs& in,
+                                                  const tuning::TuneResult& r) {
+  const tuning::SearchSpace& sp = *in.space;
+  const std::size_t n = in.cases.size();
+  std::vector<MonteCarloCase> out;
+  for (std::size_t c = 0; c < n; ++c) {
+    const std::string tag = n == 1 ? "" : "-" + std::to_string(c);
+    out.push_back({"tuned" + tag, tuning::apply_point({in.cases[c]}, sp, r.final_params).front()});
+    out.push_back({"start" + tag, tuning::apply_point({in.cases[c]}, sp, r.start_params).front()});
+  }
+  return out;
 }
 
 TuneOutcome run_tune(const TuneInputs& in) {
@@ -126,12 +186,31 @@ TuneOutcome run_tune(const TuneInputs& in) {
   const RunSpec a = tuning::apply_point({in.cases[0]}, sp, r.final_params).front();
   out.series_before = run(b, true).timeseries;
   out.series_after = run(a, true).timeseries;
+  if (in.montecarlo.samples > 0 && !in.options.stop.stop_requested()) {
+    // The Monte Carlo report of the tuned gains, through the one Monte Carlo study.
+    MonteCarloInputs mi =
+        make_montecarlo_inputs(tune_montecarlo_cases(in, r), sp.draws->spec, sp.file);
+    MonteCarloRunOptions mo;
+    mo.jobs = in.options.jobs;
+    mo.stop = in.options.stop;
+    mo.backend = in.options.backend;
+    mo.show_progress = in.options.show_progress;
+    MonteCarloResult mr = run_montecarlo(mi, in.montecarlo, mo);
+    if (mr.outcome.complete) {
+      out.mc_inputs.emplace(std::move(mi));
+      out.mc.emplace(std::move(mr));
+    }
+  }
   return out;
 }
 
-int tune_command(const TuneCommandOptions& o, const StopToken& stop) {
+int tune_command(const TuneCommandOptions& o, const StopToken& stop, Backend* backend) {
   TuneInputs in = prepare_tune(o);
-  OutputSet set(o.out, "auvdx tune");
+  in.options.backend = backend;
+  const bool writer = backend == nullptr || backend->writer();
+  // Only the writer locks the output directory and writes; other processes compute.
+  std::optional<OutputSet> set;
+  if (writer) set.emplace(o.out, "auvdx tune");
   Progress progress("tune " + o.method, o.budget);
   in.options.show_progress = progress.enabled();
   in.options.on_evaluation = [&progress](long, double) { progress.advance(); };
@@ -142,8 +221,9 @@ int tune_command(const TuneCommandOptions& o, const StopToken& stop) {
   std::ostringstream fin;
   fin << "cost " << fmt_num(out.result.start_cost) << " -> " << fmt_num(out.result.final_cost);
   progress.finish(fin.str());
-  stage_tune_outputs(set, o, in, out);
-  set.commit();
+  if (!writer) return stop.stop_requested() ? 1 : 0;
+  stage_tune_outputs(*set, o, in, out);
+  set->commit();
   print_outcome(o, in, out);
   if (stop.stop_requested()) {
     std::cerr << "auvdx tune: interrupted after " << out.result.evaluations
@@ -162,6 +242,12 @@ const char* const kFooter =
     "P·(1 + (T − t_div)/T) more. Writes DIR/gains.yaml (loadable by simulate and reproduce),\n"
     "DIR/history.csv, DIR/summary.json, DIR/report.html with figures (gnuplot), replacing the\n"
     "previous files of DIR as one set (an interrupted or failed run leaves the previous set).\n"
+    "Robust spaces (keys uncertainty: FILE, draws: K, sampling, seed) run every scenario under\n"
+    "the same K draws of the uncertainty file at every point and aggregate the K × scenarios\n"
+    "costs: mean, worst, quantile:Q, cvar:Q (mean of the worst 1 − Q share) or mean+K*std.\n"
+    "Their tuning also writes DIR/montecarlo/ (samples.csv, summary.json, report.html): the\n"
+    "Monte Carlo of the tuned against the start gains on --mc-samples fresh draws (seed + 1);\n"
+    "a run fails when it diverges or breaks a --threshold INDEX<=VALUE.\n"
     "Methods: nlopt:ALG[+LOCAL] (any derivative-free NLopt algorithm, e.g. LN_BOBYQA,\n"
     "LN_SBPLX, LN_NELDERMEAD, GN_CRS2_LM, GN_ISRES, GN_DIRECT_L, GN_MLSL_LDS+LN_BOBYQA),\n"
     "ceres (Levenberg–Marquardt, exact Jacobians through ceres::Jet), heuristic (role-ranked\n"
@@ -178,7 +264,10 @@ const char* const kFooter =
     "             --out out/remus\n"
     "  auvdx tune --scenario data/scenarios/qv-linear.yaml --space data/spaces/gains-and-cg.yaml "
     "\\\n"
-    "             --method nlopt:GN_MLSL_LDS+LN_BOBYQA --starts 4 --jobs 2 --seed 7 --out out/cg";
+    "             --method nlopt:GN_MLSL_LDS+LN_BOBYQA --starts 4 --jobs 2 --seed 7 --out out/cg\n"
+    "  auvdx tune --scenario data/scenarios/qv-complex-1.yaml \\\n"
+    "             --space data/spaces/gains-qv-robust-cvar.yaml --method nlopt:LN_BOBYQA \\\n"
+    "             --budget 60 --mc-samples 128 --threshold 'RMS_e_L<=5' --out out/robust";
 
 }  // namespace
 
@@ -220,8 +309,14 @@ void register_tune(CLI::App& app, CliContext& ctx) {
   sub->add_option("--max-memory-mb", opt->max_memory_mb,
                   "Refuse a tuning whose runs need more memory (default: a quarter of RAM)");
   sub->add_flag("--no-limits", opt->no_limits, "Do not apply the actuator limits");
+  sub->add_option("--mc-samples", opt->mc_samples,
+                  "Robust space only: Monte Carlo samples of the report of the tuned gains\n"
+                  "in DIR/montecarlo (default 256; 0 = no report)");
+  sub->add_option("--threshold", opt->mc_thresholds,
+                  "Robust space only: the report's failure criterion INDEX<=VALUE besides\n"
+                  "divergence (e.g. RMS_e_L<=5); repeat for several");
   sub->add_option("--out", opt->out, "Output directory")->required();
-  sub->callback([opt, &ctx] { ctx.exit_code = tune_command(*opt, ctx.stop); });
+  sub->callback([opt, &ctx] { ctx.exit_code = tune_command(*opt, ctx.stop, ctx.backend); });
 }
 
 }  // namespace auvdx::studies

@@ -60,7 +60,26 @@ nlohmann::json tune_summary_json(const TuneCommandOptions& o, const TuneInputs& 
   nlohmann::json s;
   s["method"] = r.method;
   s["space"] = sp.file;
-  s["aggregate"] = tuning::kAggregateNames.name(sp.aggregate);
+  s["aggregate"] = sp.aggregate_spelling();
+  if (sp.draws) {
+    const tuning::SampledDraws& d = *sp.draws;
+    s["draws"] = {{"uncertainty", d.spec.file},
+                  {"count", d.count},
+                  {"sampling", tuning::kSampleMethodNames.name(d.sampling)},
+                  {"seed", d.seed},
+                  {"costs",
+                   "start_cost and final_cost aggregate the draws x cases costs; "
+                   "cases[].before/after are the nominal runs"}};
+  }
+  if (out.mc) {
+    s["montecarlo"] = {{"dir", "montecarlo"},
+                       {"samples", in.montecarlo.samples},
+                       {"sampling", tuning::kSampleMethodNames.name(in.montecarlo.sampling)},
+                       {"seed", in.montecarlo.seed},
+                       {"cases", nlohmann::json::array()}};
+    for (const MonteCarloCase& c : out.mc_inputs->cases)
+      s["montecarlo"]["cases"].push_back(c.label);
+  }
   s["start_cost"] = finite_or_null(r.start_cost);
   s["final_cost"] = finite_or_null(r.final_cost);
   s["evaluations"] = r.evaluations;
@@ -105,6 +124,7 @@ void stage_tune_outputs(OutputSet& set, const TuneCommandOptions& o, const TuneI
   stage_timeseries_csv(set, "timeseries-after.csv", out.series_after);
   set.write("summary.json", summary_text);
   stage_tune_report(set, in, out, summary);
+  if (out.mc) stage_montecarlo_outputs(set, "montecarlo", *out.mc_inputs, in.montecarlo, *out.mc);
 }
 
 }  // namespace auvdx::studies

@@ -134,8 +134,12 @@ void stage_tune_report(OutputSet& set, const TuneInputs& in, const TuneOutcome& 
   page.heading(1, "auvdx tune — " + r.method);
   page.paragraph("cost " + fmt_num(r.start_cost) + " → " + fmt_num(r.final_cost) + " in " +
                  std::to_string(r.evaluations) + " evaluations, " + fmt_num(r.wall_s) + " s; " +
-                 r.termination + ". Space: " + sp.file + " (" +
-                 tuning::kAggregateNames.name(sp.aggregate) + " over the scenarios). " +
+                 r.termination + ". Space: " + sp.file + " (" + sp.aggregate_spelling() +
+                 (sp.draws ? " over " + std::to_string(sp.draws->count) + " draws of " +
+                                 sp.draws->spec.file +
+                                 " × the scenarios; the cases below are "
+                                 "the nominal runs). "
+                           : " over the scenarios). ") +
                  limits_sentence(in.cases.front()));
   page.table(parameter_table(sp, r));
   page.heading(2, "Cases");
@@ -145,6 +149,13 @@ void stage_tune_report(OutputSet& set, const TuneInputs& in, const TuneOutcome& 
   page.paragraph(
       "Files: gains.yaml, history.csv, summary.json, timeseries-before.csv, "
       "timeseries-after.csv.");
+  if (out.mc) {
+    page.heading(2, "Monte Carlo of the tuned gains");
+    page.paragraph_html("The tuned and the start gains under " +
+                        std::to_string(in.montecarlo.samples) +
+                        " fresh draws of the uncertainty file (seed of the tuning draws + 1): "
+                        "<a href=\"montecarlo/report.html\">montecarlo/report.html</a>.");
+  }
   set.write("report.html", page.str());
   if (!note.empty()) std::cerr << "auvdx tune: " << note << "\n";
 }
