@@ -14,7 +14,7 @@ namespace auvdx::studies {
 namespace {
 
 struct ReportCmdOptions {
-  std::string dir, index, out, threshold;
+  std::string dir, index, out, threshold, derivatives;
 };
 
 void run_report(const ReportCmdOptions& o) {
@@ -34,6 +34,7 @@ void run_report(const ReportCmdOptions& o) {
   ro.index = o.index;
   ro.threshold = thr;
   ro.out_html = o.out;
+  ro.derivatives_dir = o.derivatives;
   const std::string index = o.index.empty() ? t.threshold.index : o.index;
   if (!thr && index == t.threshold.index) thr = t.threshold.value;
   std::cout << limits_sentence(t.limits) << "\n";
@@ -56,11 +57,17 @@ void register_report(CLI::App& app, CliContext&) {
       "gets line plots. The page states the actuator limits the runs used. The summary\n"
       "sentences are also printed.\n"
       "The envelope uses the sweep's --threshold unless --index/--threshold say otherwise.\n"
-      "--out must be a new file or a report auvdx wrote (never a device or another file).\n\n"
+      "--out must be a new file or a report auvdx wrote (never a device or another file).\n"
+      "--derivatives SENS_DIR adds the exact maps of ∂index/∂x_g and ∂index/∂z_g written by\n"
+      "'auvdx sensitivity --method local --grid x_g=… --grid z_g=…' on the same grid and\n"
+      "controllers (refused otherwise).\n\n"
       "Examples:\n"
       "  auvdx report out/sweep-complex\n"
       "  auvdx report out/sweep-complex --index MIAC_tau_q\n"
-      "  auvdx report out/sweep-complex --index RMS_e_A --threshold 0.2 --out out/rms-e-a.html");
+      "  auvdx report out/sweep-complex --index RMS_e_A --threshold 0.2 --out out/rms-e-a.html\n"
+      "  auvdx sensitivity --method local --scenario data/scenarios/qv-complex-1.yaml \\\n"
+      "      --grid x_g=-0.3:0.3:21 --grid z_g=0:0.4:21 --out out/dmaps && \\\n"
+      "    auvdx report out/sweep-complex --derivatives out/dmaps");
   sub->add_option("dir", opt->dir, "Sweep output directory")
       ->required()
       ->check(CLI::ExistingDirectory);
@@ -71,6 +78,10 @@ void register_report(CLI::App& app, CliContext&) {
                   "Envelope threshold for --index, a finite number (default: the sweep's, for "
                   "its index)");
   sub->add_option("--out", opt->out, "HTML file (default DIR/report.html; figures beside it)");
+  sub->add_option("--derivatives", opt->derivatives,
+                  "Output directory of 'auvdx sensitivity --method local --grid' on the same "
+                  "grid: its exact derivative maps are shown beside the heat maps")
+      ->check(CLI::ExistingDirectory);
   sub->callback([opt] { run_report(*opt); });
 }
 

@@ -383,3 +383,50 @@ std::vector<ReportFigure> render_figures(const SweepTable& t, const std::string&
 }
 
 }  // namespace auvdx::studies::report_detail
+
+namespace auvdx::studies {
+
+std::vector<DerivativeMap> render_derivative_maps(const SweepTable& d, const std::string& workdir,
+                                                  const std::string& stem_prefix,
+                                                  std::string* notes) {
+  using namespace report_detail;
+  const std::vector<std::size_t> dims = d.dims();
+  if (dims.size() != 2 || dims[0] < 2 || dims[1] < 2) {
+    *notes += "no derivative maps: the grid needs at least two values of both x_g and z_g. ";
+    return {};
+  }
+  const Slice s{0, 1, {0, 0}, ""};
+  std::vector<FigureJob> jobs;
+  std::vector<DerivativeMap> maps;
+  for (const std::string& col : derivative_columns(d)) {
+    const std::size_t k = d.column(col);
+    // "d_RMS_e_L_d_x_g" → "∂RMS_e_L/∂x_g".
+    const std::string index = col.substr(2, col.size() - 8), wrt = col.substr(col.size() - 3);
+    const std::string label = "∂" + index + "/∂" + wrt;
+    for (std::size_t c = 0; c < d.controllers.size(); ++c) {
+      HeatData h = controller_heat(d, c, k);
+      h.stem = stem_prefix + d.controllers[c] + "-" + col;
+      h.title = upper(d.controllers[c]) + ": " + label + " (exact, " + limits_label(d.limits) + ")";
+      h.cb_label = label + " [per m]";
+      h.difference = true;
+      jobs.push_back(heat_map(d, s, h, workdir));
+      maps.push_back({h.stem, upper(d.controllers[c]) + ": exact derivative " + label +
+                                  " over the CG grid (forward-mode automatic differentiation, "
+                                  "not finite differences), in " +
+                                  index + " per m of CG offset; red where moving the CG in +" +
+                                  wrt +
+                                  " raises the index, blue where it lowers it. Black crosses: "
+                                  "diverged runs; grey squares: infeasible CG." +
+                                  limits_caption(d.limits)});
+    }
+  }
+  std::string err;
+  const std::vector<std::string> done = render_figure_batch(jobs, workdir, &err);
+  if (!err.empty()) *notes += err + " ";
+  std::vector<DerivativeMap> out;
+  for (const DerivativeMap& m : maps)
+    if (std::find(done.begin(), done.end(), m.stem) != done.end()) out.push_back(m);
+  return out;
+}
+
+}  // namespace auvdx::studies

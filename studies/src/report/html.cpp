@@ -48,8 +48,35 @@ std::string data_prefix(const SweepTable& t, const fs::path& html_dir) {
   return ec || rel.empty() || rel == "." ? "" : rel + "/";
 }
 
+/// The derivative maps beside the heat maps (an empty `dir`: none).
+struct DerivativeSection {
+  std::string dir;
+  std::vector<DerivativeMap> maps;
+  std::string notes;
+};
+
+void derivative_section(HtmlPage& pg, const DerivativeSection& d, bool plots) {
+  if (d.dir.empty()) return;
+  pg.heading(2, "Exact derivative maps");
+  pg.paragraph_html(
+      "From <code>" + html_escape(d.dir) +
+      "</code> (<code>auvdx sensitivity --method local --grid</code>): at each CG grid point "
+      "the closed loop was run once in forward-mode automatic differentiation, so ∂index/∂x_g "
+      "and ∂index/∂z_g are exact, not differences between neighbouring cells. Where a "
+      "derivative is large the heat map above changes fast; its sign says which way to move "
+      "the CG to lower the index.");
+  if (!plots) pg.paragraph("No figures: gnuplot was not found on PATH (install gnuplot-nox).");
+  if (!d.notes.empty()) pg.paragraph(d.notes);
+  for (const DerivativeMap& m : d.maps) {
+    pg.figure(m.stem + ".svg", m.caption);
+    pg.paragraph_html("<a href=\"" + html_escape(m.stem) + ".png\">" + html_escape(m.stem) +
+                      ".png</a>");
+  }
+}
+
 std::string page(const SweepTable& t, const std::string& index, std::optional<double> thr,
-                 const std::vector<ReportFigure>& figs, bool plots, const fs::path& html_dir) {
+                 const std::vector<ReportFigure>& figs, bool plots, const fs::path& html_dir,
+                 const DerivativeSection& deriv) {
   HtmlPage pg(kTitle);
   pg.heading(1, "Coupling-sensitivity report");
   pg.paragraph_html(
@@ -78,6 +105,7 @@ std::string page(const SweepTable& t, const std::string& index, std::optional<do
     pg.paragraph_html("<a href=\"" + html_escape(f.stem) + ".png\">" + html_escape(f.stem) +
                       ".png</a>");
   }
+  derivative_section(pg, deriv, plots);
   const std::string pre = html_escape(data_prefix(t, html_dir));
   pg.paragraph_html("Data: <a href=\"" + pre + "sweep.csv\">sweep.csv</a>, <a href=\"" + pre +
                     "summary.json\">summary.json</a>.");
@@ -112,6 +140,13 @@ void check_report_target(const std::string& path, const std::string& flag) {
 std::string write_report(const SweepTable& t, const ReportOptions& opt) {
   const std::string index = opt.index.empty() ? t.threshold.index : opt.index;
   t.column(index);
+  DerivativeSection deriv;
+  std::optional<SweepTable> dgrid;
+  if (!opt.derivatives_dir.empty()) {
+    dgrid = read_derivative_grid(opt.derivatives_dir);
+    check_derivatives_match(t, *dgrid, "--derivatives");
+    deriv.dir = opt.derivatives_dir;
+  }
   std::optional<double> thr = opt.threshold;
   if (!thr && index == t.threshold.index) thr = t.threshold.value;
   const std::string html_path = opt.out_html.empty() ? t.dir + "/report.html" : opt.out_html;
@@ -130,6 +165,8 @@ std::string write_report(const SweepTable& t, const ReportOptions& opt) {
   if (plots) {
     figs = render_figures(t, index, thr, set.staging_dir(), &notes);
     if (!notes.empty()) std::cerr << "auvdx report: " << notes << "\n";
+    if (dgrid)
+      deriv.maps = render_derivative_maps(*dgrid, set.staging_dir(), "dmap-", &deriv.notes);
   } else {
     std::cerr << "auvdx report: gnuplot not found on PATH (install gnuplot-nox); writing the "
                  "report without figures\n";
@@ -141,8 +178,15 @@ std::string write_report(const SweepTable& t, const ReportOptions& opt) {
       set.add_existing(f.stem + ext);
     }
   }
+  for (const DerivativeMap& m : deriv.maps) {
+    for (const char* ext : {".svg", ".png"}) {
+      if (old_report) set.adopt(m.stem + ext);
+      set.staged_path(m.stem + ext);
+      set.add_existing(m.stem + ext);
+    }
+  }
   if (old_report) set.adopt(page_name);
-  set.write(page_name, page(t, index, thr, figs, plots, html_dir));
+  set.write(page_name, page(t, index, thr, figs, plots, html_dir, deriv));
   set.commit();
   return html_path;
 }

@@ -119,10 +119,14 @@ SweepCsv parse_sweep_csv(const std::string& text, const std::string& name) {
   return csv;
 }
 
-void parse_sweep_summary(const std::string& text, const std::string& name, SweepTable& t) {
+namespace {
+/// summary.json of a sweep ("auvdx-sweep-1", with its threshold) or of a derivative grid
+/// ("auvdx-derivatives-1", none).
+void parse_summary(const std::string& text, const std::string& name, SweepTable& t,
+                   const std::string& format) {
   try {
     const json sum = json::parse(text);
-    if (sum.at("format").get<std::string>() != "auvdx-sweep-1") throw std::runtime_error("format");
+    if (sum.at("format").get<std::string>() != format) throw std::runtime_error("format");
     for (const auto& a : sum.at("axes")) {
       t.axis_names.push_back(a.at("name").get<std::string>());
       t.axis_units.push_back(a.at("unit").get<std::string>());
@@ -130,8 +134,10 @@ void parse_sweep_summary(const std::string& text, const std::string& name, Sweep
       if (t.axis_values.back().empty()) throw std::runtime_error("an axis without values");
     }
     if (t.axis_names.empty()) throw std::runtime_error("no axes");
-    t.threshold.index = sum.at("threshold").at("index").get<std::string>();
-    t.threshold.value = sum.at("threshold").at("value").get<double>();
+    if (format == "auvdx-sweep-1") {
+      t.threshold.index = sum.at("threshold").at("index").get<std::string>();
+      t.threshold.value = sum.at("threshold").at("value").get<double>();
+    }
     if (sum.contains("actuator_limits")) {
       const json& l = sum.at("actuator_limits");
       t.limits.known = true;
@@ -143,8 +149,16 @@ void parse_sweep_summary(const std::string& text, const std::string& name, Sweep
       t.limits.swept = l.at("swept").get<std::vector<std::string>>();
     }
   } catch (const std::exception& e) {
-    throw InputError(name, "", std::string("not a sweep summary (") + e.what() + ")");
+    throw InputError(name, "",
+                     std::string(format == "auvdx-sweep-1" ? "not a sweep summary ("
+                                                           : "not a derivative-grid summary (") +
+                         e.what() + ")");
   }
+}
+}  // namespace
+
+void parse_sweep_summary(const std::string& text, const std::string& name, SweepTable& t) {
+  parse_summary(text, name, t, "auvdx-sweep-1");
 }
 
 namespace {
@@ -226,6 +240,80 @@ SweepTable read_sweep(const std::string& dir) {
   parse_sweep_summary(read_regular(sum_path), sum_path, t);
   place_rows(t, parse_sweep_csv(read_regular(csv_path), csv_path), csv_path);
   return t;
+}
+
+SweepTable parse_derivative_grid(const std::string& summary_text, const std::string& csv_text,
+                                 const std::string& dir) {
+  SweepTable t;
+  t.dir = dir;
+  const std::string sum_path = dir + "/summary.json", csv_path = dir + "/derivatives.csv";
+  parse_summary(summary_text, sum_path, t, "auvdx-derivatives-1");
+  if (t.axis_names != std::vector<std::string>{"x_g", "z_g"})
+    throw InputError(sum_path, "axes", "allowed: the axes x_g, z_g of a derivative grid");
+  place_rows(t, parse_sweep_csv(csv_text, csv_path), csv_path);
+  if (derivative_columns(t).empty())
+    throw InputError(csv_path, "header", "no derivative column (d_INDEX_d_x_g, d_INDEX_d_z_g)");
+  return t;
+}
+
+SweepTable read_derivative_grid(const std::string& dir) {
+  const std::string sum_path = dir + "/summary.json", csv_path = dir + "/derivatives.csv";
+  std::error_code ec;
+  if (!fs::exists(sum_path, ec) || !fs::exists(csv_path, ec))
+    throw InputError(dir, "derivatives.csv",
+                     "no derivative grid here (expected summary.json and derivatives.csv "
+                     "written by 'auvdx sensitivity --method local --grid … --out DIR')");
+  return parse_derivative_grid(read_regular(sum_path), read_regular(csv_path), dir);
+}
+
+std::vector<std::string> derivative_columns(const SweepTable& d) {
+  std::vector<std::string> out;
+  for (const std::string& c : d.columns) {
+    const bool x = c.size() > 8 && c.rfind("d_", 0) == 0 && c.substr(c.size() - 6) == "_d_x_g";
+    const bool z = c.size() > 8 && c.rfind("d_", 0) == 0 && c.substr(c.size() - 6) == "_d_z_g";
+    if (x || z) out.push_back(c);
+  }
+  return out;
+}
+
+void check_derivatives_match(const SweepTable& sweep, const SweepTable& deriv,
+                             const std::string& flag) {
+  for (std::size_t a = 0; a < 2; ++a) {
+    const std::string& name = deriv.axis_names[a];
+    const auto it = std::find(sweep.axis_names.begin(), sweep.axis_names.end(), name);
+    if (it == sweep.axis_names.end())
+      throw InputError(flag, name, "the sweep in " + sweep.dir + " has no " + name + " axis");
+    const std::vector<double>& sv = sweep.axis_values[it - sweep.axis_names.begin()];
+    const std::vector<double>& dv = deriv.axis_values[a];
+    bool same = sv.size() == dv.size();
+    for (std::size_t i = 0; same && i < sv.size(); ++i)
+      same = std::abs(sv[i] - dv[i]) <= 1e-12 * std::max(1.0, std::abs(sv[i]));
+    if (!same)
+      throw InputError(flag, name,
+                       "the derivative grid has " + std::to_string(dv.size()) + " values of " +
+                           name + " from " + fmt_value(dv.front()) + " to " + fmt_value(dv.back()) +
+                           ", the sweep " + std::to_string(sv.size()) + " from " +
+                           fmt_value(sv.front()) + " to " + fmt_value(sv.back()) +
+                           "; allowed: the sweep's grid (run sensitivity with --grid " + name +
+                           "=" + fmt_value(sv.front()) + ":" + fmt_value(sv.back()) + ":" +
+                           std::to_string(sv.size()) + ")");
+  }
+  for (std::size_t k = 0; k < sweep.axis_names.size(); ++k) {
+    if (sweep.axis_names[k] != "x_g" && sweep.axis_names[k] != "z_g" &&
+        sweep.axis_values[k].size() > 1)
+      throw InputError(flag, sweep.axis_names[k],
+                       "the sweep also varies " + sweep.axis_names[k] +
+                           "; allowed: derivative maps beside a sweep over x_g and z_g only");
+  }
+  std::vector<std::string> a = sweep.controllers, b = deriv.controllers;
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  if (a != b)
+    throw InputError(flag, "controllers",
+                     "the derivative grid has controllers " + join(deriv.controllers) +
+                         ", the sweep " + join(sweep.controllers) +
+                         "; allowed: the same controllers (--controllers " +
+                         join(sweep.controllers, ",") + ")");
 }
 
 }  // namespace auvdx::studies

@@ -63,10 +63,44 @@ void parse_sweep_summary(const std::string& text, const std::string& name, Sweep
 /// controller, axis values of each row at its point).
 SweepTable read_sweep(const std::string& dir);
 
+// ---- derivative maps (`auvdx sensitivity --method local --grid`) --------------------------
+
+/// The derivative grid of a `sensitivity --method local --grid` output directory, read as a
+/// table on the same grid model as a sweep: axes x_g, z_g (summary.json, format
+/// "auvdx-derivatives-1"), rows of derivatives.csv (point, x_g, z_g, controller, status, then
+/// per index INDEX, d_INDEX_d_x_g, d_INDEX_d_z_g). `threshold` is unused.
+SweepTable parse_derivative_grid(const std::string& summary_text, const std::string& csv_text,
+                                 const std::string& dir);
+/// Reads DIR/summary.json and DIR/derivatives.csv; InputError naming DIR when they are not
+/// the output of `auvdx sensitivity --method local --grid`.
+SweepTable read_derivative_grid(const std::string& dir);
+/// The derivative columns of a derivative grid ("d_RMS_e_L_d_x_g", …), in file order.
+std::vector<std::string> derivative_columns(const SweepTable& d);
+/// Refuses derivative maps that do not belong beside a sweep's: InputError(flag, key, …) unless
+/// both vary x_g and z_g over the same values (the sweep's other axes single-valued) and list
+/// the same controllers.
+void check_derivatives_match(const SweepTable& sweep, const SweepTable& deriv,
+                             const std::string& flag);
+
+/// A rendered map: stem (stem.svg, stem.png) and caption.
+struct DerivativeMap {
+  std::string stem, caption;
+};
+/// Renders one heat map per controller and derivative column of `d` into `workdir` (one
+/// gnuplot process; diverging palette centred on 0; diverged points crossed, infeasible ones
+/// grey), stems "STEM_PREFIX<controller>-<column>". Needs x_g and z_g both varying; otherwise
+/// (or on a rendering error) `notes` says why and nothing is returned.
+std::vector<DerivativeMap> render_derivative_maps(const SweepTable& d, const std::string& workdir,
+                                                  const std::string& stem_prefix,
+                                                  std::string* notes);
+
 struct ReportOptions {
   std::string index;                ///< default: the sweep's threshold index
   std::optional<double> threshold;  ///< default: the sweep's value when index is its index
   std::string out_html;             ///< default: DIR/report.html (figures beside it)
+  /// A `sensitivity --method local --grid` output directory whose derivative maps are shown
+  /// beside the heat maps (checked with check_derivatives_match); "" = none.
+  std::string derivatives_dir;
 };
 
 /// The actuator limits of the runs in one sentence, e.g. "Actuator limits (vehicle ROPOS):

@@ -1,0 +1,100 @@
+#pragma once
+/// \file sensitivity.hpp
+/// `auvdx sensitivity`: which parameters drive the indices of a run.
+///
+///  - morris: Morris (1991) elementary effects over the factors of an uncertainty file (r
+///    trajectories on a p-level grid of the unit cube, mapped through each distribution's
+///    inverse CDF; bounded distributions only, since the grid reaches 0 and 1): μ, μ*
+///    (Campolongo et al. 2007) and σ per factor, index and controller, with bootstrap
+///    intervals over the trajectories, and the μ*–σ plot.
+///  - sobol: first-order (Saltelli et al. 2010) and total (Jansen 1999) Sobol indices from a
+///    Saltelli design of N base rows (random or scrambled Sobol base points), optional second
+///    order, bootstrap intervals over the base rows, bar charts, and the estimates on the
+///    prefixes N/8, N/4, N/2, N of the design (each a valid design) to show convergence.
+///  - local: exact derivatives and elasticities ∂ln(index)/∂ln(p) of every smooth index with
+///    respect to gains and the CG at the run's point (tuning/local.hpp, one Jet run per
+///    controller); with a CG grid, ∂index/∂x_g and ∂index/∂z_g at every grid point (exact),
+///    as a table and heat maps that `auvdx report SWEEP --derivatives DIR` places beside a
+///    sweep's maps.
+///
+/// Every evaluation is a point of one Study run by the study engine (engine.hpp), so results
+/// are identical for any thread or rank count; a controller and a design row make a point,
+/// and every controller sees the same rows (common random numbers).
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "auvdx/core/controller.hpp"
+#include "auvdx/core/engine.hpp"
+#include "auvdx/core/text.hpp"
+#include "auvdx/studies/store.hpp"
+#include "auvdx/studies/sweep.hpp"
+#include "auvdx/tuning/sampling.hpp"
+
+namespace auvdx::studies {
+
+enum class SensMethod { kMorris, kSobol, kLocal };
+inline constexpr EnumNames<SensMethod, 3> kSensMethodNames{{{{SensMethod::kMorris, "morris"},
+                                                             {SensMethod::kSobol, "sobol"},
+                                                             {SensMethod::kLocal, "local"}}}};
+
+/// Everything that defines a sensitivity study's results.
+struct SensitivityConfig {
+  SensMethod method = SensMethod::kLocal;
+  std::string scenario_file;
+  std::string vehicle_file;              ///< "" = the scenario's
+  std::vector<std::string> gains_files;  ///< "" = the scenario's; one for all or one per controller
+  std::vector<ControllerKind> controllers{ControllerKind::kQV, ControllerKind::kCL};
+  bool no_limits = false;
+  std::optional<double> duration_s;
+  std::vector<std::string> indices{"RMS_e_L"};  ///< indices analysed (figures, tables)
+  // morris and sobol
+  std::string uncertainty_file;
+  std::size_t trajectories = 10;  ///< Morris r
+  int levels = 4;                 ///< Morris p
+  std::size_t samples = 256;      ///< Sobol base rows N
+  tuning::SampleMethod sampling = tuning::SampleMethod::kSobol;
+  bool second_order = false;
+  std::uint64_t seed = 1;
+  std::size_t resamples = 1000;  ///< bootstrap resamples
+  // local
+  std::vector<std::string> params;  ///< empty: the 15 gains (grid mode: x_g, z_g)
+  std::vector<Axis> grid;           ///< x_g and/or z_g axes (grid mode when non-empty)
+};
+
+/// How to run (does not change the results). Morris, Sobol and grid studies commit every run
+/// into DIR/store.sqlite (store.hpp): an interrupted study resumes, `shard` evaluates a share
+/// of the runs into its own DIR (no outputs) for `auvdx merge`.
+struct SensitivityRunOptions {
+  std::string out_dir;
+  ShardSpec shard;
+  int jobs = 0;
+  StopToken stop;
+  Backend* backend = nullptr;
+  bool writer = true;  ///< false: compute only (MPI ranks other than 0)
+  bool show_progress = true;
+};
+
+struct SensitivityOutcome {
+  bool complete = false;
+  bool sharded = false;     ///< a --shard run: its share is stored, nothing else written
+  std::string notice;       ///< the shard notice of a sharded run
+  std::size_t runs = 0;     ///< closed-loop runs computed by this call (Jet runs for local)
+  std::size_t resumed = 0;  ///< runs found in the store
+  std::size_t diverged = 0;
+  double wall_s = 0;
+  std::vector<std::string> files;    ///< written (empty when not the writer or stopped)
+  std::vector<std::string> reading;  ///< the plain-language reading of the report
+};
+
+/// Parses a comma-separated --controllers list of qv, cl (each once).
+std::vector<ControllerKind> parse_sens_controllers(const std::string& list);
+/// Parses --grid NAME=a:b:n for x_g or z_g (each once).
+Axis parse_grid_axis(const std::string& arg, const std::vector<Axis>& earlier);
+
+/// Checks the configuration (every refusal an InputError naming the flag or file and key),
+/// runs the study and writes its output set into opt.out_dir when opt.writer.
+SensitivityOutcome run_sensitivity(const SensitivityConfig& cfg, const SensitivityRunOptions& opt);
+
+}  // namespace auvdx::studies

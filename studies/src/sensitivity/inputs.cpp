@@ -1,0 +1,260 @@
+// Sensitivity inputs: the flags every method shares, the base runs, the summary's common part,
+// figures and engine options, and the dispatch to the method.
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "auvdx/core/errors.hpp"
+#include "auvdx/core/loader.hpp"
+#include "auvdx/core/metrics.hpp"
+#include "auvdx/studies/common/checks.hpp"
+#include "auvdx/studies/gnuplot.hpp"
+#include "auvdx/studies/progress.hpp"
+#include "auvdx/tuning/local.hpp"
+#include "internal.hpp"
+
+namespace auvdx::studies {
+
+using nlohmann::json;
+
+std::vector<ControllerKind> parse_sens_controllers(const std::string& list) {
+  std::vector<ControllerKind> out;
+  for (const std::string& name : split(list, ',')) {
+    const ControllerKind k = kControllerNames.parse(name, "--controllers", "controllers");
+    if (k == ControllerKind::kOpenLoop)
+      throw InputError("--controllers", name, "open-loop has no gains; allowed: qv, cl");
+    if (std::find(out.begin(), out.end(), k) != out.end())
+      throw InputError("--controllers", name, "given twice; allowed: each of qv, cl once");
+    out.push_back(k);
+  }
+  return out;
+}
+
+Axis parse_grid_axis(const std::string& arg, const std::vector<Axis>& earlier) {
+  const std::size_t eq = arg.find('=');
+  const std::string name = arg.substr(0, eq);
+  if (eq == std::string::npos || (name != "x_g" && name != "z_g"))
+    throw InputError("--grid", eq == std::string::npos ? "grid" : name,
+                     "'" + arg + "' is not a CG grid; allowed: x_g=LO:HI:N or z_g=LO:HI:N");
+  for (const Axis& a : earlier)
+    if (a.param.name == name) throw InputError("--grid", name, "given twice; allowed: once");
+  return make_cg_axis(name, arg.substr(eq + 1));
+}
+
+namespace sens_detail {
+
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "cannot be read");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void check_indices(const SensitivityConfig& cfg) {
+  if (cfg.indices.empty())
+    throw InputError("--index", "index", "no index given; allowed: " + join(Indices::names()));
+  const std::vector<std::string> all = Indices::names();
+  for (const std::string& ix : cfg.indices) {
+    if (std::find(all.begin(), all.end(), ix) == all.end())
+      throw InputError("--index", ix, "unknown index; allowed: " + join(all));
+    if (cfg.method == SensMethod::kLocal && !tuning::is_smooth_index(ix))
+      throw InputError("--index", ix,
+                       "has no derivative (it is " + tuning::non_smooth_reason(ix) +
+                           "); allowed with --method local: " + join(tuning::smooth_index_names()));
+    if (std::count(cfg.indices.begin(), cfg.indices.end(), ix) > 1)
+      throw InputError("--index", ix, "given twice; allowed: each index once");
+  }
+}
+
+/// Flags that belong to another method are refused rather than ignored.
+void check_method_flags(const SensitivityConfig& cfg) {
+  const std::string m = kSensMethodNames.name(cfg.method);
+  if (cfg.method == SensMethod::kLocal) {
+    if (!cfg.uncertainty_file.empty())
+      throw InputError("--uncertainty", "uncertainty",
+                       "not used by --method local (it differentiates at the run's point); "
+                       "allowed with --method morris or sobol");
+    if (cfg.second_order)
+      throw InputError("--second-order", "second_order", "allowed with --method sobol only");
+    return;
+  }
+  if (cfg.uncertainty_file.empty())
+    throw InputError("--uncertainty", "uncertainty",
+                     "--method " + m + " needs an uncertainty file (the factors and ranges)");
+  if (!cfg.params.empty())
+    throw InputError("--params", "params",
+                     "allowed with --method local only (morris and sobol take the factors of "
+                     "--uncertainty)");
+  if (!cfg.grid.empty()) throw InputError("--grid", "grid", "allowed with --method local only");
+  if (cfg.method == SensMethod::kMorris && cfg.second_order)
+    throw InputError("--second-order", "second_order", "allowed with --method sobol only");
+}
+
+}  // namespace
+
+SensInputs load_sens_inputs(const SensitivityConfig& cfg) {
+  check_indices(cfg);
+  check_method_flags(cfg);
+  require_utf8("--scenario", "scenario", cfg.scenario_file);
+  if (cfg.controllers.empty())
+    throw InputError("--controllers", "controllers", "no controller; allowed: qv, cl");
+  if (cfg.gains_files.size() > 1 && cfg.gains_files.size() != cfg.controllers.size())
+    throw InputError("--gains", "gains",
+                     std::to_string(cfg.gains_files.size()) + " gains files for " +
+                         std::to_string(cfg.controllers.size()) +
+                         " controllers; allowed: one file for all or one per controller");
+  ScenarioFile sf = load_scenario(cfg.scenario_file);
+  if (cfg.duration_s) {
+    check_positive("--duration", "duration", *cfg.duration_s, ScenarioLimits::kMaxDuration_s);
+    sf.scenario.duration_s = *cfg.duration_s;
+  }
+  SensInputs in;
+  for (std::size_t c = 0; c < cfg.controllers.size(); ++c) {
+    RunOverrides ov;
+    ov.controller = cfg.controllers[c];
+    ov.vehicle_file = cfg.vehicle_file;
+    ov.no_limits = cfg.no_limits;
+    if (!cfg.gains_files.empty())
+      ov.gains_file = cfg.gains_files[cfg.gains_files.size() == 1 ? 0 : c];
+    in.base.push_back(make_checked_run(sf, ov));
+    in.controller_names.emplace_back(kControllerNames.name(cfg.controllers[c]));
+  }
+  return in;
+}
+
+json summary_base(const SensitivityConfig& cfg, const SensInputs& in) {
+  const Vehicle& v = in.base.front().vehicle();
+  const std::array<double, 3> lim = v.actuator_limits();
+  json gains = json::array();
+  for (const RunSpec& r : in.base) gains.push_back(r.controller().gains.name);
+  return {{"method", kSensMethodNames.name(cfg.method)},
+          {"scenario", cfg.scenario_file},
+          {"scenario_name", in.base.front().name()},
+          {"duration_s", in.base.front().scenario().duration_s},
+          {"controllers", in.controller_names},
+          {"gains", gains},
+          {"indices", cfg.indices},
+          {"actuator_limits",
+           {{"vehicle", v.name()},
+            {"enforced", v.limits_enforced()},
+            {"tau_u_N", lim[0]},
+            {"tau_q_N_m", lim[1]},
+            {"tau_r_N_m", lim[2]},
+            {"swept", json::array()}}}};
+}
+
+json fingerprint_base(const SensitivityConfig& cfg, const SensInputs& in) {
+  SweepConfig sc;
+  sc.scenario_file = cfg.scenario_file;
+  sc.gains_files = cfg.gains_files;
+  sc.controllers = cfg.controllers;
+  sc.no_limits = cfg.no_limits;
+  const Vehicle& v = in.base.front().vehicle();
+  sc.axes = {make_cg_axis("x_g", fmt_exact(v.x_g_m())), make_cg_axis("z_g", fmt_exact(v.z_g_m()))};
+  if (cfg.duration_s)
+    sc.axes.push_back(parse_param_axis("duration_s=" + fmt_exact(*cfg.duration_s)));
+  json j;
+  j["runs"] = json::parse(sweep_fingerprint_json(sc));
+  j["vehicle_file_text"] =
+      cfg.vehicle_file.empty() ? json(nullptr) : json(read_text(cfg.vehicle_file));
+  j["method"] = kSensMethodNames.name(cfg.method);
+  j["indices"] = cfg.indices;
+  return j;
+}
+
+std::unique_ptr<OutputSet> open_output_set(const SensitivityRunOptions& opt) {
+  if (!opt.writer) return nullptr;
+  return std::make_unique<OutputSet>(opt.out_dir, "auvdx sensitivity", store_files());
+}
+
+std::string upper_name(const std::string& s) {
+  std::string o = s;
+  for (char& c : o) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return o;
+}
+
+std::string gp_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '\'') {
+      o += "''";
+      continue;
+    }
+    o += c;
+  }
+  return o;
+}
+
+std::vector<SensFigure> stage_figures(OutputSet& set, const std::vector<SensFigure>& figs,
+                                      std::string* note) {
+  if (figs.empty()) return {};
+  if (!gnuplot_available()) {
+    *note = "No figures: gnuplot was not found on PATH (install gnuplot-nox).";
+    return {};
+  }
+  std::vector<FigureJob> jobs;
+  // Plain text: names such as RMS_e_L keep their underscores in titles, tics and labels.
+  for (const SensFigure& f : figs)
+    jobs.push_back({f.stem, "set termoption noenhanced\n" + f.body, f.width, f.height});
+  std::string err;
+  const std::vector<std::string> done = render_figure_batch(jobs, set.staging_dir(), &err);
+  std::vector<SensFigure> out;
+  for (const SensFigure& f : figs) {
+    if (std::find(done.begin(), done.end(), f.stem) == done.end()) continue;
+    set.add_existing(f.stem + ".svg");
+    set.add_existing(f.stem + ".png");
+    out.push_back(f);
+  }
+  if (!err.empty()) *note = "Some figures could not be rendered: " + err;
+  return out;
+}
+
+void add_figures(HtmlPage& pg, const std::vector<SensFigure>& figs, const std::string& note) {
+  if (!note.empty()) pg.paragraph(note);
+  for (const SensFigure& f : figs) {
+    pg.figure(f.stem + ".svg", f.caption);
+    pg.paragraph_html("<a href=\"" + html_escape(f.stem) + ".png\">" + html_escape(f.stem) +
+                      ".png</a>");
+  }
+}
+
+EngineRun engine_options(const SensitivityRunOptions& opt, const std::string& label,
+                         std::size_t total) {
+  EngineRun r;
+  r.eo.jobs = opt.jobs;
+  r.eo.stop = opt.stop;
+  r.eo.backend = opt.backend;
+  if (opt.show_progress) {
+    auto p = std::make_shared<Progress>(label, static_cast<long>(total));
+    r.eo.progress = [p, last = std::make_shared<std::size_t>(0)](std::size_t done, std::size_t) {
+      p->advance(static_cast<long>(done - *last));
+      *last = done;
+    };
+    r.progress = p;
+  }
+  return r;
+}
+
+}  // namespace sens_detail
+
+SensitivityOutcome run_sensitivity(const SensitivityConfig& cfg, const SensitivityRunOptions& opt) {
+  using namespace sens_detail;
+  const auto t0 = std::chrono::steady_clock::now();
+  const SensInputs in = load_sens_inputs(cfg);
+  SensitivityOutcome out;
+  if (cfg.method == SensMethod::kLocal) {
+    out = cfg.grid.empty() ? run_local(cfg, in, opt) : run_local_grid(cfg, in, opt);
+  } else {
+    out = run_screening(cfg, in, opt);
+  }
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace auvdx::studies

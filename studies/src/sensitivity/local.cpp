@@ -1,0 +1,420 @@
+// `sensitivity --method local`: exact elasticities at the run's point (one Jet run per
+// controller), and with --grid the exact ∂index/∂x_g, ∂index/∂z_g at every CG grid point.
+#include "auvdx/tuning/local.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include "auvdx/core/errors.hpp"
+#include "auvdx/studies/output.hpp"
+#include "auvdx/studies/sweep_report.hpp"
+#include "internal.hpp"
+
+namespace auvdx::studies::sens_detail {
+
+using nlohmann::json;
+
+namespace {
+
+Binding local_binding(const SensitivityConfig& cfg) {
+  std::vector<std::string> names = cfg.params;
+  if (names.empty())
+    for (const GainInfo& g : kGainInfo) names.emplace_back(g.name);
+  const Binding b(names, "--params");
+  tuning::check_differentiable(b, "--params");
+  return b;
+}
+
+json encode_local(const tuning::LocalSensitivity& s) {
+  return {{"point", s.point},
+          {"value", s.value},
+          {"gradient", s.gradient},
+          {"diverged", s.status.diverged},
+          {"diverged_at_s", s.status.diverged_at_s},
+          {"reason", s.status.reason},
+          {"saturated", s.saturated}};
+}
+
+tuning::LocalSensitivity decode_local(const json& j, const Binding& b) {
+  tuning::LocalSensitivity s;
+  s.params = b.names();
+  s.indices = tuning::smooth_index_names();
+  s.point = j.at("point").get<std::vector<double>>();
+  s.value = j.at("value").get<std::vector<double>>();
+  s.gradient = j.at("gradient").get<std::vector<double>>();
+  s.status.diverged = j.at("diverged").get<bool>();
+  s.status.diverged_at_s = j.at("diverged_at_s").get<double>();
+  s.status.reason = j.at("reason").get<std::string>();
+  s.saturated = j.at("saturated").get<bool>();
+  return s;
+}
+
+std::string opt_num(const std::optional<double>& v) {
+  return v ? fmt_exact(*v) : std::string();
+}
+
+std::string local_csv(const SensInputs& in, const std::vector<tuning::LocalSensitivity>& res) {
+  std::string out =
+      "controller,index,parameter,parameter_value,index_value,derivative,elasticity\n";
+  for (std::size_t c = 0; c < res.size(); ++c) {
+    const auto& s = res[c];
+    for (std::size_t i = 0; i < s.indices.size(); ++i) {
+      for (std::size_t j = 0; j < s.params.size(); ++j) {
+        out += in.controller_names[c] + "," + s.indices[i] + "," + s.params[j] + "," +
+               fmt_exact(s.point[j]) + "," + fmt_exact(s.value[i]) + "," +
+               fmt_exact(s.derivative(i, j)) + "," + opt_num(s.elasticity(i, j)) + "\n";
+      }
+    }
+  }
+  return out;
+}
+
+/// Clustered bars of the elasticities of one index, one cluster per parameter, one bar per
+/// controller.
+SensFigure elasticity_chart(const SensInputs& in, const std::vector<tuning::LocalSensitivity>& res,
+                            const std::string& index) {
+  std::ostringstream gp;
+  gp.precision(10);
+  gp << "$d << EOD\n";
+  const std::size_t ix = res.front().index_position(index);
+  for (std::size_t j = 0; j < res.front().params.size(); ++j) {
+    gp << '"' << gp_escape(res.front().params[j]) << '"';
+    for (const auto& s : res) {
+      const auto e = s.elasticity(ix, j);
+      gp << ' ' << (e ? *e : NAN);
+    }
+    gp << '\n';
+  }
+  gp << "EOD\nset datafile missing 'NaN'\nset style data histograms\n"
+     << "set style histogram clustered gap 1\nset style fill solid 0.85 border -1\n"
+     << "set boxwidth 0.9\nset grid ytics\nset xtics rotate by -45\nset key top right\n"
+     << "set title 'Elasticity of " << gp_escape(index) << " (d ln index / d ln p)'\n"
+     << "set ylabel 'elasticity'\nset xzeroaxis lt -1\n";
+  const char* colours[] = {"#1f77b4", "#d62728"};
+  std::vector<std::string> plots;
+  for (std::size_t c = 0; c < res.size(); ++c) {
+    plots.push_back(std::string(c == 0 ? "$d" : "''") + " using " + std::to_string(c + 2) +
+                    (c == 0 ? ":xtic(1)" : "") + " lc rgb '" + colours[c % 2] + "' title '" +
+                    upper_name(in.controller_names[c]) + "'");
+  }
+  gp << "plot " << join(plots, ", ") << "\n";
+  return {
+      "local-" + index,
+      "Elasticity ∂ln(" + index +
+          ")/∂ln(p) at the run's point, per parameter and "
+          "controller (exact, one Jet run each). A bar of 0.5 means +1 % on the parameter moves "
+          "the index by +0.5 %. Missing bars: p = 0 or index = 0 (undefined; see local.csv "
+          "for the plain derivative).",
+      gp.str(), 900, 560};
+}
+
+/// The plain-language reading of one controller and index.
+std::string local_reading(const std::string& ctrl, const tuning::LocalSensitivity& s,
+                          const std::string& index) {
+  const std::size_t ix = s.index_position(index);
+  std::vector<std::pair<double, std::string>> strong, weak;
+  for (std::size_t j = 0; j < s.params.size(); ++j) {
+    const auto e = s.elasticity(ix, j);
+    if (!e) continue;
+    const std::string item = s.params[j] + " (" + fmt_num(*e, 2) + ")";
+    if (std::abs(*e) >= 0.1) strong.emplace_back(-std::abs(*e), item);
+    if (std::abs(*e) < 0.01) weak.emplace_back(-std::abs(*e), s.params[j]);
+  }
+  std::sort(strong.begin(), strong.end());
+  std::vector<std::string> a, b;
+  for (const auto& [k, v] : strong) a.push_back(v);
+  for (const auto& [k, v] : weak) b.push_back(v);
+  std::string out = upper_name(ctrl) + ", " + index + " = " + fmt_num(s.value[ix]) + ": ";
+  out += a.empty() ? "no parameter has an elasticity of 0.1 or more"
+                   : "it follows " + join(a) + " (|elasticity| ≥ 0.1)";
+  if (!b.empty())
+    out += "; it barely depends on " + join(b) +
+           " (|elasticity| < 0.01: a 10 % change moves it by less than 0.1 %)";
+  if (s.saturated)
+    out +=
+        ". Some samples saturate: the index is only piecewise smooth there and the "
+        "derivatives are those of the branch the run is on";
+  if (s.status.diverged) out += ". The run DIVERGED at " + fmt_num(s.status.diverged_at_s) + " s";
+  return out + ".";
+}
+
+}  // namespace
+
+SensitivityOutcome run_local(const SensitivityConfig& cfg, const SensInputs& in,
+                             const SensitivityRunOptions& opt) {
+  const Binding b = local_binding(cfg);
+  const std::size_t nc = in.base.size();
+  Study<tuning::LocalSensitivity> st;
+  st.size = nc;
+  st.evaluate = [&](std::size_t c) { return tuning::local_sensitivity(in.base[c], b, "--params"); };
+  st.encode = [](const tuning::LocalSensitivity& s) { return encode_local(s).dump(); };
+  st.decode = [&](const std::string& t) { return decode_local(json::parse(t), b); };
+  std::vector<std::optional<tuning::LocalSensitivity>> stored;
+  EngineRun er = engine_options(opt, "sensitivity local", nc);
+  const EngineOutcome eo = run_study(st, stored, er.eo);
+  SensitivityOutcome out;
+  out.runs = eo.computed;
+  if (!eo.complete) return out;
+  out.complete = true;
+  const std::vector<tuning::LocalSensitivity> res = take_results(std::move(stored));
+  for (std::size_t c = 0; c < nc; ++c) {
+    out.diverged += res[c].status.diverged ? 1 : 0;
+    for (const std::string& ix : cfg.indices)
+      out.reading.push_back(local_reading(in.controller_names[c], res[c], ix));
+  }
+  if (!opt.writer) return out;
+  json sum = summary_base(cfg, in);
+  sum["format"] = "auvdx-sensitivity-local-1";
+  sum["parameters"] = b.names();
+  json per = json::object();
+  for (std::size_t c = 0; c < nc; ++c) {
+    per[in.controller_names[c]] = {{"status", res[c].status.diverged ? "diverged" : "ok"},
+                                   {"saturated", res[c].saturated},
+                                   {"point", res[c].point}};
+  }
+  sum["runs"] = per;
+  OutputSet set(opt.out_dir, "auvdx sensitivity");
+  set.write("local.csv", local_csv(in, res));
+  set.write("summary.json", json_text(sum, "summary.json"));
+  std::vector<SensFigure> figs;
+  for (const std::string& ix : cfg.indices) figs.push_back(elasticity_chart(in, res, ix));
+  std::string note;
+  figs = stage_figures(set, figs, &note);
+  HtmlPage pg("auvdx sensitivity: local elasticities");
+  pg.heading(1, "Local sensitivity: exact elasticities");
+  pg.paragraph("Scenario " + in.base.front().name() + " (" + cfg.scenario_file +
+               "). Every derivative is exact: the closed loop is run once per controller in "
+               "forward-mode automatic differentiation (ceres::Jet) seeded in the parameters, "
+               "not by finite differences. Elasticity = (p / index)·∂index/∂p: the % change of "
+               "the index per % change of the parameter.");
+  pg.heading(2, "Reading").list(out.reading);
+  for (const std::string& ix : cfg.indices) {
+    HtmlPage::Table t;
+    t.numeric = true;
+    t.header = {"parameter", "value"};
+    for (const std::string& c : in.controller_names) {
+      t.header.push_back(upper_name(c) + " ∂" + ix + "/∂p");
+      t.header.push_back(upper_name(c) + " elasticity");
+    }
+    for (std::size_t j = 0; j < b.size(); ++j) {
+      std::vector<std::string> row{b[j].name, fmt_num(res.front().point[j])};
+      for (const auto& s : res) {
+        const std::size_t i = s.index_position(ix);
+        const auto e = s.elasticity(i, j);
+        row.push_back(fmt_num(s.derivative(i, j)));
+        row.push_back(e ? fmt_num(*e, 3) : "undefined (p or index is 0)");
+      }
+      t.rows.push_back(std::move(row));
+    }
+    pg.heading(2, ix).table(t);
+  }
+  pg.heading(2, "Figures");
+  add_figures(pg, figs, note);
+  pg.paragraph(
+      "Not differentiated: the settling times and the saturation times (piecewise constant in "
+      "the parameters) and the peak errors (a maximum over samples, with kinks).");
+  pg.paragraph_html(
+      "Data: <a href=\"local.csv\">local.csv</a> (every smooth index and parameter), "
+      "<a href=\"summary.json\">summary.json</a>.");
+  set.write("report.html", pg.str());
+  set.commit();
+  out.files = set.files();
+  return out;
+}
+
+// ---- grid mode ---------------------------------------------------------------------------
+
+namespace {
+
+struct GridPoint {
+  RowStatus status = RowStatus::kOk;
+  double diverged_at_s = 0;
+  std::string reason;
+  std::vector<double> values;  ///< per index: value, ∂/∂x_g, ∂/∂z_g
+};
+
+/// The x_g and z_g axes: the given grids, the run's CG for an axis not given.
+std::vector<Axis> grid_axes(const SensitivityConfig& cfg, const SensInputs& in) {
+  std::vector<Axis> axes;
+  for (const char* name : {"x_g", "z_g"}) {
+    const auto it = std::find_if(cfg.grid.begin(), cfg.grid.end(),
+                                 [&](const Axis& a) { return a.param.name == name; });
+    if (it != cfg.grid.end()) {
+      axes.push_back(*it);
+    } else {
+      const Vehicle& v = in.base.front().vehicle();
+      axes.push_back(
+          make_cg_axis(name, fmt_exact(std::string(name) == "x_g" ? v.x_g_m() : v.z_g_m())));
+    }
+  }
+  return axes;
+}
+
+std::string grid_csv(const SensitivityConfig& cfg, const SensInputs& in,
+                     const std::vector<Axis>& axes, const std::vector<GridPoint>& res) {
+  std::string out = "point,x_g,z_g,controller,status,diverged_at_s";
+  for (const std::string& ix : cfg.indices)
+    (out += ',') += ix + ",d_" + ix + "_d_x_g,d_" + ix + "_d_z_g";
+  out += ",reason\n";
+  const std::size_t nc = in.base.size();
+  const std::vector<std::size_t> dims = grid_dims(axes);
+  for (std::size_t row = 0; row < res.size(); ++row) {
+    const std::size_t p = row / nc;
+    const std::vector<std::size_t> co = point_coords(dims, p);
+    const GridPoint& g = res[row];
+    out += std::to_string(p) + "," + fmt_exact(axes[0].values[co[0]]) + "," +
+           fmt_exact(axes[1].values[co[1]]) + "," + in.controller_names[row % nc] + "," +
+           to_string(g.status) + ",";
+    if (g.status == RowStatus::kDiverged) out += fmt_exact(g.diverged_at_s);
+    for (std::size_t k = 0; k < 3 * cfg.indices.size(); ++k)
+      (out += ',') += (k < g.values.size() ? fmt_exact(g.values[k]) : std::string());
+    std::string reason = g.reason;
+    std::replace(reason.begin(), reason.end(), '"', '\'');
+    std::replace(reason.begin(), reason.end(), '\n', ' ');
+    out += ",\"" + reason + "\"\n";
+  }
+  return out;
+}
+
+}  // namespace
+
+SensitivityOutcome run_local_grid(const SensitivityConfig& cfg, const SensInputs& in,
+                                  const SensitivityRunOptions& opt) {
+  if (!cfg.params.empty())
+    throw InputError("--params", "params",
+                     "with --grid the derivatives are those in x_g and z_g; allowed: --params "
+                     "without --grid");
+  const std::vector<Axis> axes = grid_axes(cfg, in);
+  const Binding b({"x_g", "z_g"}, "--grid");
+  const std::size_t nc = in.base.size();
+  const std::size_t np = grid_size(grid_dims(axes));
+  Study<GridPoint> st;
+  st.size = np * nc;
+  st.evaluate = [&](std::size_t row) {
+    const std::vector<std::size_t> co = point_coords(grid_dims(axes), row / nc);
+    const std::vector<double> xz{axes[0].values[co[0]], axes[1].values[co[1]]};
+    GridPoint g;
+    std::optional<RunSpec> r;
+    try {
+      r = b.apply(in.base[row % nc], xz, "grid point");
+    } catch (const InputError& e) {
+      g.status = RowStatus::kInfeasible;
+      g.reason = e.key() + ": " + e.problem();
+      return g;
+    }
+    const tuning::LocalSensitivity s = tuning::local_sensitivity(*r, b, "--grid");
+    g.status = s.status.diverged ? RowStatus::kDiverged : RowStatus::kOk;
+    g.diverged_at_s = s.status.diverged_at_s;
+    g.reason = s.status.reason;
+    for (const std::string& ix : cfg.indices) {
+      const std::size_t i = s.index_position(ix);
+      g.values.insert(g.values.end(), {s.value[i], s.derivative(i, 0), s.derivative(i, 1)});
+    }
+    return g;
+  };
+  st.encode = [](const GridPoint& g) {
+    return json{
+        {"s", to_string(g.status)}, {"t", g.diverged_at_s}, {"r", g.reason}, {"v", g.values}}
+        .dump();
+  };
+  st.decode = [](const std::string& t) {
+    const json j = json::parse(t);
+    GridPoint g;
+    g.status = parse_row_status(j.at("s").get<std::string>(), "engine");
+    g.diverged_at_s = j.at("t").get<double>();
+    g.reason = j.at("r").get<std::string>();
+    g.values = j.at("v").get<std::vector<double>>();
+    return g;
+  };
+  std::vector<Column> cols{{"x_g", ColumnType::kReal},
+                           {"z_g", ColumnType::kReal},
+                           {"controller", ColumnType::kText},
+                           {"status", ColumnType::kText}};
+  for (const std::string& ix : cfg.indices) {
+    cols.push_back({ix, ColumnType::kReal});
+    cols.push_back({"d_" + ix + "_d_x_g", ColumnType::kReal});
+    cols.push_back({"d_" + ix + "_d_z_g", ColumnType::kReal});
+  }
+  auto values = [&](std::size_t row, const GridPoint& g) {
+    const std::vector<std::size_t> co = point_coords(grid_dims(axes), row / nc);
+    std::vector<Value> v{axes[0].values[co[0]], axes[1].values[co[1]],
+                         in.controller_names[row % nc], std::string(to_string(g.status))};
+    for (std::size_t k = 0; k < 3 * cfg.indices.size(); ++k)
+      v.push_back(k < g.values.size() ? Value(g.values[k]) : Value());
+    return v;
+  };
+  json fp = fingerprint_base(cfg, in);
+  json ja = json::array();
+  for (const Axis& a : axes) ja.push_back({{"name", a.param.name}, {"values", a.values}});
+  fp["grid"] = ja;
+  std::unique_ptr<OutputSet> set = open_output_set(opt);
+  std::vector<std::optional<GridPoint>> stored;
+  SensitivityOutcome out;
+  if (!run_with_store<GridPoint>(st, cols, values, fp, opt, "sensitivity grid", stored, out))
+    return out;
+  out.complete = true;
+  const std::vector<GridPoint> res = take_results(std::move(stored));
+  for (const GridPoint& g : res) out.diverged += g.status == RowStatus::kDiverged ? 1 : 0;
+  json sum = summary_base(cfg, in);
+  sum["format"] = "auvdx-derivatives-1";
+  json jaxes = json::array();
+  for (const Axis& a : axes)
+    jaxes.push_back({{"name", a.param.name}, {"unit", "m"}, {"values", a.values}});
+  sum["axes"] = jaxes;
+  const std::string sum_text = json_text(sum, "summary.json");
+  const std::string csv = grid_csv(cfg, in, axes, res);
+  const SweepTable t = parse_derivative_grid(sum_text, csv, opt.out_dir);
+  // Reading: the range of each derivative per controller.
+  for (std::size_t c = 0; c < t.controllers.size(); ++c) {
+    for (const std::string& col : derivative_columns(t)) {
+      const std::size_t k = t.column(col);
+      double lo = INFINITY, hi = -INFINITY;
+      for (std::size_t p = 0; p < np; ++p) {
+        const double v = t.value(c, p, k);
+        if (t.status[c][p] != RowStatus::kOk || !std::isfinite(v)) continue;
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+      if (std::isfinite(lo))
+        out.reading.push_back(upper_name(t.controllers[c]) + ": " + col + " ranges from " +
+                              fmt_num(lo) + " to " + fmt_num(hi) + " over the grid.");
+    }
+  }
+  if (!opt.writer) return out;
+  set->write("derivatives.csv", csv);
+  set->write("summary.json", sum_text);
+  std::string notes;
+  const std::vector<DerivativeMap> maps =
+      render_derivative_maps(t, set->staging_dir(), "dmap-", &notes);
+  for (const DerivativeMap& m : maps) {
+    set->add_existing(m.stem + ".svg");
+    set->add_existing(m.stem + ".png");
+  }
+  HtmlPage pg("auvdx sensitivity: derivative maps");
+  pg.heading(1, "Exact CG derivative maps");
+  pg.paragraph("Scenario " + in.base.front().name() + " (" + cfg.scenario_file +
+               "). At each CG grid point the closed loop is run once in forward-mode automatic "
+               "differentiation seeded in x_g and z_g, giving the index and its exact "
+               "derivatives ∂/∂x_g and ∂/∂z_g (units: index per m).");
+  pg.heading(2, "Reading").list(out.reading);
+  pg.heading(2, "Figures");
+  if (!notes.empty()) pg.paragraph(notes);
+  for (const DerivativeMap& m : maps) {
+    pg.figure(m.stem + ".svg", m.caption);
+    pg.paragraph_html("<a href=\"" + html_escape(m.stem) + ".png\">" + html_escape(m.stem) +
+                      ".png</a>");
+  }
+  pg.paragraph_html(
+      "Data: <a href=\"derivatives.csv\">derivatives.csv</a>, <a "
+      "href=\"summary.json\">summary.json</a>. Show these maps beside a sweep's heat maps with "
+      "<code>auvdx report SWEEP_DIR --derivatives " +
+      html_escape(opt.out_dir) + "</code>.");
+  set->write("report.html", pg.str());
+  set->commit();
+  out.files = set->files();
+  return out;
+}
+
+}  // namespace auvdx::studies::sens_detail
