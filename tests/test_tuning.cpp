@@ -591,6 +591,22 @@ TEST(TuningCli, MonteCarloSamplesAreCheckedBeforeAnyOutput) {
   }
 }
 
+TEST(TuningCli, CeresWithANonMeanAggregateIsRefusedBeforeAnyOutput) {
+  const std::string out = temp_out("ceres-cvar");
+  std::filesystem::remove_all(out);
+  try {
+    run_cli({"--scenario", kData + "/scenarios/qv-complex-1.yaml", "--space",
+             kData + "/spaces/gains-qv-robust-cvar.yaml", "--method", "ceres", "--budget", "2",
+             "--out", out});
+    ADD_FAILURE() << "cvar accepted with ceres";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), kData + "/spaces/gains-qv-robust-cvar.yaml");
+    EXPECT_EQ(e.key(), "aggregate");
+    EXPECT_NE(e.problem().find("allowed with --method ceres: mean"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
 TEST(TuningCli, AProcessThatIsNotTheWriterWritesNothing) {
   const std::string out = temp_out("nonwriter");
   std::filesystem::remove_all(out);

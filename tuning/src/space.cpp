@@ -265,6 +265,14 @@ std::vector<RunSpec> sampled_cases(const std::vector<RunSpec>& cases, const Sear
   return out;
 }
 
+void check_least_squares(const SearchSpace& space) {
+  if (space.aggregate == Aggregate::kMean && !space.robust) return;
+  throw InputError(space.file, "aggregate",
+                   "'" + space.aggregate_spelling() +
+                       "' is not a sum of squares; allowed with --method ceres: mean (over the "
+                       "cases and any sampled draws)");
+}
+
 std::vector<std::string> free_parameter_names() {
   std::vector<std::string> v;
   for (const auto& g : kGainInfo) v.emplace_back(g.name);

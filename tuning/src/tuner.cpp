@@ -288,12 +288,7 @@ namespace {
 void check_options(const std::vector<RunSpec>& cases, const SearchSpace& space,
                    const TuneOptions& opt, const Method& method) {
   if (cases.empty()) throw std::invalid_argument("tune: no cases");
-  if (method.kind == Method::kCeres && (space.aggregate != Aggregate::kMean || space.robust)) {
-    throw InputError(space.file, "aggregate",
-                     "'" + space.aggregate_spelling() +
-                         "' is not a sum of squares; allowed with --method ceres: mean (over the "
-                         "cases and any sampled draws)");
-  }
+  if (method.kind == Method::kCeres) check_least_squares(space);
   if (opt.budget < 1) {
     throw InputError("--budget", "budget", "must be at least 1; allowed: an integer >= 1");
   }

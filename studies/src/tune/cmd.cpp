@@ -151,6 +151,7 @@ TuneInputs prepare_tune(const TuneCommandOptions& o) {
   TuneInputs in;
   in.options.seed = parse_seed("--seed", "seed", o.seed);
   in.space.emplace(tuning::load_space(o.space));
+  if (o.method == "ceres") tuning::check_least_squares(*in.space);  // before any output
   in.cases = load_cases(o);
   check_tune_memory(o, in.cases);
   in.options.method = o.method;

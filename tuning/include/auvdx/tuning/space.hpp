@@ -122,6 +122,10 @@ void set_draws(SearchSpace& space, UncertaintySpec spec, std::size_t count, Samp
 /// tune() and cost() expand the cases this way once; case_costs() takes the runs as given.
 std::vector<RunSpec> sampled_cases(const std::vector<RunSpec>& cases, const SearchSpace& space);
 
+/// For least squares (--method ceres): InputError(space.file, "aggregate", …) unless the
+/// aggregate is the mean (over the cases and any sampled draws).
+void check_least_squares(const SearchSpace& space);
+
 /// Names a space may free: the 15 gains of kGainInfo, then "x_g", "z_g".
 std::vector<std::string> free_parameter_names();
 
