@@ -168,7 +168,7 @@ TEST(SweepRun, OneAndTwoThreadsBitIdenticalAndEnvelopeMatchesCsv) {
   EXPECT_DOUBLE_EQ(sum["controllers"]["qv"]["envelope_fraction"].get<double>(), qv_in / 9.0);
 }
 
-TEST(SweepRun, InterruptedByBudgetTornLineAndSignalResumesIdentically) {
+TEST(SweepRun, InterruptedByBudgetAndSignalResumesIdentically) {
   const SweepConfig cfg = small_config();
   const std::string ref = fresh_dir("ref"), d = fresh_dir("resume");
   ASSERT_TRUE(run_sweep(cfg, quiet(ref, 2)).complete);
@@ -181,13 +181,9 @@ TEST(SweepRun, InterruptedByBudgetTornLineAndSignalResumesIdentically) {
   EXPECT_EQ(r.rows_computed, 5u);
   EXPECT_FALSE(fs::exists(d + "/sweep.csv"));
 
-  // 2) a torn last line, as after kill -9 in the middle of a write.
-  {
-    std::ofstream app(d + "/checkpoint.jsonl", std::ios::app);
-    app << "{\"row\":17,\"status\":\"ok\",\"diverged_at_s\":0,\"reas";
-  }
+  EXPECT_TRUE(fs::exists(store_path(d)));
 
-  // 3) a stop request (what the CLI's SIGINT handler sets) after 3 more rows: stops
+  // 2) a stop request (what the CLI's SIGINT handler sets) after 3 more rows: stops
   // scheduling, keeps what finished.
   o.max_points = -1;
   long seen = 0;
@@ -199,11 +195,11 @@ TEST(SweepRun, InterruptedByBudgetTornLineAndSignalResumesIdentically) {
   r = run_sweep(cfg, o);
   EXPECT_FALSE(r.complete);
   EXPECT_TRUE(r.interrupted_by_signal);
-  EXPECT_EQ(r.rows_resumed, 5u);  // the torn line was dropped
+  EXPECT_EQ(r.rows_resumed, 5u);
   EXPECT_GE(r.rows_computed, 3u);
   const std::size_t after_signal = r.rows_resumed + r.rows_computed;
 
-  // 4) resume to the end: nothing finished is recomputed; result identical.
+  // 3) resume to the end: nothing finished is recomputed; result identical.
   o.on_row_done = nullptr;
   stop.store(false);
   r = run_sweep(cfg, o);
@@ -213,10 +209,76 @@ TEST(SweepRun, InterruptedByBudgetTornLineAndSignalResumesIdentically) {
   EXPECT_EQ(slurp(d + "/sweep.csv"), slurp(ref + "/sweep.csv"));
   EXPECT_EQ(slurp(d + "/summary.json"), slurp(ref + "/summary.json"));
 
-  // 5) running again computes nothing.
+  // 4) running again computes nothing.
   r = run_sweep(cfg, o);
   EXPECT_EQ(r.rows_computed, 0u);
   EXPECT_EQ(r.rows_resumed, 18u);
+}
+
+// The sweep process is killed with SIGKILL while it commits rows: every row it committed is
+// resumed, the rest computed, and the outputs are those of an uninterrupted sweep.
+TEST(SweepRun, KilledProcessResumesWithoutLosingCommittedRows) {
+  SweepConfig cfg = small_config();
+  cfg.axes[1] = make_cg_axis("z_g", "0:0.3:12");  // 72 rows
+  const std::string ref = fresh_dir("kill-ref"), d = fresh_dir("kill");
+  ASSERT_TRUE(run_sweep(cfg, quiet(ref, 2)).complete);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    SweepRunOptions o = quiet(d, 1);  // serial: no threads after fork
+    o.on_row_done = [](std::size_t) { ::usleep(20000); };
+    run_sweep(cfg, o);
+    ::_exit(0);
+  }
+  // Kill it once the store holds a few rows (read through a second SQLite connection).
+  long seen = 0;
+  for (int i = 0; i < 1500 && seen < 10; ++i) {
+    ::usleep(10000);
+    seen = committed_rows(store_path(d));
+  }
+  ASSERT_EQ(::kill(child, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  ASSERT_GE(seen, 10);
+  EXPECT_FALSE(fs::exists(d + "/sweep.csv"));
+  const SweepOutcome r = run_sweep(cfg, quiet(d, 2));
+  ASSERT_TRUE(r.complete);
+  EXPECT_GE(r.rows_resumed, static_cast<std::size_t>(seen));
+  EXPECT_LT(r.rows_resumed, 72u);
+  EXPECT_EQ(r.rows_dropped, 0u);
+  EXPECT_EQ(r.rows_resumed + r.rows_computed, 72u);
+  for (const char* f : {"sweep.csv", "summary.json", "envelope-qv.csv", "envelope-cl.csv"})
+    EXPECT_EQ(slurp(d + "/" + f), slurp(ref + "/" + f)) << f;
+}
+
+// --shard K/N runs its rows into its own store and writes no outputs; merged, the shards
+// give the unsharded sweep's bytes.
+TEST(SweepRun, ShardsMergedGiveTheUnshardedOutputs) {
+  const SweepConfig cfg = small_config();
+  const std::string ref = fresh_dir("shard-ref");
+  ASSERT_TRUE(run_sweep(cfg, quiet(ref, 2)).complete);
+  std::vector<std::string> dirs;
+  for (int k = 1; k <= 4; ++k) {
+    const std::string d = fresh_dir("shard-" + std::to_string(k));
+    SweepRunOptions o = quiet(d, 1);
+    o.shard = parse_shard(std::to_string(k) + "/4");
+    const SweepOutcome r = run_sweep(cfg, o);
+    EXPECT_TRUE(r.complete && r.sharded);
+    EXPECT_EQ(r.rows_total, k <= 2 ? 5u : 4u);  // 18 rows: 0,4,8,12,16 | 1,…,17 | …
+    EXPECT_FALSE(fs::exists(d + "/sweep.csv"));
+    dirs.push_back(d);
+  }
+  // merge_stores builds the unsharded store; the sweep on it computes nothing.
+  const std::string merged = fresh_dir("shard-merged");
+  merge_stores(merged, dirs);
+  SweepRunOptions o = quiet(merged, 2);
+  o.on_row_done = [](std::size_t) { ADD_FAILURE() << "a merged row was computed again"; };
+  const SweepOutcome r = run_sweep(cfg, o);
+  ASSERT_TRUE(r.complete);
+  EXPECT_EQ(r.rows_resumed, 18u);
+  for (const char* f : {"sweep.csv", "summary.json", "envelope-qv.csv", "envelope-cl.csv"})
+    EXPECT_EQ(slurp(merged + "/" + f), slurp(ref + "/" + f)) << f;
 }
 
 TEST(SweepRun, DifferentCommandOnSameDirRefused) {

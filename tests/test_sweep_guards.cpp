@@ -1,4 +1,4 @@
-// Sweep guards: the fingerprint of resolved inputs, checksummed checkpoint records, one writer
+// Sweep guards: the fingerprint of resolved inputs, checksummed store records, one writer
 // per directory and whole output sets, run limits, refused flags, report targets, the report's
 // reading of sweep.csv by column name and its limits sentence.
 #include <gtest/gtest.h>
@@ -100,7 +100,8 @@ TEST(SweepFingerprint, CoversVehicleScenarioAxesThresholdAndNotFlags) {
   EXPECT_EQ(nlohmann::json::parse(sweep_fingerprint_json(cfg))["scenario"]["duration_s"], 150.0);
 }
 
-// Finding: a hand-edited checkpoint line was accepted as a finished run.
+// Finding: a hand-edited checkpoint line was accepted as a finished run. The store's records
+// carry the same checksum: a record edited with sqlite3 is dropped and its row recomputed.
 TEST(SweepCheckpoint, EditedRecordIsDroppedAndRecomputed) {
   const SweepConfig cfg = small_config();
   const std::string ref = fresh_dir("ck-ref"), d = fresh_dir("ck-edit");
@@ -108,13 +109,15 @@ TEST(SweepCheckpoint, EditedRecordIsDroppedAndRecomputed) {
   SweepRunOptions o = quiet(d, 1);
   o.max_points = 5;
   run_sweep(cfg, o);
-  // Change the first record's RMS_e_L-like numbers without breaking the JSON.
-  const std::string ck = d + "/checkpoint.jsonl";
-  std::string text = slurp(ck);
-  const std::size_t at = text.find("\"indices\":[") + 11;
-  text.insert(at, "12345.5");
-  text.erase(at + 7, text.find(',', at + 7) - (at + 7));
-  write_text(ck, text);
+  // Change the first record's first index without breaking the JSON.
+  exec_sql(store_path(d),
+           "UPDATE runs SET record = replace(record, '\"indices\":[', '\"indices\":[12345.5,') "
+           "WHERE point = (SELECT min(point) FROM runs)");
+  exec_sql(store_path(d),
+           "UPDATE runs SET record = replace(record, '12345.5,' || "
+           "substr(record, instr(record, '12345.5,') + 8, "
+           "instr(substr(record, instr(record, '12345.5,') + 8), ',')), '12345.5,') "
+           "WHERE point = (SELECT min(point) FROM runs)");
   std::vector<std::string> notices;
   o.max_points = -1;
   o.notice = [&](const std::string& s) { notices.push_back(s); };
@@ -123,8 +126,20 @@ TEST(SweepCheckpoint, EditedRecordIsDroppedAndRecomputed) {
   EXPECT_EQ(r.rows_dropped, 1u);
   EXPECT_EQ(r.rows_resumed, 4u);
   ASSERT_EQ(notices.size(), 1u);
-  EXPECT_NE(notices[0].find("dropped 1 checkpoint record"), std::string::npos) << notices[0];
+  EXPECT_NE(notices[0].find("dropped 1 record"), std::string::npos) << notices[0];
   EXPECT_EQ(slurp(d + "/sweep.csv"), slurp(ref + "/sweep.csv"));
+}
+
+// A directory holding the JSONL checkpoint of an earlier auvdx is not mixed into a store.
+TEST(SweepCheckpoint, DirectoryOfAnEarlierCheckpointIsRefused) {
+  const std::string d = fresh_dir("legacy");
+  fs::create_directories(d);
+  write_text(d + "/command.json", "{}\n");
+  write_text(d + "/checkpoint.jsonl", "");
+  const std::string msg = input_error([&] { run_sweep(small_config(), quiet(d, 1)); });
+  EXPECT_NE(msg.find("earlier auvdx"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("another --out DIR"), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(store_path(d)));
 }
 
 TEST(SweepCheckpoint, RecordRoundTripAndMalformedRecordsThrow) {
@@ -156,10 +171,10 @@ TEST(SweepOutputs, SecondWriterFailsNamingThePidAndOutputsAreOneSet) {
   const SweepConfig cfg = small_config();
   const std::string d = fresh_dir("lock");
   {
-    const OutputSet holder(d, "auvdx sweep", {"command.json", "checkpoint.jsonl"});
+    const OutputSet holder(d, "auvdx sweep", store_files());
     const std::string msg = input_error([&] { run_sweep(cfg, quiet(d, 1)); });
     EXPECT_NE(msg.find("pid " + std::to_string(::getpid())), std::string::npos) << msg;
-    EXPECT_FALSE(fs::exists(d + "/command.json"));
+    EXPECT_FALSE(fs::exists(store_path(d)));
   }
   ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete);
   std::vector<std::string> set = manifest_files(d);

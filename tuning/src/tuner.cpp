@@ -2,6 +2,7 @@
 #include "auvdx/tuning/tuner.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <nlopt.hpp>
 #include <random>
@@ -329,13 +330,16 @@ std::vector<StartRun> run_starts(const std::vector<RunSpec>& cases, const Search
                                  const std::vector<std::vector<double>>& x0) {
   const int starts = opt.starts;
   const bool parallel = opt.jobs != 1;
+  auto objective = [&](std::size_t k) {
+    const long share = opt.budget / starts + (static_cast<long>(k) < opt.budget % starts ? 1 : 0);
+    return std::make_shared<Objective>(cases, space, parallel, std::max<long>(share, 1),
+                                       opt.max_wall_s, opt);
+  };
   Study<StartRun> study;
   study.size = static_cast<std::size_t>(starts);
   study.evaluate = [&](std::size_t k) {
-    const long share = opt.budget / starts + (static_cast<long>(k) < opt.budget % starts ? 1 : 0);
     StartRun sr;
-    sr.obj = std::make_shared<Objective>(cases, space, parallel, std::max<long>(share, 1),
-                                         opt.max_wall_s, opt);
+    sr.obj = objective(k);
     Objective& obj = *sr.obj;
     const std::uint64_t seed = opt.seed * 1000003ULL + k;
     switch (method.kind) {
@@ -349,6 +353,42 @@ std::vector<StartRun> run_starts(const std::vector<RunSpec>& cases, const Search
       case Method::kHeuristic:
         sr.res = heuristic_search(obj, x0[k]);
         break;
+    }
+    return sr;
+  };
+  // A start moves between processes (MPI) as its result and its evaluation history, bit for
+  // bit; decoding replays the history into a fresh objective (same best point and counts).
+  // The start's index is not known to decode: the budget share only matters while searching.
+  study.encode = [](const StartRun& sr) {
+    using namespace engine_detail;
+    std::string b;
+    put_bytes(b, sr.res.termination);
+    put_u64(b, static_cast<std::uint64_t>(sr.res.jacobian_evaluations));
+    put_u64(b, std::bit_cast<std::uint64_t>(sr.res.ceres_start_cost));
+    put_u64(b, std::bit_cast<std::uint64_t>(sr.res.ceres_final_cost));
+    put_u64(b, sr.obj->history_cost.size());
+    for (std::size_t i = 0; i < sr.obj->history_cost.size(); ++i) {
+      put_u64(b, std::bit_cast<std::uint64_t>(sr.obj->history_cost[i]));
+      put_u64(b, sr.obj->history_params[i].size());
+      for (double x : sr.obj->history_params[i]) put_u64(b, std::bit_cast<std::uint64_t>(x));
+    }
+    return b;
+  };
+  study.decode = [&](const std::string& b) {
+    using namespace engine_detail;
+    std::size_t pos = 0;
+    StartRun sr;
+    sr.res.termination = get_bytes(b, pos);
+    sr.res.jacobian_evaluations = static_cast<long>(get_u64(b, pos));
+    sr.res.ceres_start_cost = std::bit_cast<double>(get_u64(b, pos));
+    sr.res.ceres_final_cost = std::bit_cast<double>(get_u64(b, pos));
+    sr.obj = objective(0);
+    const std::size_t n = get_u64(b, pos);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double c = std::bit_cast<double>(get_u64(b, pos));
+      std::vector<double> x(get_u64(b, pos));
+      for (double& v : x) v = std::bit_cast<double>(get_u64(b, pos));
+      sr.obj->record(x, c);
     }
     return sr;
   };

@@ -1,4 +1,4 @@
-// Checkpoint records (with checksums) and the fingerprint of the resolved inputs
+// A sweep row's record (with its checksum), as the store's `record` column holds it
 // (sweep/checkpoint.hpp).
 #include "auvdx/studies/sweep/checkpoint.hpp"
 
@@ -208,18 +208,6 @@ namespace sweep_detail {
 
 std::string safe_dump(const json& j, int indent) {
   return j.dump(indent, ' ', false, json::error_handler_t::replace);
-}
-
-CheckpointContents load_checkpoint(const std::string& path, std::size_t n_rows) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) return {};
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot be read");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  CheckpointContents c = parse_checkpoint(ss.str(), n_rows, Indices::names().size());
-  if (c.dropped > 0) write_file_atomic(path, c.valid_text);
-  return c;
 }
 
 }  // namespace sweep_detail

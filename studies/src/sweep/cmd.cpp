@@ -9,6 +9,7 @@
 #include "auvdx/core/loader.hpp"
 #include "auvdx/studies/commands.hpp"
 #include "auvdx/studies/output.hpp"
+#include "auvdx/studies/store.hpp"
 #include "auvdx/studies/sweep.hpp"
 
 namespace auvdx::studies {
@@ -24,6 +25,7 @@ struct SweepCmdOptions {
   long max_points = -1;
   long max_runs = static_cast<long>(kDefaultMaxRuns);
   bool no_limits = false;
+  std::string shard;
 };
 
 /// A closed-loop controller name (qv, cl); `flag` and `key` name the InputError.
@@ -116,23 +118,34 @@ SweepConfig make_config(const SweepCmdOptions& o) {
   return cfg;
 }
 
-int run_sweep_cmd(const SweepCmdOptions& o, const StopToken& stop) {
+int run_sweep_cmd(const SweepCmdOptions& o, const CliContext& ctx) {
   const SweepConfig cfg = make_config(o);
   SweepRunOptions ro;
+  ro.shard = parse_shard(o.shard);
+  ro.backend = ctx.backend;
   ro.out_dir = o.out;
   ro.jobs = o.jobs;
   ro.max_points = o.max_points;
   ro.max_runs = static_cast<std::size_t>(o.max_runs);
-  ro.stop = stop;
+  ro.stop = ctx.stop;
   ro.notice = [](const std::string& s) { std::cerr << s << "\n"; };
   const SweepOutcome r = run_sweep(cfg, ro);
   if (!r.complete) {
     std::cerr << "auvdx sweep: stopped "
               << (r.interrupted_by_signal ? "by a signal" : "after --max-points") << " with "
               << (r.rows_resumed + r.rows_computed) << " of " << r.rows_total
-              << " runs done (checkpointed in " << o.out
-              << "/checkpoint.jsonl); run the same command again to resume\n";
+              << " runs done (stored in " << store_path(o.out)
+              << "); run the same command again to resume\n";
     return 1;
+  }
+  if (r.sharded) {
+    EngineOutcome eo;
+    eo.total = r.rows_total;
+    eo.resumed = r.rows_resumed;
+    eo.computed = r.rows_computed;
+    eo.complete = r.complete;
+    std::cout << "sweep " << shard_notice(o.out, ro.shard, eo) << "\n";
+    return 0;
   }
   std::cout << "sweep: " << r.rows_total << " runs (" << r.rows_resumed << " resumed, "
             << r.rows_computed << " computed) in " << fmt_num(r.wall_s, 3) << " s\n";
@@ -152,11 +165,15 @@ std::string sweep_footer() {
       "get status 'infeasible'.\n"
       "Envelope: points with status ok and INDEX <= VALUE (--threshold); its boundary: the\n"
       "envelope points with a grid neighbour (one step along any axis) outside it.\n"
-      "Resumable: finished runs are appended to DIR/checkpoint.jsonl; after Ctrl-C (or a\n"
-      "kill) run the same command again. A sweep with other inputs (gains, vehicle,\n"
-      "scenario, axes, threshold, retune settings) on the same DIR is refused, naming what\n"
-      "differs; one process writes a DIR at a time. A grid above 1000000 runs needs\n"
-      "--max-runs.\n\n"
+      "Resumable: each finished run is committed into DIR/store.sqlite (SQLite, table runs:\n"
+      "point, grid_point, controller, each axis, status, every index; query it with sqlite3);\n"
+      "after Ctrl-C (or a kill) run the same command again. A sweep with other inputs (gains,\n"
+      "vehicle, scenario, axes, threshold, retune settings) on the same DIR is refused, naming\n"
+      "what differs; one process writes a DIR at a time. A grid above 1000000 runs needs\n"
+      "--max-runs.\n"
+      "Many machines: under mpirun every rank evaluates runs and rank 0 writes (same bytes for\n"
+      "any number of ranks); or --shard K/N per job (runs r with r mod N = K-1, no outputs)\n"
+      "and auvdx merge --out DIR SHARD_DIR... to write the outputs.\n\n"
       "--param names: x_g/z_g are --xg/--zg; scenario: W, disturbance_scale, initial_x_m,\n"
       "initial_y_m, initial_z_m, initial_theta_rad, initial_psi_rad (offsets added to the\n"
       "scenario's initial pose), duration_s; vehicle fields by key or section.key, e.g.\n"
@@ -167,7 +184,12 @@ std::string sweep_footer() {
       "      --gains qv=data/gains/eq27-qv-complex.yaml --gains cl=data/gains/eq28-cl.yaml \\\n"
       "      --out out/sweep-complex && auvdx report out/sweep-complex\n"
       "  auvdx sweep --scenario data/scenarios/qv-linear.yaml --xg 0.05 --zg 0:0.4:9 \\\n"
-      "      --param W=0:0.4:5 --threshold RMS_e_L=0.5 --out out/sweep-W";
+      "      --param W=0:0.4:5 --threshold RMS_e_L=0.5 --out out/sweep-W\n"
+      "  mpirun -np 4 auvdx sweep --scenario data/scenarios/qv-complex-1.yaml --no-limits \\\n"
+      "      --xg -0.3:0.3:41 --zg 0:0.4:41 --jobs 1 --out out/sweep-mpi\n"
+      "  for k in 1 2 3; do auvdx sweep --scenario data/scenarios/qv-linear.yaml \\\n"
+      "      --zg 0:0.4:9 --shard $k/3 --out out/shard-$k; done\n"
+      "  auvdx merge --out out/merged out/shard-1 out/shard-2 out/shard-3";
   if (retune_available()) {
     footer +=
         "\n  auvdx sweep --scenario data/scenarios/qv-linear.yaml --xg -0.2:0.2:5 --zg 0:0.3:4 \\\n"
@@ -214,8 +236,9 @@ void register_sweep(CLI::App& app, CliContext& ctx) {
                   "Largest grid (points x controllers) to accept (default 1000000)")
       ->check(CLI::Range(1L, 1000000000000L));
   if (retune_available()) add_retune_options(sub, *opt);
+  add_shard_option(sub, opt->shard);
   sub->add_option("--out", opt->out, "Output directory")->required();
-  sub->callback([opt, &ctx] { ctx.exit_code = run_sweep_cmd(*opt, ctx.stop); });
+  sub->callback([opt, &ctx] { ctx.exit_code = run_sweep_cmd(*opt, ctx); });
 }
 
 }  // namespace auvdx::studies

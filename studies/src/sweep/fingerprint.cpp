@@ -1,5 +1,5 @@
-// The fingerprint of a sweep's resolved inputs (DIR/command.json) and the message naming
-// what differs when a resume finds another sweep in DIR.
+// The fingerprint of a sweep's resolved inputs (kept in the metadata of DIR/store.sqlite;
+// the store names what differs when a resume finds another sweep in DIR).
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -105,20 +105,6 @@ json retune_json(const RetuneSettings& rs, const SweepInputs& in) {
   return j;
 }
 
-json read_fingerprint(const std::string& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) > (64u << 20))
-    throw InputError(path, "", "is not a sweep fingerprint; use another --out DIR");
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  try {
-    return json::parse(ss.str());
-  } catch (const json::exception&) {
-    throw InputError(path, "", "is not a sweep fingerprint; use another --out DIR");
-  }
-}
-
 }  // namespace
 
 namespace sweep_detail {
@@ -142,23 +128,6 @@ json fingerprint(const SweepConfig& cfg, const SweepInputs& in) {
   j["threshold"] = {{"index", cfg.threshold.index}, {"value", cfg.threshold.value}};
   j["retune"] = cfg.retune ? retune_json(*cfg.retune, in) : json(nullptr);
   return j;
-}
-
-void check_or_write_fingerprint(const std::string& dir, const json& fp) {
-  const std::string cmd_path = dir + "/command.json", ck_path = dir + "/checkpoint.jsonl";
-  std::error_code ec;
-  if (fs::exists(cmd_path, ec)) {
-    // Compare as written (names with invalid UTF-8 are stored replaced).
-    const json now = json::parse(safe_dump(fp));
-    const json old = read_fingerprint(cmd_path);
-    if (old == now) return;
-    throw InputError(
-        dir, "command.json",
-        "this directory holds a different sweep; differs in: " + describe_difference(old, now) +
-            ". Use another --out DIR, or delete DIR to start over");
-  }
-  fs::remove(ck_path, ec);
-  write_file_atomic(cmd_path, safe_dump(fp, 2) + "\n");
 }
 
 }  // namespace sweep_detail

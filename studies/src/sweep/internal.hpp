@@ -20,13 +20,6 @@ std::vector<Envelope> sweep_envelopes(const SweepConfig& cfg, const std::vector<
 /// The fingerprint of the resolved inputs (sweep/checkpoint.hpp).
 nlohmann::json fingerprint(const SweepConfig& cfg, const SweepInputs& in);
 
-/// Refuses DIR when its command.json is another sweep's; writes command.json (and clears a
-/// stale checkpoint) when there is none.
-void check_or_write_fingerprint(const std::string& dir, const nlohmann::json& fp);
-
-/// Reads DIR/checkpoint.jsonl (if any) and rewrites it with the valid records only.
-CheckpointContents load_checkpoint(const std::string& path, std::size_t n_rows);
-
 /// summary.json of complete results.
 nlohmann::json sweep_summary(const SweepConfig& cfg, const SweepInputs& in,
                              const std::vector<RowResult>& rows, const std::vector<Envelope>& env);

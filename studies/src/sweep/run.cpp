@@ -1,14 +1,15 @@
-// run_sweep: a sweep as one study on the engine — lock DIR, check the fingerprint, resume
-// from the checkpoint, evaluate the missing rows, and commit the outputs as one set.
+// run_sweep: a sweep as one stored study on the engine — lock DIR, resume from (and commit
+// into) DIR/store.sqlite, evaluate the missing rows, and commit the outputs as one set.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
+#include <filesystem>
 #include <optional>
 
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/metrics.hpp"
 #include "auvdx/studies/progress.hpp"
+#include "auvdx/studies/store.hpp"
 #include "internal.hpp"
 
 namespace auvdx::studies {
@@ -16,6 +17,7 @@ namespace auvdx::studies {
 namespace {
 
 using namespace sweep_detail;
+namespace fs = std::filesystem;
 
 /// Refuses a config that cannot run before anything is written.
 void check_config(const SweepConfig& cfg, const SweepRunOptions& opt) {
@@ -37,44 +39,71 @@ void check_config(const SweepConfig& cfg, const SweepRunOptions& opt) {
   }
 }
 
-/// The study's rows that a checkpoint already holds, by row.
-std::vector<std::optional<RowResult>> resume(const std::string& ck_path, std::size_t nrows,
-                                             const SweepRunOptions& opt, SweepOutcome& out) {
-  CheckpointContents ck = load_checkpoint(ck_path, nrows);
-  std::vector<std::optional<RowResult>> stored(nrows);
-  for (CheckpointRecord& r : ck.records) stored[r.row] = std::move(r.result);
-  out.rows_resumed = ck.records.size();
-  out.rows_dropped = ck.dropped;
-  if (ck.dropped > 0 && opt.notice) {
-    opt.notice("sweep: dropped " + std::to_string(ck.dropped) + " checkpoint record" +
-               (ck.dropped == 1 ? "" : "s") + " of " + ck_path +
-               " (torn, corrupted or edited); their runs are computed again");
-  }
-  return stored;
+/// A DIR written by an earlier auvdx (JSONL checkpoint) is not resumed into a store.
+void refuse_legacy_checkpoint(const std::string& dir) {
+  std::error_code ec;
+  if (fs::exists(dir + "/command.json", ec) && !fs::exists(store_path(dir), ec))
+    throw InputError(dir, "command.json",
+                     "holds the checkpoint of an earlier auvdx (command.json, checkpoint.jsonl); "
+                     "this version keeps runs in store.sqlite; allowed: another --out DIR, or "
+                     "delete DIR to start over");
 }
 
-/// Evaluates the rows not in `stored`, appending each to the checkpoint as it finishes.
-void evaluate_missing(const SweepConfig& cfg, const SweepInputs& in, const SweepRunOptions& opt,
-                      const std::string& ck_path, std::vector<std::optional<RowResult>>& stored,
-                      SweepOutcome& out) {
-  const std::size_t nrows = stored.size(), pending = nrows - out.rows_resumed;
-  if (pending == 0) return;
-  std::ofstream ck(ck_path, std::ios::binary | std::ios::app);
-  if (!ck) throw InputError(ck_path, "", "cannot be opened for appending");
-  std::optional<Progress> progress;  // stderr, with the time left (on a terminal)
-  if (opt.show_progress) {
-    progress.emplace("sweep", static_cast<long>(pending));
-    std::fprintf(
-        stderr, "sweep: %zu points x %zu controllers = %zu runs; %zu resumed, %zu to run\n",
-        nrows / cfg.controllers.size(), cfg.controllers.size(), nrows, out.rows_resumed, pending);
+/// The query columns of the runs table: the row's grid point, controller and axis values,
+/// status, divergence, every index and, with --retune, the tuner's summary and gains.
+std::vector<Column> sweep_columns(const SweepConfig& cfg) {
+  std::vector<Column> cols{{"grid_point", ColumnType::kInteger}, {"controller", ColumnType::kText}};
+  for (const Axis& a : cfg.axes) cols.push_back({a.param.name, ColumnType::kReal});
+  cols.push_back({"status", ColumnType::kText});
+  cols.push_back({"diverged_at_s", ColumnType::kReal});
+  cols.push_back({"reason", ColumnType::kText});
+  for (const std::string& n : Indices::names()) cols.push_back({n, ColumnType::kReal});
+  if (cfg.retune) {
+    cols.push_back({"tune_start_cost", ColumnType::kReal});
+    cols.push_back({"tune_final_cost", ColumnType::kReal});
+    cols.push_back({"tune_evaluations", ColumnType::kInteger});
+    cols.push_back({"tune_termination", ColumnType::kText});
+    for (const auto& g : kGainInfo)
+      cols.push_back({std::string("tuned_").append(g.name), ColumnType::kReal});
   }
+  return cols;
+}
+
+std::vector<Value> sweep_values(const SweepConfig& cfg, const std::vector<std::size_t>& dims,
+                                std::size_t row, const RowResult& r) {
+  const std::size_t nc = cfg.controllers.size(), point = row / nc;
+  std::vector<Value> v{static_cast<long long>(point),
+                       std::string(to_string(cfg.controllers[row % nc]))};
+  const std::vector<std::size_t> c = point_coords(dims, point);
+  for (std::size_t k = 0; k < cfg.axes.size(); ++k) v.emplace_back(cfg.axes[k].values[c[k]]);
+  v.emplace_back(std::string(to_string(r.status)));
+  v.emplace_back(r.status == RowStatus::kDiverged ? Value(r.diverged_at_s) : Value());
+  v.emplace_back(r.reason);
+  for (std::size_t i = 0; i < Indices::names().size(); ++i)
+    v.emplace_back(i < r.indices.size() ? Value(r.indices[i]) : Value());
+  if (cfg.retune) {
+    v.emplace_back(r.tuned ? Value(r.tune_start_cost) : Value());
+    v.emplace_back(r.tuned ? Value(r.tune_final_cost) : Value());
+    v.emplace_back(r.tuned ? Value(static_cast<long long>(r.tune_evaluations)) : Value());
+    v.emplace_back(r.tuned ? Value(r.tune_termination) : Value());
+    for (std::size_t g = 0; g < kGainInfo.size(); ++g)
+      v.emplace_back(r.tuned && g < r.tuned_gains.size() ? Value(r.tuned_gains[g]) : Value());
+  }
+  return v;
+}
+
+/// Evaluates the rows the store does not hold, committing each into DIR/store.sqlite as it
+/// finishes; `stored` ends with every stored row.
+void evaluate_missing(const SweepConfig& cfg, const SweepInputs& in, const SweepRunOptions& opt,
+                      std::vector<std::optional<RowResult>>& stored, SweepOutcome& out) {
+  const std::size_t nrows = grid_size(grid_dims(cfg.axes)) * cfg.controllers.size();
+  const std::vector<std::size_t> dims = grid_dims(cfg.axes);
+  std::optional<Progress> progress;  // stderr, with the time left (on a terminal)
   const std::size_t n_indices = Indices::names().size();
   Study<RowResult> study;
   study.size = nrows;
   study.evaluate = [&](std::size_t row) { return run_row(cfg, in, row); };
-  study.on_result = [&](std::size_t row, const RowResult& r) {
-    ck << format_checkpoint_record(row, r) << "\n";
-    ck.flush();
+  study.on_result = [&](std::size_t row, const RowResult&) {
     if (progress) progress->advance();
     if (opt.on_row_done) opt.on_row_done(row);
   };
@@ -82,14 +111,38 @@ void evaluate_missing(const SweepConfig& cfg, const SweepInputs& in, const Sweep
   study.decode = [n_indices](const std::string& t) {
     return parse_checkpoint_record(t, n_indices).result;
   };
+  StoreSpec<RowResult> spec;
+  spec.dir = opt.out_dir;
+  spec.study = "sweep";
+  spec.command = opt.command;
+  spec.fingerprint = fingerprint(cfg, in);
+  spec.shard = opt.shard;
+  spec.columns = sweep_columns(cfg);
+  spec.values = [&](std::size_t row, const RowResult& r) {
+    return sweep_values(cfg, dims, row, r);
+  };
+  spec.notice = opt.notice;
+  spec.on_start = [&](std::size_t resumed, std::size_t pending) {
+    if (!opt.show_progress || pending == 0) return;
+    progress.emplace("sweep", static_cast<long>(pending));
+    std::fprintf(
+        stderr, "sweep: %zu points x %zu controllers = %zu runs%s; %zu resumed, %zu to run\n",
+        nrows / cfg.controllers.size(), cfg.controllers.size(), nrows,
+        opt.shard.active() ? (", shard " + opt.shard.text()).c_str() : "", resumed, pending);
+  };
   EngineOptions eo;
   eo.jobs = opt.jobs;
   eo.stop = opt.stop;
   eo.max_points = opt.max_points;
-  const EngineOutcome eout = run_study(study, stored, eo);
+  eo.backend = opt.backend;
+  const StoredOutcome so = run_stored_study(study, spec, stored, eo);
   if (progress) progress->finish();
-  out.rows_computed = eout.computed;
-  out.interrupted_by_signal = eout.stopped;
+  out.rows_total = so.total;
+  out.rows_resumed = so.resumed;
+  out.rows_computed = so.computed;
+  out.rows_dropped = so.dropped;
+  out.interrupted_by_signal = so.stopped;
+  out.complete = so.complete;
 }
 
 }  // namespace
@@ -98,23 +151,24 @@ SweepOutcome run_sweep(const SweepConfig& cfg, const SweepRunOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   check_config(cfg, opt);
   const SweepInputs inputs = load_inputs(cfg);
-  const std::size_t nrows = grid_size(grid_dims(cfg.axes)) * cfg.controllers.size();
   SweepOutcome out;
-  out.rows_total = nrows;
+  out.sharded = opt.shard.active();
 
-  // One writer per DIR for the whole sweep; the final files are one set (kept: the
-  // fingerprint and the checkpoint, which live beside it).
-  OutputSet set(opt.out_dir, "auvdx sweep", {"command.json", "checkpoint.jsonl"});
-  check_or_write_fingerprint(opt.out_dir, fingerprint(cfg, inputs));
-  const std::string ck_path = opt.out_dir + "/checkpoint.jsonl";
-  std::vector<std::optional<RowResult>> stored = resume(ck_path, nrows, opt, out);
-  evaluate_missing(cfg, inputs, opt, ck_path, stored, out);
-
-  out.complete = std::all_of(stored.begin(), stored.end(),
-                             [](const std::optional<RowResult>& r) { return r.has_value(); });
-  if (out.complete) {
-    stage_sweep_outputs(set, cfg, inputs, take_results(std::move(stored)));
-    set.commit();
+  // One writer per DIR for the whole sweep (MPI ranks other than 0 open nothing); the final
+  // files are one set, the store lives beside it.
+  const bool writer = opt.backend == nullptr || opt.backend->writer();
+  std::optional<OutputSet> set;
+  if (writer) {
+    std::vector<std::string> kept = store_files();
+    kept.insert(kept.end(), {"command.json", "checkpoint.jsonl"});
+    set.emplace(opt.out_dir, "auvdx sweep", kept);
+    refuse_legacy_checkpoint(opt.out_dir);
+  }
+  std::vector<std::optional<RowResult>> stored;
+  evaluate_missing(cfg, inputs, opt, stored, out);
+  if (out.complete && !out.sharded && writer) {
+    stage_sweep_outputs(*set, cfg, inputs, take_results(std::move(stored)));
+    set->commit();
   }
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

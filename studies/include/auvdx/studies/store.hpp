@@ -155,6 +155,9 @@ struct StoreSpec {
   std::function<std::vector<Value>(std::size_t point, const R& result)> values;
   /// One-line notices for the user (records dropped because they did not decode).
   std::function<void(const std::string&)> notice;
+  /// Called on the writer after the store is read, before any evaluation, with the number of
+  /// points of the shard already stored and still to compute (e.g. to start a Progress).
+  std::function<void(std::size_t resumed, std::size_t to_run)> on_start;
 };
 
 struct StoredOutcome : EngineOutcome {
@@ -204,6 +207,15 @@ StoredOutcome run_stored_study(const Study<R>& study, const StoreSpec<R>& spec,
       spec.notice(spec.study + ": dropped " + std::to_string(out.dropped) + " record" +
                   (out.dropped == 1 ? "" : "s") + " of " + store->path() +
                   " that did not decode (edited?); their points are computed again");
+  }
+  if (writer && spec.on_start) {
+    std::size_t selected = 0, have = 0;
+    for (std::size_t p = 0; p < study.size; ++p) {
+      if (!spec.shard.owns(p) || (eo.select && !eo.select(p))) continue;
+      ++selected;
+      have += stored[p] ? 1 : 0;
+    }
+    spec.on_start(have, selected - have);
   }
   Study<R> s = study;
   s.on_result = [&](std::size_t p, const R& r) {

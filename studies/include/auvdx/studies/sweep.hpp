@@ -29,6 +29,7 @@
 #include "auvdx/core/gains.hpp"
 #include "auvdx/core/loader.hpp"
 #include "auvdx/core/text.hpp"
+#include "auvdx/studies/store.hpp"
 
 namespace auvdx::tuning {
 struct SearchSpace;
@@ -153,17 +154,24 @@ struct SweepRunOptions {
   StopToken stop;             ///< a requested stop ends scheduling; finished rows are kept
   /// Called after each newly finished row (from a worker thread), e.g. by tests.
   std::function<void(std::size_t row)> on_row_done;
-  /// Receives one-line notices for the user (e.g. checkpoint records dropped); the CLI
+  /// Receives one-line notices for the user (e.g. store records dropped); the CLI
   /// prints them on stderr. Not set: no notice.
   std::function<void(const std::string&)> notice;
+  /// Where the rows are evaluated (null: threads of this process); see engine.hpp.
+  Backend* backend = nullptr;
+  /// --shard K/N: only the rows r with r mod N = K − 1; no outputs are written.
+  ShardSpec shard;
+  /// The command line recorded in the store (empty: this process's arguments).
+  std::vector<std::string> command;
 };
 
 struct SweepOutcome {
-  bool complete = false;
+  bool complete = false;               ///< every row (of the shard) is stored
+  bool sharded = false;                ///< a --shard run: complete or not, no outputs written
   bool interrupted_by_signal = false;  ///< ended by the stop token
-  std::size_t rows_total = 0, rows_resumed = 0, rows_computed = 0;
-  /// Checkpoint records dropped on resume (torn, malformed, failed checksum, duplicate); their
-  /// rows are computed again.
+  std::size_t rows_total = 0, rows_resumed = 0, rows_computed = 0;  ///< of the shard
+  /// Store records dropped on resume (edited: malformed or failed checksum); their rows are
+  /// computed again.
   std::size_t rows_dropped = 0;
   double wall_s = 0;
 };
@@ -185,11 +193,14 @@ SweepInputs load_inputs(const SweepConfig& cfg);
 RowResult run_row(const SweepConfig& cfg, const SweepInputs& in, std::size_t row);
 
 /// Runs (or resumes) a sweep into `opt.out_dir`: locks DIR (a second process on it fails at
-/// once, naming the holder's pid), writes DIR/command.json (fingerprint of the resolved
-/// inputs), appends DIR/checkpoint.jsonl, and when every row is done writes DIR/sweep.csv,
-/// DIR/summary.json and DIR/envelope-<controller>.csv as one output set (output_set.hpp).
-/// Throws InputError when DIR holds a different sweep (naming what differs) or the grid has
-/// more than opt.max_runs runs.
+/// once, naming the holder's pid), commits every finished row into DIR/store.sqlite (its
+/// metadata hold the fingerprint of the resolved inputs; the runs table has the columns
+/// grid_point, controller, each axis, status, diverged_at_s, reason, every index and with
+/// --retune tune_start_cost, tune_final_cost, tune_evaluations, tune_termination, tuned_<gain>),
+/// and when every row is done writes DIR/sweep.csv, DIR/summary.json and
+/// DIR/envelope-<controller>.csv, exported from the store, as one output set (output_set.hpp).
+/// Collective under MPI (opt.backend): only the writer opens DIR. Throws InputError when DIR
+/// holds a different sweep (naming what differs) or the grid has more than opt.max_runs runs.
 SweepOutcome run_sweep(const SweepConfig& cfg, const SweepRunOptions& opt);
 
 /// sweep.csv text for complete results (rows in grid order, numbers as %.17g).

@@ -1,19 +1,25 @@
 #pragma once
 /// \file sweep/checkpoint.hpp
-/// What makes a sweep resumable and safe to resume.
+/// What makes a sweep resumable and safe to resume (the store itself: store.hpp).
 ///
-/// Fingerprint (DIR/command.json). The RESOLVED inputs of the sweep, not the flags that
-/// named them: per controller its kind, the value of every gain, the nominal-model settings
-/// and anti-windup; the vehicle (every parameter, CG, actuator limits and whether they are
-/// enforced); the scenario (trajectory, disturbance, initial state, duration, step,
-/// divergence bounds, open-loop table); every axis with its values; the threshold; the retune
-/// settings and the resolved search space. A resume whose fingerprint differs is refused,
-/// naming each differing entry (e.g. "controllers.cl.gains.k_x (was 0.2, now 0.3)").
+/// Fingerprint (the `fingerprint` entry of DIR/store.sqlite's metadata). The RESOLVED inputs
+/// of the sweep, not the flags that named them: per controller its kind, the value of every
+/// gain, the nominal-model settings and anti-windup; the vehicle (every parameter, CG,
+/// actuator limits and whether they are enforced); the scenario (trajectory, disturbance,
+/// initial state, duration, step, divergence bounds, open-loop table); every axis with its
+/// values; the threshold; the retune settings and the resolved search space. A resume whose
+/// fingerprint differs is refused, naming each differing entry (e.g.
+/// "fingerprint.controllers.cl.gains.k_x (was 0.2, now 0.3)").
 ///
-/// Checkpoint record (one line of DIR/checkpoint.jsonl). A JSON object with the row, its
-/// result and "checksum": the FNV-1a 64-bit hash (16 hex digits) of the canonical JSON of
-/// the record without the checksum (nlohmann::json::dump(), keys sorted, no spaces). A
-/// record that is torn, malformed or fails its checksum is dropped and its row recomputed.
+/// Row record (the `record` column of the store's runs table, and the bytes an MPI worker
+/// sends for a row). A JSON object with the row, its result and "checksum": the FNV-1a
+/// 64-bit hash (16 hex digits) of the canonical JSON of the record without the checksum
+/// (nlohmann::json::dump(), keys sorted, no spaces). SQLite keeps committed transactions
+/// whole, so torn writes cannot happen; the checksum catches a record edited by hand (sqlite3
+/// UPDATE): such a record is dropped and its row computed again.
+///
+/// parse_checkpoint reads records one per line (the JSONL layout of the checkpoint of earlier
+/// versions; auvdx no longer writes it).
 #include <cstdint>
 #include <string>
 
