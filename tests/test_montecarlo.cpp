@@ -144,7 +144,7 @@ TEST(MonteCarlo, EveryControllerSeesTheSameDraws) {
   }
 }
 
-TEST(MonteCarlo, SameBytesForOneAndTwoThreads) {
+TEST(MonteCarlo, SameBytesForOneAndTwoThreadsAndWithoutBatches) {
   const MonteCarloInputs in = make_montecarlo_inputs(
       qv_cl(15), tuning::load_uncertainty(data("uncertainty/coefficients-20pct.yaml")));
   MonteCarloSettings s;
@@ -153,7 +153,11 @@ TEST(MonteCarlo, SameBytesForOneAndTwoThreads) {
   s.resamples = 200;
   const MonteCarloResult r1 = run_montecarlo(in, s, quiet(1));
   const MonteCarloResult r2 = run_montecarlo(in, s, quiet(2));
+  MonteCarloRunOptions single = quiet(2);
+  single.batch = 1;  // one run per call instead of lane batches: the same numbers
+  const MonteCarloResult r3 = run_montecarlo(in, s, single);
   EXPECT_EQ(montecarlo_samples_csv(in, s, r1), montecarlo_samples_csv(in, s, r2));
+  EXPECT_EQ(montecarlo_samples_csv(in, s, r1), montecarlo_samples_csv(in, s, r3));
   EXPECT_EQ(montecarlo_summary_json(in, s, summarize_montecarlo(in, s, r1)).dump(),
             montecarlo_summary_json(in, s, summarize_montecarlo(in, s, r2)).dump());
 }
@@ -361,26 +365,38 @@ TEST(MonteCarloCli, BadInputExitsWith2NamingTheFlagAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-TEST(MonteCarloCli, InterruptedRunWritesNothingAndCompleteRunWritesTheSet) {
+TEST(MonteCarloCli, InterruptedRunResumesToTheBytesOfAnUninterruptedOne) {
   const std::string unc =
       write_temp("short.yaml",
                  "parameters:\n"
                  "  - {name: duration_s, fixed: 5}\n"
                  "  - {name: z_g, relative: true, uniform: {lo: 0.8, hi: 1.2}}\n");
-  const fs::path out = temp_root() / "cli";
-  const std::string args = "--scenario " + data("scenarios/qv-linear.yaml") + " --uncertainty " +
-                           unc + " --samples 8 --gains qv=" + data("gains/eq26-qv-linear.yaml") +
-                           " --gains cl=" + data("gains/eq28-cl.yaml") + " --out " + out.string();
-  const Outcome stopped = auvdx_cmd(args + " --max-points 3 --jobs 1");
+  const auto args = [&](const fs::path& out) {
+    return "--scenario " + data("scenarios/qv-linear.yaml") + " --uncertainty " + unc +
+           " --samples 8 --gains qv=" + data("gains/eq26-qv-linear.yaml") +
+           " --gains cl=" + data("gains/eq28-cl.yaml") + " --threshold 'RMS_e_L<=100' --out " +
+           out.string();
+  };
+  const fs::path out = temp_root() / "cli", whole = temp_root() / "cli-whole";
+  const Outcome stopped = auvdx_cmd(args(out) + " --max-points 3 --jobs 1");
   EXPECT_EQ(stopped.code, 1) << stopped.err;
+  EXPECT_NE(stopped.err.find("resume"), std::string::npos) << stopped.err;
   EXPECT_FALSE(fs::exists(out / "samples.csv"));
-  const Outcome done = auvdx_cmd(args + " --threshold 'RMS_e_L<=100'");
-  ASSERT_EQ(done.code, 0) << done.err;
-  const auto files = files_of(out);
-  EXPECT_TRUE(files.count("samples.csv") && files.count("summary.json") &&
-              files.count("report.html"));
+  EXPECT_TRUE(fs::exists(out / "store.sqlite"));
+  const Outcome resumed = auvdx_cmd(args(out) + " --jobs 2");
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  ASSERT_EQ(auvdx_cmd(args(whole)).code, 0);
+  const auto a = files_of(out), b = files_of(whole);
+  for (const char* f : {"samples.csv", "summary.json", "report.html"}) {
+    ASSERT_TRUE(a.count(f) && b.count(f)) << f;
+    EXPECT_EQ(a.at(f), b.at(f)) << f;
+  }
   // 8 draws × 2 controllers + the header.
-  EXPECT_EQ(std::count(files.at("samples.csv").begin(), files.at("samples.csv").end(), '\n'), 17);
+  EXPECT_EQ(std::count(a.at("samples.csv").begin(), a.at("samples.csv").end(), '\n'), 17);
+  // Other inputs on the same DIR are refused, naming what differs.
+  const Outcome other = auvdx_cmd(args(out) + " --seed 2");
+  EXPECT_EQ(other.code, 2) << other.err;
+  EXPECT_NE(other.err.find("seed"), std::string::npos) << other.err;
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "auvdx/studies/common/checks.hpp"
 #include "auvdx/studies/montecarlo.hpp"
 #include "auvdx/studies/output.hpp"
+#include "auvdx/studies/store.hpp"
 
 namespace auvdx::studies {
 
@@ -17,7 +18,7 @@ namespace {
 
 struct MonteCarloCmdOptions {
   std::string scenario, vehicle, uncertainty, controllers = "qv,cl", sampling = "random";
-  std::string seed = "1", out;
+  std::string seed = "1", out, shard;
   std::vector<std::string> gains, thresholds;
   long samples = 1000;
   int jobs = 0;
@@ -91,22 +92,31 @@ MonteCarloConfig make_config(const MonteCarloCmdOptions& o) {
 
 int run_montecarlo_cmd(const MonteCarloCmdOptions& o, CliContext& ctx) {
   const MonteCarloConfig cfg = make_config(o);
+  const ShardSpec shard = parse_shard(o.shard);
   const MonteCarloInputs in = load_montecarlo_inputs(cfg);
   std::optional<OutputSet> set;  // the lock first: a second writer fails before any run
-  if (ctx.writer()) set.emplace(o.out, "auvdx montecarlo");
+  if (ctx.writer()) set.emplace(o.out, "auvdx montecarlo", store_files());
   MonteCarloRunOptions ro;
   ro.jobs = o.jobs;
   ro.stop = ctx.stop;
   ro.backend = ctx.backend;
   ro.max_points = o.max_points;
   ro.show_progress = ctx.writer();
+  ro.store_dir = o.out;
+  ro.shard = shard;
+  ro.notice = [](const std::string& n) { std::cerr << n << "\n"; };
   const MonteCarloResult r = run_montecarlo(in, cfg.settings, ro);
+  if (shard.active()) {
+    if (ctx.writer()) std::cerr << shard_notice(o.out, shard, r.outcome) << "\n";
+    return r.outcome.complete || !r.outcome.stopped ? 0 : 1;
+  }
   if (!r.outcome.complete) {
     if (ctx.writer())
       std::cerr << "auvdx montecarlo: stopped "
                 << (r.outcome.stopped ? "by a signal" : "after --max-points") << " with "
-                << r.outcome.computed << " of " << r.outcome.total
-                << " runs done; nothing written (run the command again)\n";
+                << (r.outcome.resumed + r.outcome.computed) << " of " << r.outcome.total
+                << " runs stored in " << store_path(o.out)
+                << "; run the same command again to resume\n";
     return 1;
   }
   if (!ctx.writer()) return 0;
@@ -114,9 +124,9 @@ int run_montecarlo_cmd(const MonteCarloCmdOptions& o, CliContext& ctx) {
   set->commit();
   const MonteCarloSummary sum = summarize_montecarlo(in, cfg.settings, r);
   std::cout << montecarlo_verdict(in, cfg.settings, sum) << "\n";
-  std::cout << "montecarlo: " << r.outcome.total << " runs in " << fmt_num(r.wall_s, 3)
-            << " s; wrote " << o.out << "/samples.csv, " << o.out << "/summary.json, " << o.out
-            << "/report.html\n";
+  std::cout << "montecarlo: " << r.outcome.total << " runs (" << r.outcome.resumed << " resumed, "
+            << r.outcome.computed << " computed) in " << fmt_num(r.wall_s, 3) << " s; wrote "
+            << o.out << "/samples.csv, " << o.out << "/summary.json, " << o.out << "/report.html\n";
   return 0;
 }
 
@@ -135,7 +145,12 @@ const char* kFooter =
     "rank correlation with each parameter; paired differences of the first controller minus\n"
     "the second; the estimates at N = 2, 4, 8, ...), DIR/report.html with a verdict, how the\n"
     "estimates settle as N grows, ECDFs, histograms and the indices against their most\n"
-    "influential parameters (DIR/figures/).\n\n"
+    "influential parameters (DIR/figures/).\n"
+    "Resumable: every finished run is committed to DIR/store.sqlite; after Ctrl-C (or a kill)\n"
+    "run the same command again. Other inputs on the same DIR are refused, naming what\n"
+    "differs (--threshold may change: it changes the outputs, not the runs). --shard K/N runs\n"
+    "every N-th point into its own DIR; `auvdx merge --out DIR SHARD_DIR...` joins them and\n"
+    "writes the outputs, byte for byte those of one run.\n\n"
     "Examples:\n"
     "  auvdx montecarlo --scenario data/scenarios/qv-complex-1.yaml \\\n"
     "      --uncertainty data/uncertainty/coefficients-20pct.yaml --samples 1000 \\\n"
@@ -174,6 +189,7 @@ void register_montecarlo(CLI::App& app, CliContext& ctx) {
   sub->add_option("--max-points", opt->max_points,
                   "Stop after N newly computed runs (for testing interruption)")
       ->check(CLI::Range(0L, 1000000000L));
+  add_shard_option(sub, opt->shard);
   sub->add_option("--out", opt->out, "Output directory")->required();
   sub->callback([opt, &ctx] { ctx.exit_code = run_montecarlo_cmd(*opt, ctx); });
 }

@@ -371,8 +371,7 @@ std::string report_html(const ReportData& d, const std::vector<Figure>& figs,
                  ". Intervals: " + fmt_num(100 * d.s.level, 3) +
                  " % (P(failure): Wilson; mean: Student t; std and quantiles: percentile "
                  "bootstrap, " +
-                 std::to_string(d.s.resamples) + " resamples). Run time " + fmt_num(d.r.wall_s, 3) +
-                 " s.");
+                 std::to_string(d.s.resamples) + " resamples).");
   page.heading(2, "Probability of failure");
   page.table(failure_table(d));
   page.heading(2, "How the estimates settle as N grows");

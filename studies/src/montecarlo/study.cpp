@@ -5,12 +5,14 @@
 #include <chrono>
 #include <cstdio>
 
+#include "auvdx/core/batch.hpp"
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/loader.hpp"
 #include "auvdx/core/metrics.hpp"
 #include "auvdx/studies/common/checks.hpp"
 #include "auvdx/studies/montecarlo.hpp"
 #include "auvdx/studies/progress.hpp"
+#include "auvdx/studies/store.hpp"
 #include "auvdx/studies/sweep/checkpoint.hpp"
 
 namespace auvdx::studies {
@@ -82,39 +84,167 @@ tuning::PointSet montecarlo_unit_points(const MonteCarloSettings& s,
 
 namespace {
 
-RowResult run_point(const MonteCarloInputs& in, const tuning::PointSet& unit, std::size_t point) {
+using nlohmann::json;
+
+/// The draw of a point, or the reason its vehicle cannot exist.
+std::optional<RunSpec> draw_point(const MonteCarloInputs& in, const tuning::PointSet& unit,
+                                  std::size_t point, RowResult& r) {
   const std::size_t nc = in.cases.size();
-  const std::size_t sample = point / nc, c = point % nc;
-  RowResult r;
-  std::optional<RunSpec> s;
   try {
-    s = in.uncertainty.draw(in.cases[c].nominal, unit.row(sample));
+    return in.uncertainty.draw(in.cases[point % nc].nominal, unit.row(point / nc));
   } catch (const InputError& e) {
     r.status = RowStatus::kInfeasible;
     r.reason = e.key() + ": " + e.problem();
-    return r;
+    return std::nullopt;
   }
-  const RunResult rr = run(*s, false);
+}
+
+void fill(RowResult& r, const RunResult& rr) {
   r.status = rr.status.diverged ? RowStatus::kDiverged : RowStatus::kOk;
   r.diverged_at_s = rr.status.diverged ? rr.status.diverged_at_s : 0.0;
   r.reason = rr.status.diverged ? rr.status.reason : "";
   for (const auto& kv : rr.indices.named()) r.indices.push_back(kv.second);
-  return r;
+}
+
+/// Several points at once: the feasible draws through run_batch (BatchMath::kExact: each
+/// result is bit for bit its run(), so batching changes no number).
+void run_points(const MonteCarloInputs& in, const tuning::PointSet& unit,
+                std::span<const std::size_t> points, std::span<RowResult> out) {
+  std::vector<RunSpec> specs;
+  std::vector<std::size_t> slot;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    out[k] = RowResult{};
+    if (std::optional<RunSpec> s = draw_point(in, unit, points[k], out[k])) {
+      specs.push_back(std::move(*s));
+      slot.push_back(k);
+    }
+  }
+  const std::vector<RunResult> rr = run_batch(specs, BatchMath::kExact);
+  for (std::size_t j = 0; j < slot.size(); ++j) fill(out[slot[j]], rr[j]);
+}
+
+json vec_numbers(std::span<const double> v) {
+  return json(std::vector<double>(v.begin(), v.end()));
+}
+
+/// What a case's runs depend on besides the bound parameters: the controller's settings and
+/// the scenario's structure (trajectory and disturbance signals as numbers per axis).
+json case_fingerprint(const MonteCarloCase& c) {
+  const RunSpec& r = c.nominal;
+  const Binding all(bindable_names(), "fingerprint");
+  const std::vector<double> bound = all.values(r);
+  json params = json::object();
+  for (std::size_t i = 0; i < all.size(); ++i) params[all[i].name] = bound[i];
+  const NominalSettings& n = r.controller().nominal;
+  const Scenario& sc = r.scenario();
+  json signals = json::array();
+  for (const Signal* sig :
+       {&sc.trajectory.axis[0], &sc.trajectory.axis[1], &sc.trajectory.axis[2],
+        &sc.disturbance.channel[0], &sc.disturbance.channel[1], &sc.disturbance.channel[2],
+        &sc.disturbance.channel[3], &sc.disturbance.channel[4]}) {
+    std::vector<double> v(sig->polynomial.begin(), sig->polynomial.end());
+    for (const Sinusoid& w : sig->sinusoids)
+      v.insert(v.end(), {w.amplitude, w.omega_rad_s, w.phase_rad});
+    signals.push_back(v);
+  }
+  json open_loop = json::array();
+  for (const OpenLoopInput::Row& row : sc.open_loop.table)
+    open_loop.push_back({row.t_s, row.tau_u_N, row.tau_q_N_m, row.tau_r_N_m});
+  const DivergenceBounds& d = sc.divergence;
+  return {{"label", c.label},
+          {"controller", to_string(r.controller().kind)},
+          {"parameters", params},
+          {"nominal_model",
+           {{"rule", kNominalRuleNames.name(n.rule)},
+            {"sign", n.sign},
+            {"seed", n.seed},
+            {"bound_W", n.bound_W ? json(*n.bound_W) : json(nullptr)},
+            {"cl_model", kClModelNames.name(n.cl_model)}}},
+          {"anti_windup", r.controller().anti_windup},
+          {"limits_enforced", r.vehicle().limits_enforced()},
+          {"time_step_s", sc.time_step_s},
+          {"initial_pose", vec_numbers({sc.initial_pose.data(), 5})},
+          {"initial_velocity", vec_numbers({sc.initial_velocity.data(), 5})},
+          {"trajectory_kind", sc.trajectory.kind},
+          {"disturbance_kind", sc.disturbance.kind},
+          {"signals", signals},
+          {"open_loop", open_loop},
+          {"divergence",
+           {d.max_position_error_m, d.max_speed_m_s, d.max_rate_rad_s, d.max_pitch_rad,
+            d.max_command_ratio}}};
+}
+
+/// The query columns of the store: those of samples.csv but `failed` (thresholds do not
+/// change stored results: a resume may ask for other ones).
+std::vector<Column> store_columns(const MonteCarloInputs& in) {
+  std::vector<Column> cols{{"sample", ColumnType::kInteger}, {"case", ColumnType::kText}};
+  for (const std::string& p : in.uncertainty.binding.names())
+    cols.push_back({p, ColumnType::kReal});
+  cols.push_back({"status", ColumnType::kText});
+  cols.push_back({"diverged_at_s", ColumnType::kReal});
+  for (const std::string& n : Indices::names()) cols.push_back({n, ColumnType::kReal});
+  cols.push_back({"reason", ColumnType::kText});
+  return cols;
+}
+
+std::vector<Value> store_values(const MonteCarloInputs& in, const tuning::PointSet& unit,
+                                std::size_t point, const RowResult& r) {
+  const std::size_t nc = in.cases.size();
+  std::vector<Value> v{static_cast<long long>(point / nc), in.cases[point % nc].label};
+  for (double x : in.uncertainty.values(in.cases[point % nc].nominal, unit.row(point / nc)))
+    v.emplace_back(x);
+  v.emplace_back(std::string(to_string(r.status)));
+  v.emplace_back(r.status == RowStatus::kDiverged ? Value(r.diverged_at_s) : Value());
+  for (std::size_t i = 0; i < Indices::names().size(); ++i)
+    v.emplace_back(i < r.indices.size() ? Value(r.indices[i]) : Value());
+  v.emplace_back(r.reason);
+  return v;
 }
 
 }  // namespace
+
+json montecarlo_fingerprint(const MonteCarloInputs& in, const MonteCarloSettings& s) {
+  json cases = json::array();
+  for (const MonteCarloCase& c : in.cases) cases.push_back(case_fingerprint(c));
+  json unc = json::array();
+  const tuning::UncertaintySpec& u = in.uncertainty;
+  for (std::size_t i = 0; i < u.dimension(); ++i)
+    unc.push_back({{"name", u.binding[i].name},
+                   {"relative", static_cast<bool>(u.relative[i])},
+                   {"distribution", tuning::kDistNames.name(u.dists[i].kind())},
+                   {"parameters", u.dists[i].parameters()},
+                   {"probabilities", u.dists[i].probabilities()}});
+  return {{"format", "auvdx-montecarlo-1"},
+          {"cases", cases},
+          {"uncertainty", unc},
+          {"samples", s.samples},
+          {"sampling", tuning::kSampleMethodNames.name(s.sampling)},
+          {"seed", s.seed}};
+}
 
 Study<RowResult> montecarlo_study(const MonteCarloInputs& in, const tuning::PointSet& unit) {
   AUVDX_ASSERT(unit.cols() == in.uncertainty.dimension(), "one unit coordinate per parameter");
   Study<RowResult> study;
   study.size = unit.rows() * in.cases.size();
-  study.evaluate = [&in, &unit](std::size_t point) { return run_point(in, unit, point); };
+  study.evaluate = [&in, &unit](std::size_t point) {
+    RowResult r;
+    if (std::optional<RunSpec> s = draw_point(in, unit, point, r)) fill(r, run(*s, false));
+    return r;
+  };
+  study.evaluate_batch = [&in, &unit](std::span<const std::size_t> points,
+                                      std::span<RowResult> out) {
+    run_points(in, unit, points, out);
+  };
   const std::size_t n_indices = Indices::names().size();
   study.encode = [](const RowResult& r) { return format_checkpoint_record(0, r); };
   study.decode = [n_indices](const std::string& t) {
     return parse_checkpoint_record(t, n_indices).result;
   };
   return study;
+}
+
+std::size_t montecarlo_batch(const MonteCarloInputs& in) {
+  return static_cast<std::size_t>(batch_lanes()) * in.cases.size();
 }
 
 MonteCarloResult run_montecarlo(const MonteCarloInputs& in, const MonteCarloSettings& s,
@@ -125,23 +255,47 @@ MonteCarloResult run_montecarlo(const MonteCarloInputs& in, const MonteCarloSett
   MonteCarloResult out;
   out.unit = montecarlo_unit_points(s, in.uncertainty);
   Study<RowResult> study = montecarlo_study(in, out.unit);
-  out.rows = std::move(resumed);
-  out.rows.resize(study.size);
-  const std::size_t pending = static_cast<std::size_t>(
-      std::count_if(out.rows.begin(), out.rows.end(), [](const auto& r) { return !r; }));
   std::optional<Progress> progress;
-  if (opt.show_progress && pending > 0) {
+  const auto start = [&](std::size_t resumed_n, std::size_t pending) {
+    if (!opt.show_progress || pending == 0) return;
     progress.emplace("montecarlo", static_cast<long>(pending));
-    std::fprintf(stderr, "montecarlo: %zu draws x %zu cases = %zu runs; %zu to run\n", s.samples,
-                 in.cases.size(), study.size, pending);
-  }
-  if (progress) study.on_result = [&](std::size_t, const RowResult&) { progress->advance(); };
+    std::fprintf(stderr, "montecarlo: %zu draws x %zu cases = %zu runs; %zu stored, %zu to run\n",
+                 s.samples, in.cases.size(), study.size, resumed_n, pending);
+  };
+  study.on_result = [&](std::size_t, const RowResult&) {
+    if (progress) progress->advance();
+  };
   EngineOptions eo;
   eo.jobs = opt.jobs;
   eo.stop = opt.stop;
   eo.max_points = opt.max_points;
   eo.backend = opt.backend;
-  out.outcome = run_study(study, out.rows, eo);
+  // --max-points counts single runs: no batches then (a batch is evaluated whole).
+  eo.batch = opt.max_points >= 0 ? 1 : opt.batch > 0 ? opt.batch : montecarlo_batch(in);
+  if (opt.store_dir.empty()) {
+    out.rows = std::move(resumed);
+    out.rows.resize(study.size);
+    const std::size_t pending = static_cast<std::size_t>(
+        std::count_if(out.rows.begin(), out.rows.end(), [](const auto& r) { return !r; }));
+    start(study.size - pending, pending);
+    out.outcome = run_study(study, out.rows, eo);
+  } else {
+    StoreSpec<RowResult> spec;
+    spec.dir = opt.store_dir;
+    spec.study = "montecarlo";
+    spec.command = opt.command;
+    spec.fingerprint = montecarlo_fingerprint(in, s);
+    spec.shard = opt.shard;
+    spec.columns = store_columns(in);
+    spec.values = [&](std::size_t p, const RowResult& r) {
+      return store_values(in, out.unit, p, r);
+    };
+    spec.notice = opt.notice;
+    spec.on_start = start;
+    const StoredOutcome so = run_stored_study(study, spec, out.rows, eo);
+    out.outcome = so;
+    out.dropped = so.dropped;
+  }
   if (progress) progress->finish();
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

@@ -29,6 +29,7 @@
 ///                 most influential parameters by |Spearman ρ|), figures/*.png|svg.
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -38,6 +39,7 @@
 #include "auvdx/core/engine.hpp"
 #include "auvdx/core/run.hpp"
 #include "auvdx/studies/output_set.hpp"
+#include "auvdx/studies/store.hpp"
 #include "auvdx/studies/sweep.hpp"
 #include "auvdx/tuning/estimators.hpp"
 #include "auvdx/tuning/sampling.hpp"
@@ -100,6 +102,20 @@ inline std::size_t montecarlo_point(std::size_t sample, std::size_t c, std::size
 /// (one line of text per result), so process backends can move results.
 Study<RowResult> montecarlo_study(const MonteCarloInputs& in, const tuning::PointSet& unit);
 
+/// The fingerprint of what the stored results depend on (the store refuses a resume whose
+/// fingerprint differs, naming the entry): per case its label, controller kind, the value of
+/// every bindable parameter (gains, CG, vehicle fields, W, disturbance scale, duration,
+/// nominal errors), the nominal-model rule, sign, seed, bound and CL model, anti-windup,
+/// whether the limits are enforced, the step, initial state, trajectory and disturbance
+/// signals and divergence bounds; the uncertain parameters and their distributions; N, the
+/// sampling and the seed. Not the thresholds, level or resamples: they change the outputs,
+/// not the runs, so a resume may ask for others.
+nlohmann::json montecarlo_fingerprint(const MonteCarloInputs& in, const MonteCarloSettings& s);
+
+/// Points per evaluate_batch call: batch_lanes() per case, so consecutive (sample, case)
+/// points fill whole lane batches of each controller (core/batch.hpp).
+std::size_t montecarlo_batch(const MonteCarloInputs& in);
+
 /// How to run (does not change the results).
 struct MonteCarloRunOptions {
   int jobs = 0;  ///< threads; 0: all cores
@@ -107,18 +123,30 @@ struct MonteCarloRunOptions {
   Backend* backend = nullptr;  ///< EngineOptions::backend (the CLI's CliContext::backend)
   long max_points = -1;        ///< stop after this many newly computed points (tests)
   bool show_progress = true;   ///< Progress on stderr (on a terminal)
+  std::size_t batch = 0;       ///< points per batch; 0: montecarlo_batch(in)
+  /// Resume and shards through the results store (store.hpp): "" runs without a store;
+  /// otherwise the directory whose store.sqlite holds the results (the writer holds that
+  /// directory's OutputSet, with store_files() kept). `shard` selects the points of a
+  /// --shard K/N run; `command` is recorded (empty: this process's command line); `notice`
+  /// receives the store's one-line notices.
+  std::string store_dir;
+  ShardSpec shard;
+  std::vector<std::string> command;
+  std::function<void(const std::string&)> notice;
 };
 
 struct MonteCarloResult {
   tuning::PointSet unit;                       ///< samples × dimension unit points
   std::vector<std::optional<RowResult>> rows;  ///< by point; all set when outcome.complete
   EngineOutcome outcome;
+  std::size_t dropped = 0;  ///< stored records that did not decode (computed again)
   double wall_s = 0;
 };
 
-/// Runs the study (plain run_study; `resumed` may hold results of an earlier run by point,
-/// e.g. from a store). Never writes a file. Every process of a multi-process backend ends
-/// with every result.
+/// Runs the study: with opt.store_dir through run_stored_study (resume from and commit into
+/// the store; collective under MPI), otherwise plain run_study (`resumed` may then hold
+/// results of an earlier run by point). Writes no output file. Every process of a multi-process
+/// backend ends with every result.
 MonteCarloResult run_montecarlo(const MonteCarloInputs& in, const MonteCarloSettings& s,
                                 const MonteCarloRunOptions& opt,
                                 std::vector<std::optional<RowResult>> resumed = {});
