@@ -7,6 +7,9 @@ option(AUVDX_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 # OFF; ON or address: AddressSanitizer + UndefinedBehaviorSanitizer; thread: ThreadSanitizer.
 set(AUVDX_SANITIZE OFF CACHE STRING "Sanitizers: OFF, ON (= address), address (ASan + UBSan), thread (TSan)")
 set_property(CACHE AUVDX_SANITIZE PROPERTY STRINGS OFF ON address thread)
+# The MPI backend of the study engine (studies only; core has no MPI dependency).
+set(AUVDX_WITH_MPI AUTO CACHE STRING "MPI backend: AUTO (on when MPI is found), ON (required), OFF")
+set_property(CACHE AUVDX_WITH_MPI PROPERTY STRINGS AUTO ON OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

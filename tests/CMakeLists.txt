@@ -75,6 +75,13 @@ if(AUVDX_BUILD_CLI)
   auvdx_add_test(test_output_set test_output_set.cpp)
   auvdx_add_test(test_store test_store.cpp)
   target_link_libraries(test_store PRIVATE SQLite::SQLite3)
+  # The MPI backend and shards through the command (mpirun from openmpi-bin; .ci/setup).
+  if(AUVDX_HAVE_MPI)
+    auvdx_add_core_test(test_mpi test_mpi.cpp)
+    target_link_libraries(test_mpi PRIVATE SQLite::SQLite3)
+    target_compile_definitions(test_mpi PRIVATE AUVDX_BIN="$<TARGET_FILE:auvdx>")
+    add_dependencies(test_mpi auvdx)
+  endif()
   target_link_libraries(test_output_set PRIVATE nlohmann_json::nlohmann_json)
   auvdx_add_test(test_sensitivity test_sensitivity.cpp)
 

@@ -5,9 +5,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <memory>
+#include <string>
 
 #include "auvdx/core/errors.hpp"
 #include "auvdx/studies/commands.hpp"
+#include "auvdx/studies/mpi.hpp"
 #include "auvdx/version.hpp"
 
 namespace auvdx::studies {
@@ -44,6 +47,28 @@ int main(int argc, char** argv) {
   std::signal(SIGXFSZ, SIG_IGN);
   auvdx::studies::CliContext ctx;
   ctx.stop = auvdx::StopToken(&g_stop);
+  // Under mpirun every rank runs the command; studies run on the MPI backend (rank 0 writes).
+  std::unique_ptr<auvdx::studies::MpiBackend> mpi;
+  if (auvdx::studies::mpirun_world_size() > 1) {
+    try {
+      mpi = std::make_unique<auvdx::studies::MpiBackend>(argc, argv);
+    } catch (const std::exception& e) {
+      std::cerr << "auvdx: error: " << e.what() << "\n";
+      return 2;
+    }
+    ctx.backend = mpi.get();
+    // The other ranks compute and write nothing: their copies of stdout are dropped.
+    if (!mpi->writer() && std::freopen("/dev/null", "w", stdout) == nullptr) return 1;
+  }
+  // An error on one rank ends every rank (the others may wait in a study for it).
+  auto fail = [&](int code, const char* what, bool input_error) {
+    if (!mpi || mpi->writer() || !input_error)
+      std::cerr << "auvdx"
+                << (mpi && !mpi->writer() ? " (rank " + std::to_string(mpi->rank()) + ")" : "")
+                << ": error: " << what << "\n";
+    if (mpi) mpi->abort(code);
+    return code;
+  };
   CLI::App app{
       "auvdx — closed-loop simulation, reproduction, auto-tuning and coupling sweeps for\n"
       "underactuated underwater vehicles with a shifted centre of gravity (Herman 2024)."};
@@ -70,14 +95,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    if (mpi && !mpi->writer()) mpi->abort(2);
     app.exit(e);  // prints the message and the usage hint
-    return 2;     // every command-line error is bad input
+    if (mpi) mpi->abort(2);
+    return 2;  // every command-line error is bad input
   } catch (const auvdx::InputError& e) {
-    std::cerr << "auvdx: error: " << e.what() << "\n";
-    return 2;
+    return fail(2, e.what(), true);
   } catch (const std::exception& e) {
-    std::cerr << "auvdx: error: " << e.what() << "\n";
-    return 1;
+    return fail(1, e.what(), false);
   }
   return ctx.exit_code;
 }

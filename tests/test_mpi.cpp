@@ -1,0 +1,291 @@
+// The MPI backend and shards through the auvdx command: sweep outputs byte-identical for 1, 2
+// and 3 ranks and for merged shards; resume after the whole job is killed; a worker that dies
+// ends the job with a message and a resumable store; merge refusing other studies,
+// overlapping shards and missing points. Needs mpirun (openmpi-bin, installed by .ci/setup):
+// a missing mpirun fails these tests.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string data(const std::string& rel) {
+  return std::string(AUVDX_DATA_DIR) + "/" + rel;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "auvdx-test-mpi-XXXXXX").string();
+    if (::mkdtemp(tmpl.data()) == nullptr) std::abort();
+    path_ = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  fs::path path_;
+};
+
+struct Proc {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+Proc run_shell(const std::vector<std::string>& args) {
+  std::string cmd;
+  for (const std::string& a : args) cmd += quote(a) + " ";
+  cmd += "2>&1";
+  Proc r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+  const int st = ::pclose(p);
+  r.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  return r;
+}
+
+std::vector<std::string> mpirun(int np) {
+  return {"mpirun", "--allow-run-as-root", "--oversubscribe", "-np", std::to_string(np)};
+}
+
+// A sweep of `rows` = 3 x zn x 2 runs on the linear trajectory (duration_s seconds each).
+std::vector<std::string> sweep_args(const std::string& out, int zn = 4,
+                                    const std::string& duration = "40") {
+  return {AUVDX_BIN,     "sweep",
+          "--scenario",  data("scenarios/qv-linear.yaml"),
+          "--xg",        "-0.1:0.1:3",
+          "--zg",        "0:0.3:" + std::to_string(zn),
+          "--param",     "duration_s=" + duration,
+          "--threshold", "RMS_e_L=1.0",
+          "--jobs",      "1",
+          "--out",       out};
+}
+
+std::vector<std::string> cat(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+const char* const kOutputs[] = {"sweep.csv", "summary.json", "envelope-qv.csv", "envelope-cl.csv"};
+
+void expect_same_outputs(const std::string& a, const std::string& b) {
+  for (const char* f : kOutputs) {
+    ASSERT_TRUE(fs::exists(b + "/" + f)) << b << "/" << f;
+    EXPECT_EQ(slurp(a + "/" + f), slurp(b + "/" + f)) << f << " differs: " << a << " vs " << b;
+  }
+}
+
+long committed_rows(const std::string& path) {
+  if (!fs::exists(path)) return -1;
+  sqlite3* db = nullptr;
+  long n = -1;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_busy_timeout(db, 1000);
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(db, "SELECT count(*) FROM runs", -1, &st, nullptr) == SQLITE_OK &&
+        sqlite3_step(st) == SQLITE_ROW)
+      n = sqlite3_column_int64(st, 0);
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(db);
+  return n;
+}
+
+// Starts `args` in a process group of its own, output into `log`.
+pid_t spawn_group(const std::vector<std::string>& args, const std::string& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    std::FILE* f = std::freopen(log.c_str(), "w", stdout);
+    if (f == nullptr || ::dup2(::fileno(stdout), 2) < 0) ::_exit(126);
+    std::vector<char*> argv;
+    std::vector<std::string> copy = args;
+    for (std::string& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execvp(argv[0], argv.data());
+    ::_exit(127);
+  }
+  ::setpgid(pid, pid);
+  return pid;
+}
+
+// Waits until the store holds at least `rows` rows (or the process ended); returns the count.
+long wait_for_rows(const std::string& store, long rows, pid_t pid) {
+  long seen = -1;
+  for (int i = 0; i < 6000; ++i) {
+    seen = committed_rows(store);
+    if (seen >= rows) break;
+    int st = 0;
+    if (::waitpid(pid, &st, WNOHANG) == pid) return -2;  // ended before
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return seen;
+}
+
+TEST(MpiPrerequisites, MpirunIsInstalled) {
+  const Proc r = run_shell({"mpirun", "--version"});
+  ASSERT_EQ(r.exit_code, 0) << "mpirun not found (install openmpi-bin: .ci/setup): " << r.output;
+}
+
+TEST(MpiSweep, OneTwoAndThreeRanksWriteTheSameBytesAsOneProcess) {
+  TempDir tmp;
+  const std::string ref = tmp / "plain";
+  const Proc plain = run_shell(sweep_args(ref));
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  for (int np : {1, 2, 3}) {
+    const std::string d = tmp / ("np" + std::to_string(np));
+    const Proc r = run_shell(cat(mpirun(np), sweep_args(d)));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    expect_same_outputs(ref, d);
+    // Rank 0 alone writes: one store, one line of results on stdout.
+    EXPECT_EQ(r.output.find("wrote"), r.output.rfind("wrote")) << r.output;
+  }
+}
+
+TEST(MpiSweep, KilledJobResumesToTheSameBytes) {
+  TempDir tmp;
+  const std::string ref = tmp / "plain", d = tmp / "killed";
+  ASSERT_EQ(run_shell(sweep_args(ref, 60, "200")).exit_code, 0);
+  const pid_t job = spawn_group(cat(mpirun(2), sweep_args(d, 60, "200")), tmp / "log");
+  const long seen = wait_for_rows(d + "/store.sqlite", 30, job);
+  ASSERT_GE(seen, 30) << slurp(tmp / "log");
+  ASSERT_EQ(::kill(-job, SIGKILL), 0);  // mpirun and every rank
+  int st = 0;
+  ::waitpid(job, &st, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // ranks reaped
+  ASSERT_FALSE(fs::exists(d + "/sweep.csv"));
+  const Proc r = run_shell(cat(mpirun(2), sweep_args(d, 60, "200")));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expect_same_outputs(ref, d);
+  const std::size_t at = r.output.find("runs (");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  EXPECT_GE(std::stol(r.output.substr(at + 6)), seen) << r.output;  // "360 runs (N resumed"
+}
+
+// The pid of the rank `rank` of a job whose environment holds `tag`.
+pid_t find_rank(const std::string& tag, int rank) {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string env = slurp(e.path() / "environ");
+    if (env.find(tag) == std::string::npos) continue;
+    if (env.find("OMPI_COMM_WORLD_RANK=" + std::to_string(rank) + '\0') == std::string::npos)
+      continue;
+    return static_cast<pid_t>(std::stol(name));
+  }
+  return -1;
+}
+
+TEST(MpiSweep, DeadWorkerEndsTheJobWithAMessageAndAResumableStore) {
+  TempDir tmp;
+  const std::string ref = tmp / "plain", d = tmp / "worker-died";
+  ASSERT_EQ(run_shell(sweep_args(ref, 60, "200")).exit_code, 0);
+  const std::string tag = "AUVDX_TEST_JOB=" + std::to_string(::getpid());
+  ::setenv("AUVDX_TEST_JOB", std::to_string(::getpid()).c_str(), 1);
+  const pid_t job = spawn_group(cat(mpirun(3), sweep_args(d, 60, "200")), tmp / "log");
+  ::unsetenv("AUVDX_TEST_JOB");
+  ASSERT_GE(wait_for_rows(d + "/store.sqlite", 20, job), 20) << slurp(tmp / "log");
+  const pid_t worker = find_rank(tag, 1);
+  ASSERT_GT(worker, 0);
+  ASSERT_EQ(::kill(worker, SIGKILL), 0);
+  int st = 0;
+  ASSERT_EQ(::waitpid(job, &st, 0), job);
+  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) != 0);
+  const std::string log = slurp(tmp / "log");
+  EXPECT_NE(log.find("rank 1"), std::string::npos) << log;  // mpirun names the dead rank
+  EXPECT_FALSE(fs::exists(d + "/sweep.csv"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // The store resumes (here in one process).
+  const Proc r = run_shell(sweep_args(d, 60, "200"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expect_same_outputs(ref, d);
+}
+
+TEST(MpiShards, MergedShardsWriteTheUnshardedBytes) {
+  TempDir tmp;
+  const std::string ref = tmp / "plain";
+  ASSERT_EQ(run_shell(sweep_args(ref)).exit_code, 0);
+  std::vector<std::string> merge = {AUVDX_BIN, "merge", "--out", tmp / "merged"};
+  for (int k = 1; k <= 3; ++k) {
+    const std::string d = tmp / ("shard" + std::to_string(k));
+    // Shard 2 runs under mpirun: shards and ranks combine.
+    std::vector<std::string> args = cat(sweep_args(d), {"--shard", std::to_string(k) + "/3"});
+    if (k == 2) args = cat(mpirun(2), args);
+    const Proc r = run_shell(args);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("a shard writes no outputs"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(d + "/sweep.csv"));
+    merge.push_back(d);
+  }
+  const Proc m = run_shell(merge);
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  EXPECT_NE(m.output.find("0 computed"), std::string::npos) << m.output;
+  expect_same_outputs(ref, tmp / "merged");
+}
+
+TEST(MpiShards, MergeRefusesOtherStudiesOverlapsAndMissingPoints) {
+  TempDir tmp;
+  std::vector<std::string> shards;
+  for (int k = 1; k <= 3; ++k) {
+    const std::string d = tmp / ("shard" + std::to_string(k));
+    ASSERT_EQ(run_shell(cat(sweep_args(d), {"--shard", std::to_string(k) + "/3"})).exit_code, 0);
+    shards.push_back(d);
+  }
+  // Shard 2 of another threshold: a different fingerprint.
+  const std::string other = tmp / "other";
+  std::vector<std::string> args = cat(sweep_args(other), {"--shard", "2/3"});
+  for (std::string& a : args)
+    if (a == "RMS_e_L=1.0") a = "RMS_e_L=2.0";
+  ASSERT_EQ(run_shell(args).exit_code, 0);
+  auto merge = [&](const std::string& out, const std::vector<std::string>& dirs) {
+    return run_shell(cat({AUVDX_BIN, "merge", "--out", tmp / out}, dirs));
+  };
+  const Proc differ = merge("m1", {shards[0], other, shards[2]});
+  EXPECT_EQ(differ.exit_code, 2);
+  EXPECT_NE(differ.output.find(other), std::string::npos) << differ.output;
+  EXPECT_NE(differ.output.find("fingerprint.threshold.value (was 1.0, now 2.0)"), std::string::npos)
+      << differ.output;
+  const Proc overlap = merge("m2", {shards[0], shards[1], shards[2], shards[1]});
+  EXPECT_EQ(overlap.exit_code, 2);
+  EXPECT_NE(overlap.output.find("overlap"), std::string::npos) << overlap.output;
+  const Proc missing = merge("m3", {shards[0], shards[1]});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.output.find("8 of 24 points are in no shard (first: 2, 5, 8,"),
+            std::string::npos)
+      << missing.output;
+  for (const char* m : {"m1", "m2", "m3"}) EXPECT_FALSE(fs::exists(tmp / m + "/store.sqlite"));
+}
+
+}  // namespace
