@@ -393,16 +393,35 @@ std::vector<Estimate> quantiles_stddev_ci(std::span<const double> x, std::span<c
                                           const Bootstrap& bs) {
   AUVDX_ASSERT(x.size() >= 2, "a standard-deviation interval needs two values");
   for (double q : qs) check_q(q);
-  const auto stats = [&](std::span<const double> v) {
-    std::vector<double> sorted(v.begin(), v.end());
-    std::sort(sorted.begin(), sorted.end());
+  const std::size_t n = x.size();
+  // x in ascending order once; a resample, sorted, is then each x[order[j]] repeated as often
+  // as its index was drawn (a counting sort, O(n)): the same values as sorting the resample.
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return x[a] < x[b]; });
+  const auto quantiles = [&](const std::vector<double>& sorted) {
     std::vector<double> out;
     for (double q : qs) out.push_back(quantile_sorted(sorted, q));
-    out.push_back(stddev(v));
     return out;
   };
+  std::vector<double> sorted(n);
+  for (std::size_t j = 0; j < n; ++j) sorted[j] = x[order[j]];
+  std::vector<double> point = quantiles(sorted);
+  point.push_back(stddev(x));
+  std::vector<std::size_t> count(n);
   return bootstrap_many(
-      x.size(), stats(x), [&](std::span<const std::size_t> idx) { return stats(gather(x, idx)); },
+      n, point,
+      [&](std::span<const std::size_t> idx) {
+        std::fill(count.begin(), count.end(), 0);
+        for (std::size_t i : idx) ++count[i];
+        std::size_t k = 0;
+        for (std::size_t j = 0; j < n; ++j)
+          for (std::size_t c = 0; c < count[order[j]]; ++c) sorted[k++] = x[order[j]];
+        std::vector<double> out = quantiles(sorted);
+        out.push_back(stddev(gather(x, idx)));  // in drawn order, as stddev_ci sums it
+        return out;
+      },
       bs);
 }
 
