@@ -120,9 +120,8 @@ int run_montecarlo_cmd(const MonteCarloCmdOptions& o, CliContext& ctx) {
     return 1;
   }
   if (!ctx.writer()) return 0;
-  stage_montecarlo_outputs(*set, "", in, cfg.settings, r);
+  const MonteCarloSummary sum = stage_montecarlo_outputs(*set, "", in, cfg.settings, r);
   set->commit();
-  const MonteCarloSummary sum = summarize_montecarlo(in, cfg.settings, r);
   std::cout << montecarlo_verdict(in, cfg.settings, sum) << "\n";
   std::cout << "montecarlo: " << r.outcome.total << " runs (" << r.outcome.resumed << " resumed, "
             << r.outcome.computed << " computed) in " << fmt_num(r.wall_s, 3) << " s; wrote "

@@ -405,8 +405,9 @@ std::string report_html(const ReportData& d, const std::vector<Figure>& figs,
 
 }  // namespace
 
-void stage_montecarlo_outputs(OutputSet& set, const std::string& prefix, const MonteCarloInputs& in,
-                              const MonteCarloSettings& s, const MonteCarloResult& r) {
+MonteCarloSummary stage_montecarlo_outputs(OutputSet& set, const std::string& prefix,
+                                           const MonteCarloInputs& in, const MonteCarloSettings& s,
+                                           const MonteCarloResult& r) {
   const std::string dirp = prefix.empty() ? "" : prefix + "/";
   const MonteCarloSummary sum = summarize_montecarlo(in, s, r);
   ReportData d{in, s, r, sum, {}};
@@ -418,6 +419,7 @@ void stage_montecarlo_outputs(OutputSet& set, const std::string& prefix, const M
   const std::vector<Figure> figs = stage_figures(set, dirp, d, note);
   set.write(dirp + "report.html", report_html(d, figs, note));
   if (!note.empty()) std::cerr << "auvdx montecarlo: " << note << "\n";
+  return sum;
 }
 
 }  // namespace auvdx::studies

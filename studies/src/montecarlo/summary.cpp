@@ -1,5 +1,7 @@
 // The statistics of a Monte Carlo study (all from tuning/estimators.hpp), samples.csv,
 // summary.json and the plain-language verdict.
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -87,9 +89,13 @@ CaseSummary summarize_case(const MonteCarloInputs& in, const MonteCarloSettings&
   out.p_failure =
       feasible > 0 ? tuning::wilson(out.failed, feasible, s.level) : Estimate{kNaN, kNaN, kNaN};
   const std::vector<std::vector<double>> values = montecarlo_detail::parameter_values(in, r, c);
+  // The indices are independent (each bootstrap has its own seeded stream): in parallel,
+  // every result in its own slot, so the numbers do not depend on the thread count.
   const std::vector<std::string> names = Indices::names();
-  for (std::size_t i = 0; i < names.size(); ++i)
-    out.indices.push_back(summarize_index(names[i], i, rows, values, s));
+  out.indices.resize(names.size());
+  tbb::parallel_for(std::size_t{0}, names.size(), [&](std::size_t i) {
+    out.indices[i] = summarize_index(names[i], i, rows, values, s);
+  });
   return out;
 }
 

@@ -216,9 +216,11 @@ std::string montecarlo_verdict(const MonteCarloInputs& in, const MonteCarloSetti
 /// Stages samples.csv, summary.json, report.html and the figures of a complete result into
 /// `set` under `prefix` ("" for the top of the set, or a sub-directory such as "montecarlo":
 /// files "montecarlo/samples.csv", …; the page links its figures relative to itself). The
-/// caller commits. Without gnuplot the page says the figures were skipped.
-void stage_montecarlo_outputs(OutputSet& set, const std::string& prefix, const MonteCarloInputs& in,
-                              const MonteCarloSettings& s, const MonteCarloResult& r);
+/// caller commits. Without gnuplot the page says the figures were skipped. Returns the
+/// summary it wrote (summarize_montecarlo), e.g. for the verdict on stdout.
+MonteCarloSummary stage_montecarlo_outputs(OutputSet& set, const std::string& prefix,
+                                           const MonteCarloInputs& in, const MonteCarloSettings& s,
+                                           const MonteCarloResult& r);
 
 /// The command's resolved flags.
 struct MonteCarloConfig {
