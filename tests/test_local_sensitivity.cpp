@@ -120,6 +120,13 @@ TEST(LocalSensitivity, SaturationIsReported) {
   // The paper's complex case starts 2.2 m off the path: τ_u saturates at first.
   EXPECT_TRUE(on.saturated);
   EXPECT_GT(on.all.saturated_s[0], 0.0);
+  // Limits only monitored: the same commands are counted as saturated but reach the plant
+  // unclamped, so the indices stay smooth and no warning is due.
+  RunOverrides ov;
+  ov.no_limits = true;
+  const LocalSensitivity off = local_sensitivity(make_run(sc, ov), Binding({"k_x"}, "test"));
+  EXPECT_FALSE(off.saturated);
+  EXPECT_GT(off.all.saturated_s[0], 0.0);
 }
 
 TEST(LocalSensitivity, RefusesWhatItCannotDifferentiate) {

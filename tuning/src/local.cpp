@@ -96,7 +96,8 @@ void run_jet(const RunSpec& run, const Binding& b, LocalSensitivity& out) {
     jacc(s);
   });
   out.all = acc.finish();
-  out.saturated = jacc.saturated();
+  // Monitored-only limits (not enforced) leave the plant's τ unclamped: smooth throughout.
+  out.saturated = jacc.saturated() && run.vehicle().limits_enforced();
   const std::vector<J> ix = jacc.finish();
   out.value.resize(ix.size());
   out.gradient.assign(ix.size() * n, 0.0);

@@ -53,7 +53,7 @@ struct LocalSensitivity {
   std::vector<double> gradient;      ///< indices × params, row-major: ∂index_i/∂p_j
   Indices all;                       ///< every index of the run (incl. the non-smooth ones)
   SimStatus status;                  ///< a diverged run's derivatives are of the partial run
-  bool saturated = false;            ///< some sample saturated (piecewise smooth, see above)
+  bool saturated = false;  ///< limits enforced and some sample saturated (piecewise smooth)
 
   double derivative(std::size_t index, std::size_t param) const {
     return gradient[index * params.size() + param];
