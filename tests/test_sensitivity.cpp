@@ -21,6 +21,7 @@
 #include "auvdx/studies/commands.hpp"
 #include "auvdx/studies/gnuplot.hpp"
 #include "auvdx/studies/sensitivity.hpp"
+#include "auvdx/studies/store.hpp"
 #include "auvdx/studies/sweep.hpp"
 #include "auvdx/studies/sweep_report.hpp"
 #include "auvdx/tuning/local.hpp"
@@ -169,6 +170,42 @@ TEST(Sensitivity, SobolThroughTheCommandIsTheSameForOneAndTwoThreads) {
     EXPECT_EQ(read_csv(out + "/samples.csv").size(), 16u * 8u * 2u);
   }
   EXPECT_EQ(files[0], files[1]);
+}
+
+TEST(Sensitivity, ShardsMergedAndResumedGiveTheUnshardedOutputs) {
+  SensitivityConfig cfg;
+  cfg.method = SensMethod::kSobol;
+  cfg.scenario_file = data("scenarios/qv-complex-1.yaml");
+  cfg.controllers = {ControllerKind::kCL};
+  cfg.duration_s = 10;
+  cfg.uncertainty_file = data("uncertainty/groups-6.yaml");
+  cfg.samples = 16;
+  cfg.resamples = 100;
+  const std::string whole = fresh("shard-whole");
+  ASSERT_TRUE(run_sensitivity(cfg, quiet(whole)).complete);
+  std::vector<std::string> shards;
+  for (int k = 1; k <= 2; ++k) {
+    shards.push_back(fresh("shard-" + std::to_string(k)));
+    SensitivityRunOptions o = quiet(shards.back());
+    o.shard = parse_shard(std::to_string(k) + "/2");
+    const SensitivityOutcome r = run_sensitivity(cfg, o);
+    EXPECT_TRUE(r.sharded);
+    EXPECT_EQ(r.runs, 64u);
+    EXPECT_FALSE(fs::exists(shards.back() + "/sobol.csv"));
+  }
+  const std::string merged = fresh("shard-merged");
+  merge_stores(merged, shards);
+  // Every run is in the merged store: nothing is computed, the outputs are the same bytes.
+  const SensitivityOutcome r = run_sensitivity(cfg, quiet(merged));
+  ASSERT_TRUE(r.complete);
+  EXPECT_EQ(r.runs, 0u);
+  EXPECT_EQ(r.resumed, 128u);
+  for (const char* f : {"sobol.csv", "samples.csv", "sobol-convergence.csv", "summary.json"})
+    EXPECT_EQ(slurp(merged + "/" + f), slurp(whole + "/" + f)) << f;
+  // Other inputs on the same store are refused, naming what differs.
+  cfg.samples = 32;
+  const auto e = input_error([&] { run_sensitivity(cfg, quiet(merged)); });
+  EXPECT_NE(e[2].find("base_rows (was 16, now 32)"), std::string::npos) << e[2];
 }
 
 TEST(Sensitivity, LocalElasticitiesAreTheLibrarys) {
