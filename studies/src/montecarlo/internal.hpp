@@ -11,7 +11,7 @@ namespace auvdx::studies::montecarlo_detail {
 std::vector<std::vector<double>> parameter_values(const MonteCarloInputs& in,
                                                   const MonteCarloResult& r, std::size_t c);
 
-/// "diverged or RMS_e_L > 0.5 …": what counts as a failure.
+/// "diverges or has RMS_e_L > 0.5 …": what makes a run fail (after "a run fails when it").
 std::string failure_definition(const MonteCarloSettings& s);
 
 /// The parameters with the largest |Spearman ρ| for index `pos` of a case (at most k; ρ = 0

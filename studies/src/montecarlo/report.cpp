@@ -367,8 +367,8 @@ std::string report_html(const ReportData& d, const std::vector<Figure>& figs,
                  std::to_string(d.s.seed) + ") of " + std::to_string(d.in.uncertainty.dimension()) +
                  " uncertain parameters from " + d.in.uncertainty.file +
                  (d.in.uncertainty.name.empty() ? "" : " (" + d.in.uncertainty.name + ")") +
-                 "; every case runs the same draws. Failure: " + failure_definition(d.s) +
-                 ". Intervals: " + fmt_num(100 * d.s.level, 3) +
+                 "; every case runs the same draws. A run fails when it " +
+                 failure_definition(d.s) + ". Intervals: " + fmt_num(100 * d.s.level, 3) +
                  " % (P(failure): Wilson; mean: Student t; std and quantiles: percentile "
                  "bootstrap, " +
                  std::to_string(d.s.resamples) + " resamples).");

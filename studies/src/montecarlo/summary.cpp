@@ -269,8 +269,8 @@ std::vector<std::vector<double>> parameter_values(const MonteCarloInputs& in,
 }
 
 std::string failure_definition(const MonteCarloSettings& s) {
-  std::string out = "diverged";
-  for (const Threshold& t : s.thresholds) out += " or " + t.index + " > " + fmt_exact(t.value);
+  std::string out = "diverges";
+  for (const Threshold& t : s.thresholds) out += " or has " + t.index + " > " + fmt_exact(t.value);
   return out;
 }
 
@@ -402,13 +402,23 @@ std::string montecarlo_verdict(const MonteCarloInputs& in, const MonteCarloSetti
       out += c.label + ": every draw was infeasible (no vehicle to run). ";
       continue;
     }
-    out += c.label + " keeps the trajectory in " + pct(1 - c.p_failure.value) + " of " +
+    const IndexSummary& rms = c.indices[index_pos("RMS_e_L")];
+    out += c.label + " succeeds in " + pct(1 - c.p_failure.value) + " of " +
            std::to_string(feasible) + " draws (" + lvl + " interval " + pct(1 - c.p_failure.hi) +
            " to " + pct(1 - c.p_failure.lo) + "): " + std::to_string(c.failed) + " failed (" +
            std::to_string(c.diverged) + " diverged, " + std::to_string(c.exceeded) +
-           " above the threshold). ";
+           " above a threshold)";
+    if (rms.quantiles.size() == 5)
+      out += "; median RMS_e_L " + fmt_num(rms.quantiles[2].value) + " m (90 % of runs in " +
+             fmt_num(rms.quantiles[0].value) + " to " + fmt_num(rms.quantiles[4].value) +
+             " m) over the runs that did not diverge";
+    out += ". ";
   }
-  out += "Failure means: " + failure + ". ";
+  out += "A run fails when it " + failure + ". ";
+  if (s.thresholds.empty())
+    out +=
+        "Without a --threshold, success only means no divergence, not accurate tracking: "
+        "read the RMS_e_L quantiles. ";
   if (sum.cases.size() >= 2) {
     const CaseSummary &a = sum.cases[0], &b = sum.cases[1];
     if (a.p_failure.hi < b.p_failure.lo)
