@@ -5,7 +5,8 @@
 ///    simulation and its indices (one run, or many in lockstep: batch.hpp), the parameter binding,
 ///    the study engine, the file loaders.
 ///  - tuning (when installed beside core): search spaces and tune(); uncertainty files,
-///    sampling designs (random, Sobol, Saltelli, Morris) and their estimators.
+///    sampling designs (random, Sobol, Saltelli, Morris) and their estimators; exact local
+///    sensitivities.
 /// Link auvdx::core, and auvdx::tuning to use the tuning part.
 #include "auvdx/core/batch.hpp"
 #include "auvdx/core/binding.hpp"
@@ -32,6 +33,7 @@
 #if __has_include("auvdx/tuning/tuner.hpp")
 #define AUVDX_HAS_TUNING 1
 #include "auvdx/tuning/estimators.hpp"
+#include "auvdx/tuning/local.hpp"
 #include "auvdx/tuning/sampling.hpp"
 #include "auvdx/tuning/space.hpp"
 #include "auvdx/tuning/tuner.hpp"
