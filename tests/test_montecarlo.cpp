@@ -399,4 +399,28 @@ TEST(MonteCarloCli, InterruptedRunResumesToTheBytesOfAnUninterruptedOne) {
   EXPECT_NE(other.err.find("seed"), std::string::npos) << other.err;
 }
 
+TEST(MonteCarloCli, ShardsMergedGiveTheBytesOfOneRun) {
+  const std::string unc = write_temp("shard.yaml",
+                                     "parameters:\n"
+                                     "  - {name: duration_s, fixed: 5}\n"
+                                     "  - {name: W, uniform: {lo: 0.0, hi: 0.4}}\n");
+  const std::string args = "--scenario " + data("scenarios/qv-linear.yaml") + " --uncertainty " +
+                           unc + " --samples 8 --out ";
+  const fs::path s1 = temp_root() / "shard1", s2 = temp_root() / "shard2",
+                 merged = temp_root() / "merged", whole = temp_root() / "whole";
+  const Outcome a = auvdx_cmd(args + s1.string() + " --shard 1/2");
+  ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_FALSE(fs::exists(s1 / "samples.csv"));  // a shard writes no outputs
+  ASSERT_EQ(auvdx_cmd(args + s2.string() + " --shard 2/2").code, 0);
+  const std::string merge = std::string(AUVDX_BIN) + " merge --out " + merged.string() + " " +
+                            s1.string() + " " + s2.string() + " > /dev/null 2>&1";
+  ASSERT_EQ(std::system(merge.c_str()), 0);
+  ASSERT_EQ(auvdx_cmd(args + whole.string()).code, 0);
+  const auto m = files_of(merged), w = files_of(whole);
+  for (const char* f : {"samples.csv", "summary.json", "report.html"}) {
+    ASSERT_TRUE(m.count(f) && w.count(f)) << f;
+    EXPECT_EQ(m.at(f), w.at(f)) << f;
+  }
+}
+
 }  // namespace

@@ -157,7 +157,7 @@ const char* kFooter =
     "      --out out/mc-complex\n"
     "  auvdx montecarlo --scenario data/scenarios/qv-linear.yaml --controllers qv \\\n"
     "      --uncertainty data/uncertainty/operating-conditions.yaml --sampling sobol \\\n"
-    "      --samples 512 --threshold RMS_e_L<=0.5 --threshold RMS_e_A<=0.1 --out out/mc-ops";
+    "      --samples 512 --threshold 'RMS_e_L<=1.1' --threshold 'RMS_e_A<=0.19' --out out/mc-ops";
 
 }  // namespace
 

@@ -265,8 +265,8 @@ std::string est(const Estimate& e, int digits = 4) {
 
 std::string pct_est(const Estimate& e) {
   if (!std::isfinite(e.value)) return "—";
-  return fmt_num(100 * e.value, 3) + " % [" + fmt_num(100 * e.lo, 3) + ", " +
-         fmt_num(100 * e.hi, 3) + "]";
+  const auto p = [](double x) { return fmt_num(std::abs(x) < 1e-11 ? 0.0 : 100 * x, 3); };
+  return p(e.value) + " % [" + p(e.lo) + ", " + p(e.hi) + "]";
 }
 
 HtmlPage::Table failure_table(const ReportData& d) {

@@ -237,8 +237,9 @@ json paired_json(const PairedSummary& p) {
   return j;
 }
 
+/// A share in percent; below 1e-9 % (rounding of an interval end at 0) it is 0.
 std::string pct(double p) {
-  return fmt_num(100 * p, 3) + " %";
+  return fmt_num(std::abs(p) < 1e-11 ? 0.0 : 100 * p, 3) + " %";
 }
 
 }  // namespace
@@ -270,7 +271,7 @@ std::vector<std::vector<double>> parameter_values(const MonteCarloInputs& in,
 
 std::string failure_definition(const MonteCarloSettings& s) {
   std::string out = "diverges";
-  for (const Threshold& t : s.thresholds) out += " or has " + t.index + " > " + fmt_exact(t.value);
+  for (const Threshold& t : s.thresholds) out += " or has " + t.index + " > " + fmt_value(t.value);
   return out;
 }
 
