@@ -174,26 +174,6 @@ TEST(MpiSweep, OneTwoAndThreeRanksWriteTheSameBytesAsOneProcess) {
   }
 }
 
-TEST(MpiSweep, KilledJobResumesToTheSameBytes) {
-  TempDir tmp;
-  const std::string ref = tmp / "plain", d = tmp / "killed";
-  ASSERT_EQ(run_shell(sweep_args(ref, 60, "200")).exit_code, 0);
-  const pid_t job = spawn_group(cat(mpirun(2), sweep_args(d, 60, "200")), tmp / "log");
-  const long seen = wait_for_rows(d + "/store.sqlite", 30, job);
-  ASSERT_GE(seen, 30) << slurp(tmp / "log");
-  ASSERT_EQ(::kill(-job, SIGKILL), 0);  // mpirun and every rank
-  int st = 0;
-  ::waitpid(job, &st, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // ranks reaped
-  ASSERT_FALSE(fs::exists(d + "/sweep.csv"));
-  const Proc r = run_shell(cat(mpirun(2), sweep_args(d, 60, "200")));
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  expect_same_outputs(ref, d);
-  const std::size_t at = r.output.find("runs (");
-  ASSERT_NE(at, std::string::npos) << r.output;
-  EXPECT_GE(std::stol(r.output.substr(at + 6)), seen) << r.output;  // "360 runs (N resumed"
-}
-
 // The pid of the rank `rank` of a job whose environment holds `tag`.
 pid_t find_rank(const std::string& tag, int rank) {
   for (const auto& e : fs::directory_iterator("/proc")) {
@@ -206,6 +186,40 @@ pid_t find_rank(const std::string& tag, int rank) {
     return static_cast<pid_t>(std::stol(name));
   }
   return -1;
+}
+
+// Kills the whole job as a scheduler does (scancel, a node failure): SIGKILL to mpirun and to
+// every rank (the ranks are not in mpirun's process group), then waits until they are gone.
+void kill_job(pid_t job, const std::string& tag) {
+  ::kill(-job, SIGKILL);
+  for (int rank = 0; rank < 8; ++rank)
+    for (pid_t p; (p = find_rank(tag, rank)) > 0;) {
+      ::kill(p, SIGKILL);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      if (find_rank(tag, rank) == p) std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+  int st = 0;
+  ::waitpid(job, &st, 0);
+}
+
+TEST(MpiSweep, KilledJobResumesToTheSameBytes) {
+  TempDir tmp;
+  const std::string ref = tmp / "plain", d = tmp / "killed";
+  ASSERT_EQ(run_shell(sweep_args(ref, 60, "200")).exit_code, 0);
+  const std::string tag = "AUVDX_TEST_JOB=k" + std::to_string(::getpid());
+  ::setenv("AUVDX_TEST_JOB", ("k" + std::to_string(::getpid())).c_str(), 1);
+  const pid_t job = spawn_group(cat(mpirun(2), sweep_args(d, 60, "200")), tmp / "log");
+  ::unsetenv("AUVDX_TEST_JOB");
+  const long seen = wait_for_rows(d + "/store.sqlite", 30, job);
+  ASSERT_GE(seen, 30) << slurp(tmp / "log");
+  kill_job(job, tag);
+  ASSERT_FALSE(fs::exists(d + "/sweep.csv"));
+  const Proc r = run_shell(cat(mpirun(2), sweep_args(d, 60, "200")));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expect_same_outputs(ref, d);
+  const std::size_t at = r.output.find("runs (");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  EXPECT_GE(std::stol(r.output.substr(at + 6)), seen) << r.output;  // "360 runs (N resumed"
 }
 
 TEST(MpiSweep, DeadWorkerEndsTheJobWithAMessageAndAResumableStore) {

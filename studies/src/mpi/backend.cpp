@@ -40,15 +40,18 @@ namespace {
 constexpr int kTagWork = 1, kTagResult = 2;
 constexpr std::size_t kMaxBatch = 256;
 
-/// Waits for a message without spinning a core: probe, then sleep 50 µs (the ranks share the
-/// machine's cores with the evaluating threads).
+/// Waits for a message without spinning a core: probe, then sleep, 20 µs doubling to 1 ms
+/// while nothing comes (the ranks share the cores with the evaluating threads; a worker has
+/// its next batch queued before it finishes one, so only rank 0's commits wait on this).
 MPI_Status wait_message(int source, int tag) {
+  auto nap = std::chrono::microseconds(20);
   for (;;) {
     int flag = 0;
     MPI_Status st;
     MPI_Iprobe(source, tag, MPI_COMM_WORLD, &flag, &st);
     if (flag) return st;
-    std::this_thread::sleep_for(std::chrono::microseconds(50));
+    std::this_thread::sleep_for(nap);
+    nap = std::min(2 * nap, std::chrono::microseconds(1000));
   }
 }
 
@@ -60,8 +63,22 @@ std::string receive(const MPI_Status& st) {
   return b;
 }
 
+/// Completes a request the same way (blocking MPI calls busy-poll a core until done).
+void wait_request(MPI_Request& req) {
+  auto nap = std::chrono::microseconds(20);
+  for (;;) {
+    int flag = 0;
+    MPI_Test(&req, &flag, MPI_STATUS_IGNORE);
+    if (flag) return;
+    std::this_thread::sleep_for(nap);
+    nap = std::min(2 * nap, std::chrono::microseconds(1000));
+  }
+}
+
 void send(const std::string& b, int dest, int tag) {
-  MPI_Send(b.data(), static_cast<int>(b.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD);
+  MPI_Request req;
+  MPI_Isend(b.data(), static_cast<int>(b.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD, &req);
+  wait_request(req);
 }
 
 /// Evaluates `pts` with TBB threads in this process (no stop, no budget: a batch handed out
@@ -79,7 +96,8 @@ void evaluate_here(const EngineJob& job, const std::vector<std::size_t>& pts,
 }
 
 /// The points still to hand out, batch by batch (guided self-scheduling), under the stop
-/// token and the point budget.
+/// token and the point budget. Shared by the communication thread and rank 0's evaluating
+/// thread.
 class Dispatcher {
  public:
   Dispatcher(const EngineJob& job, const EngineOptions& opt, int ranks)
@@ -139,13 +157,18 @@ void MpiBackend::abort(int code) {
 }
 
 void MpiBackend::broadcast(std::string& bytes) {
+  // Non-blocking collectives completed by polling: a rank that waits here for rank 0 to
+  // finish its last batch sleeps instead of spinning a core.
   unsigned long long n = bytes.size();
-  MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, 0, MPI_COMM_WORLD);
+  MPI_Request req;
+  MPI_Ibcast(&n, 1, MPI_UNSIGNED_LONG_LONG, 0, MPI_COMM_WORLD, &req);
+  wait_request(req);
   bytes.resize(static_cast<std::size_t>(n));
   constexpr std::size_t kChunk = std::size_t{1} << 30;
   for (std::size_t at = 0; at < bytes.size(); at += kChunk) {
     const int len = static_cast<int>(std::min(kChunk, bytes.size() - at));
-    MPI_Bcast(bytes.data() + at, len, MPI_BYTE, 0, MPI_COMM_WORLD);
+    MPI_Ibcast(bytes.data() + at, len, MPI_BYTE, 0, MPI_COMM_WORLD, &req);
+    wait_request(req);
   }
 }
 
@@ -177,35 +200,42 @@ std::size_t MpiBackend::execute(const EngineJob& job, const EngineOptions& opt) 
     ++committed;
     if (opt.progress) opt.progress(committed, job.todo.size());
   };
-  // The communication thread: the only caller of MPI while the study runs.
+  // The communication thread: the only caller of MPI while the study runs. Each worker has
+  // up to two batches outstanding (it starts the second while rank 0 commits the first); an
+  // empty batch tells it to stop.
   std::thread comm([&] {
-    int active = 0;
-    for (int w = 1; w < size_; ++w) {
+    std::vector<char> stopped(static_cast<std::size_t>(size_), 0);
+    long outstanding = 0;
+    auto feed = [&](int w) {
       const std::vector<std::size_t> pts = dispatcher.next();
       send(pack_points(pts), w, kTagWork);
-      if (!pts.empty()) ++active;
-    }
+      if (pts.empty())
+        stopped[static_cast<std::size_t>(w)] = 1;
+      else
+        ++outstanding;
+    };
+    for (int round = 0; round < 2; ++round)
+      for (int w = 1; w < size_; ++w)
+        if (!stopped[static_cast<std::size_t>(w)]) feed(w);
     bool told_stop = false;
-    while (active > 0) {
+    while (outstanding > 0) {
       const MPI_Status st = wait_message(MPI_ANY_SOURCE, kTagResult);
       const std::string msg = receive(st);
+      --outstanding;
+      if (!stopped[static_cast<std::size_t>(st.MPI_SOURCE)]) feed(st.MPI_SOURCE);
       std::vector<std::size_t> pts;
       for (std::size_t pos = 0; pos < msg.size();) {
         const std::size_t p = engine_detail::get_u64(msg, pos);
         job.decode(p, engine_detail::get_bytes(msg, pos));
         pts.push_back(p);
       }
-      // The worker gets its next batch before rank 0 commits this one.
-      const std::vector<std::size_t> next = dispatcher.next();
-      send(pack_points(next), st.MPI_SOURCE, kTagWork);
-      if (next.empty()) --active;
       for (std::size_t p : pts) commit(p);
-      if (opt.stop.stop_requested() && !told_stop && active > 0) {
+      if (opt.stop.stop_requested() && !told_stop && outstanding > 0) {
         told_stop = true;
         std::fprintf(stderr,
-                     "auvdx: stop requested; committing the batches in flight on %d rank%s "
-                     "(points not committed are computed again on resume)\n",
-                     active, active == 1 ? "" : "s");
+                     "auvdx: stop requested; committing the %ld batch%s in flight on the other "
+                     "ranks (points not committed are computed again on resume)\n",
+                     outstanding, outstanding == 1 ? "" : "es");
       }
     }
   });

@@ -8,7 +8,8 @@
 /// the list of points still to evaluate (what the store does not hold) and hands them out
 /// dynamically, several per message: a batch has max(1, min(256, remaining / (4 N))) points
 /// (guided self-scheduling, Polychronopoulos & Kuck 1987: big batches while much is left, so
-/// messages stay rare; small ones at the end, so the ranks finish together). Each rank
+/// messages stay rare; small ones at the end, so the ranks finish together), and each worker
+/// has two batches queued (it never waits for rank 0 between batches). Each rank
 /// evaluates its batch with TBB threads (--jobs) and sends back the encoded results; rank 0
 /// also evaluates batches itself (its main thread) while a communication thread serves the
 /// workers, decodes their results and commits every point (store insert, progress): rank 0
