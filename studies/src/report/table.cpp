@@ -12,6 +12,7 @@
 
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/metrics.hpp"
+#include "auvdx/studies/store.hpp"
 #include "auvdx/studies/sweep_report.hpp"
 
 namespace auvdx::studies {
@@ -230,7 +231,9 @@ SweepTable read_sweep(const std::string& dir) {
   const std::string sum_path = dir + "/summary.json", csv_path = dir + "/sweep.csv";
   std::error_code ec;
   if (!fs::exists(sum_path, ec) || !fs::exists(csv_path, ec)) {
-    const bool started = fs::exists(dir + "/checkpoint.jsonl", ec);
+    // A started sweep has its store (or, before the store, a checkpoint) but no outputs yet.
+    const bool started =
+        fs::exists(store_path(dir), ec) || fs::exists(dir + "/checkpoint.jsonl", ec);
     throw InputError(dir, "sweep.csv",
                      started ? "the sweep in this directory is not finished; run the same "
                                "'auvdx sweep' command again to resume it"
