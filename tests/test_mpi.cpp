@@ -154,7 +154,13 @@ long wait_for_rows(const std::string& store, long rows, pid_t pid) {
   return seen;
 }
 
+// In the ASan build the ranks' leak check ignores what Open MPI's libraries keep until exit
+// (the suppressions name only those libraries).
+const bool kLsanSuppressions =
+    ::setenv("LSAN_OPTIONS", "suppressions=" AUVDX_LSAN_MPI_SUPP, 0) == 0;
+
 TEST(MpiPrerequisites, MpirunIsInstalled) {
+  EXPECT_TRUE(kLsanSuppressions);
   const Proc r = run_shell({"mpirun", "--version"});
   ASSERT_EQ(r.exit_code, 0) << "mpirun not found (install openmpi-bin: .ci/setup): " << r.output;
 }
