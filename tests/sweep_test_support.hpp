@@ -2,7 +2,6 @@
 // Shared by the sweep suites: bundled data paths, a unique temporary root per test process,
 // file and store helpers and a small sweep configuration.
 #include <gtest/gtest.h>
-#include <sqlite3.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -24,12 +23,15 @@
 #include "auvdx/studies/sweep.hpp"
 #include "auvdx/studies/sweep/checkpoint.hpp"
 #include "auvdx/studies/sweep_report.hpp"
+#include "store_test_support.hpp"
 
 namespace sweep_test {
 
 namespace fs = std::filesystem;
 using namespace auvdx;
 using namespace auvdx::studies;
+using store_test::committed_rows;
+using store_test::exec_sql;
 
 inline std::string data(const std::string& rel) {
   return std::string(AUVDX_DATA_DIR) + "/" + rel;
@@ -70,35 +72,6 @@ inline std::string fresh_dir(const std::string& name) {
   const fs::path d = temp_root() / name;
   fs::remove_all(d);
   return d.string();
-}
-
-// Rows committed in a store, read through a connection of its own (−1 while there is none).
-inline long committed_rows(const std::string& path) {
-  if (!fs::exists(path)) return -1;
-  sqlite3* db = nullptr;
-  long n = -1;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
-    sqlite3_busy_timeout(db, 1000);
-    sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(db, "SELECT count(*) FROM runs", -1, &st, nullptr) == SQLITE_OK &&
-        sqlite3_step(st) == SQLITE_ROW)
-      n = sqlite3_column_int64(st, 0);
-    sqlite3_finalize(st);
-  }
-  sqlite3_close(db);
-  return n;
-}
-
-// Runs one SQL statement on a store (as a user's sqlite3 session would).
-inline void exec_sql(const std::string& path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  char* err = nullptr;
-  const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &err);
-  const std::string msg = err ? err : "";
-  sqlite3_free(err);
-  sqlite3_close(db);
-  ASSERT_EQ(rc, SQLITE_OK) << sql << ": " << msg;
 }
 
 inline void write_text(const std::string& path, const std::string& text) {

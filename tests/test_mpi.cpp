@@ -18,9 +18,12 @@
 #include <thread>
 #include <vector>
 
+#include "store_test_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
+using store_test::committed_rows;
 
 std::string data(const std::string& rel) {
   return std::string(AUVDX_DATA_DIR) + "/" + rel;
@@ -105,22 +108,6 @@ void expect_same_outputs(const std::string& a, const std::string& b) {
     ASSERT_TRUE(fs::exists(b + "/" + f)) << b << "/" << f;
     EXPECT_EQ(slurp(a + "/" + f), slurp(b + "/" + f)) << f << " differs: " << a << " vs " << b;
   }
-}
-
-long committed_rows(const std::string& path) {
-  if (!fs::exists(path)) return -1;
-  sqlite3* db = nullptr;
-  long n = -1;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
-    sqlite3_busy_timeout(db, 1000);
-    sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(db, "SELECT count(*) FROM runs", -1, &st, nullptr) == SQLITE_OK &&
-        sqlite3_step(st) == SQLITE_ROW)
-      n = sqlite3_column_int64(st, 0);
-    sqlite3_finalize(st);
-  }
-  sqlite3_close(db);
-  return n;
 }
 
 // Starts `args` in a process group of its own, output into `log`.

@@ -14,6 +14,7 @@
 
 #include "auvdx/core/errors.hpp"
 #include "auvdx/studies/store.hpp"
+#include "store_test_support.hpp"
 
 namespace {
 
@@ -128,30 +129,6 @@ std::string query_one(const std::string& path, const std::string& sql) {
   return out;
 }
 
-// Rows committed so far, read by another process's connection (−1 while the store is being
-// created).
-long committed_runs(const std::string& path) {
-  sqlite3* db = nullptr;
-  long n = -1;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
-    sqlite3_busy_timeout(db, 1000);
-    sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(db, "SELECT count(*) FROM runs", -1, &st, nullptr) == SQLITE_OK &&
-        sqlite3_step(st) == SQLITE_ROW)
-      n = sqlite3_column_int64(st, 0);
-    sqlite3_finalize(st);
-  }
-  sqlite3_close(db);
-  return n;
-}
-
-void exec_sql(const std::string& path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sql;
-  sqlite3_close(db);
-}
-
 TEST(Store, ShardSpecParsesAndRefusesClearly) {
   const ShardSpec s = parse_shard("2/3");
   EXPECT_EQ(s.index, 2u);
@@ -240,7 +217,7 @@ TEST(Store, RecordEditedByHandIsDroppedAndRecomputed) {
   EngineOptions eo;
   eo.jobs = 1;
   run_stored_study(toy_study(8), toy_spec(dir), stored, eo);
-  exec_sql(store_path(dir), "UPDATE runs SET record = 'garbage' WHERE point = 3");
+  store_test::exec_sql(store_path(dir), "UPDATE runs SET record = 'garbage' WHERE point = 3");
   std::vector<std::string> notices;
   StoreSpec<Toy> sp = toy_spec(dir);
   sp.notice = [&](const std::string& s) { notices.push_back(s); };
@@ -271,7 +248,7 @@ TEST(Store, StoreOfAKilledProcessKeepsEveryCommittedPoint) {
   long seen = 0;
   for (int i = 0; i < 1000 && seen < 40; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    if (fs::exists(path)) seen = committed_runs(path);
+    seen = store_test::committed_rows(path);
   }
   ASSERT_EQ(::kill(child, SIGKILL), 0);
   int status = 0;
