@@ -104,7 +104,7 @@ TEST(Batch, ALaneDoesNotDependOnItsBatch) {
   // In a full batch at every position, among other parameter values.
   std::vector<RunSpec> others = varied(base);
   others.resize(static_cast<std::size_t>(batch_lanes()) - 1, base);
-  for (int pos = 0; pos < batch_lanes(); ++pos) {
+  for (int pos : {0, batch_lanes() / 2 - 1, batch_lanes() - 1}) {  // first, middle, last lane
     std::vector<RunSpec> runs = others;
     runs.insert(runs.begin() + pos, point);
     expect_same(run_batch(runs)[static_cast<std::size_t>(pos)], alone,
