@@ -93,14 +93,20 @@ void readme_assets(const ReproduceCliOptions& o, const Reproduction& r) {
   }
 }
 
-void run_reproduce_cmd(const ReproduceCliOptions& o, const StopToken& stop) {
-  const ReproduceOptions ro = to_options(o, stop);
+// Under mpirun every process plans and runs the study (collective); only the writer locks,
+// writes and prints.
+void run_reproduce_cmd(const ReproduceCliOptions& o, const CliContext& ctx) {
+  ReproduceOptions ro = to_options(o, ctx.stop);
+  ro.backend = ctx.backend;
+  ro.show_progress = ctx.writer();
   ReproductionPlan plan;
   plan_reproduction(ro, plan);
-  OutputSet set(o.out, "auvdx reproduce");
+  std::optional<OutputSet> set;
+  if (ctx.writer()) set.emplace(o.out, "auvdx reproduce");
   Reproduction r = run_reproduction(plan, ro);
-  stage_reproduction(r, set, !o.no_figures, o.jobs);
-  set.commit();
+  if (!ctx.writer()) return;
+  stage_reproduction(r, *set, !o.no_figures, o.jobs);
+  set->commit();
   report_written(o, r);
   if (!o.readme_assets.empty()) readme_assets(o, r);
 }
@@ -119,7 +125,8 @@ const char* const kFooter =
     "  auvdx reproduce --cases qv-linear,cl-linear --no-figures\n"
     "  auvdx reproduce --readme-assets studies/results\n"
     "  auvdx reproduce --nominal-error 0 --no-figures --out out/repro-w0\n"
-    "  auvdx reproduce --limits 1400,1768,1e6 --no-figures --out out/repro-no-yaw-limit\n\n"
+    "  auvdx reproduce --limits 1400,1768,1e6 --no-figures --out out/repro-no-yaw-limit\n"
+    "  mpirun -np 2 auvdx reproduce --no-figures --out out/repro   (the same bytes)\n\n"
     "The reading switches change how the paper is read for every case, so one can measure\n"
     "what moves in table2.csv; outputs then say which reading was used.";
 
@@ -162,7 +169,7 @@ void register_reproduce(CLI::App& app, CliContext& ctx) {
          "Reading switch: actuator limits TAU_U_N,TAU_Q_NM,TAU_R_NM for the limits-on runs")
       ->delimiter(',')
       ->expected(3);
-  sub->callback([opt, &ctx] { run_reproduce_cmd(*opt, ctx.stop); });
+  sub->callback([opt, &ctx] { run_reproduce_cmd(*opt, ctx); });
 }
 
 }  // namespace auvdx::studies

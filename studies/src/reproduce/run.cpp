@@ -129,12 +129,15 @@ std::vector<RunResult> run_all(const std::vector<RunSpec>& runs, const Reproduce
   Study<RunResult> study;
   study.size = runs.size();
   study.evaluate = [&](std::size_t i) { return run(runs[i], o.keep_series); };
+  study.encode = encode_run_result;
+  study.decode = decode_run_result;
   study.on_result = [&](std::size_t, const RunResult&) {
     if (progress) progress->advance();
   };
   EngineOptions eo;
   eo.jobs = o.jobs;
   eo.stop = o.stop;
+  eo.backend = o.backend;
   std::vector<std::optional<RunResult>> stored;
   const EngineOutcome eout = run_study(study, stored, eo);
   if (progress) progress->finish();

@@ -53,12 +53,16 @@ RunSpec make_setup(const SimulateOptions& o) {
   return make_checked_run(sf, ov);
 }
 
-void run_simulate(const SimulateOptions& o) {
+// One run is one point: spreading it over processes gains nothing. Under mpirun every process
+// checks the inputs (so a bad flag is the same error everywhere), then only the writer runs and
+// writes; the other processes lock nothing, write nothing and end with 0.
+void run_simulate(const SimulateOptions& o, const CliContext& ctx) {
   check_flags(o);
   const std::size_t limit = memory_limit_bytes(o.max_memory_mb, "--max-memory-mb");
   const RunSpec setup = make_setup(o);
   const MemoryEstimate need = estimate_run_memory(setup, true);
   check_memory(need.total(), need.samples, limit, "--max-memory-mb");
+  if (!ctx.writer()) return;
   OutputSet set(o.out, "auvdx simulate");
   const RunResult r = run(setup, true);
   const std::string summary = json_text(summary_json(setup, r), "summary.json");
@@ -70,7 +74,7 @@ void run_simulate(const SimulateOptions& o) {
 }
 }  // namespace
 
-void register_simulate(CLI::App& app, CliContext&) {
+void register_simulate(CLI::App& app, CliContext& ctx) {
   auto opt = std::make_shared<SimulateOptions>();
   CLI::App* sub = app.add_subcommand("simulate", "Run one closed-loop (or open-loop) simulation");
   sub->footer(
@@ -103,7 +107,7 @@ void register_simulate(CLI::App& app, CliContext&) {
   sub->add_flag("--no-limits", opt->no_limits, "Do not apply the actuator limits");
   sub->add_flag("--anti-windup", opt->anti_windup, "Freeze ∫ζ_e and f̂ of a saturated channel");
   sub->add_option("--out", opt->out, "Output directory")->required();
-  sub->callback([opt] { run_simulate(*opt); });
+  sub->callback([opt, &ctx] { run_simulate(*opt, ctx); });
 }
 
 }  // namespace auvdx::studies

@@ -197,7 +197,18 @@ struct ReproduceOptions {
   bool keep_series = true;            ///< keep time series (for figures)
   bool show_progress = true;
   StopToken stop;  ///< a requested stop ends the reproduction before anything is written
+  /// Where the runs are evaluated (null: threads in this process). With a backend over several
+  /// processes (MPI) run_reproduction is collective and every process gets every result; only
+  /// the writer process (Backend::writer()) may write them.
+  Backend* backend = nullptr;
 };
+
+/// A run's result as bytes (every double by its bit pattern, the time series included) and
+/// back: decode_run_result(encode_run_result(r)) equals r bit for bit. Moves the runs of a
+/// reproduction between processes.
+std::string encode_run_result(const RunResult& r);
+/// Asserts on bytes that encode_run_result did not produce (truncated, left over).
+RunResult decode_run_result(const std::string& bytes);
 
 /// The checked inputs of a reproduction: the paper's table, the selected cases and their
 /// runs (two per case: limits on, then limits off), built before anything runs or is written.
