@@ -1,5 +1,6 @@
 // The MPI backend and shards through the auvdx command: sweep outputs byte-identical for 1, 2
-// and 3 ranks and for merged shards; resume after the whole job is killed; a worker that dies
+// and 3 ranks and for merged shards; reproduce and simulate under mpirun write what one
+// process writes; resume after the whole job is killed; a worker that dies
 // ends the job with a message and a resumable store; merge refusing other studies,
 // overlapping shards and missing points. Needs mpirun (openmpi-bin, installed by .ci/setup):
 // a missing mpirun fails these tests.
@@ -8,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
@@ -293,6 +295,69 @@ TEST(MpiShards, MergeRefusesOtherStudiesOverlapsAndMissingPoints) {
             std::string::npos)
       << missing.output;
   for (const char* m : {"m1", "m2", "m3"}) EXPECT_FALSE(fs::exists(tmp / m + "/store.sqlite"));
+}
+
+// Every file of `dir` (relative paths) but the manifest, whose transaction id names the process.
+std::vector<std::string> output_files(const std::string& dir) {
+  std::vector<std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    const std::string rel = fs::relative(e.path(), dir).string();
+    if (e.is_regular_file() && rel != "manifest.json" && rel != ".auvdx.lock") files.push_back(rel);
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+void expect_same_files(const std::string& a, const std::string& b) {
+  const std::vector<std::string> files = output_files(a);
+  EXPECT_EQ(files, output_files(b));
+  for (const std::string& f : files)
+    EXPECT_EQ(slurp(a + "/" + f), slurp(b + "/" + f)) << f << " differs: " << a << " vs " << b;
+}
+
+TEST(MpiReproduce, TwoRanksWriteTheBytesOfOneProcess) {
+  TempDir tmp;
+  const std::vector<std::string> args = {AUVDX_BIN, "reproduce", "--no-figures",
+                                         "--jobs",  "1",         "--out"};
+  const Proc one = run_shell(cat(args, {tmp / "one"}));
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  const Proc two = run_shell(cat(cat(mpirun(2), args), {tmp / "two"}));
+  ASSERT_EQ(two.exit_code, 0) << two.output;
+  EXPECT_GE(output_files(tmp / "one").size(), 3u);  // table2.csv, table2.md, report.html
+  expect_same_files(tmp / "one", tmp / "two");
+  EXPECT_EQ(two.output.find("wrote"), two.output.rfind("wrote")) << two.output;
+}
+
+TEST(MpiReproduce, TimeSeriesMoveBetweenRanksBitForBit) {
+  // With figures the series of the runs a worker evaluated reach rank 0's plots: same bytes.
+  TempDir tmp;
+  const std::vector<std::string> args = {AUVDX_BIN, "reproduce", "--cases", "qv-linear,cl-linear",
+                                         "--jobs",  "1",         "--out"};
+  ASSERT_EQ(run_shell(cat(args, {tmp / "one"})).exit_code, 0);
+  const Proc two = run_shell(cat(cat(mpirun(2), args), {tmp / "two"}));
+  ASSERT_EQ(two.exit_code, 0) << two.output;
+  expect_same_files(tmp / "one", tmp / "two");
+}
+
+TEST(MpiSimulate, OnlyRankZeroRunsAndWritesTheBytesOfOneProcess) {
+  TempDir tmp;
+  const std::vector<std::string> args = {AUVDX_BIN, "simulate", "--scenario",
+                                         data("scenarios/qv-complex-1.yaml"), "--out"};
+  const Proc one = run_shell(cat(args, {tmp / "one"}));
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  const Proc two = run_shell(cat(cat(mpirun(2), args), {tmp / "two"}));
+  ASSERT_EQ(two.exit_code, 0) << two.output;
+  EXPECT_EQ(output_files(tmp / "one"),
+            (std::vector<std::string>{"summary.json", "timeseries.csv"}));
+  expect_same_files(tmp / "one", tmp / "two");
+  EXPECT_EQ(two.output.find("wrote"), two.output.rfind("wrote")) << two.output;
+  // A bad input is one message (rank 0's) and exit code 2 for the job, nothing written.
+  const Proc bad = run_shell(
+      cat(mpirun(2), {AUVDX_BIN, "simulate", "--scenario", data("scenarios/qv-linear.yaml"), "--xg",
+                      "nan", "--out", tmp / "bad"}));
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--xg"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(tmp / "bad"));
 }
 
 }  // namespace
