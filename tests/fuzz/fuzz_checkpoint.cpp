@@ -1,7 +1,7 @@
-// Fuzz target: the sweep's checkpoint store (auvdx::studies::parse_checkpoint for the whole
-// text, parse_checkpoint_record for its first line). The first line is tried twice: as
-// given, and — when it is a JSON object — with its checksum recomputed, so the field checks
-// behind the checksum are reached too. A record that is accepted must survive a
+// Fuzz target: a sweep row record as the results store's `record` column holds it
+// (auvdx::studies::parse_checkpoint_record; the input is the column value). The input is tried
+// twice: as given, and — when it is a JSON object — with its checksum recomputed, so the field
+// checks behind the checksum are reached too. A record that is accepted must survive a
 // format/parse round trip.
 #include <nlohmann/json.hpp>
 
@@ -13,8 +13,8 @@ namespace {
 
 namespace st = auvdx::studies;
 
-void parse_and_round_trip(const std::string& line, std::size_t n_indices) {
-  const st::CheckpointRecord r = st::parse_checkpoint_record(line, n_indices);
+void parse_and_round_trip(const std::string& record, std::size_t n_indices) {
+  const st::CheckpointRecord r = st::parse_checkpoint_record(record, n_indices);
   const std::string again = st::format_checkpoint_record(r.row, r.result);
   if (!auvdx::valid_utf8(again)) auvdx::fuzz::finding("formatted record is not UTF-8");
   const st::CheckpointRecord r2 = st::parse_checkpoint_record(again, n_indices);
@@ -24,10 +24,10 @@ void parse_and_round_trip(const std::string& line, std::size_t n_indices) {
   }
 }
 
-/// `line` with "checksum" set to the one a writer would have computed; empty if `line` is
+/// `record` with "checksum" set to the one a writer would have computed; empty if `record` is
 /// not a JSON object.
-std::string with_checksum(const std::string& line) {
-  nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+std::string with_checksum(const std::string& record) {
+  nlohmann::json j = nlohmann::json::parse(record, nullptr, false);
   if (j.is_discarded() || !j.is_object()) return {};
   j.erase("checksum");
   const auto dump = [](const nlohmann::json& x) {
@@ -43,17 +43,13 @@ std::string with_checksum(const std::string& line) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const std::size_t n_indices = auvdx::Indices::names().size();
-  const std::string t = auvdx::fuzz::text(data, size);
-  const std::string line = t.substr(0, t.find('\n'));
-  auvdx::fuzz::run(data, size, [&](const std::string&) {
-    const st::CheckpointContents all = st::parse_checkpoint(t, 64, n_indices);
-    if (all.records.size() > 64) auvdx::fuzz::finding("more records than rows");
-  });
-  auvdx::fuzz::run(data, size, [&](const std::string&) { parse_and_round_trip(line, n_indices); });
+  const std::string record = auvdx::fuzz::text(data, size);
+  auvdx::fuzz::run(data, size,
+                   [&](const std::string&) { parse_and_round_trip(record, n_indices); });
   // Bounded nesting before the target's own JSON parse (its destructor recurses).
-  if (line.size() < 65536 && line.find("[[[[[[[[") == std::string::npos &&
-      line.find("{\"\":{\"\":{") == std::string::npos) {
-    const std::string fixed = with_checksum(line);
+  if (record.size() < 65536 && record.find("[[[[[[[[") == std::string::npos &&
+      record.find("{\"\":{\"\":{") == std::string::npos) {
+    const std::string fixed = with_checksum(record);
     if (!fixed.empty()) {
       auvdx::fuzz::run(data, size,
                        [&](const std::string&) { parse_and_round_trip(fixed, n_indices); });

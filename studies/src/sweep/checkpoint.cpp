@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <unordered_set>
 
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/metrics.hpp"
@@ -21,7 +20,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr const char* kSource = "checkpoint.jsonl";
+constexpr const char* kSource = "store record";
 constexpr std::size_t kMaxRecordBytes = 1 << 20;
 constexpr int kMaxRecordDepth = 4;
 
@@ -72,7 +71,7 @@ int nesting_depth(const std::string& s) {
 
 const json& field(const json& j, const char* key) {
   const auto it = j.find(key);
-  if (it == j.end()) throw InputError(kSource, key, "missing in a checkpoint record");
+  if (it == j.end()) throw InputError(kSource, key, "missing in a row record");
   return *it;
 }
 
@@ -173,35 +172,6 @@ CheckpointRecord parse_checkpoint_record(const std::string& line, std::size_t n_
   rec.row = row.get<std::size_t>();
   rec.result = result_from_json(j, n_indices);
   return rec;
-}
-
-CheckpointContents parse_checkpoint(const std::string& text, std::size_t n_rows,
-                                    std::size_t n_indices) {
-  CheckpointContents out;
-  std::unordered_set<std::size_t> seen;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    const std::size_t nl = text.find('\n', start);
-    if (nl == std::string::npos) {  // a torn last line (no newline): kill -9 mid-write
-      ++out.dropped;
-      break;
-    }
-    const std::string line = text.substr(start, nl - start);
-    start = nl + 1;
-    if (line.empty()) continue;
-    try {
-      CheckpointRecord rec = parse_checkpoint_record(line, n_indices);
-      if (rec.row >= n_rows || !seen.insert(rec.row).second) {
-        ++out.dropped;
-        continue;
-      }
-      out.records.push_back(std::move(rec));
-      (out.valid_text += line) += '\n';
-    } catch (const std::exception&) {
-      ++out.dropped;
-    }
-  }
-  return out;
 }
 
 namespace sweep_detail {

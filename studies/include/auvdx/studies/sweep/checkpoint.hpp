@@ -16,10 +16,9 @@
 /// 64-bit hash (16 hex digits) of the canonical JSON of the record without the checksum
 /// (nlohmann::json::dump(), keys sorted, no spaces). SQLite keeps committed transactions
 /// whole, so torn writes cannot happen; the checksum catches a record edited by hand (sqlite3
-/// UPDATE): such a record is dropped and its row computed again.
-///
-/// parse_checkpoint reads records one per line (the JSONL layout of the checkpoint of earlier
-/// versions; auvdx no longer writes it).
+/// UPDATE): such a record is dropped and its row computed again. (The names keep the word
+/// "checkpoint" of earlier versions, whose DIR/checkpoint.jsonl held these records one per
+/// line; auvdx no longer reads or writes that file.)
 #include <cstdint>
 #include <string>
 
@@ -30,31 +29,21 @@ namespace auvdx::studies {
 /// FNV-1a, 64 bit, of `text`.
 std::uint64_t fnv1a64(const std::string& text);
 
-/// One checkpoint record: the row and its result.
+/// One row record: the row and its result.
 struct CheckpointRecord {
   std::size_t row = 0;
   RowResult result;
 };
 
-/// The record as one line of checkpoint.jsonl (no newline), with its checksum.
+/// The row record (one line of JSON, no newline) with its checksum, as the store's `record`
+/// column holds it.
 std::string format_checkpoint_record(std::size_t row, const RowResult& r);
 
-/// Parses one line of checkpoint.jsonl (without its newline). `n_indices` is the number of
-/// indices a run that is not infeasible carries (Indices::names().size()). Throws InputError
-/// ("checkpoint.jsonl", key, problem) on anything that is not a record this version wrote:
+/// Parses one row record (a `record` column value). `n_indices` is the number of indices a
+/// run that is not infeasible carries (Indices::names().size()). Throws InputError
+/// ("store record", key, problem) on anything that is not a record this version wrote:
 /// not JSON, a missing or ill-typed field, a wrong number of indices, a checksum mismatch.
 /// Never crashes or hangs on any input.
 CheckpointRecord parse_checkpoint_record(const std::string& line, std::size_t n_indices);
-
-/// The rows a checkpoint file's text holds (only the valid records, first record per row);
-/// `dropped` counts the lines that were not valid records (torn, malformed, failed checksum,
-/// out of the grid, duplicates).
-struct CheckpointContents {
-  std::vector<CheckpointRecord> records;
-  std::string valid_text;  ///< the valid records, one per line
-  std::size_t dropped = 0;
-};
-CheckpointContents parse_checkpoint(const std::string& text, std::size_t n_rows,
-                                    std::size_t n_indices);
 
 }  // namespace auvdx::studies
