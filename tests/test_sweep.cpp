@@ -184,8 +184,9 @@ TEST(SweepRun, InterruptedByBudgetAndSignalResumesIdentically) {
   EXPECT_TRUE(fs::exists(store_path(d)));
 
   // 2) a stop request (what the CLI's SIGINT handler sets) after 3 more rows: stops
-  // scheduling, keeps what finished.
+  // scheduling, keeps what finished (one row per batch, so the stop lands between rows).
   o.max_points = -1;
+  o.batch = 1;
   long seen = 0;
   std::atomic<bool> stop{false};
   o.stop = StopToken(&stop);

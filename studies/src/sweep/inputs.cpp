@@ -3,6 +3,7 @@
 #include <memory>
 #include <optional>
 
+#include "auvdx/core/batch.hpp"
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/loader.hpp"
 #include "auvdx/core/metrics.hpp"
@@ -77,14 +78,17 @@ SweepInputs load_inputs(const SweepConfig& cfg) {
 
 namespace {
 
-RowResult score(const RunSpec& s) {
+RowResult row_of(const RunResult& rr) {
   RowResult r;
-  const RunResult rr = run(s, false);
   r.status = rr.status.diverged ? RowStatus::kDiverged : RowStatus::kOk;
   r.diverged_at_s = rr.status.diverged ? rr.status.diverged_at_s : 0.0;
   r.reason = rr.status.diverged ? rr.status.reason : "";
   for (const auto& kv : rr.indices.named()) r.indices.push_back(kv.second);
   return r;
+}
+
+RowResult score(const RunSpec& s) {
+  return row_of(run(s, false));
 }
 
 #if AUVDX_SWEEP_HAS_TUNING
@@ -120,6 +124,33 @@ std::vector<double> point_values(const SweepConfig& cfg, std::size_t point) {
 }
 
 }  // namespace
+
+std::size_t batch_size(const SweepConfig& cfg) {
+  return cfg.retune ? 1 : static_cast<std::size_t>(batch_lanes()) * cfg.controllers.size();
+}
+
+void run_rows(const SweepConfig& cfg, const SweepInputs& in, std::span<const std::size_t> rows,
+              std::span<RowResult> out) {
+  AUVDX_ASSERT(rows.size() == out.size(), "run_rows: one result per row");
+  const std::size_t nc = cfg.controllers.size();
+  std::vector<RunSpec> specs;
+  std::vector<std::size_t> slot;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    if (cfg.retune) {
+      out[k] = run_row(cfg, in, rows[k]);
+      continue;
+    }
+    try {
+      specs.push_back(
+          in.binding.apply(in.base[rows[k] % nc], point_values(cfg, rows[k] / nc), "grid point"));
+      slot.push_back(k);
+    } catch (const InputError&) {
+      out[k] = run_row(cfg, in, rows[k]);  // infeasible: run_row records why
+    }
+  }
+  const std::vector<RunResult> rr = run_batch(specs, BatchMath::kExact);
+  for (std::size_t j = 0; j < slot.size(); ++j) out[slot[j]] = row_of(rr[j]);
+}
 
 RowResult run_row(const SweepConfig& cfg, const SweepInputs& in, std::size_t row) {
   const std::size_t nc = cfg.controllers.size();

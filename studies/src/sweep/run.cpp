@@ -103,6 +103,9 @@ void evaluate_missing(const SweepConfig& cfg, const SweepInputs& in, const Sweep
   Study<RowResult> study;
   study.size = nrows;
   study.evaluate = [&](std::size_t row) { return run_row(cfg, in, row); };
+  study.evaluate_batch = [&](std::span<const std::size_t> rows, std::span<RowResult> res) {
+    run_rows(cfg, in, rows, res);
+  };
   study.on_result = [&](std::size_t row, const RowResult&) {
     if (progress) progress->advance();
     if (opt.on_row_done) opt.on_row_done(row);
@@ -134,6 +137,8 @@ void evaluate_missing(const SweepConfig& cfg, const SweepInputs& in, const Sweep
   eo.jobs = opt.jobs;
   eo.stop = opt.stop;
   eo.max_points = opt.max_points;
+  // --max-points counts single runs: no batches then (a batch is evaluated whole).
+  eo.batch = opt.max_points >= 0 ? 1 : opt.batch > 0 ? opt.batch : batch_size(cfg);
   eo.backend = opt.backend;
   const StoredOutcome so = run_stored_study(study, spec, stored, eo);
   if (progress) progress->finish();

@@ -20,6 +20,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -149,7 +150,9 @@ struct SweepRunOptions {
   std::string out_dir;
   std::size_t max_runs = kDefaultMaxRuns;  ///< a larger grid is refused (InputError, --max-runs)
   int jobs = 0;                            ///< 0: all cores
-  long max_points = -1;       ///< stop after this many newly computed rows (−1: no limit)
+  long max_points = -1;  ///< stop after this many newly computed rows (−1: no limit)
+  /// Rows per engine batch (0: batch_size(cfg)); a stop request takes effect between batches.
+  std::size_t batch = 0;
   bool show_progress = true;  ///< Progress on stderr (on a TTY)
   StopToken stop;             ///< a requested stop ends scheduling; finished rows are kept
   /// Called after each newly finished row (from a worker thread), e.g. by tests.
@@ -191,6 +194,14 @@ SweepInputs load_inputs(const SweepConfig& cfg);
 /// marks an infeasible vehicle (M not positive definite, CG outside the hull), retunes when
 /// asked, and runs.
 RowResult run_row(const SweepConfig& cfg, const SweepInputs& in, std::size_t row);
+
+/// Runs several rows at once: the feasible untuned runs advance together through run_batch
+/// (BatchMath::kExact, so every row is bit for bit what run_row gives), the others row by row.
+void run_rows(const SweepConfig& cfg, const SweepInputs& in, std::span<const std::size_t> rows,
+              std::span<RowResult> out);
+
+/// Rows per engine batch: the lanes of run_batch times the controllers (1 with --retune).
+std::size_t batch_size(const SweepConfig& cfg);
 
 /// Runs (or resumes) a sweep into `opt.out_dir`: locks DIR (a second process on it fails at
 /// once, naming the holder's pid), commits every finished row into DIR/store.sqlite (its
