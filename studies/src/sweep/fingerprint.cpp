@@ -71,15 +71,20 @@ json controller_json(const ControllerConfig& c) {
   for (std::size_t i = 0; i < kGainInfo.size(); ++i)
     gains[kGainInfo[i].name] = gain_ref(g, static_cast<int>(i));
   const NominalSettings& n = c.nominal;
-  return {{"gains", gains},
-          {"nominal_model",
-           {{"error_W", n.error_W},
-            {"rule", kNominalRuleNames.name(n.rule)},
-            {"sign", n.sign},
-            {"seed", n.seed},
-            {"bound_W", n.bound_W ? json(*n.bound_W) : json(nullptr)},
-            {"cl_model", kClModelNames.name(n.cl_model)}}},
-          {"anti_windup", c.anti_windup}};
+  json nominal = {{"error_W", n.error_W},
+                  {"rule", kNominalRuleNames.name(n.rule)},
+                  {"sign", n.sign},
+                  {"seed", n.seed},
+                  {"bound_W", n.bound_W ? json(*n.bound_W) : json(nullptr)},
+                  {"cl_model", kClModelNames.name(n.cl_model)}};
+  // Per-parameter errors only when one is set, so the fingerprints of runs without them are
+  // those of earlier versions.
+  json errors = json::object();
+  const auto table = vehicle_param_table();
+  for (std::size_t i = 0; i < table.size(); ++i)
+    if (n.param_error[i]) errors[field_key(table[i])] = *n.param_error[i];
+  if (!errors.empty()) nominal["errors"] = errors;
+  return {{"gains", gains}, {"nominal_model", nominal}, {"anti_windup", c.anti_windup}};
 }
 
 json retune_json(const RetuneSettings& rs, const SweepInputs& in) {
@@ -97,7 +102,19 @@ json retune_json(const RetuneSettings& rs, const SweepInputs& in) {
                     {"effort", w.effort},
                     {"saturation", w.saturation},
                     {"divergence_penalty", w.divergence_penalty}}},
-                  {"aggregate", tuning::kAggregateNames.name(in.space->aggregate)}};
+                  {"aggregate", in.space->aggregate_spelling()}};
+    if (const auto& d = in.space->draws) {
+      json dists = json::array();
+      for (std::size_t i = 0; i < d->spec.dimension(); ++i)
+        dists.push_back({{"name", d->spec.binding[i].name},
+                         {"distribution", d->spec.dists[i].describe()},
+                         {"relative", static_cast<bool>(d->spec.relative[i])}});
+      j["space"]["draws"] = {{"uncertainty", d->spec.file},
+                             {"count", d->count},
+                             {"sampling", tuning::kSampleMethodNames.name(d->sampling)},
+                             {"seed", d->seed},
+                             {"distributions", dists}};
+    }
   }
 #else
   (void)in;
