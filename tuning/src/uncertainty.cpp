@@ -62,15 +62,21 @@ void require_order(double lo, double hi, const std::string& source, const std::s
 }
 
 std::string range_text(const Parameter& p) {
-  return std::string(p.lo_exclusive ? "(" : "[") + fmt_value(p.lo) + ", " + fmt_value(p.hi) + "]" +
-         (p.unit.empty() ? "" : " " + p.unit);
+  std::string text = p.lo_exclusive ? "(" : "[";
+  text += fmt_value(p.lo);
+  text += ", ";
+  text += fmt_value(p.hi);
+  text += p.hi_exclusive ? ")" : "]";
+  if (!p.unit.empty()) text += " " + p.unit;
+  return text;
 }
 
 /// InputError unless [a, b] lies in the parameter's allowed range.
 void check_inside(const Parameter& p, double a, double b, const std::string& source,
                   const std::string& key, const std::string& what, const std::string& hint) {
   const bool below = p.lo_exclusive ? !(a > p.lo) : !(a >= p.lo);
-  if (below || !(b <= p.hi)) {
+  const bool above = p.hi_exclusive ? !(b < p.hi) : !(b <= p.hi);
+  if (below || above) {
     throw InputError(source, key,
                      what + " spans [" + fmt_value(a) + ", " + fmt_value(b) +
                          "], outside the range of '" + p.name + "'; allowed: values in " +

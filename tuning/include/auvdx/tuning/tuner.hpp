@@ -61,13 +61,15 @@ struct TuneResult {
 
 /// Tunes the free parameters of `space` starting from each case's gains/CG (cases[0] gives the
 /// start point). Throws InputError on an unknown method or NLopt algorithm name, a point of
-/// the space outside what the vehicle allows (|x_g| ≤ L/2, |z_g| ≤ h/2), or "worst" with
-/// ceres. Safe to call concurrently (no global mutable state; NLopt's RNG is thread-local and
-/// seeded per start); with jobs = 1 it runs serially in the calling thread.
+/// the space outside what the vehicle allows (|x_g| ≤ L/2, |z_g| ≤ h/2), or an aggregate other
+/// than mean with ceres (least squares). Safe to call concurrently (no global mutable state;
+/// NLopt's RNG is thread-local and seeded per start); with jobs = 1 it runs serially in the calling
+/// thread.
 TuneResult tune(const std::vector<RunSpec>& cases, const SearchSpace& space,
                 const TuneOptions& opt);
 
-/// The cost at a point (x in physical units, ordered as space.free), aggregated over cases.
+/// The cost at a point (x in physical units, ordered as space.free): the space's aggregate over
+/// the runs of sampled_cases(cases, space) (the cases, times the space's draws if it has any).
 double cost(const std::vector<RunSpec>& cases, const SearchSpace& space,
             const std::vector<double>& x);
 
@@ -78,7 +80,8 @@ struct CaseCost {
   double diverged_at_s = 0;
   Indices indices;
 };
-/// Per-case costs at a point (the aggregate of cost() is mean or max of these).
+/// Per-run costs at a point, of the runs as given (pass sampled_cases(cases, space) to get the
+/// costs cost() aggregates).
 std::vector<CaseCost> case_costs(const std::vector<RunSpec>& cases, const SearchSpace& space,
                                  const std::vector<double>& x, bool parallel = true);
 
@@ -90,8 +93,8 @@ std::vector<RunSpec> apply_point(const std::vector<RunSpec>& cases, const Search
                                  const std::vector<double>& x);
 
 /// Ceres' objective ½‖r‖² at x and its exact gradient Jᵀr with respect to x (physical units,
-/// through the Jet simulation), for checking the Jacobian. Residuals per sample t_k of each
-/// case c (of n_c cases, N_c + 1 samples):
+/// through the Jet simulation), for checking the Jacobian, over the runs as given. Residuals per
+/// sample t_k of each case c (of n_c cases, N_c + 1 samples):
 ///   √(2w_L/((N_c+1) n_c))·(x_e, y_e, z_e), √(2w_A/((N_c+1) n_c))·(θ_e, ψ_e),
 ///   √(2w_u/((N_c+1) n_c))·τ_i/τ_i,max,
 /// so ½‖r‖² = mean over cases of w_L·MS‖e_L‖ + w_A·MS‖e_A‖ + w_u·Σ_i MS(τ_i/τ_i,max) — the
