@@ -13,8 +13,10 @@ find_package(Python3 3.8 COMPONENTS Interpreter)
 set(AUVDX_BROWSER_CHECK ${CMAKE_CURRENT_SOURCE_DIR}/browser_check.py)
 
 if(Python3_Interpreter_FOUND)
-  # Writes the reproduce, tune and sweep reports into a temporary directory and checks
-  # every HTML file they contain; prints one summary line per page.
+  # Writes the reports of reproduce, tune (plain and robust, with its Monte Carlo page),
+  # sweep + report, montecarlo, sensitivity (local, morris, sobol) and a sweep report with
+  # the derivative maps of sensitivity --grid into a temporary directory and checks every
+  # HTML file they contain; prints one summary line per page.
   add_test(NAME browser_reports
            COMMAND Python3::Interpreter ${AUVDX_BROWSER_CHECK} --total-timeout 540
                    reports --auvdx $<TARGET_FILE:auvdx> --data ${PROJECT_SOURCE_DIR}/data)

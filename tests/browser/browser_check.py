@@ -506,17 +506,48 @@ def cmd_pages(args):
     return 0 if ok else 1
 
 
-# The tool's HTML-writing commands: (directory, label, [argument lists run in order]).
+# The tool's HTML-writing commands: (directory, label, [argument lists run in order],
+# [pages the directory must hold]); every HTML file found under the directory is checked.
 def report_commands(data):
-    scenario = os.path.join(data, "scenarios", "qv-linear.yaml")
-    space = os.path.join(data, "spaces", "gains-qv.yaml")
+    def path(*parts):
+        return os.path.join(data, *parts)
+
+    scenario = path("scenarios", "qv-linear.yaml")
+    space = path("spaces", "gains-qv.yaml")
+    gains = path("gains", "eq26-qv-linear.yaml")
+    sweep = ["sweep", "--scenario", scenario, "--xg=-0.2:0.2:3", "--zg=0:0.2:3",
+             "--param", "duration_s=30"]
     return [
-        ("D1", "reproduce", [["reproduce", "--out", "D1"]]),
+        ("D1", "reproduce", [["reproduce", "--out", "D1"]], ["report.html"]),
         ("D2", "tune", [["tune", "--scenario", scenario, "--space", space, "--method", "heuristic",
-                         "--budget", "20", "--duration", "30", "--out", "D2"]]),
-        ("D3", "sweep + report", [["sweep", "--scenario", scenario, "--xg=-0.2:0.2:3", "--zg=0:0.2:3",
-                                   "--param", "duration_s=30", "--out", "D3"],
-                                  ["report", "D3"]]),
+                         "--budget", "20", "--duration", "30", "--out", "D2"]], ["report.html"]),
+        ("D3", "sweep + report", [sweep + ["--out", "D3"], ["report", "D3"]], ["report.html"]),
+        ("D4", "montecarlo", [["montecarlo", "--scenario", scenario, "--controllers", "qv",
+                               "--gains", "qv=" + gains,
+                               "--uncertainty", path("uncertainty", "coefficients-20pct.yaml"),
+                               "--samples", "16", "--out", "D4"]], ["report.html"]),
+        # A robust space: tune also writes the Monte Carlo study of the tuned gains.
+        ("D5", "robust tune", [["tune", "--scenario", scenario,
+                                "--space", path("spaces", "gains-qv-robust-cvar.yaml"),
+                                "--method", "heuristic", "--budget", "2", "--duration", "30",
+                                "--mc-samples", "8", "--out", "D5"]],
+         ["report.html", os.path.join("montecarlo", "report.html")]),
+        ("D6", "sensitivity local", [["sensitivity", "--method", "local", "--scenario", scenario,
+                                      "--duration", "30", "--out", "D6"]], ["report.html"]),
+        ("D7", "sensitivity morris", [["sensitivity", "--method", "morris", "--scenario", scenario,
+                                       "--controllers", "qv", "--duration", "30",
+                                       "--uncertainty", path("uncertainty", "gains-x2.yaml"),
+                                       "--trajectories", "4", "--out", "D7"]], ["report.html"]),
+        ("D8", "sensitivity sobol", [["sensitivity", "--method", "sobol", "--scenario", scenario,
+                                      "--controllers", "qv", "--duration", "30",
+                                      "--uncertainty", path("uncertainty", "groups-6.yaml"),
+                                      "--samples", "16", "--out", "D8"]], ["report.html"]),
+        ("D9", "sweep + derivative maps + report",
+         [sweep + ["--out", "D9"],
+          ["sensitivity", "--method", "local", "--scenario", scenario, "--duration", "30",
+           "--grid", "x_g=-0.2:0.2:3", "--grid", "z_g=0:0.2:3", "--out", os.path.join("D9", "dmaps")],
+          ["report", "D9", "--derivatives", os.path.join("D9", "dmaps")]],
+         ["report.html", os.path.join("dmaps", "report.html")]),
     ]
 
 
@@ -531,7 +562,7 @@ def cmd_reports(args):
     failed = False
     try:
         pages, labels = [], []
-        for directory, label, commands in report_commands(data):
+        for directory, label, commands, required in report_commands(data):
             for argv in commands:
                 print("$ auvdx %s" % " ".join(argv), flush=True)
                 try:
@@ -549,9 +580,11 @@ def cmd_reports(args):
                     failed = True
                     break
             out = os.path.join(work, directory)
-            if not os.path.isfile(os.path.join(out, "report.html")):
-                print("FAIL %s: %s/report.html was not written" % (label, directory), flush=True)
-                failed = True
+            for name in required:
+                if not os.path.isfile(os.path.join(out, name)):
+                    print("FAIL %s: %s was not written" % (label, os.path.join(directory, name)),
+                          flush=True)
+                    failed = True
             found = sorted(os.path.join(dirpath, name)
                            for dirpath, _, names in os.walk(out) for name in names
                            if name.lower().endswith((".html", ".htm")))
