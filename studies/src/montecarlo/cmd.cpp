@@ -8,6 +8,7 @@
 #include "auvdx/core/errors.hpp"
 #include "auvdx/studies/commands.hpp"
 #include "auvdx/studies/common/checks.hpp"
+#include "auvdx/studies/common/controllers.hpp"
 #include "auvdx/studies/montecarlo.hpp"
 #include "auvdx/studies/output.hpp"
 #include "auvdx/studies/store.hpp"
@@ -26,45 +27,6 @@ struct MonteCarloCmdOptions {
   bool no_limits = false;
 };
 
-/// "qv,cl" → the closed-loop controllers, each once.
-std::vector<ControllerKind> controller_list(const std::string& list) {
-  std::vector<ControllerKind> out;
-  for (const std::string& name : split(list, ',')) {
-    const ControllerKind k = kControllerNames.parse(name, "--controllers", "controllers");
-    if (k == ControllerKind::kOpenLoop)
-      throw InputError("--controllers", name,
-                       "an open loop has no gains to study; allowed: qv, cl");
-    if (std::find(out.begin(), out.end(), k) != out.end())
-      throw InputError("--controllers", name, "given twice in '" + list + "'; allowed: each once");
-    out.push_back(k);
-  }
-  return out;
-}
-
-/// --gains FILE (every controller) or CONTROLLER=FILE at most once per controller, as for
-/// sweep; a controller without one keeps the scenario's gains ("").
-std::vector<std::string> gains_list(const std::vector<std::string>& args,
-                                    const std::vector<ControllerKind>& ctrls) {
-  if (args.size() == 1 && args[0].find('=') == std::string::npos) return args;
-  std::vector<std::string> files(args.empty() ? 0 : ctrls.size());
-  for (const std::string& g : args) {
-    const std::size_t eq = g.find('=');
-    if (eq == std::string::npos)
-      throw InputError("--gains", g,
-                       "with several --gains give each as CONTROLLER=FILE (qv=…, cl=…)");
-    const std::string name = g.substr(0, eq);
-    const ControllerKind k = kControllerNames.parse(name, "--gains", "controller");
-    const auto it = std::find(ctrls.begin(), ctrls.end(), k);
-    if (it == ctrls.end()) throw InputError("--gains", name, "controller not in --controllers");
-    std::string& slot = files[static_cast<std::size_t>(it - ctrls.begin())];
-    if (!slot.empty())
-      throw InputError("--gains", name, "gains given twice; allowed: one --gains per controller");
-    slot = g.substr(eq + 1);
-    if (slot.empty()) throw InputError("--gains", name, "no file after '='");
-  }
-  return files;
-}
-
 MonteCarloConfig make_config(const MonteCarloCmdOptions& o) {
   MonteCarloConfig cfg;
   require_utf8("--scenario", "scenario", o.scenario);
@@ -72,8 +34,8 @@ MonteCarloConfig make_config(const MonteCarloCmdOptions& o) {
   cfg.vehicle_file = o.vehicle;
   cfg.uncertainty_file = o.uncertainty;
   cfg.no_limits = o.no_limits;
-  cfg.controllers = controller_list(o.controllers);
-  cfg.gains_files = gains_list(o.gains, cfg.controllers);
+  cfg.controllers = parse_controllers(o.controllers);
+  cfg.gains_files = parse_gains(o.gains, cfg.controllers);
   if (o.samples < 2)
     throw InputError("--samples", "samples",
                      std::to_string(o.samples) + " draws cannot give an interval; allowed: N >= 2");

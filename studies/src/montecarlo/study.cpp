@@ -10,6 +10,8 @@
 #include "auvdx/core/loader.hpp"
 #include "auvdx/core/metrics.hpp"
 #include "auvdx/studies/common/checks.hpp"
+#include "auvdx/studies/common/controllers.hpp"
+#include "auvdx/studies/common/run_json.hpp"
 #include "auvdx/studies/montecarlo.hpp"
 #include "auvdx/studies/progress.hpp"
 #include "auvdx/studies/store.hpp"
@@ -123,55 +125,17 @@ void run_points(const MonteCarloInputs& in, const tuning::PointSet& unit,
   for (std::size_t j = 0; j < slot.size(); ++j) fill(out[slot[j]], rr[j]);
 }
 
-json vec_numbers(std::span<const double> v) {
-  return json(std::vector<double>(v.begin(), v.end()));
-}
-
-/// What a case's runs depend on besides the bound parameters: the controller's settings and
-/// the scenario's structure (trajectory and disturbance signals as numbers per axis).
+/// What a case's runs depend on: its label and controller, then the run as a sweep describes
+/// it (scenario, vehicle, controller settings; common/run_json.hpp) and the divergence bound on
+/// the command ratio, which that description does not carry.
 json case_fingerprint(const MonteCarloCase& c) {
   const RunSpec& r = c.nominal;
-  const Binding all(bindable_names(), "fingerprint");
-  const std::vector<double> bound = all.values(r);
-  json params = json::object();
-  for (std::size_t i = 0; i < all.size(); ++i) params[all[i].name] = bound[i];
-  const NominalSettings& n = r.controller().nominal;
-  const Scenario& sc = r.scenario();
-  json signals = json::array();
-  for (const Signal* sig :
-       {&sc.trajectory.axis[0], &sc.trajectory.axis[1], &sc.trajectory.axis[2],
-        &sc.disturbance.channel[0], &sc.disturbance.channel[1], &sc.disturbance.channel[2],
-        &sc.disturbance.channel[3], &sc.disturbance.channel[4]}) {
-    std::vector<double> v(sig->polynomial.begin(), sig->polynomial.end());
-    for (const Sinusoid& w : sig->sinusoids)
-      v.insert(v.end(), {w.amplitude, w.omega_rad_s, w.phase_rad});
-    signals.push_back(v);
-  }
-  json open_loop = json::array();
-  for (const OpenLoopInput::Row& row : sc.open_loop.table)
-    open_loop.push_back({row.t_s, row.tau_u_N, row.tau_q_N_m, row.tau_r_N_m});
-  const DivergenceBounds& d = sc.divergence;
   return {{"label", c.label},
           {"controller", to_string(r.controller().kind)},
-          {"parameters", params},
-          {"nominal_model",
-           {{"rule", kNominalRuleNames.name(n.rule)},
-            {"sign", n.sign},
-            {"seed", n.seed},
-            {"bound_W", n.bound_W ? json(*n.bound_W) : json(nullptr)},
-            {"cl_model", kClModelNames.name(n.cl_model)}}},
-          {"anti_windup", r.controller().anti_windup},
-          {"limits_enforced", r.vehicle().limits_enforced()},
-          {"time_step_s", sc.time_step_s},
-          {"initial_pose", vec_numbers({sc.initial_pose.data(), 5})},
-          {"initial_velocity", vec_numbers({sc.initial_velocity.data(), 5})},
-          {"trajectory_kind", sc.trajectory.kind},
-          {"disturbance_kind", sc.disturbance.kind},
-          {"signals", signals},
-          {"open_loop", open_loop},
-          {"divergence",
-           {d.max_position_error_m, d.max_speed_m_s, d.max_rate_rad_s, d.max_pitch_rad,
-            d.max_command_ratio}}};
+          {"scenario", scenario_json(r.scenario())},
+          {"vehicle", vehicle_json(r.vehicle())},
+          {"controller_settings", controller_json(r.controller())},
+          {"max_command_ratio", r.scenario().divergence.max_command_ratio}};
 }
 
 /// The query columns of the store: those of samples.csv but `failed` (thresholds do not
@@ -302,27 +266,15 @@ MonteCarloResult run_montecarlo(const MonteCarloInputs& in, const MonteCarloSett
 }
 
 MonteCarloInputs load_montecarlo_inputs(const MonteCarloConfig& cfg) {
-  const std::size_t nc = cfg.controllers.size();
-  if (nc == 0)
-    throw InputError("--controllers", "controllers", "no controller given; allowed: qv, cl");
-  if (cfg.gains_files.size() > 1 && cfg.gains_files.size() != nc)
-    throw InputError("--gains", "gains",
-                     std::to_string(cfg.gains_files.size()) + " gains files for " +
-                         std::to_string(nc) +
-                         " controllers; allowed: one file for all controllers or one per "
-                         "controller");
   require_utf8("--uncertainty", "uncertainty", cfg.uncertainty_file);
   const ScenarioFile sf = load_scenario(cfg.scenario_file);
+  RunOverrides ov;
+  ov.no_limits = cfg.no_limits;
+  ov.vehicle_file = cfg.vehicle_file;
+  const std::vector<RunSpec> base = base_runs(sf, cfg.controllers, cfg.gains_files, ov);
   std::vector<MonteCarloCase> cases;
-  for (std::size_t c = 0; c < nc; ++c) {
-    RunOverrides ov;
-    ov.controller = cfg.controllers[c];
-    ov.no_limits = cfg.no_limits;
-    ov.vehicle_file = cfg.vehicle_file;
-    if (!cfg.gains_files.empty())
-      ov.gains_file = cfg.gains_files[cfg.gains_files.size() == 1 ? 0 : c];
-    cases.push_back({to_string(cfg.controllers[c]), make_checked_run(sf, ov)});
-  }
+  for (std::size_t c = 0; c < base.size(); ++c)
+    cases.push_back({to_string(cfg.controllers[c]), base[c]});
   tuning::UncertaintySpec u = tuning::load_uncertainty(cfg.uncertainty_file);
   require_utf8(cfg.uncertainty_file, "name", u.name);  // both reach summary.json and the page
   require_utf8(cfg.uncertainty_file, "description", u.description);

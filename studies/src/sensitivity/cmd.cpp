@@ -7,6 +7,7 @@
 #include "auvdx/core/errors.hpp"
 #include "auvdx/studies/commands.hpp"
 #include "auvdx/studies/common/checks.hpp"
+#include "auvdx/studies/common/controllers.hpp"
 #include "auvdx/studies/output.hpp"
 #include "auvdx/studies/sensitivity.hpp"
 #include "auvdx/studies/store.hpp"
@@ -25,35 +26,6 @@ struct SensCmdOptions {
   bool no_limits = false, second_order = false;
 };
 
-/// --gains FILE (every controller) or --gains qv=FILE --gains cl=FILE.
-std::vector<std::string> gains_files(const std::vector<std::string>& args,
-                                     const std::vector<ControllerKind>& ctrls) {
-  if (args.empty()) return {};
-  if (args.size() == 1 && args[0].find('=') == std::string::npos) return args;
-  std::vector<std::string> files(ctrls.size());
-  for (const std::string& g : args) {
-    const std::size_t eq = g.find('=');
-    if (eq == std::string::npos)
-      throw InputError(
-          "--gains", "gains",
-          "'" + g + "': with several --gains give each as CONTROLLER=FILE (qv=…, cl=…)");
-    const std::string name = g.substr(0, eq);
-    const ControllerKind k = kControllerNames.parse(name, "--gains", "controller");
-    const auto it = std::find(ctrls.begin(), ctrls.end(), k);
-    if (it == ctrls.end())
-      throw InputError("--gains", name, "controller not in --controllers; allowed: one of them");
-    std::string& f = files[static_cast<std::size_t>(it - ctrls.begin())];
-    if (!f.empty()) throw InputError("--gains", name, "given twice; allowed: once per controller");
-    f = g.substr(eq + 1);
-  }
-  for (std::size_t c = 0; c < ctrls.size(); ++c)
-    if (files[c].empty())
-      throw InputError("--gains", kControllerNames.name(ctrls[c]),
-                       "no gains file for this controller; allowed: CONTROLLER=FILE for each of "
-                       "--controllers");
-  return files;
-}
-
 SensitivityConfig make_config(const SensCmdOptions& o) {
   SensitivityConfig cfg;
   if (o.method.empty())
@@ -61,8 +33,8 @@ SensitivityConfig make_config(const SensCmdOptions& o) {
   cfg.method = kSensMethodNames.parse(o.method, "--method", "method");
   cfg.scenario_file = o.scenario;
   cfg.vehicle_file = o.vehicle;
-  cfg.controllers = parse_sens_controllers(o.controllers);
-  cfg.gains_files = gains_files(o.gains, cfg.controllers);
+  cfg.controllers = parse_controllers(o.controllers);
+  cfg.gains_files = parse_gains(o.gains, cfg.controllers);
   cfg.no_limits = o.no_limits;
   require_finite("--duration", "duration", o.duration, "a duration in s in (0, 1e6]");
   cfg.duration_s = o.duration;

@@ -11,6 +11,7 @@
 #include "auvdx/core/loader.hpp"
 #include "auvdx/core/metrics.hpp"
 #include "auvdx/studies/common/checks.hpp"
+#include "auvdx/studies/common/controllers.hpp"
 #include "auvdx/studies/gnuplot.hpp"
 #include "auvdx/studies/progress.hpp"
 #include "auvdx/tuning/local.hpp"
@@ -19,19 +20,6 @@
 namespace auvdx::studies {
 
 using nlohmann::json;
-
-std::vector<ControllerKind> parse_sens_controllers(const std::string& list) {
-  std::vector<ControllerKind> out;
-  for (const std::string& name : split(list, ',')) {
-    const ControllerKind k = kControllerNames.parse(name, "--controllers", "controllers");
-    if (k == ControllerKind::kOpenLoop)
-      throw InputError("--controllers", name, "open-loop has no gains; allowed: qv, cl");
-    if (std::find(out.begin(), out.end(), k) != out.end())
-      throw InputError("--controllers", name, "given twice; allowed: each of qv, cl once");
-    out.push_back(k);
-  }
-  return out;
-}
 
 Axis parse_grid_axis(const std::string& arg, const std::vector<Axis>& earlier) {
   const std::size_t eq = arg.find('=');
@@ -102,29 +90,18 @@ SensInputs load_sens_inputs(const SensitivityConfig& cfg) {
   check_indices(cfg);
   check_method_flags(cfg);
   require_utf8("--scenario", "scenario", cfg.scenario_file);
-  if (cfg.controllers.empty())
-    throw InputError("--controllers", "controllers", "no controller; allowed: qv, cl");
-  if (cfg.gains_files.size() > 1 && cfg.gains_files.size() != cfg.controllers.size())
-    throw InputError("--gains", "gains",
-                     std::to_string(cfg.gains_files.size()) + " gains files for " +
-                         std::to_string(cfg.controllers.size()) +
-                         " controllers; allowed: one file for all or one per controller");
   ScenarioFile sf = load_scenario(cfg.scenario_file);
   if (cfg.duration_s) {
     check_positive("--duration", "duration", *cfg.duration_s, ScenarioLimits::kMaxDuration_s);
     sf.scenario.duration_s = *cfg.duration_s;
   }
   SensInputs in;
-  for (std::size_t c = 0; c < cfg.controllers.size(); ++c) {
-    RunOverrides ov;
-    ov.controller = cfg.controllers[c];
-    ov.vehicle_file = cfg.vehicle_file;
-    ov.no_limits = cfg.no_limits;
-    if (!cfg.gains_files.empty())
-      ov.gains_file = cfg.gains_files[cfg.gains_files.size() == 1 ? 0 : c];
-    in.base.push_back(make_checked_run(sf, ov));
-    in.controller_names.emplace_back(kControllerNames.name(cfg.controllers[c]));
-  }
+  RunOverrides ov;
+  ov.vehicle_file = cfg.vehicle_file;
+  ov.no_limits = cfg.no_limits;
+  in.base = base_runs(sf, cfg.controllers, cfg.gains_files, ov);
+  for (ControllerKind k : cfg.controllers)
+    in.controller_names.emplace_back(kControllerNames.name(k));
   return in;
 }
 

@@ -8,6 +8,7 @@
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/loader.hpp"
 #include "auvdx/studies/commands.hpp"
+#include "auvdx/studies/common/controllers.hpp"
 #include "auvdx/studies/output.hpp"
 #include "auvdx/studies/store.hpp"
 #include "auvdx/studies/sweep.hpp"
@@ -27,57 +28,6 @@ struct SweepCmdOptions {
   bool no_limits = false;
   std::string shard;
 };
-
-/// A closed-loop controller name (qv, cl); `flag` and `key` name the InputError.
-ControllerKind parse_closed_loop(const std::string& s, const std::string& flag,
-                                 const std::string& key) {
-  const ControllerKind k = kControllerNames.parse(s, flag, key);
-  if (k == ControllerKind::kOpenLoop)
-    throw InputError(flag, key, "'" + s + "' has no gains to sweep; allowed: qv, cl");
-  return k;
-}
-
-std::vector<ControllerKind> parse_controllers(const std::string& list) {
-  std::vector<ControllerKind> out;
-  for (const std::string& name : split(list, ',')) {
-    const ControllerKind k = parse_closed_loop(name, "--controllers", "controllers");
-    if (std::find(out.begin(), out.end(), k) != out.end())
-      throw InputError("--controllers", "controllers",
-                       "'" + name + "' given twice in '" + list + "'; allowed: each once");
-    out.push_back(k);
-  }
-  return out;
-}
-
-/// --gains FILE (every controller) or --gains qv=FILE --gains cl=FILE (each at most once).
-std::vector<std::string> parse_gains(const std::vector<std::string>& args,
-                                     const std::vector<ControllerKind>& ctrls,
-                                     const std::string& ctrl_list) {
-  if (args.empty()) return {};
-  if (args.size() == 1 && args[0].find('=') == std::string::npos) return args;
-  std::vector<std::string> files(ctrls.size());
-  std::vector<char> given(ctrls.size(), 0);
-  for (const std::string& g : args) {
-    const std::size_t eq = g.find('=');
-    if (eq == std::string::npos)
-      throw InputError("--gains", "gains",
-                       "'" + g +
-                           "': with several --gains give each as CONTROLLER=FILE "
-                           "(qv=…, cl=…)");
-    const std::string name = g.substr(0, eq);
-    const ControllerKind k = parse_closed_loop(name, "--gains", "controller");
-    const auto it = std::find(ctrls.begin(), ctrls.end(), k);
-    if (it == ctrls.end())
-      throw InputError("--gains", name, "controller not in --controllers " + ctrl_list);
-    const std::size_t c = static_cast<std::size_t>(it - ctrls.begin());
-    if (given[c])
-      throw InputError("--gains", name,
-                       "gains given twice for " + name + "; allowed: one --gains per controller");
-    given[c] = 1;
-    files[c] = g.substr(eq + 1);
-  }
-  return files;
-}
 
 std::vector<Axis> make_axes(const SweepCmdOptions& o) {
   std::optional<double> xg0, zg0;
@@ -105,7 +55,7 @@ SweepConfig make_config(const SweepCmdOptions& o) {
   cfg.scenario_file = o.scenario;
   cfg.no_limits = o.no_limits;
   cfg.controllers = parse_controllers(o.controllers);
-  cfg.gains_files = parse_gains(o.gains, cfg.controllers, o.controllers);
+  cfg.gains_files = parse_gains(o.gains, cfg.controllers);
   cfg.axes = make_axes(o);
   cfg.threshold = parse_threshold(o.threshold);
   if (!o.retune_space.empty()) {

@@ -7,6 +7,7 @@
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/loader.hpp"
 #include "auvdx/core/metrics.hpp"
+#include "auvdx/studies/common/controllers.hpp"
 #include "auvdx/studies/sweep.hpp"
 
 #if __has_include("auvdx/tuning/tuner.hpp")
@@ -52,23 +53,11 @@ std::shared_ptr<const tuning::SearchSpace> load_retune_space(const RetuneSetting
 }  // namespace
 
 SweepInputs load_inputs(const SweepConfig& cfg) {
-  if (cfg.gains_files.size() > 1 && cfg.gains_files.size() != cfg.controllers.size()) {
-    throw InputError("--gains", "gains",
-                     std::to_string(cfg.gains_files.size()) + " gains files for " +
-                         std::to_string(cfg.controllers.size()) +
-                         " controllers; allowed: one file for all controllers or one per "
-                         "controller");
-  }
   SweepInputs in;
   in.scenario = load_scenario(cfg.scenario_file);
-  for (std::size_t c = 0; c < cfg.controllers.size(); ++c) {
-    RunOverrides ov;
-    ov.controller = cfg.controllers[c];
-    ov.no_limits = cfg.no_limits;
-    if (!cfg.gains_files.empty())
-      ov.gains_file = cfg.gains_files[cfg.gains_files.size() == 1 ? 0 : c];
-    in.base.push_back(make_run(in.scenario, ov));
-  }
+  RunOverrides ov;
+  ov.no_limits = cfg.no_limits;
+  in.base = base_runs(in.scenario, cfg.controllers, cfg.gains_files, ov);
   std::vector<Parameter> params;
   for (const Axis& a : cfg.axes) params.push_back(a.param);
   in.binding = Binding(std::move(params));

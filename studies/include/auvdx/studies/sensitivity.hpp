@@ -88,8 +88,6 @@ struct SensitivityOutcome {
   std::vector<std::string> reading;  ///< the plain-language reading of the report
 };
 
-/// Parses a comma-separated --controllers list of qv, cl (each once).
-std::vector<ControllerKind> parse_sens_controllers(const std::string& list);
 /// Parses --grid NAME=a:b:n for x_g or z_g (each once).
 Axis parse_grid_axis(const std::string& arg, const std::vector<Axis>& earlier);
 
