@@ -41,7 +41,8 @@ json scenario_json(const Scenario& sc) {
            {{"max_position_error_m", d.max_position_error_m},
             {"max_speed_m_s", d.max_speed_m_s},
             {"max_rate_rad_s", d.max_rate_rad_s},
-            {"max_pitch_rad", d.max_pitch_rad}}},
+            {"max_pitch_rad", d.max_pitch_rad},
+            {"max_command_ratio", d.max_command_ratio}}},
           {"open_loop", table}};
 }
 

@@ -125,17 +125,15 @@ void run_points(const MonteCarloInputs& in, const tuning::PointSet& unit,
   for (std::size_t j = 0; j < slot.size(); ++j) fill(out[slot[j]], rr[j]);
 }
 
-/// What a case's runs depend on: its label and controller, then the run as a sweep describes
-/// it (scenario, vehicle, controller settings; common/run_json.hpp) and the divergence bound on
-/// the command ratio, which that description does not carry.
+/// What a case's runs depend on: its label and controller, then the run as every study
+/// describes it (scenario, vehicle, controller settings; common/run_json.hpp).
 json case_fingerprint(const MonteCarloCase& c) {
   const RunSpec& r = c.nominal;
   return {{"label", c.label},
           {"controller", to_string(r.controller().kind)},
           {"scenario", scenario_json(r.scenario())},
           {"vehicle", vehicle_json(r.vehicle())},
-          {"controller_settings", controller_json(r.controller())},
-          {"max_command_ratio", r.scenario().divergence.max_command_ratio}};
+          {"controller_settings", controller_json(r.controller())}};
 }
 
 /// The query columns of the store: those of samples.csv but `failed` (thresholds do not
