@@ -84,6 +84,12 @@ bool run_with_store(const Study<R>& study, const std::vector<Column>& columns,
                     const nlohmann::json& fingerprint, const SensitivityRunOptions& opt,
                     const std::string& label, std::vector<std::optional<R>>& stored,
                     SensitivityOutcome& out) {
+  EngineRun er = engine_options(opt, label, study.size);
+  if (opt.out_dir.empty()) {  // no directory (a library caller computing only): no store
+    const EngineOutcome eo = run_study(study, stored, er.eo);
+    out.runs = eo.computed;
+    return eo.complete;
+  }
   StoreSpec<R> spec;
   spec.dir = opt.out_dir;
   spec.study = "sensitivity";
@@ -92,7 +98,6 @@ bool run_with_store(const Study<R>& study, const std::vector<Column>& columns,
   spec.columns = columns;
   spec.values = std::move(values);
   spec.notice = [](const std::string& s) { std::cerr << s << "\n"; };
-  EngineRun er = engine_options(opt, label, study.size);
   const StoredOutcome so = run_stored_study(study, spec, stored, er.eo);
   out.runs = so.computed;
   out.resumed = so.resumed;

@@ -67,7 +67,7 @@ struct SensitivityConfig {
 /// into DIR/store.sqlite (store.hpp): an interrupted study resumes, `shard` evaluates a share
 /// of the runs into its own DIR (no outputs) for `auvdx merge`.
 struct SensitivityRunOptions {
-  std::string out_dir;
+  std::string out_dir;  ///< empty: no store and no outputs (a library caller computing only)
   ShardSpec shard;
   int jobs = 0;
   StopToken stop;

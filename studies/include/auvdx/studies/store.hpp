@@ -184,6 +184,7 @@ StoredOutcome run_stored_study(const Study<R>& study, const StoreSpec<R>& spec,
   stored.assign(study.size, std::nullopt);
   std::unique_ptr<Store> store;
   if (writer) {
+    AUVDX_ASSERT(!spec.dir.empty(), "run_stored_study: a store needs its directory");
     store = std::make_unique<Store>(
         spec.dir,
         make_metadata(spec.study, spec.command.empty() ? command_line() : spec.command,
