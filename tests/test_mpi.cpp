@@ -21,21 +21,17 @@
 #include <vector>
 
 #include "store_test_support.hpp"
+#include "test_support.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using store_test::committed_rows;
 
-std::string data(const std::string& rel) {
-  return std::string(AUVDX_DATA_DIR) + "/" + rel;
-}
+using auvdx::test::data;
 
 std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return auvdx::test::read_all(path);
 }
 
 class TempDir {

@@ -25,6 +25,7 @@
 #include "auvdx/studies/sweep.hpp"
 #include "auvdx/studies/sweep_report.hpp"
 #include "auvdx/tuning/local.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -32,15 +33,10 @@ namespace fs = std::filesystem;
 using namespace auvdx;
 using namespace auvdx::studies;
 
-std::string data(const std::string& rel) {
-  return std::string(AUVDX_DATA_DIR) + "/" + rel;
-}
+using auvdx::test::data;
 
 std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return auvdx::test::read_all(path);
 }
 
 /// One temporary directory per test process, removed at exit.
