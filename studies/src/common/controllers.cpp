@@ -13,6 +13,10 @@ namespace auvdx::studies {
 std::vector<ControllerKind> parse_controllers(const std::string& list) {
   std::vector<ControllerKind> out;
   for (const std::string& name : split(list, ',')) {
+    const std::vector<std::string> known = kControllerNames.names();
+    if (std::find(known.begin(), known.end(), name) == known.end())
+      throw InputError("--controllers", "controllers",
+                       "'" + name + "' is not allowed; allowed: qv, cl");
     const ControllerKind k = kControllerNames.parse(name, "--controllers", "controllers");
     if (k == ControllerKind::kOpenLoop)
       throw InputError("--controllers", name,
