@@ -174,5 +174,31 @@ TEST(ClModel, ScenarioKeyIsReadAndCheckedByName) {
   }
 }
 
+TEST(Binding, DisturbancePhaseShiftsEverySinusoidOfTheDisturbance) {
+  const RunSpec base = test::setup("qv-linear.yaml");  // eq25: sinusoidal disturbance
+  const Binding b({"disturbance_phase_rad"}, "test");
+  EXPECT_EQ(b.values(base), std::vector<double>{0.0});  // an offset: its nominal is 0
+  const RunSpec shifted = b.apply(base, std::vector<double>{0.5});
+  std::size_t sinusoids = 0;
+  for (std::size_t c = 0; c < base.scenario().disturbance.channel.size(); ++c) {
+    const auto& a = base.scenario().disturbance.channel[c].sinusoids;
+    const auto& s = shifted.scenario().disturbance.channel[c].sinusoids;
+    ASSERT_EQ(a.size(), s.size());
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      EXPECT_DOUBLE_EQ(s[k].phase_rad, a[k].phase_rad + 0.5);
+      EXPECT_EQ(s[k].amplitude, a[k].amplitude);
+      EXPECT_EQ(s[k].omega_rad_s, a[k].omega_rad_s);
+      ++sinusoids;
+    }
+  }
+  ASSERT_GT(sinusoids, 0u);
+  // Offsets compose: 0.2 then 0.3 is the run of 0.5; and the shift changes the run.
+  const RunSpec twice = b.apply(b.apply(base, std::vector<double>{0.2}), std::vector<double>{0.3});
+  const RunResult r_shift = run(shifted), r_twice = run(twice), r_base = run(base);
+  EXPECT_NEAR(r_twice.indices.rms_e_L, r_shift.indices.rms_e_L, 1e-12);
+  EXPECT_NE(r_shift.indices.rms_e_L, r_base.indices.rms_e_L);
+  EXPECT_THROW(b.check_value(0, 4.0, "test"), InputError);  // outside [−π, π]
+}
+
 }  // namespace
 }  // namespace auvdx

@@ -27,6 +27,8 @@ constexpr ScenarioParam kScenarioParams[] = {
     {"W", ParamKind::kErrorW, 0, 0.0, 0.95, "", "relative nominal-model error W"},
     {"disturbance_scale", ParamKind::kDisturbanceScale, 0, 0.0, 1000.0, "",
      "factor on every channel of f(t)"},
+    {"disturbance_phase_rad", ParamKind::kDisturbancePhase, 0, -kPi, kPi, "rad",
+     "offset added to the phase of every sinusoid of f(t)"},
     {"initial_x_m", ParamKind::kInitialPoseOffset, 0, -1000.0, 1000.0, "m",
      "offset added to the initial x"},
     {"initial_y_m", ParamKind::kInitialPoseOffset, 1, -1000.0, 1000.0, "m",
@@ -245,6 +247,11 @@ RunSpec Binding::apply(const RunSpec& base, std::span<const double> values,
         sc.disturbance.scale = v;
         scenario_changed = true;
         break;
+      case ParamKind::kDisturbancePhase:
+        for (Signal& ch : sc.disturbance.channel)
+          for (Sinusoid& x : ch.sinusoids) x.phase_rad += v;
+        scenario_changed = true;
+        break;
       case ParamKind::kInitialPoseOffset:
         sc.initial_pose[p.index] += v;
         scenario_changed = true;
@@ -290,6 +297,7 @@ std::vector<double> Binding::values(const RunSpec& r) const {
       case ParamKind::kDisturbanceScale:
         out.push_back(r.scenario().disturbance.scale);
         break;
+      case ParamKind::kDisturbancePhase:
       case ParamKind::kInitialPoseOffset:
         out.push_back(0.0);
         break;

@@ -275,7 +275,8 @@ UncertaintySpec make_uncertainty(std::vector<UncertainParam> params, const std::
                              "; allowed: each parameter once");
       }
     }
-    if (u.relative && p.kind == ParamKind::kInitialPoseOffset) {
+    if (u.relative &&
+        (p.kind == ParamKind::kInitialPoseOffset || p.kind == ParamKind::kDisturbancePhase)) {
       throw InputError(source, key + ".relative",
                        "'" + u.name +
                            "' is an offset whose nominal is 0, so a relative draw would always "

@@ -10,7 +10,8 @@
 ///  - x_g, z_g: the CG offset of the vehicle, m;
 ///  - any modelled vehicle field by key or section.key (e.g. mass_kg,
 ///    damping_linear.N_r_Nms, tau_r_N_m), in the vehicle file's unit;
-///  - W (relative nominal-model error), disturbance_scale, duration_s, and the offsets
+///  - W (relative nominal-model error), disturbance_scale, disturbance_phase_rad (an offset
+///    added to the phase of every sinusoid of f(t)), duration_s, and the offsets
 ///    initial_x_m, initial_y_m, initial_z_m, initial_theta_rad, initial_psi_rad added to
 ///    the scenario's initial pose;
 ///  - nominal_error.<field> for every inertial or damping vehicle field (by key or
@@ -35,6 +36,7 @@ enum class ParamKind {
   kVehicleField,       ///< a field of vehicle_param_table()
   kErrorW,             ///< controller nominal-model error W
   kDisturbanceScale,   ///< factor on every channel of f(t)
+  kDisturbancePhase,   ///< offset added to the phase of every sinusoid of f(t), rad
   kInitialPoseOffset,  ///< offset added to one component of η(0) (index 0..4)
   kDuration,           ///< scenario duration, s
   kNominalError,       ///< relative error of one nominal-model parameter (field)

@@ -1,10 +1,10 @@
 #pragma once
 /// \file uncertainty.hpp
 /// What is uncertain about a run: a list of bindable parameters (see binding.hpp — gains,
-/// x_g, z_g, vehicle fields by key or section.key, W, disturbance_scale, initial-pose offsets,
-/// duration_s, actuator limits tau_u_N …), each with a distribution. A point u of the unit
-/// cube [0, 1)^d (one coordinate per parameter, in file order) becomes parameter values by
-/// each distribution's inverse CDF, so the same unit points drive pseudo-random and Sobol
+/// x_g, z_g, vehicle fields by key or section.key, W, disturbance_scale, disturbance_phase_rad,
+/// initial-pose offsets, duration_s, actuator limits tau_u_N …), each with a distribution. A point
+/// u of the unit cube [0, 1)^d (one coordinate per parameter, in file order) becomes parameter
+/// values by each distribution's inverse CDF, so the same unit points drive pseudo-random and Sobol
 /// sampling, and every controller given the same points sees the same draws.
 ///
 /// File format (YAML, read by the one strict YamlReader):
@@ -21,9 +21,9 @@
 ///
 /// Each entry has `name`, exactly one distribution, and optionally `relative` (default false):
 /// relative: true means the drawn value multiplies the nominal value of the parameter (uniform
-/// 0.8..1.2 is ±20 %); it is refused for the initial-pose offsets, whose nominal is 0.
-/// Distributions: uniform {lo < hi}; normal {mean, std > 0}; lognormal {median > 0 or mu,
-/// sigma > 0} (value e^(mu + sigma·z)); truncated_normal {mean, std > 0, lo < hi}; discrete
+/// 0.8..1.2 is ±20 %); it is refused for the offsets (initial pose, disturbance phase), whose
+/// nominal is 0. Distributions: uniform {lo < hi}; normal {mean, std > 0}; lognormal {median > 0 or
+/// mu, sigma > 0} (value e^(mu + sigma·z)); truncated_normal {mean, std > 0, lo < hi}; discrete
 /// {values (≥ 2, distinct), weights (> 0, optional: equal)}; fixed: v (zero variance — the
 /// only way to write one; uniform lo = hi and std 0 are refused).
 ///
@@ -134,7 +134,8 @@ struct UncertaintySpec {
 
 /// A spec over `params`: each name is bound (unknown or repeated names are InputErrors naming
 /// `source` and the entry's key), each absolute entry's sampled range is checked against its
-/// parameter's range, and relative entries on initial-pose offsets are refused.
+/// parameter's range, and relative entries on the offsets (initial pose, disturbance phase) are
+/// refused.
 UncertaintySpec make_uncertainty(std::vector<UncertainParam> params,
                                  const std::string& source = "code");
 /// Reads an uncertainty file (format above). Every error is an InputError naming the file and
