@@ -32,9 +32,13 @@ if(AUVDX_SANITIZE_KIND MATCHES "^(on|yes|true|1|address)$")
   target_compile_options(auvdx_warnings INTERFACE ${AUVDX_SANITIZE_FLAGS} -fno-omit-frame-pointer
                                                   -fno-sanitize-recover=undefined
                                                   -Wno-error=maybe-uninitialized)
+  # Instrumenting the flattened right-hand side (simulate.hpp) of the Jet instantiations takes
+  # tens of minutes per file: sanitizer builds leave it unflattened (same arithmetic).
+  target_compile_definitions(auvdx_warnings INTERFACE AUVDX_NO_FLATTEN)
 elseif(AUVDX_SANITIZE_KIND STREQUAL "thread")
   set(AUVDX_SANITIZE_FLAGS -fsanitize=thread)
   target_compile_options(auvdx_warnings INTERFACE ${AUVDX_SANITIZE_FLAGS} -fno-omit-frame-pointer)
+  target_compile_definitions(auvdx_warnings INTERFACE AUVDX_NO_FLATTEN)
   # TSan needs a oneTBB built with -fsanitize=thread (found or built here; see the file).
   include(core/cmake/tsan_tbb.cmake)
 elseif(NOT AUVDX_SANITIZE_KIND MATCHES "^(off|no|false|0|)$")

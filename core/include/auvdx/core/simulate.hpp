@@ -16,6 +16,16 @@
 #include "auvdx/core/integrator.hpp"
 #include "auvdx/core/run.hpp"
 
+/// The right-hand side is flattened (every call inside it inlined): the Jet and lane
+/// instantiations then run without one out-of-line call per operation. Sanitizer builds define
+/// AUVDX_NO_FLATTEN, since instrumenting the flattened Jet instantiations takes tens of minutes
+/// per translation unit; the arithmetic is the same either way.
+#if defined(AUVDX_NO_FLATTEN)
+#define AUVDX_FLATTEN
+#else
+#define AUVDX_FLATTEN [[gnu::flatten]]
+#endif
+
 namespace auvdx {
 
 template <class T>
@@ -93,7 +103,7 @@ struct Rhs {
   // Flattened: the law, the plant and every scalar operation inline into one body, which
   // for a lane-parallel or Jet T keeps the operands in registers instead of passing them
   // through memory call by call (inlining changes no rounding: no FMA, no reassociation).
-  [[gnu::flatten]] void operator()(double t, const SimState<T>& y, SimState<T>& dy) {
+  AUVDX_FLATTEN void operator()(double t, const SimState<T>& y, SimState<T>& dy) {
     using std::cos;
     using std::sin;
     const Scenario& sc = cl.run.scenario();
