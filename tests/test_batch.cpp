@@ -150,6 +150,30 @@ TEST(Batch, EachLaneHasItsOwnStatus) {
   EXPECT_LT(diverged, static_cast<int>(runs.size()));
 }
 
+TEST(Batch, ConsecutiveBatchesOfOneCallAreIndependent) {
+  // Three batches of one structure in one call (they share the buffers of the error series):
+  // the second batch's lanes end early at different samples, the third is a padded one; each
+  // run still gives exactly its single run.
+  const RunSpec base = shortened(test::setup("qv-complex-1.yaml"), 40.0);
+  std::vector<RunSpec> runs = varied(base);
+  runs.resize(static_cast<std::size_t>(batch_lanes()), base);
+  for (int j = 0; j < batch_lanes(); ++j) {
+    runs.push_back(j % 2 == 0 ? diverging(base) : test::edit_scenario(base, [j](Scenario& s) {
+      s.divergence.max_speed_m_s = 0.2 + 0.05 * j;
+    }));
+  }
+  runs.push_back(with_gain(base, 1.1, 0.5));
+  runs.push_back(with_W(base, 0.1));
+  const std::vector<RunResult> batched = run_batch(runs);
+  ASSERT_EQ(batched.size(), runs.size());
+  int diverged = 0;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    expect_same(batched[i], run(runs[i]), "run " + std::to_string(i));
+    diverged += batched[i].status.diverged ? 1 : 0;
+  }
+  EXPECT_GE(diverged, batch_lanes() / 2);
+}
+
 TEST(Batch, VectorMathLanesAreIndependentAndCloseToScalar) {
   // xsimd's sin, cos, tanh: not libm's bits, but a lane still depends on its own run only,
   // and the indices of a run off the limits stay close to the scalar run's.

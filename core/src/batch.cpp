@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <initializer_list>
+#include <limits>
+#include <memory>
 #include <type_traits>
 
 #include "lanes.hpp"
@@ -110,9 +112,108 @@ void store_state(const SimState<L>& y, std::array<std::array<double, kLanes>, 16
   for (int i = 0; i < 16; ++i) y[i].store(out[i].data());
 }
 
+/// MetricsSums lane by lane: the same sums, in the same order, as MetricsAccumulator::add.
+/// A lane adds only while `active` (its run has not ended).
+template <class L>
+struct LaneSums {
+  std::array<L, 5> sum_abs, sum, sum_sq, peak;
+  std::array<L, 3> sum_abs_tau, sat_count;
+  std::array<LaneMask, 3> last_sat;
+  L sum_eL2, sum_eA2, sum_K;
+
+  LaneSums() {
+    for (auto* a : {&sum_abs, &sum, &sum_sq, &peak}) a->fill(L(0.0));
+    sum_abs_tau.fill(L(0.0));
+    sat_count.fill(L(0.0));
+    last_sat.fill(LaneMask(false));
+    sum_eL2 = sum_eA2 = sum_K = L(0.0);
+  }
+
+  /// Sample k of the runs (k = 0 the first).
+  void add(const Sample<L>& s, const LaneMask& active, long k) {
+    auto acc = [&](L& total, const L& x) { total = select(active, total + x, total); };
+    for (int i = 0; i < 5; ++i) {
+      const L& e = s.error[i];
+      const L a = abs(e);
+      acc(sum_abs[i], a);
+      acc(sum[i], e);
+      acc(sum_sq[i], e * e);
+      peak[i] = select(active & (peak[i] < a), a, peak[i]);  // std::max(peak, a)
+    }
+    // The saturated interval [t_{k−1}, t_k) counts when sample k − 1 was saturated.
+    for (int i = 0; i < 3; ++i) {
+      acc(sum_abs_tau[i], abs(s.tau[i]));
+      if (k > 0) sat_count[i] = select(active & last_sat[i], sat_count[i] + L(1.0), sat_count[i]);
+      last_sat[i] = s.saturated[i];
+    }
+    acc(sum_eL2, s.error[0] * s.error[0] + s.error[1] * s.error[1] + s.error[2] * s.error[2]);
+    acc(sum_eA2, s.error[3] * s.error[3] + s.error[4] * s.error[4]);
+    acc(sum_K, s.kinetic_energy);
+  }
+
+  /// The sums of lane j after `n` samples.
+  MetricsSums lane(int j, long n) const {
+    MetricsSums m;
+    m.n = n;
+    for (int i = 0; i < 5; ++i) {
+      m.sum_abs[i] = sum_abs[i].lane(j);
+      m.sum[i] = sum[i].lane(j);
+      m.sum_sq[i] = sum_sq[i].lane(j);
+      m.peak[i] = peak[i].lane(j);
+    }
+    for (int i = 0; i < 3; ++i) {
+      m.sum_abs_tau[i] = sum_abs_tau[i].lane(j);
+      m.sat_count[i] = static_cast<long>(sat_count[i].lane(j));
+    }
+    m.sum_eL2 = sum_eL2.lane(j);
+    m.sum_eA2 = sum_eA2.lane(j);
+    m.sum_K = sum_K.lane(j);
+    return m;
+  }
+};
+
+/// Lanes that may have diverged at a sample: the tests of check_divergence,
+/// controller_state_absurd and all_finite (simulate.hpp) on every lane at once, with the same
+/// operations in the same order, so a lane left out here passes them all; a lane kept is then
+/// checked by those functions themselves (which name the reason).
+template <class L>
+LaneMask may_have_diverged(const DivergenceBounds& b, const std::array<double, 3>& limit,
+                           const SimState<L>& y, const SimState<L>& k1, const Sample<L>& s) {
+  const L big(std::numeric_limits<double>::max());  // |x| ≤ max: finite (NaN fails too)
+  LaneMask ok = abs(y[0]) <= big;
+  for (int i = 1; i < 16; ++i) ok = ok & (abs(y[i]) <= big);
+  for (int i = 0; i < 16; ++i) ok = ok & (abs(k1[i]) <= big);
+  const L ex = y[0] - L(s.p_d[0]), ey = y[1] - L(s.p_d[1]), ez = y[2] - L(s.p_d[2]);
+  ok = ok & (sqrt(ex * ex + ey * ey + ez * ez) <= L(b.max_position_error_m));
+  ok = ok & (abs(y[3]) <= L(b.max_pitch_rad));
+  ok = ok & (sqrt(y[5] * y[5] + y[6] * y[6] + y[7] * y[7]) <= L(b.max_speed_m_s));
+  ok = ok & (abs(y[8]) <= L(b.max_rate_rad_s)) & (abs(y[9]) <= L(b.max_rate_rad_s));
+  for (int i = 0; i < 3; ++i) {
+    const L bound(b.max_command_ratio * limit[i]);
+    ok = ok & (abs(s.f_hat[i]) <= bound) & (abs(s.tau_cmd[i]) <= bound);
+  }
+  return !ok;
+}
+
+/// Each lane's five error series of one batch (for the settling times), lane j's series i at
+/// data() + (5j + i)·capacity; kept from batch to batch of one run_batch call, so their pages
+/// are touched once.
+class SeriesBuffer {
+ public:
+  explicit SeriesBuffer(std::size_t capacity)
+      : capacity_(capacity), data_(new double[kLanes * 5 * capacity]) {}
+  std::size_t capacity() const { return capacity_; }
+  double* series(int lane, int i) { return data_.get() + (5 * lane + i) * capacity_; }
+
+ private:
+  std::size_t capacity_;
+  std::unique_ptr<double[]> data_;
+};
+
 /// One batch: runs[0..live) are real, the rest pad the batch (copies of a real run).
 template <class Lanes>
-void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live, RunResult* out) {
+void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live,
+                    std::unique_ptr<SeriesBuffer>& buffer, RunResult* out) {
   const RunSpec& r0 = *runs[0];
   // The shared time-only inputs, unscaled: each lane scales its disturbance itself.
   Scenario shared = r0.scenario();
@@ -144,9 +245,14 @@ void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live, Ru
   Sample<Lanes> sample;
   SimState<Lanes> y = y0, k1;
   std::array<SimStatus, kLanes> status;
-  std::vector<MetricsAccumulator> acc;
-  acc.reserve(live);
-  for (int j = 0; j < live; ++j) acc.emplace_back(h, n + 1);
+  std::array<MetricsSums, kLanes> sums;
+  std::array<long, kLanes> samples{};
+  LaneSums<Lanes> lane_sums;
+  // Each run's five error series (for the settling times) and the shared sample times.
+  const std::size_t capacity = static_cast<std::size_t>(n + 1);
+  if (!buffer || buffer->capacity() < capacity) buffer = std::make_unique<SeriesBuffer>(capacity);
+  std::vector<double> times;
+  times.reserve(n + 1);
   LaneMask active(false);
   {
     alignas(64) std::array<double, kLanes> on{};
@@ -157,28 +263,23 @@ void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live, Ru
   for (int j = 0; j < live; ++j) is_active[j] = true;
   int n_active = live;
 
-  // Each active lane's sample goes to its accumulator, exactly as run()'s observer does.
-  auto observe = [&]() {
+  // Sample k of every active lane: its sums (lane-parallel) and its error series.
+  auto observe = [&](long k) {
+    lane_sums.add(sample, active, k);
     alignas(64) std::array<std::array<double, kLanes>, 5> e;
-    alignas(64) std::array<std::array<double, kLanes>, 3> tau;
-    alignas(64) std::array<double, kLanes> K;
     for (int i = 0; i < 5; ++i) sample.error[i].store(e[i].data());
-    for (int i = 0; i < 3; ++i) sample.tau[i].store(tau[i].data());
-    sample.kinetic_energy.store(K.data());
     for (int j = 0; j < live; ++j) {
       if (!is_active[j]) continue;
-      acc[j].add(
-          sample.t, {e[0][j], e[1][j], e[2][j], e[3][j], e[4][j]},
-          {tau[0][j], tau[1][j], tau[2][j]},
-          {sample.saturated[0].lane(j), sample.saturated[1].lane(j), sample.saturated[2].lane(j)},
-          K[j]);
+      for (int i = 0; i < 5; ++i) buffer->series(j, i)[samples[j]] = e[i][j];
+      ++samples[j];
     }
+    times.push_back(sample.t);
   };
 
   const Scenario& s = shared;
   rhs.sample = &sample;
   rhs(0.0, y, k1);
-  observe();
+  observe(0);
   Sample<double> lane_sample;
   std::array<std::array<double, kLanes>, 16> ys, ks;
   std::array<std::array<double, kLanes>, 3> fh, tc;
@@ -190,44 +291,49 @@ void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live, Ru
     rhs.sample = &sample;
     exo.set_base(t_next);
     rhs(t_next, y, k1);
-    // The checks of simulate(), lane by lane, in the same order and with the same messages.
-    store_state(y, ys);
-    store_state(k1, ks);
-    for (int c = 0; c < 3; ++c) {
-      sample.f_hat[c].store(fh[c].data());
-      sample.tau_cmd[c].store(tc[c].data());
-    }
-    bool any_ended = false;
-    for (int j = 0; j < live; ++j) {
-      if (!is_active[j]) continue;
-      SimStatus& st = status[j];
+    const LaneMask suspect =
+        active & may_have_diverged(s.divergence, cl.actuators.limit, y, k1, sample);
+    if (suspect.any()) {
+      // The checks of simulate(), lane by lane, in the same order and with the same messages.
+      store_state(y, ys);
+      store_state(k1, ks);
       for (int c = 0; c < 3; ++c) {
-        lane_sample.f_hat[c] = fh[c][j];
-        lane_sample.tau_cmd[c] = tc[c][j];
+        sample.f_hat[c].store(fh[c].data());
+        sample.tau_cmd[c].store(tc[c].data());
       }
-      const SimState<double> yj = lane_state(ys, j);
-      if (detail::check_divergence(s.divergence, yj, sample.p_d, st.reason) ||
-          detail::controller_state_absurd(s.divergence.max_command_ratio, cl.actuators.limit,
-                                          lane_sample, st.reason) ||
-          !detail::all_finite(lane_state(ks, j))) {
-        if (st.reason.empty()) st.reason = "non-finite state derivative";
-        st.diverged = true;
-        st.diverged_at_s = t_next;
-        st.steps = i;
-        st.end_time_s = t;
-        is_active[j] = false;
-        --n_active;
-        any_ended = true;
+      bool any_ended = false;
+      for (int j = 0; j < live; ++j) {
+        if (!suspect.lane(j)) continue;
+        SimStatus& st = status[j];
+        for (int c = 0; c < 3; ++c) {
+          lane_sample.f_hat[c] = fh[c][j];
+          lane_sample.tau_cmd[c] = tc[c][j];
+        }
+        const SimState<double> yj = lane_state(ys, j);
+        if (detail::check_divergence(s.divergence, yj, sample.p_d, st.reason) ||
+            detail::controller_state_absurd(s.divergence.max_command_ratio, cl.actuators.limit,
+                                            lane_sample, st.reason) ||
+            !detail::all_finite(lane_state(ks, j))) {
+          if (st.reason.empty()) st.reason = "non-finite state derivative";
+          st.diverged = true;
+          st.diverged_at_s = t_next;
+          st.steps = i;
+          st.end_time_s = t;
+          sums[j] = lane_sums.lane(j, samples[j]);
+          is_active[j] = false;
+          --n_active;
+          any_ended = true;
+        }
+      }
+      if (any_ended) {
+        // A lane that ended restarts from its initial state at every step from now on (its
+        // values are no longer used; this keeps them finite and cheap).
+        alignas(64) std::array<double, kLanes> on{};
+        for (int j = 0; j < live; ++j) on[j] = is_active[j] ? 1.0 : 0.0;
+        active = Lanes::load(on.data()) > Lanes(0.0);
       }
     }
-    if (any_ended) {
-      // A lane that ended restarts from its initial state at every step from now on (its
-      // values are no longer used; this keeps them finite and cheap).
-      alignas(64) std::array<double, kLanes> on{};
-      for (int j = 0; j < live; ++j) on[j] = is_active[j] ? 1.0 : 0.0;
-      active = Lanes::load(on.data()) > Lanes(0.0);
-    }
-    observe();
+    observe(i + 1);
     if (n_active < live) {
       for (int c = 0; c < 16; ++c) {
         y[c] = select(active, y[c], y0[c]);
@@ -235,13 +341,19 @@ void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live, Ru
       }
     }
   }
+  const SettlingRule rule;
   for (int j = 0; j < live; ++j) {
     if (is_active[j]) {
       status[j].steps = n;
       status[j].end_time_s = static_cast<double>(n) * h;
+      sums[j] = lane_sums.lane(j, samples[j]);
     }
     out[j].status = std::move(status[j]);
-    out[j].indices = acc[j].finish();
+    std::array<SeriesView, 5> v;
+    for (int i = 0; i < 5; ++i) {
+      v[i] = {buffer->series(j, i), 1, static_cast<std::size_t>(samples[j])};
+    }
+    out[j].indices = finish_indices(sums[j], h, rule, v, times.data());
   }
 }
 
@@ -295,6 +407,7 @@ std::vector<RunResult> run_batch(std::span<const RunSpec> runs, BatchMath math) 
     }
   }
   std::array<RunResult, kLanes> lane_out;
+  std::unique_ptr<SeriesBuffer> buffer;
   for (const auto& gr : groups) {
     for (std::size_t b = 0; b < gr.size(); b += kLanes) {
       const int live = static_cast<int>(std::min<std::size_t>(kLanes, gr.size() - b));
@@ -305,9 +418,9 @@ std::vector<RunResult> run_batch(std::span<const RunSpec> runs, BatchMath math) 
       std::array<const RunSpec*, kLanes> lane_runs;
       for (int j = 0; j < kLanes; ++j) lane_runs[j] = &runs[gr[b + std::min(j, live - 1)]];
       if (math == BatchMath::kExact) {
-        simulate_lanes<LanesT<LaneMath::kLibm>>(lane_runs, live, lane_out.data());
+        simulate_lanes<LanesT<LaneMath::kLibm>>(lane_runs, live, buffer, lane_out.data());
       } else {
-        simulate_lanes<LanesT<LaneMath::kVector>>(lane_runs, live, lane_out.data());
+        simulate_lanes<LanesT<LaneMath::kVector>>(lane_runs, live, buffer, lane_out.data());
       }
       for (int j = 0; j < live; ++j) out[gr[b + j]] = std::move(lane_out[j]);
     }

@@ -48,6 +48,11 @@ inline LaneMask operator|(const LaneMask& a, const LaneMask& b) {
   for (int k = 0; k < LaneMask::kRegs; ++k) m.r[k] = a.r[k] || b.r[k];
   return m;
 }
+inline LaneMask operator!(const LaneMask& a) {
+  LaneMask m;
+  for (int k = 0; k < LaneMask::kRegs; ++k) m.r[k] = !a.r[k];
+  return m;
+}
 inline LaneMask operator&(const LaneMask& a, const LaneMask& b) {
   LaneMask m;
   for (int k = 0; k < LaneMask::kRegs; ++k) m.r[k] = a.r[k] && b.r[k];

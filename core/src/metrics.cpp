@@ -17,13 +17,13 @@ MetricsAccumulator::MetricsAccumulator(double dt, long expected_samples, Settlin
 void MetricsAccumulator::add(double t, const std::array<double, 5>& e,
                              const std::array<double, 3>& tau, const std::array<bool, 3>& sat,
                              double kinetic_energy) {
-  ++n_;
+  ++s_.n;
   for (int i = 0; i < 5; ++i) {
     const double a = std::abs(e[i]);
-    sum_abs_[i] += a;
-    sum_[i] += e[i];
-    sum_sq_[i] += e[i] * e[i];
-    peak_[i] = std::max(peak_[i], a);
+    s_.sum_abs[i] += a;
+    s_.sum[i] += e[i];
+    s_.sum_sq[i] += e[i] * e[i];
+    s_.peak[i] = std::max(s_.peak[i], a);
     series_[i].push_back(e[i]);
   }
   t_.push_back(t);
@@ -31,58 +31,65 @@ void MetricsAccumulator::add(double t, const std::array<double, 5>& e,
   // Saturation time: the interval [t_{k−1}, t_k) counts when sample k−1 was saturated, so
   // a run of N steps saturated throughout reports NΔt = T (not (N + 1)Δt).
   for (int i = 0; i < 3; ++i) {
-    sum_abs_tau_[i] += std::abs(tau[i]);
-    if (n_ > 1 && last_sat_[i]) ++sat_count_[i];
+    s_.sum_abs_tau[i] += std::abs(tau[i]);
+    if (s_.n > 1 && last_sat_[i]) ++s_.sat_count[i];
     last_sat_[i] = sat[i];
   }
-  sum_eL2_ += e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
-  sum_eA2_ += e[3] * e[3] + e[4] * e[4];
-  sum_K_ += kinetic_energy;
+  s_.sum_eL2 += e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+  s_.sum_eA2 += e[3] * e[3] + e[4] * e[4];
+  s_.sum_K += kinetic_energy;
 }
 
 Indices MetricsAccumulator::finish() const {
+  std::array<SeriesView, 5> v;
+  for (int i = 0; i < 5; ++i) v[i] = {series_[i].data(), 1, series_[i].size()};
+  return finish_indices(s_, dt_, rule_, v, t_.data());
+}
+
+Indices finish_indices(const MetricsSums& sums, double dt, const SettlingRule& rule,
+                       const std::array<SeriesView, 5>& series, const double* t) {
   Indices ix;
-  ix.samples = n_;
-  if (n_ == 0) return ix;
+  ix.samples = sums.n;
+  if (sums.n == 0) return ix;
   // Reading R23 (core/MODEL.md): the integrals of §4.1 are means over the N + 1 samples.
-  const double n = static_cast<double>(n_);
+  const double n = static_cast<double>(sums.n);
   for (int i = 0; i < 5; ++i) {
-    ix.miae[i] = sum_abs_[i] / n;
-    ix.mean[i] = sum_[i] / n;
-    ix.std[i] = std::sqrt(std::max(0.0, sum_sq_[i] / n - ix.mean[i] * ix.mean[i]));
-    ix.peak[i] = peak_[i];
+    ix.miae[i] = sums.sum_abs[i] / n;
+    ix.mean[i] = sums.sum[i] / n;
+    ix.std[i] = std::sqrt(std::max(0.0, sums.sum_sq[i] / n - ix.mean[i] * ix.mean[i]));
+    ix.peak[i] = sums.peak[i];
     // Reading R25 (core/MODEL.md): settling time against the final value (mean of the last
     // 10 % of samples).
-    const auto& s = series_[i];
-    const std::size_t tail = std::max<std::size_t>(1, s.size() / 10);
+    const SeriesView& s = series[i];
+    const std::size_t tail = std::max<std::size_t>(1, s.size / 10);
     double ef = 0;
-    for (std::size_t k = s.size() - tail; k < s.size(); ++k) ef += s[k];
+    for (std::size_t k = s.size - tail; k < s.size; ++k) ef += s[k];
     ef /= static_cast<double>(tail);
     double dev_peak = 0;
-    for (double x : s) dev_peak = std::max(dev_peak, std::abs(x - ef));
-    const double floor = i < 3 ? rule_.floor_m : rule_.floor_rad;
-    const double band = std::max(rule_.fraction * dev_peak, floor);
+    for (std::size_t k = 0; k < s.size; ++k) dev_peak = std::max(dev_peak, std::abs(s[k] - ef));
+    const double floor = i < 3 ? rule.floor_m : rule.floor_rad;
+    const double band = std::max(rule.fraction * dev_peak, floor);
     long last_out = -1;
-    for (long k = static_cast<long>(s.size()) - 1; k >= 0; --k) {
-      if (std::abs(s[k] - ef) > band) {
+    for (long k = static_cast<long>(s.size) - 1; k >= 0; --k) {
+      if (std::abs(s[static_cast<std::size_t>(k)] - ef) > band) {
         last_out = k;
         break;
       }
     }
     // Settled only if it stays inside the band for at least the final 10 % of the run.
     if (last_out < 0) {
-      ix.settling_s[i] = t_.front();
-    } else if (static_cast<std::size_t>(last_out + 1) < s.size() - tail) {
-      ix.settling_s[i] = t_[last_out + 1];
+      ix.settling_s[i] = t[0];
+    } else if (static_cast<std::size_t>(last_out + 1) < s.size - tail) {
+      ix.settling_s[i] = t[last_out + 1];
     }
   }
   for (int i = 0; i < 3; ++i) {
-    ix.miac[i] = sum_abs_tau_[i] / n;
-    ix.saturated_s[i] = static_cast<double>(sat_count_[i]) * dt_;
+    ix.miac[i] = sums.sum_abs_tau[i] / n;
+    ix.saturated_s[i] = static_cast<double>(sums.sat_count[i]) * dt;
   }
-  ix.rms_e_L = std::sqrt(sum_eL2_ / n);
-  ix.rms_e_A = std::sqrt(sum_eA2_ / n);
-  ix.mean_K = sum_K_ / n;
+  ix.rms_e_L = std::sqrt(sums.sum_eL2 / n);
+  ix.rms_e_A = std::sqrt(sums.sum_eA2 / n);
+  ix.mean_K = sums.sum_K / n;
   return ix;
 }
 

@@ -6,6 +6,7 @@
 /// intervals [t_k, t_{k+1}) whose starting sample commands beyond the limit), peak errors and
 /// settling times. Readings R23–R25 (core/MODEL.md).
 #include <array>
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <utility>
@@ -43,6 +44,31 @@ struct SettlingRule {
   double floor_rad = 0.005;
 };
 
+/// The running sums behind the indices (MetricsAccumulator's state; the batched runs keep the
+/// same sums lane by lane, core/src/batch.cpp).
+struct MetricsSums {
+  long n = 0;  ///< samples added
+  std::array<double, 5> sum_abs{}, sum{}, sum_sq{}, peak{};
+  std::array<double, 3> sum_abs_tau{};
+  std::array<long, 3> sat_count{};
+  double sum_eL2 = 0, sum_eA2 = 0, sum_K = 0;
+};
+
+/// One error series as `size` values `stride` doubles apart (a series stored alone, stride 1,
+/// or one lane of series stored sample by sample for several runs).
+struct SeriesView {
+  const double* data = nullptr;
+  std::size_t stride = 1;
+  std::size_t size = 0;
+  double operator[](std::size_t k) const { return data[k * stride]; }
+};
+
+/// The indices from the sums, the five error series and the sample times `t` (t[k] of sample
+/// k; at least sums.n of them): the one place the means, RMS values and settling times are
+/// formed.
+Indices finish_indices(const MetricsSums& sums, double dt, const SettlingRule& rule,
+                       const std::array<SeriesView, 5>& series, const double* t);
+
 /// Streaming accumulator of the indices; an observer for simulate(). Keeps the five error
 /// series (reserved once) for the settling times.
 class MetricsAccumulator {
@@ -65,12 +91,8 @@ class MetricsAccumulator {
  private:
   double dt_;
   SettlingRule rule_;
-  long n_ = 0;
-  std::array<double, 5> sum_abs_{}, sum_{}, sum_sq_{}, peak_{};
-  std::array<double, 3> sum_abs_tau_{};
-  std::array<long, 3> sat_count_{};
+  MetricsSums s_;
   std::array<bool, 3> last_sat_{};
-  double sum_eL2_ = 0, sum_eA2_ = 0, sum_K_ = 0;
   std::vector<double> t_;
   std::array<std::vector<double>, 5> series_;
 };
