@@ -77,8 +77,28 @@ Proc run_shell(const std::vector<std::string>& args) {
   return r;
 }
 
+// The command line that starts `np` ranks. In the ASan build the ranks unwind the stacks of
+// their allocations with the unwind tables (fast_unwind_on_malloc=0, kept with any
+// ASAN_OPTIONS already set), not with frame pointers: Open MPI 4.1 dlopen()s its components
+// (mca_*.so, e.g. the shared-memory transport used from 2 ranks on), which are built without
+// frame pointers, and dlclose()s them in MPI_Finalize, so at exit LeakSanitizer can name
+// neither the component frames nor, with frame-pointer stacks that stop there, their callers.
+// Unwound through the tables, every stack of what Open MPI keeps until exit reaches its
+// libraries (e.g. ompi_mpi_init in libmpi.so under MPI_Init_thread), which
+// tests/lsan-mpi.supp names; a leak in auvdx's own code has no Open MPI frame and is still
+// reported.
 std::vector<std::string> mpirun(int np) {
-  return {"mpirun", "--allow-run-as-root", "--oversubscribe", "-np", std::to_string(np)};
+  std::vector<std::string> cmd;
+#if defined(__SANITIZE_ADDRESS__)
+  const char* const set = std::getenv("ASAN_OPTIONS");
+  std::string options = set != nullptr && *set != '\0' ? std::string(set) + ":" : std::string();
+  options += "fast_unwind_on_malloc=0";
+  cmd = {"env", "ASAN_OPTIONS=" + options};
+#endif
+  for (const char* a : {"mpirun", "--allow-run-as-root", "--oversubscribe", "-np"})
+    cmd.emplace_back(a);
+  cmd.push_back(std::to_string(np));
+  return cmd;
 }
 
 // A sweep of `rows` = 3 x zn x 2 runs on the linear trajectory (duration_s seconds each).
@@ -140,7 +160,7 @@ long wait_for_rows(const std::string& store, long rows, pid_t pid) {
 }
 
 // In the ASan build the ranks' leak check ignores what Open MPI's libraries keep until exit
-// (the suppressions name only those libraries).
+// (the suppressions name only those libraries; mpirun() says why the stacks reach them).
 const bool kLsanSuppressions =
     ::setenv("LSAN_OPTIONS", "suppressions=" AUVDX_LSAN_MPI_SUPP, 0) == 0;
 
