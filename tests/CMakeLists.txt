@@ -50,6 +50,12 @@ add_test(NAME umbrella_header_complete
                  -DINCLUDE_ROOTS=${PROJECT_SOURCE_DIR}/core/include$<SEMICOLON>${PROJECT_SOURCE_DIR}/tuning/include
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_umbrella.cmake)
 
+# The library runs on any x86-64: AVX instructions only in the batch kernels that run_batch
+# dispatches to at run time (batch.hpp); in optimised builds those use ymm/zmm registers.
+add_test(NAME isa_confinement
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/isa_confinement.sh ${CMAKE_OBJDUMP}
+                 $<TARGET_FILE:auvdx_core> $<IF:$<BOOL:${AUVDX_SANITIZE}>,narrow,wide>)
+
 # The installed package, used from outside the tree (studies/examples).
 add_subdirectory(package)
 

@@ -13,7 +13,7 @@ namespace auvdx {
 namespace {
 
 // The agreement issue 12 asks of batched runs off the actuator limits (batch.hpp,
-// BatchMath::kVector); observed: 2e-14 on these 300-s runs, SSE2 and AVX-512 builds.
+// BatchMath::kVector, libmvec); observed: ≤ 3.2e-14 on these 300-s runs.
 constexpr double kVectorMathTolerance = 1e-12;
 
 RunSpec with_gain(const RunSpec& r, double k_x_factor, double gamma1) {
@@ -77,7 +77,22 @@ void expect_same(const RunResult& a, const RunResult& b, const std::string& what
 
 TEST(Batch, LanesAreWholeSimdRegisters) {
   EXPECT_GE(batch_lanes(), 2);
-  EXPECT_EQ(batch_lanes() % batch_register_width(), 0);
+  const std::vector<BatchIsa> isas = batch_isas();
+  ASSERT_FALSE(isas.empty());
+  EXPECT_EQ(isas.front(), BatchIsa::kSse2);  // every x86-64 has it
+  EXPECT_EQ(isas.back(), best_batch_isa());
+  for (BatchIsa isa : isas) {
+    EXPECT_EQ(batch_lanes() % batch_register_width(isa), 0) << to_string(isa);
+  }
+  EXPECT_EQ(batch_register_width(BatchIsa::kSse2), 2);
+  EXPECT_EQ(batch_register_width(), batch_register_width(best_batch_isa()));
+  std::printf("instruction sets here: %s\n",
+              [&] {
+                std::string v;
+                for (BatchIsa isa : isas) v += std::string(v.empty() ? "" : ", ") + to_string(isa);
+                return v;
+              }()
+                  .c_str());
 }
 
 TEST(Batch, EveryLaneEqualsItsScalarRun) {
@@ -88,11 +103,17 @@ TEST(Batch, EveryLaneEqualsItsScalarRun) {
         shortened(test::without_limits(test::setup("qv-complex-1.yaml")), 120.0),
         shortened(test::setup("cl-linear.yaml"), 80.0)}) {
     const std::vector<RunSpec> runs = varied(base);
-    const std::vector<RunResult> batched = run_batch(runs);
-    ASSERT_EQ(batched.size(), runs.size());
-    for (std::size_t i = 0; i < runs.size(); ++i) {
-      EXPECT_FALSE(batched[i].status.diverged) << base.name() << " run " << i;
-      expect_same(batched[i], run(runs[i]), base.name() + " run " + std::to_string(i));
+    std::vector<RunResult> single;
+    for (const RunSpec& r : runs) single.push_back(run(r));
+    // On every instruction set of this processor (SSE2 always): the same bits.
+    for (BatchIsa isa : batch_isas()) {
+      const std::vector<RunResult> batched = run_batch(runs, BatchMath::kExact, isa);
+      ASSERT_EQ(batched.size(), runs.size());
+      for (std::size_t i = 0; i < runs.size(); ++i) {
+        const std::string what = base.name() + " run " + std::to_string(i) + " " + to_string(isa);
+        EXPECT_FALSE(batched[i].status.diverged) << what;
+        expect_same(batched[i], single[i], what);
+      }
     }
   }
 }
@@ -175,28 +196,34 @@ TEST(Batch, ConsecutiveBatchesOfOneCallAreIndependent) {
 }
 
 TEST(Batch, VectorMathLanesAreIndependentAndCloseToScalar) {
-  // xsimd's sin, cos, tanh: not libm's bits, but a lane still depends on its own run only,
-  // and the indices of a run off the limits stay close to the scalar run's.
+  // libmvec's sin, cos, tanh: not libm's bits, but a lane still depends on its own run only,
+  // and the indices of a run off the limits stay close to the scalar run's, on every
+  // instruction set.
   const RunSpec base = shortened(test::without_limits(test::setup("qv-complex-1.yaml")), 300.0);
   const std::vector<RunSpec> runs = varied(base);
-  const std::vector<RunResult> batched = run_batch(runs, BatchMath::kVector);
-  double worst = 0.0;
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    const RunResult single = run(runs[i]);
-    ASSERT_FALSE(batched[i].status.diverged);
-    EXPECT_EQ(batched[i].status.steps, single.status.steps);
-    const auto a = batched[i].indices.named(), b = single.indices.named();
-    for (std::size_t k = 0; k < a.size(); ++k) {
-      if (a[k].first.rfind("saturated_s_", 0) == 0) continue;  // counts of a threshold
-      worst = std::max(worst,
-                       std::abs(a[k].second - b[k].second) / std::max(1e-3, std::abs(b[k].second)));
+  std::vector<RunResult> single;
+  for (const RunSpec& r : runs) single.push_back(run(r));
+  for (BatchIsa isa : batch_isas()) {
+    const std::vector<RunResult> batched = run_batch(runs, BatchMath::kVector, isa);
+    double worst = 0.0;
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      ASSERT_FALSE(batched[i].status.diverged) << to_string(isa);
+      EXPECT_EQ(batched[i].status.steps, single[i].status.steps);
+      const auto a = batched[i].indices.named(), b = single[i].indices.named();
+      for (std::size_t k = 0; k < a.size(); ++k) {
+        if (a[k].first.rfind("saturated_s_", 0) == 0) continue;  // counts of a threshold
+        worst = std::max(
+            worst, std::abs(a[k].second - b[k].second) / std::max(1e-3, std::abs(b[k].second)));
+      }
     }
+    EXPECT_LT(worst, kVectorMathTolerance) << to_string(isa);
+    std::printf("worst relative index difference, vector math (%s) vs scalar: %.3g\n",
+                to_string(isa), worst);
+    // The same lane alone (padded) and among the others.
+    const RunResult alone = run_batch(std::vector<RunSpec>{runs[3]}, BatchMath::kVector, isa)[0];
+    expect_same(batched[3], alone,
+                std::string("vector math, alone vs in a batch, ") + to_string(isa));
   }
-  EXPECT_LT(worst, kVectorMathTolerance);
-  std::printf("worst relative index difference, vector math vs scalar: %.3g\n", worst);
-  // The same lane alone (padded) and among the others.
-  const RunResult alone = run_batch(std::vector<RunSpec>{runs[3]}, BatchMath::kVector)[0];
-  expect_same(batched[3], alone, "vector math, alone vs in a batch");
 }
 
 TEST(Batch, RunsOfDifferentStructureAreGroupedOrRunAlone) {

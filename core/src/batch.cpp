@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <initializer_list>
 #include <limits>
 #include <memory>
+#include <stdexcept>
+#include <string>
 #include <type_traits>
 
 #include "lanes.hpp"
@@ -118,19 +121,19 @@ template <class L>
 struct LaneSums {
   std::array<L, 5> sum_abs, sum, sum_sq, peak;
   std::array<L, 3> sum_abs_tau, sat_count;
-  std::array<LaneMask, 3> last_sat;
+  std::array<mask_t<L>, 3> last_sat;
   L sum_eL2, sum_eA2, sum_K;
 
   LaneSums() {
     for (auto* a : {&sum_abs, &sum, &sum_sq, &peak}) a->fill(L(0.0));
     sum_abs_tau.fill(L(0.0));
     sat_count.fill(L(0.0));
-    last_sat.fill(LaneMask(false));
+    last_sat.fill(mask_t<L>(false));
     sum_eL2 = sum_eA2 = sum_K = L(0.0);
   }
 
   /// Sample k of the runs (k = 0 the first).
-  void add(const Sample<L>& s, const LaneMask& active, long k) {
+  void add(const Sample<L>& s, const mask_t<L>& active, long k) {
     auto acc = [&](L& total, const L& x) { total = select(active, total + x, total); };
     for (int i = 0; i < 5; ++i) {
       const L& e = s.error[i];
@@ -177,10 +180,10 @@ struct LaneSums {
 /// operations in the same order, so a lane left out here passes them all; a lane kept is then
 /// checked by those functions themselves (which name the reason).
 template <class L>
-LaneMask may_have_diverged(const DivergenceBounds& b, const std::array<double, 3>& limit,
-                           const SimState<L>& y, const SimState<L>& k1, const Sample<L>& s) {
+mask_t<L> may_have_diverged(const DivergenceBounds& b, const std::array<double, 3>& limit,
+                            const SimState<L>& y, const SimState<L>& k1, const Sample<L>& s) {
   const L big(std::numeric_limits<double>::max());  // |x| ≤ max: finite (NaN fails too)
-  LaneMask ok = abs(y[0]) <= big;
+  mask_t<L> ok = abs(y[0]) <= big;
   for (int i = 1; i < 16; ++i) ok = ok & (abs(y[i]) <= big);
   for (int i = 0; i < 16; ++i) ok = ok & (abs(k1[i]) <= big);
   const L ex = y[0] - L(s.p_d[0]), ey = y[1] - L(s.p_d[1]), ez = y[2] - L(s.p_d[2]);
@@ -209,6 +212,26 @@ class SeriesBuffer {
   std::size_t capacity_;
   std::unique_ptr<double[]> data_;
 };
+
+/// The right-hand side of a batch, compiled for the batch's instruction set: the one
+/// out-of-line copy of detail::Rhs (everything inlined into it) that the integrator's three
+/// stages call.
+template <class L>
+struct IsaRhs;
+#define AUVDX_ISA_RHS(ISA, TARGET)                                                         \
+  template <LaneMath M>                                                                    \
+  struct IsaRhs<LanesT<M, ISA>> {                                                          \
+    using L = LanesT<M, ISA>;                                                              \
+    detail::Rhs<L> f;                                                                      \
+    TARGET [[gnu::noinline]] AUVDX_FLATTEN void operator()(double t, const SimState<L>& y, \
+                                                           SimState<L>& dy) {              \
+      f(t, y, dy);                                                                         \
+    }                                                                                      \
+  };
+AUVDX_ISA_RHS(LaneIsa::kSse2, )
+AUVDX_ISA_RHS(LaneIsa::kAvx2, [[gnu::target("avx2")]])
+AUVDX_ISA_RHS(LaneIsa::kAvx512, [[gnu::target("avx512f")]])
+#undef AUVDX_ISA_RHS
 
 /// One batch: runs[0..live) are real, the rest pad the batch (copies of a real run).
 template <class Lanes>
@@ -240,7 +263,8 @@ void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live,
   const Lanes dist_scale = Lanes::load(scale.data());
 
   Exogenous exo(shared, h);
-  detail::Rhs<Lanes> rhs{cl, exo};
+  IsaRhs<Lanes> isa_rhs{detail::Rhs<Lanes>{cl, exo}};
+  detail::Rhs<Lanes>& rhs = isa_rhs.f;
   rhs.disturbance_scale = &dist_scale;
   Sample<Lanes> sample;
   SimState<Lanes> y = y0, k1;
@@ -253,7 +277,7 @@ void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live,
   if (!buffer || buffer->capacity() < capacity) buffer = std::make_unique<SeriesBuffer>(capacity);
   std::vector<double> times;
   times.reserve(n + 1);
-  LaneMask active(false);
+  mask_t<Lanes> active(false);
   {
     alignas(64) std::array<double, kLanes> on{};
     for (int j = 0; j < live; ++j) on[j] = 1.0;
@@ -278,7 +302,7 @@ void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live,
 
   const Scenario& s = shared;
   rhs.sample = &sample;
-  rhs(0.0, y, k1);
+  isa_rhs(0.0, y, k1);
   observe(0);
   Sample<double> lane_sample;
   std::array<std::array<double, kLanes>, 16> ys, ks;
@@ -287,11 +311,11 @@ void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live,
     const double t = static_cast<double>(i) * h;
     const double t_next = static_cast<double>(i + 1) * h;
     rhs.sample = nullptr;
-    y = bs3_step(rhs, t, y, k1, h);
+    y = bs3_step(isa_rhs, t, y, k1, h);
     rhs.sample = &sample;
     exo.set_base(t_next);
-    rhs(t_next, y, k1);
-    const LaneMask suspect =
+    isa_rhs(t_next, y, k1);
+    const mask_t<Lanes> suspect =
         active & may_have_diverged(s.divergence, cl.actuators.limit, y, k1, sample);
     if (suspect.any()) {
       // The checks of simulate(), lane by lane, in the same order and with the same messages.
@@ -357,14 +381,117 @@ void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live,
   }
 }
 
+/// A batch for one instruction set and one source of sin, cos and tanh: simulate_lanes
+/// compiled for that set (everything but the right-hand side, IsaRhs, inlined into it).
+using BatchKernel = void (*)(const std::array<const RunSpec*, kLanes>&, int,
+                             std::unique_ptr<SeriesBuffer>&, RunResult*);
+#define AUVDX_BATCH_KERNEL(NAME, MATH, ISA, TARGET)                                        \
+  TARGET AUVDX_FLATTEN void NAME(const std::array<const RunSpec*, kLanes>& runs, int live, \
+                                 std::unique_ptr<SeriesBuffer>& buffer, RunResult* out) {  \
+    simulate_lanes<LanesT<MATH, ISA>>(runs, live, buffer, out);                            \
+  }
+AUVDX_BATCH_KERNEL(batch_sse2_libm, LaneMath::kLibm, LaneIsa::kSse2, )
+AUVDX_BATCH_KERNEL(batch_sse2_vector, LaneMath::kVector, LaneIsa::kSse2, )
+AUVDX_BATCH_KERNEL(batch_avx2_libm, LaneMath::kLibm, LaneIsa::kAvx2, [[gnu::target("avx2")]])
+AUVDX_BATCH_KERNEL(batch_avx2_vector, LaneMath::kVector, LaneIsa::kAvx2, [[gnu::target("avx2")]])
+AUVDX_BATCH_KERNEL(batch_avx512_libm, LaneMath::kLibm, LaneIsa::kAvx512, [[gnu::target("avx512f")]])
+AUVDX_BATCH_KERNEL(batch_avx512_vector, LaneMath::kVector, LaneIsa::kAvx512,
+                   [[gnu::target("avx512f")]])
+#undef AUVDX_BATCH_KERNEL
+
+BatchKernel kernel(BatchIsa isa, BatchMath math) {
+  const bool libm = math == BatchMath::kExact;
+  switch (isa) {
+    case BatchIsa::kAvx512:
+      return libm ? batch_avx512_libm : batch_avx512_vector;
+    case BatchIsa::kAvx2:
+      return libm ? batch_avx2_libm : batch_avx2_vector;
+    default:
+      return libm ? batch_sse2_libm : batch_sse2_vector;
+  }
+}
+
 }  // namespace
+
+// ---- libmvec's sin, cos, tanh per instruction set (lanes.hpp, LaneMath::kVector) ----
+
+namespace {
+using V2 = double __attribute__((vector_size(16)));
+using V4 = double __attribute__((vector_size(32)));
+using V8 = double __attribute__((vector_size(64)));
+}  // namespace
+
+// glibc's vector math library: its names are the vector-function ABI's (b: SSE2, 2 doubles;
+// d: AVX2, 4; e: AVX-512, 8; "v": one vector argument).
+extern "C" {
+V2 _ZGVbN2v_sin(V2);
+V2 _ZGVbN2v_cos(V2);
+V2 _ZGVbN2v_tanh(V2);
+[[gnu::target("avx2")]] V4 _ZGVdN4v_sin(V4);
+[[gnu::target("avx2")]] V4 _ZGVdN4v_cos(V4);
+[[gnu::target("avx2")]] V4 _ZGVdN4v_tanh(V4);
+[[gnu::target("avx512f")]] V8 _ZGVeN8v_sin(V8);
+[[gnu::target("avx512f")]] V8 _ZGVeN8v_cos(V8);
+[[gnu::target("avx512f")]] V8 _ZGVeN8v_tanh(V8);
+}
+
+namespace lanes_detail {
+/// kLanes doubles through f, `sizeof(V) / 8` at a time.
+#define AUVDX_VECTOR_MATH(NAME, ISA, TARGET, V, F)                         \
+  template <>                                                              \
+  TARGET void NAME<ISA>(const double* in, double* out) {                   \
+    for (std::size_t k = 0; k < kLanes * sizeof(double); k += sizeof(V)) { \
+      V x;                                                                 \
+      std::memcpy(&x, reinterpret_cast<const char*>(in) + k, sizeof x);    \
+      x = F(x);                                                            \
+      std::memcpy(reinterpret_cast<char*>(out) + k, &x, sizeof x);         \
+    }                                                                      \
+  }
+AUVDX_VECTOR_MATH(vector_sin, LaneIsa::kSse2, , V2, _ZGVbN2v_sin)
+AUVDX_VECTOR_MATH(vector_cos, LaneIsa::kSse2, , V2, _ZGVbN2v_cos)
+AUVDX_VECTOR_MATH(vector_tanh, LaneIsa::kSse2, , V2, _ZGVbN2v_tanh)
+AUVDX_VECTOR_MATH(vector_sin, LaneIsa::kAvx2, [[gnu::target("avx2")]], V4, _ZGVdN4v_sin)
+AUVDX_VECTOR_MATH(vector_cos, LaneIsa::kAvx2, [[gnu::target("avx2")]], V4, _ZGVdN4v_cos)
+AUVDX_VECTOR_MATH(vector_tanh, LaneIsa::kAvx2, [[gnu::target("avx2")]], V4, _ZGVdN4v_tanh)
+AUVDX_VECTOR_MATH(vector_sin, LaneIsa::kAvx512, [[gnu::target("avx512f")]], V8, _ZGVeN8v_sin)
+AUVDX_VECTOR_MATH(vector_cos, LaneIsa::kAvx512, [[gnu::target("avx512f")]], V8, _ZGVeN8v_cos)
+AUVDX_VECTOR_MATH(vector_tanh, LaneIsa::kAvx512, [[gnu::target("avx512f")]], V8, _ZGVeN8v_tanh)
+#undef AUVDX_VECTOR_MATH
+}  // namespace lanes_detail
 
 int batch_lanes() {
   return kLanes;
 }
 
-int batch_register_width() {
-  return lanes_detail::kWidth;
+BatchIsa best_batch_isa() {
+  // libgcc's processor model: the instruction set and the operating system's support of its
+  // registers (XSAVE state), so a set it reports can run.
+  if (__builtin_cpu_supports("avx512f")) return BatchIsa::kAvx512;
+  if (__builtin_cpu_supports("avx2")) return BatchIsa::kAvx2;
+  return BatchIsa::kSse2;
+}
+
+std::vector<BatchIsa> batch_isas() {
+  std::vector<BatchIsa> v{BatchIsa::kSse2};
+  const BatchIsa best = best_batch_isa();
+  if (best == BatchIsa::kAvx2 || best == BatchIsa::kAvx512) v.push_back(BatchIsa::kAvx2);
+  if (best == BatchIsa::kAvx512) v.push_back(BatchIsa::kAvx512);
+  return v;
+}
+
+const char* to_string(BatchIsa isa) {
+  return kBatchIsaNames.name(isa);
+}
+
+int batch_register_width(BatchIsa isa) {
+  switch (isa == BatchIsa::kBest ? best_batch_isa() : isa) {
+    case BatchIsa::kAvx512:
+      return 8;
+    case BatchIsa::kAvx2:
+      return 4;
+    default:
+      return 2;
+  }
 }
 
 bool batch_compatible(const RunSpec& a, const RunSpec& b) {
@@ -388,7 +515,13 @@ bool batch_compatible(const RunSpec& a, const RunSpec& b) {
   return true;
 }
 
-std::vector<RunResult> run_batch(std::span<const RunSpec> runs, BatchMath math) {
+std::vector<RunResult> run_batch(std::span<const RunSpec> runs, BatchMath math, BatchIsa isa) {
+  if (isa == BatchIsa::kBest) isa = best_batch_isa();
+  const std::vector<BatchIsa> have = batch_isas();
+  if (std::find(have.begin(), have.end(), isa) == have.end()) {
+    throw std::invalid_argument(std::string("run_batch: this processor has no ") + to_string(isa));
+  }
+  const BatchKernel simulate = kernel(isa, math);
   std::vector<RunResult> out(runs.size());
   // Groups of runs with the same structure, in order of first appearance.
   std::vector<std::vector<std::size_t>> groups;
@@ -417,11 +550,7 @@ std::vector<RunResult> run_batch(std::span<const RunSpec> runs, BatchMath math) 
       }
       std::array<const RunSpec*, kLanes> lane_runs;
       for (int j = 0; j < kLanes; ++j) lane_runs[j] = &runs[gr[b + std::min(j, live - 1)]];
-      if (math == BatchMath::kExact) {
-        simulate_lanes<LanesT<LaneMath::kLibm>>(lane_runs, live, buffer, lane_out.data());
-      } else {
-        simulate_lanes<LanesT<LaneMath::kVector>>(lane_runs, live, buffer, lane_out.data());
-      }
+      simulate(lane_runs, live, buffer, lane_out.data());
       for (int j = 0; j < live; ++j) out[gr[b + j]] = std::move(lane_out[j]);
     }
   }

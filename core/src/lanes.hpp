@@ -1,99 +1,148 @@
 #pragma once
 /// \file lanes.hpp
-/// The lane-parallel scalar of the batched runs (private to auvdx_core): `LanesT` holds
-/// kLanes doubles, one per closed loop, as xsimd registers of the build's instruction set
-/// (SSE2: 2 doubles per register; AUVDX_SIMD=avx2: 4; avx512: 8). Every arithmetic operation
-/// is the same IEEE operation per lane as in `double` (+ − × ÷ √ |·|; the build fuses no
-/// multiply-add), and with LaneMath::kLibm sin, cos and tanh are libm's, called per lane, so
-/// a lane computes exactly the bits the scalar path computes for the same run. Branches of the
-/// law are masked selects (`select`, scalar.hpp); `LaneMask` is the per-lane truth value.
+/// The lane-parallel scalar of the batched runs (private to auvdx_core): `LanesT` holds kLanes
+/// doubles, one per closed loop, as one GCC vector (`vector_size`, a generic SIMD type that the
+/// compiler lowers to the instruction set of the function it is compiled in). batch.cpp
+/// compiles the whole batched simulation three times — for SSE2 (2 doubles per register, any
+/// x86-64), AVX2 (4) and AVX-512 (8), as functions with a `target` attribute that inline
+/// everything below them — and picks at run time the widest the processor has; a call that is
+/// not inlined runs the default (SSE2) code, which is correct everywhere.
+///
+/// Every arithmetic operation is the same IEEE operation per lane as in `double`
+/// (+ − × ÷ √ |·|; batch.cpp is compiled with -ffp-contract=off, so nothing is fused into a
+/// multiply-add), whatever the instruction set. With LaneMath::kLibm sin, cos and tanh are
+/// libm's, called per lane, so a lane computes exactly the bits the scalar path computes for
+/// the same run. With LaneMath::kVector they are glibc's vector math library's (libmvec, within
+/// 4 ulp), one call per register: a lane still depends only on its own inputs, but its last bits
+/// differ from libm's and between instruction sets (libmvec has one algorithm per set).
+/// Branches of the law are masked selects (`select`, scalar.hpp); `LaneMaskT` is the per-lane
+/// truth value.
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
 #include <cstddef>
-#include <xsimd/xsimd.hpp>
+#include <cstring>
 
 #include "auvdx/core/scalar.hpp"
 #include "auvdx/core/vehicle.hpp"
 
 namespace auvdx {
 
-namespace lanes_detail {
-using Reg = xsimd::batch<double>;
-using RegMask = xsimd::batch_bool<double>;
-inline constexpr int kWidth = static_cast<int>(Reg::size);
-}  // namespace lanes_detail
-
 /// Runs advanced together by one batched simulation.
 inline constexpr int kLanes = 8;
 
-struct LaneMask {
-  static constexpr int kRegs = kLanes / lanes_detail::kWidth;
-  std::array<lanes_detail::RegMask, kRegs> r;
-  LaneMask() = default;
-  explicit LaneMask(bool b) {
-    for (auto& x : r) x = lanes_detail::RegMask(b);
+/// The instruction set a batched simulation is compiled for (batch.hpp's BatchIsa without
+/// "best").
+enum class LaneIsa { kSse2, kAvx2, kAvx512 };
+
+namespace lanes_detail {
+/// Doubles per register of an instruction set.
+constexpr int width(LaneIsa i) {
+  return i == LaneIsa::kAvx512 ? 8 : i == LaneIsa::kAvx2 ? 4 : 2;
+}
+/// One register of instruction set I: a GCC vector of width(I) doubles, which the compiler
+/// keeps in one xmm, ymm or zmm register inside a function compiled for I.
+template <LaneIsa I>
+struct RegOf;
+template <>
+struct RegOf<LaneIsa::kSse2> {
+  using type = double __attribute__((vector_size(2 * sizeof(double))));
+};
+template <>
+struct RegOf<LaneIsa::kAvx2> {
+  using type = double __attribute__((vector_size(4 * sizeof(double))));
+};
+template <>
+struct RegOf<LaneIsa::kAvx512> {
+  using type = double __attribute__((vector_size(8 * sizeof(double))));
+};
+template <LaneIsa I>
+using Reg = typename RegOf<I>::type;
+/// The per-lane truth values of a comparison of two Reg: −1 (all bits set) or 0 per lane.
+template <LaneIsa I>
+using RegMask = decltype(Reg<I>{} < Reg<I>{});
+template <LaneIsa I>
+inline constexpr int kRegs = kLanes / width(I);
+/// libmvec's sin, cos, tanh of kLanes doubles, with the instruction set's variant of each
+/// (batch.cpp; the AVX ones run only where the processor has the set).
+template <LaneIsa I>
+void vector_sin(const double* in, double* out);
+template <LaneIsa I>
+void vector_cos(const double* in, double* out);
+template <LaneIsa I>
+void vector_tanh(const double* in, double* out);
+}  // namespace lanes_detail
+
+/// The per-lane truth value of a lane-parallel comparison.
+template <LaneIsa I>
+struct LaneMaskT {
+  static constexpr int kRegs = lanes_detail::kRegs<I>;
+  static constexpr int kWidth = lanes_detail::width(I);
+  std::array<lanes_detail::RegMask<I>, kRegs> r;
+  LaneMaskT() = default;
+  explicit LaneMaskT(bool b) {
+    for (auto& x : r) x = lanes_detail::RegMask<I>{} + (b ? -1 : 0);
   }
-  bool lane(int i) const { return r[i / lanes_detail::kWidth].get(i % lanes_detail::kWidth); }
+  bool lane(int i) const { return r[i / kWidth][i % kWidth] != 0; }
   bool any() const {
-    for (const auto& x : r) {
-      if (xsimd::any(x)) return true;
+    auto a = r[0];
+    for (int k = 1; k < kRegs; ++k) a |= r[k];
+    for (int i = 0; i < kWidth; ++i) {
+      if (a[i] != 0) return true;
     }
     return false;
   }
 };
 
-inline LaneMask operator|(const LaneMask& a, const LaneMask& b) {
-  LaneMask m;
-  for (int k = 0; k < LaneMask::kRegs; ++k) m.r[k] = a.r[k] || b.r[k];
+template <LaneIsa I>
+LaneMaskT<I> operator|(const LaneMaskT<I>& a, const LaneMaskT<I>& b) {
+  LaneMaskT<I> m;
+  for (int k = 0; k < LaneMaskT<I>::kRegs; ++k) m.r[k] = a.r[k] | b.r[k];
   return m;
 }
-inline LaneMask operator!(const LaneMask& a) {
-  LaneMask m;
-  for (int k = 0; k < LaneMask::kRegs; ++k) m.r[k] = !a.r[k];
+template <LaneIsa I>
+LaneMaskT<I> operator&(const LaneMaskT<I>& a, const LaneMaskT<I>& b) {
+  LaneMaskT<I> m;
+  for (int k = 0; k < LaneMaskT<I>::kRegs; ++k) m.r[k] = a.r[k] & b.r[k];
   return m;
 }
-inline LaneMask operator&(const LaneMask& a, const LaneMask& b) {
-  LaneMask m;
-  for (int k = 0; k < LaneMask::kRegs; ++k) m.r[k] = a.r[k] && b.r[k];
+template <LaneIsa I>
+LaneMaskT<I> operator!(const LaneMaskT<I>& a) {
+  LaneMaskT<I> m;
+  for (int k = 0; k < LaneMaskT<I>::kRegs; ++k) m.r[k] = ~a.r[k];
   return m;
 }
 /// A scalar condition applied to every lane.
-inline LaneMask operator&&(bool a, const LaneMask& b) {
-  return a ? b : LaneMask(false);
+template <LaneIsa I>
+LaneMaskT<I> operator&&(bool a, const LaneMaskT<I>& b) {
+  return a ? b : LaneMaskT<I>(false);
 }
 
 /// Where sin, cos and tanh come from: libm lane by lane (kLibm: the scalar path's bits) or
-/// xsimd's vectorised versions (kVector: faster, different in the last bits).
+/// libmvec register by register (kVector: faster, different in the last bits).
 enum class LaneMath { kLibm, kVector };
 
-template <LaneMath M>
+template <LaneMath M, LaneIsa I>
 struct LanesT {
   static constexpr LaneMath kMath = M;
-  static constexpr int kWidth = lanes_detail::kWidth;
-  static constexpr int kRegs = kLanes / kWidth;
-  static_assert(kLanes % lanes_detail::kWidth == 0, "kLanes must be a multiple of the width");
-  std::array<lanes_detail::Reg, kRegs> r;
+  static constexpr LaneIsa kIsa = I;
+  static constexpr int kWidth = lanes_detail::width(I);
+  static constexpr int kRegs = lanes_detail::kRegs<I>;
+  using Reg = lanes_detail::Reg<I>;
+  std::array<Reg, kRegs> r;
 
   LanesT() = default;
   /// The same value in every lane.
   explicit LanesT(double x) {
-    for (auto& v : r) v = lanes_detail::Reg(x);
+    for (auto& v : r) v = Reg{} + x;
   }
   /// Lane i of the batch.
-  double lane(int i) const { return r[i / kWidth].get(i % kWidth); }
-  void set_lane(int i, double x) {
-    alignas(64) std::array<double, kLanes> a;
-    store(a.data());
-    a[i] = x;
-    *this = load(a.data());
-  }
-  void store(double* out) const {
-    for (int k = 0; k < kRegs; ++k) r[k].store_unaligned(out + k * kWidth);
-  }
+  double lane(int i) const { return r[i / kWidth][i % kWidth]; }
+  void set_lane(int i, double x) { r[i / kWidth][i % kWidth] = x; }
+  void store(double* out) const { std::memcpy(out, r.data(), sizeof r); }
   static LanesT load(const double* in) {
     LanesT x;
-    for (int k = 0; k < kRegs; ++k) x.r[k] = lanes_detail::Reg::load_unaligned(in + k * kWidth);
+    std::memcpy(x.r.data(), in, sizeof x.r);
     return x;
   }
   LanesT& operator+=(const LanesT& b) {
@@ -114,189 +163,203 @@ struct LanesT {
   }
 };
 
-template <LaneMath M>
-struct ScalarTraits<LanesT<M>> {
-  using Mask = LaneMask;
+template <LaneMath M, LaneIsa I>
+struct ScalarTraits<LanesT<M, I>> {
+  using Mask = LaneMaskT<I>;
   static constexpr int lanes = kLanes;
 };
 
 namespace lanes_detail {
-template <LaneMath M, class F>
-LanesT<M> zip(const LanesT<M>& a, const LanesT<M>& b, F f) {
-  LanesT<M> x;
-  for (int k = 0; k < LanesT<M>::kRegs; ++k) x.r[k] = f(a.r[k], b.r[k]);
-  return x;
-}
-template <LaneMath M, class F>
-LanesT<M> map(const LanesT<M>& a, F f) {
-  LanesT<M> x;
-  for (int k = 0; k < LanesT<M>::kRegs; ++k) x.r[k] = f(a.r[k]);
-  return x;
-}
-template <LaneMath M, class F>
-LaneMask compare(const LanesT<M>& a, const LanesT<M>& b, F f) {
-  LaneMask m;
-  for (int k = 0; k < LanesT<M>::kRegs; ++k) m.r[k] = f(a.r[k], b.r[k]);
-  return m;
-}
 /// A libm function applied lane by lane (the same bits as the scalar path).
-template <LaneMath M, class F>
-LanesT<M> per_lane(const LanesT<M>& a, F f) {
-  alignas(64) std::array<double, kLanes> v;
-  a.store(v.data());
+template <LaneMath M, LaneIsa I, class F>
+LanesT<M, I> per_lane(const LanesT<M, I>& a, F f) {
+  alignas(64) double v[kLanes];
+  a.store(v);
   for (double& x : v) x = f(x);
-  return LanesT<M>::load(v.data());
+  return LanesT<M, I>::load(v);
+}
+/// One of libmvec's functions.
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> vector_call(const LanesT<M, I>& a, void (*f)(const double*, double*)) {
+  alignas(64) double in[kLanes], out[kLanes];
+  a.store(in);
+  f(in, out);
+  return LanesT<M, I>::load(out);
 }
 }  // namespace lanes_detail
 
-template <LaneMath M>
-LanesT<M> operator+(const LanesT<M>& a, const LanesT<M>& b) {
-  return lanes_detail::zip(a, b, [](const auto& x, const auto& y) { return x + y; });
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> operator+(const LanesT<M, I>& a, const LanesT<M, I>& b) {
+  LanesT<M, I> x;
+  for (int k = 0; k < lanes_detail::kRegs<I>; ++k) x.r[k] = a.r[k] + b.r[k];
+  return x;
 }
-template <LaneMath M>
-LanesT<M> operator-(const LanesT<M>& a, const LanesT<M>& b) {
-  return lanes_detail::zip(a, b, [](const auto& x, const auto& y) { return x - y; });
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> operator-(const LanesT<M, I>& a, const LanesT<M, I>& b) {
+  LanesT<M, I> x;
+  for (int k = 0; k < lanes_detail::kRegs<I>; ++k) x.r[k] = a.r[k] - b.r[k];
+  return x;
 }
-template <LaneMath M>
-LanesT<M> operator*(const LanesT<M>& a, const LanesT<M>& b) {
-  return lanes_detail::zip(a, b, [](const auto& x, const auto& y) { return x * y; });
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> operator*(const LanesT<M, I>& a, const LanesT<M, I>& b) {
+  LanesT<M, I> x;
+  for (int k = 0; k < lanes_detail::kRegs<I>; ++k) x.r[k] = a.r[k] * b.r[k];
+  return x;
 }
-template <LaneMath M>
-LanesT<M> operator/(const LanesT<M>& a, const LanesT<M>& b) {
-  return lanes_detail::zip(a, b, [](const auto& x, const auto& y) { return x / y; });
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> operator/(const LanesT<M, I>& a, const LanesT<M, I>& b) {
+  LanesT<M, I> x;
+  for (int k = 0; k < lanes_detail::kRegs<I>; ++k) x.r[k] = a.r[k] / b.r[k];
+  return x;
 }
-template <LaneMath M>
-LanesT<M> operator-(const LanesT<M>& a) {
-  return lanes_detail::map(a, [](const auto& x) { return -x; });
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> operator-(const LanesT<M, I>& a) {
+  LanesT<M, I> x;
+  for (int k = 0; k < lanes_detail::kRegs<I>; ++k) x.r[k] = -a.r[k];
+  return x;
 }
-template <LaneMath M>
-LanesT<M> operator+(const LanesT<M>& a) {
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> operator+(const LanesT<M, I>& a) {
   return a;
 }
-template <LaneMath M>
-LanesT<M> operator*(double s, const LanesT<M>& a) {
-  return LanesT<M>(s) * a;
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> operator*(double s, const LanesT<M, I>& a) {
+  return LanesT<M, I>(s) * a;
 }
-template <LaneMath M>
-LanesT<M> operator*(const LanesT<M>& a, double s) {
-  return a * LanesT<M>(s);
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> operator*(const LanesT<M, I>& a, double s) {
+  return a * LanesT<M, I>(s);
 }
-template <LaneMath M>
-LanesT<M> operator+(double s, const LanesT<M>& a) {
-  return LanesT<M>(s) + a;
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> operator+(double s, const LanesT<M, I>& a) {
+  return LanesT<M, I>(s) + a;
 }
-template <LaneMath M>
-LanesT<M> operator+(const LanesT<M>& a, double s) {
-  return a + LanesT<M>(s);
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> operator+(const LanesT<M, I>& a, double s) {
+  return a + LanesT<M, I>(s);
 }
-template <LaneMath M>
-LanesT<M> operator-(double s, const LanesT<M>& a) {
-  return LanesT<M>(s) - a;
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> operator-(double s, const LanesT<M, I>& a) {
+  return LanesT<M, I>(s) - a;
 }
-template <LaneMath M>
-LanesT<M> operator-(const LanesT<M>& a, double s) {
-  return a - LanesT<M>(s);
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> operator-(const LanesT<M, I>& a, double s) {
+  return a - LanesT<M, I>(s);
 }
-template <LaneMath M>
-LanesT<M> operator/(const LanesT<M>& a, double s) {
-  return a / LanesT<M>(s);
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> operator/(const LanesT<M, I>& a, double s) {
+  return a / LanesT<M, I>(s);
 }
-template <LaneMath M>
-LaneMask operator>(const LanesT<M>& a, const LanesT<M>& b) {
-  return lanes_detail::compare(a, b, [](const auto& x, const auto& y) { return x > y; });
+template <LaneMath M, LaneIsa I>
+LaneMaskT<I> operator>(const LanesT<M, I>& a, const LanesT<M, I>& b) {
+  LaneMaskT<I> m;
+  for (int k = 0; k < lanes_detail::kRegs<I>; ++k) m.r[k] = a.r[k] > b.r[k];
+  return m;
 }
-template <LaneMath M>
-LaneMask operator<(const LanesT<M>& a, const LanesT<M>& b) {
-  return lanes_detail::compare(a, b, [](const auto& x, const auto& y) { return x < y; });
+template <LaneMath M, LaneIsa I>
+LaneMaskT<I> operator<(const LanesT<M, I>& a, const LanesT<M, I>& b) {
+  LaneMaskT<I> m;
+  for (int k = 0; k < lanes_detail::kRegs<I>; ++k) m.r[k] = a.r[k] < b.r[k];
+  return m;
 }
-template <LaneMath M>
-LaneMask operator<=(const LanesT<M>& a, const LanesT<M>& b) {
-  return lanes_detail::compare(a, b, [](const auto& x, const auto& y) { return x <= y; });
+template <LaneMath M, LaneIsa I>
+LaneMaskT<I> operator<=(const LanesT<M, I>& a, const LanesT<M, I>& b) {
+  LaneMaskT<I> m;
+  for (int k = 0; k < lanes_detail::kRegs<I>; ++k) m.r[k] = a.r[k] <= b.r[k];
+  return m;
 }
-template <LaneMath M>
-LanesT<M> abs(const LanesT<M>& a) {
-  return lanes_detail::map(a, [](const auto& x) { return xsimd::abs(x); });
+/// |x|: the sign bit cleared (what std::abs does to a double).
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> abs(const LanesT<M, I>& a) {
+  using Bits = lanes_detail::RegMask<I>;
+  LanesT<M, I> x;
+  for (int k = 0; k < lanes_detail::kRegs<I>; ++k) {
+    x.r[k] = (typename LanesT<M, I>::Reg)((Bits)a.r[k] & (Bits{} + 0x7fffffffffffffff));
+  }
+  return x;
 }
-template <LaneMath M>
-LanesT<M> sqrt(const LanesT<M>& a) {
-  return lanes_detail::map(a, [](const auto& x) { return xsimd::sqrt(x); });
+/// √x per lane (correctly rounded, as std::sqrt; the compiler emits the register's sqrt).
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> sqrt(const LanesT<M, I>& a) {
+  LanesT<M, I> x;
+  for (int k = 0; k < lanes_detail::kRegs<I>; ++k) {
+    for (int i = 0; i < lanes_detail::width(I); ++i) x.r[k][i] = __builtin_sqrt(a.r[k][i]);
+  }
+  return x;
 }
-template <LaneMath M>
-LanesT<M> sin(const LanesT<M>& a) {
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> sin(const LanesT<M, I>& a) {
   if constexpr (M == LaneMath::kLibm) {
     return lanes_detail::per_lane(a, [](double x) { return std::sin(x); });
   } else {
-    return lanes_detail::map(a, [](const auto& x) { return xsimd::sin(x); });
+    return lanes_detail::vector_call(a, &lanes_detail::vector_sin<I>);
   }
 }
-template <LaneMath M>
-LanesT<M> cos(const LanesT<M>& a) {
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> cos(const LanesT<M, I>& a) {
   if constexpr (M == LaneMath::kLibm) {
     return lanes_detail::per_lane(a, [](double x) { return std::cos(x); });
   } else {
-    return lanes_detail::map(a, [](const auto& x) { return xsimd::cos(x); });
+    return lanes_detail::vector_call(a, &lanes_detail::vector_cos<I>);
   }
 }
-template <LaneMath M>
-LanesT<M> tanh(const LanesT<M>& a) {
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> tanh(const LanesT<M, I>& a) {
   if constexpr (M == LaneMath::kLibm) {
     return lanes_detail::per_lane(a, [](double x) { return std::tanh(x); });
   } else {
-    return lanes_detail::map(a, [](const auto& x) { return xsimd::tanh(x); });
+    return lanes_detail::vector_call(a, &lanes_detail::vector_tanh<I>);
   }
 }
 /// Both sin and cos of every lane.
-template <LaneMath M>
-void sincos(const LanesT<M>& a, LanesT<M>& s, LanesT<M>& c) {
+template <LaneMath M, LaneIsa I>
+void sincos(const LanesT<M, I>& a, LanesT<M, I>& s, LanesT<M, I>& c) {
   if constexpr (M == LaneMath::kLibm) {
-    alignas(64) std::array<double, kLanes> v, sv, cv;
-    a.store(v.data());
+    alignas(64) double v[kLanes], sv[kLanes], cv[kLanes];
+    a.store(v);
     for (int i = 0; i < kLanes; ++i) {
       sv[i] = std::sin(v[i]);
       cv[i] = std::cos(v[i]);
     }
-    s = LanesT<M>::load(sv.data());
-    c = LanesT<M>::load(cv.data());
+    s = LanesT<M, I>::load(sv);
+    c = LanesT<M, I>::load(cv);
   } else {
-    for (int k = 0; k < LanesT<M>::kRegs; ++k) {
-      const auto sc = xsimd::sincos(a.r[k]);
-      s.r[k] = sc.first;
-      c.r[k] = sc.second;
-    }
+    s = sin(a);
+    c = cos(a);
   }
 }
 /// a where the mask is set, b elsewhere.
-template <LaneMath M>
-LanesT<M> select(const LaneMask& m, const LanesT<M>& a, const LanesT<M>& b) {
-  LanesT<M> x;
-  for (int k = 0; k < LanesT<M>::kRegs; ++k) x.r[k] = xsimd::select(m.r[k], a.r[k], b.r[k]);
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> select(const LaneMaskT<I>& m, const LanesT<M, I>& a, const LanesT<M, I>& b) {
+  LanesT<M, I> x;
+  for (int k = 0; k < lanes_detail::kRegs<I>; ++k) x.r[k] = m.r[k] ? a.r[k] : b.r[k];
   return x;
 }
 /// `f(double) -> double` applied to each lane's value (per-lane bookkeeping such as angle
 /// wrapping that the scalar path does on value_of()).
-template <LaneMath M, class F>
-LanesT<M> map_value(const LanesT<M>& x, F&& f) {
+template <LaneMath M, LaneIsa I, class F>
+LanesT<M, I> map_value(const LanesT<M, I>& x, F&& f) {
   return lanes_detail::per_lane(x, f);
 }
 
 /// Actuator saturation per lane (the scalar saturate() of controller.hpp, lane by lane).
-template <LaneMath M>
-LanesT<M> saturate(const LanesT<M>& x, double lim, bool apply, LaneMask& flag) {
-  const LanesT<M> l(lim), ml(-lim);
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> saturate(const LanesT<M, I>& x, double lim, bool apply, LaneMaskT<I>& flag) {
+  const LanesT<M, I> l(lim), ml(-lim);
   flag = (x > l) | (x < ml);
   if (!apply) return x;
-  return select(flag, select(x > LanesT<M>(0.0), l, ml), x);
+  return select(flag, select(x > LanesT<M, I>(0.0), l, ml), x);
 }
 
 }  // namespace auvdx
 
 namespace Eigen {
-template <auvdx::LaneMath M>
-struct NumTraits<auvdx::LanesT<M>> : GenericNumTraits<double> {
-  using Real = auvdx::LanesT<M>;
-  using NonInteger = auvdx::LanesT<M>;
-  using Nested = auvdx::LanesT<M>;
-  using Literal = auvdx::LanesT<M>;
+template <auvdx::LaneMath M, auvdx::LaneIsa I>
+struct NumTraits<auvdx::LanesT<M, I>> : GenericNumTraits<double> {
+  using Real = auvdx::LanesT<M, I>;
+  using NonInteger = auvdx::LanesT<M, I>;
+  using Nested = auvdx::LanesT<M, I>;
+  using Literal = auvdx::LanesT<M, I>;
   enum {
     IsComplex = 0,
     IsInteger = 0,
@@ -307,13 +370,13 @@ struct NumTraits<auvdx::LanesT<M>> : GenericNumTraits<double> {
     MulCost = 1
   };
 };
-template <auvdx::LaneMath M, typename BinaryOp>
-struct ScalarBinaryOpTraits<auvdx::LanesT<M>, double, BinaryOp> {
-  using ReturnType = auvdx::LanesT<M>;
+template <auvdx::LaneMath M, auvdx::LaneIsa I, typename BinaryOp>
+struct ScalarBinaryOpTraits<auvdx::LanesT<M, I>, double, BinaryOp> {
+  using ReturnType = auvdx::LanesT<M, I>;
 };
-template <auvdx::LaneMath M, typename BinaryOp>
-struct ScalarBinaryOpTraits<double, auvdx::LanesT<M>, BinaryOp> {
-  using ReturnType = auvdx::LanesT<M>;
+template <auvdx::LaneMath M, auvdx::LaneIsa I, typename BinaryOp>
+struct ScalarBinaryOpTraits<double, auvdx::LanesT<M, I>, BinaryOp> {
+  using ReturnType = auvdx::LanesT<M, I>;
 };
 }  // namespace Eigen
 
@@ -321,30 +384,24 @@ namespace auvdx {
 
 /// ν̇ = M⁻¹(F + τ + f) of vehicle.hpp's plant_acceleration, rounded in each lane exactly as
 /// the scalar path rounds it. The scalar path's 3×3 product is Eigen's, whose summation order
-/// depends on the build: with 2- or 4-double packets and no FMA (SSE2, AVX2) rows 0 and 1 are
-/// one packet, (p0 + p1) + p2, and row 2 its scalar tail, p0 + (p1 + p2), which the lanes
-/// repeat; otherwise (AVX-512, which Eigen builds with FMA) each lane calls the double product
-/// itself. test_batch checks the outcome bit for bit in each build.
-template <LaneMath M>
-Vec5<LanesT<M>> plant_acceleration(const Model<LanesT<M>>& md, const Vec5<LanesT<M>>& g) {
-  using L = LanesT<M>;
+/// depends on the build: with 2- or 4-double packets and no FMA (the default flags) rows 0 and
+/// 1 are one packet, (p0 + p1) + p2, and row 2 its scalar tail, p0 + (p1 + p2), which the lanes
+/// repeat; in a build whose scalar path has FMA (e.g. -march=native on an AVX-512 machine) each
+/// lane calls the double product itself. test_batch checks the outcome bit for bit.
+template <LaneMath M, LaneIsa I>
+Vec5<LanesT<M, I>> plant_acceleration(const Model<LanesT<M, I>>& md, const Vec5<LanesT<M, I>>& g) {
+  using L = LanesT<M, I>;
   Vec5<L> nu_dot;
 #if defined(__FMA__) || defined(__AVX512F__)
-  alignas(64) std::array<std::array<double, kLanes>, 13> inv;
-  alignas(64) std::array<std::array<double, kLanes>, 5> gen, out;
-  for (int k = 0; k < 9; ++k) md.inv_uwq.data()[k].store(inv[k].data());
-  for (int k = 0; k < 4; ++k) md.inv_vr.data()[k].store(inv[9 + k].data());
-  for (int k = 0; k < 5; ++k) g[k].store(gen[k].data());
   Model<double> lane;
   for (int j = 0; j < kLanes; ++j) {
-    for (int k = 0; k < 9; ++k) lane.inv_uwq.data()[k] = inv[k][j];
-    for (int k = 0; k < 4; ++k) lane.inv_vr.data()[k] = inv[9 + k][j];
+    for (int k = 0; k < 9; ++k) lane.inv_uwq.data()[k] = md.inv_uwq.data()[k].lane(j);
+    for (int k = 0; k < 4; ++k) lane.inv_vr.data()[k] = md.inv_vr.data()[k].lane(j);
     Vec5d gj;
-    for (int k = 0; k < 5; ++k) gj[k] = gen[k][j];
+    for (int k = 0; k < 5; ++k) gj[k] = g[k].lane(j);
     const Vec5d a = plant_acceleration(lane, gj);
-    for (int k = 0; k < 5; ++k) out[k][j] = a[k];
+    for (int k = 0; k < 5; ++k) nu_dot[k].set_lane(j, a[k]);
   }
-  for (int k = 0; k < 5; ++k) nu_dot[k] = L::load(out[k].data());
 #else
   const L a[3] = {g[0], g[2], g[3]};
   const auto& m = md.inv_uwq;

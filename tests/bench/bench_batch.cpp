@@ -1,11 +1,12 @@
 // Batched runs (issue 12 targets), the scalar path measured in the same binary and run:
-//  - amortised ms per 300-s QV complex run on one core, scalar run() vs run_batch()
-//    (target ≤ 1.0 ms batched);
+//  - amortised ms per 300-s QV complex run on one core, scalar run() vs run_batch() on each
+//    instruction set this processor has (target ≤ 1.0 ms batched);
 //  - the 41 × 41 (x_g, z_g) × {QV, CL} complex sweep through the study engine on 2 threads,
 //    runs/s with evaluate (scalar) vs evaluate_batch = run_batch (target ≥ 3000 runs/s).
 // Run: ./build/tests/bench/bench_batch --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <ctime>
 
 #include "auvdx/core/batch.hpp"
@@ -55,28 +56,30 @@ void BM_QvComplex300s_Scalar(benchmark::State& state) {
 }
 BENCHMARK(BM_QvComplex300s_Scalar)->Unit(benchmark::kMillisecond);
 
+// run_batch on instruction set range(0) (BatchIsa: 1 sse2, 2 avx2, 3 avx512) with math
+// range(1) (0 exact, 1 vector): the kernels of every set this processor has, in one binary.
 void BM_QvComplex300s_Batched(benchmark::State& state) {
+  const auto isa = static_cast<auvdx::BatchIsa>(state.range(0));
+  const auto math = state.range(1) == 0 ? auvdx::BatchMath::kExact : auvdx::BatchMath::kVector;
+  const std::vector<auvdx::BatchIsa> have = auvdx::batch_isas();
+  if (std::find(have.begin(), have.end(), isa) == have.end()) {
+    state.SkipWithError("this processor has no such instruction set");
+    return;
+  }
   const std::vector<RunSpec> runs = qv_set();
   for (auto _ : state) {
-    std::vector<RunResult> res = auvdx::run_batch(runs);
+    std::vector<RunResult> res = auvdx::run_batch(runs, math, isa);
     benchmark::DoNotOptimize(res.data());
   }
   per_run_counters(state, runs.size());
-  state.SetLabel("64 runs, run_batch(), " + std::to_string(auvdx::batch_lanes()) + " lanes of " +
-                 std::to_string(auvdx::batch_register_width()) + "-double registers");
+  state.SetLabel("64 runs, run_batch(), " + std::to_string(auvdx::batch_lanes()) + " lanes, " +
+                 auvdx::to_string(isa) + " (" + std::to_string(auvdx::batch_register_width(isa)) +
+                 "-double registers), " + (state.range(1) == 0 ? "libm" : "libmvec"));
 }
-BENCHMARK(BM_QvComplex300s_Batched)->Unit(benchmark::kMillisecond);
-
-void BM_QvComplex300s_BatchedVectorMath(benchmark::State& state) {
-  const std::vector<RunSpec> runs = qv_set();
-  for (auto _ : state) {
-    std::vector<RunResult> res = auvdx::run_batch(runs, auvdx::BatchMath::kVector);
-    benchmark::DoNotOptimize(res.data());
-  }
-  per_run_counters(state, runs.size());
-  state.SetLabel("64 runs, run_batch(kVector): xsimd sin, cos, tanh");
-}
-BENCHMARK(BM_QvComplex300s_BatchedVectorMath)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_QvComplex300s_Batched)
+    ->ArgNames({"isa", "vector_math"})
+    ->ArgsProduct({{1, 2, 3}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
 
 // The complex sweep of bench_sweep as a study: point p = (controller, x_g, z_g).
 struct Sweep {

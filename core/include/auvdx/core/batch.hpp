@@ -1,8 +1,8 @@
 #pragma once
 /// \file batch.hpp
 /// Many runs at once: closed loops that share their control flow advance in lockstep, one per
-/// lane of a lane-parallel scalar (xsimd registers; core/src/lanes.hpp), through the same
-/// templated core as a single run (controller.hpp, simulate.hpp, integrator.hpp).
+/// lane of a lane-parallel scalar (a GCC vector of 8 doubles; core/src/lanes.hpp), through the
+/// same templated core as a single run (controller.hpp, simulate.hpp, integrator.hpp).
 ///
 /// What lanes may differ in (data): every vehicle coefficient except the actuator limits, the
 /// CG, the gains, the nominal-model settings (W, sign, rule, seed, bound_W, cl_model), the
@@ -14,41 +14,62 @@
 /// dropped) and a group of one is run alone.
 ///
 /// Each lane has its own status: a lane that diverges stops counting (its indices are those of
-/// the samples before divergence, its status says when and why), the others go on. A lane
-/// computes exactly what `run()` computes for its run, bit for bit: the lanes' arithmetic is
-/// the same IEEE operations in the same order, sin, cos and tanh are libm's per lane, and no
+/// the samples before divergence, its status says when and why), the others go on.
+///
+/// Instruction sets: the batched simulation is compiled for SSE2 (2 doubles per register, any
+/// x86-64), AVX2 (4) and AVX-512 (8) in every build, and run_batch picks at run time the widest
+/// one the processor and the operating system support (BatchIsa::kBest), or the one asked for.
+///
+/// With BatchMath::kExact a lane computes exactly what `run()` computes for its run, bit for
+/// bit, on every instruction set: the lanes' arithmetic is the same IEEE operations in the same
+/// order (nothing fused into a multiply-add), sin, cos and tanh are libm's per lane, and no
 /// operation mixes lanes. So a run's result does not depend on the batch it is in, nor on the
-/// thread or process count.
+/// thread or process count, nor on the processor.
 #include <span>
 #include <vector>
 
 #include "auvdx/core/metrics.hpp"
 #include "auvdx/core/run.hpp"
+#include "auvdx/core/text.hpp"
 
 namespace auvdx {
 
 /// Runs advanced together by one batched simulation (8, in every build).
 int batch_lanes();
 
-/// Doubles per SIMD register in this build: 2 (SSE2, the default, any x86-64), 4 (built with
-/// -DAUVDX_SIMD=avx2) or 8 (-DAUVDX_SIMD=avx512).
-int batch_register_width();
+/// The instruction set of a batch: kBest, the widest this processor has, or one of them.
+enum class BatchIsa { kBest, kSse2, kAvx2, kAvx512 };
+/// The one name table of BatchIsa: "best", "sse2", "avx2", "avx512".
+inline constexpr EnumNames<BatchIsa, 4> kBatchIsaNames{{{{BatchIsa::kBest, "best"},
+                                                         {BatchIsa::kSse2, "sse2"},
+                                                         {BatchIsa::kAvx2, "avx2"},
+                                                         {BatchIsa::kAvx512, "avx512"}}}};
+const char* to_string(BatchIsa isa);
+/// The widest instruction set this processor (and its operating system) runs batches with.
+BatchIsa best_batch_isa();
+/// Every instruction set run_batch can use here, narrowest first (always kSse2).
+std::vector<BatchIsa> batch_isas();
+/// Doubles per register of `isa` (kBest: of best_batch_isa()): 2, 4 or 8.
+int batch_register_width(BatchIsa isa = BatchIsa::kBest);
 
 /// Whether two runs have the same structure and can share a batch (see the file comment).
 bool batch_compatible(const RunSpec& a, const RunSpec& b);
 
 /// Where a batch's sin, cos and tanh come from.
 ///  - kExact: libm's, lane by lane. Every lane is bit for bit the run() of its spec.
-///  - kVector: xsimd's vectorised functions (Cephes-style polynomials, within a few ulps of
-///    libm). A lane still depends only on its own inputs (the same numbers in any batch, for
-///    any thread count), but it differs from run() in the last bits, which the closed loop
-///    carries on: on 300-s QV complex runs off the limits the indices differ by ≈ 2e-14
-///    relative (test_batch asserts < 1e-12). Runs that saturate can differ more (a command at
-///    the limit switches one step earlier or later).
+///  - kVector: glibc's vector math library (libmvec, within 4 ulp of the exact value), one call
+///    per register. A lane still depends only on its own inputs (the same numbers in any
+///    batch, for any thread count), but it differs from run() in the last bits, which the
+///    closed loop carries on, and the bits depend on the instruction set (libmvec has one
+///    algorithm per set): on 300-s QV complex runs off the limits the indices differ from
+///    run()'s by ≈ 1e-14 relative (test_batch asserts < 1e-12 on every set). Runs that
+///    saturate can differ more (a command at the limit switches one step earlier or later).
 enum class BatchMath { kExact, kVector };
 
 /// The results of `runs`, in order: for each run its status and indices (no time series);
-/// with BatchMath::kExact exactly run(spec)'s.
-std::vector<RunResult> run_batch(std::span<const RunSpec> runs, BatchMath math = BatchMath::kExact);
+/// with BatchMath::kExact exactly run(spec)'s. Throws std::invalid_argument when `isa` is an
+/// instruction set this processor does not have (batch_isas()).
+std::vector<RunResult> run_batch(std::span<const RunSpec> runs, BatchMath math = BatchMath::kExact,
+                                 BatchIsa isa = BatchIsa::kBest);
 
 }  // namespace auvdx

@@ -1,0 +1,40 @@
+#!/bin/sh
+# usage: isa_confinement.sh OBJDUMP LIBRARY [wide]
+# The default build must run on any x86-64 (SSE2): only the batched runs' per-instruction-set
+# functions of core/src/batch.cpp (kernels batch_avx2_*, batch_avx512_*, their right-hand
+# sides IsaRhs<…, LaneIsa 1|2> and libmvec's wrappers vector_*<LaneIsa 1|2>) may use AVX
+# (VEX/EVEX-encoded) instructions, since run_batch calls them only on processors that have
+# them. Fails naming every other function that does. With "wide", also checks that the AVX2
+# and AVX-512 right-hand sides really use 4- and 8-double registers (ymm, zmm).
+set -eu
+objdump=$1
+library=$2
+wide=${3:-}
+out=$(mktemp)
+trap 'rm -f "$out"' EXIT
+"$objdump" -d -C --no-show-raw-insn "$library" | awk '
+  /^[0-9a-f]+ <.*>:$/ { name = substr($0, index($0, "<")); next }
+  /\t(v[a-z0-9]+|k(mov|and|or|xor|not|test|shift|unpck|add)[a-z]*) / {
+    avx[name] = 1
+    if ($0 ~ /ymm/) ymm[name] = 1
+    if ($0 ~ /zmm/) zmm[name] = 1
+  }
+  END {
+    for (n in avx) print "avx\t" n
+    for (n in ymm) print "ymm\t" n
+    for (n in zmm) print "zmm\t" n
+  }' > "$out"
+allowed='batch_avx(2|512)_(libm|vector)\(|IsaRhs<auvdx::LanesT<\(auvdx::LaneMath\)[01], \(auvdx::LaneIsa\)[12]>|vector_(sin|cos|tanh)<\(auvdx::LaneIsa\)[12]>'
+bad=$(grep '^avx' "$out" | cut -f2 | grep -Ev "$allowed" || true)
+if [ -n "$bad" ]; then
+  echo "AVX instructions outside the per-instruction-set batch functions of $library:"
+  echo "$bad"
+  exit 1
+fi
+n=$(grep -c '^avx' "$out" || true)
+echo "AVX instructions in $n functions, all of them batch kernels for AVX2/AVX-512"
+if [ "$wide" = wide ]; then
+  grep '^ymm' "$out" | grep -q 'LaneIsa)1>' || { echo "the AVX2 right-hand side uses no ymm register"; exit 1; }
+  grep '^zmm' "$out" | grep -q 'LaneIsa)2>' || { echo "the AVX-512 right-hand side uses no zmm register"; exit 1; }
+  echo "the AVX2 and AVX-512 right-hand sides use ymm and zmm registers"
+fi
