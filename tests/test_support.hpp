@@ -20,6 +20,19 @@ inline RunSpec setup(const std::string& scenario, const RunOverrides& ov = {}) {
   return load_run(data("scenarios/" + scenario), ov);
 }
 
+/// The bundled data directory, as the prefix of a path ("/scenarios/...").
+inline const std::string kData = AUVDX_DATA_DIR;
+
+/// A bundled scenario run for `duration_s` seconds; limits = false: without actuator limits
+/// (RunOverrides::no_limits).
+inline RunSpec setup_for(const std::string& scenario, double duration_s, bool limits = true) {
+  ScenarioFile sc = load_scenario(kData + "/scenarios/" + scenario);
+  sc.scenario.duration_s = duration_s;
+  RunOverrides ov;
+  ov.no_limits = !limits;
+  return make_run(sc, ov);
+}
+
 /// The run with its scenario edited by `f(Scenario&)` (validated again).
 template <class F>
 RunSpec edit_scenario(const RunSpec& r, F f) {

@@ -1,40 +1,28 @@
 // Tuning: the Ceres Jacobian against central differences, each method lowering the cost from
-// a poor start, determinism across thread counts and concurrent calls, bad space files.
+// a poor start, determinism across thread counts and concurrent calls, bad space files, the
+// worst-case aggregate over cases. The tune command: test_tune_cli.cpp, test_tune_robust.cpp.
 #include <gtest/gtest.h>
 #include <tbb/parallel_for.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <type_traits>
 #include <utility>
 
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/loader.hpp"
-#include "auvdx/core/text.hpp"
-#include "auvdx/studies/commands.hpp"
-#include "auvdx/studies/tune/tune.hpp"
 #include "auvdx/tuning/space.hpp"
 #include "auvdx/tuning/tuner.hpp"
+#include "test_support.hpp"
 
 namespace {
 
 using namespace auvdx;
 using namespace auvdx::tuning;
 
-const std::string kData = AUVDX_DATA_DIR;
-
-RunSpec setup_for(const std::string& scenario, double duration_s, bool limits = true) {
-  ScenarioFile sc = load_scenario(kData + "/scenarios/" + scenario);
-  sc.scenario.duration_s = duration_s;
-  RunOverrides ov;
-  ov.no_limits = !limits;
-  return make_run(sc, ov);
-}
+using auvdx::test::kData;
+using auvdx::test::setup_for;
 
 /// A deliberately poor start: slow kinematic loop, weak sliding gains, sluggish adaptation.
 void make_poor(RunSpec& s) {
@@ -412,214 +400,6 @@ TEST(TuningOptions, UnknownMethodOrAlgorithmFailsWithClearMessage) {
     EXPECT_EQ(e.file(), "wide.yaml");
     EXPECT_NE(std::string(e.what()).find("h/2"), std::string::npos) << e.what();
   }
-}
-
-/// Runs `auvdx tune ARGS…` through the registered subcommand.
-void run_cli(std::vector<std::string> args) {
-  CLI::App app;
-  auvdx::studies::CliContext ctx;
-  auvdx::studies::register_tune(app, ctx);
-  args.insert(args.begin(), "tune");
-  std::reverse(args.begin(), args.end());  // CLI11 parses a reversed vector
-  app.parse(args);
-}
-
-TEST(TuningCli, WritesLoadableGainsHistoryAndSummary) {
-  const std::string out =
-      (std::filesystem::temp_directory_path() / ("auvdx-test-tune-" + std::to_string(::getpid())))
-          .string();
-  std::filesystem::remove_all(out);
-  run_cli({"--scenario", kData + "/scenarios/qv-linear.yaml", "--scenario",
-           kData + "/scenarios/cl-linear.yaml", "--space", kData + "/spaces/gains-qv.yaml",
-           "--method", "nlopt:LN_BOBYQA", "--budget", "20", "--duration", "30", "--jobs", "1",
-           "--out", out});
-  std::ifstream js(out + "/summary.json");
-  const nlohmann::json s = nlohmann::json::parse(js);
-  EXPECT_EQ(s["method"], "nlopt:LN_BOBYQA");
-  EXPECT_EQ(s["evaluations"], 20);
-  EXPECT_LE(s["final_cost"].get<double>(), s["start_cost"].get<double>());
-  ASSERT_EQ(s["cases"].size(), 2u);
-  EXPECT_TRUE(s["cases"][1]["after"]["indices"].contains("RMS_e_L"));
-  // gains.yaml loads and holds the tuned values; fixed gains (φ) are the start's.
-  const GainSet g = load_gains(out + "/gains.yaml");
-  EXPECT_NEAR(g.gains.k_x, s["parameters"][0]["tuned"].get<double>(), 1e-9);
-  EXPECT_NEAR(g.gains.beta[2], s["parameters"][11]["tuned"].get<double>(), 1e-9);
-  EXPECT_DOUBLE_EQ(g.gains.phi[0], 0.05);
-  // history.csv: a header and one row per evaluation, with every free parameter.
-  std::ifstream hs(out + "/history.csv");
-  std::string line;
-  std::getline(hs, line);
-  EXPECT_EQ(line.rfind("evaluation,cost,best_cost,k_x,", 0), 0u) << line;
-  int rows = 0;
-  while (std::getline(hs, line)) ++rows;
-  EXPECT_EQ(rows, 20);
-  EXPECT_TRUE(std::filesystem::exists(out + "/report.html"));
-  std::filesystem::remove_all(out);
-}
-
-TEST(TuningCli, UnknownAlgorithmIsAnInputErrorBeforeAnyOutput) {
-  const std::string out = (std::filesystem::temp_directory_path() /
-                           ("auvdx-test-tune-bad-" + std::to_string(::getpid())))
-                              .string();
-  std::filesystem::remove_all(out);
-  EXPECT_THROW(run_cli({"--scenario", kData + "/scenarios/qv-linear.yaml", "--space",
-                        kData + "/spaces/gains-qv.yaml", "--method", "nlopt:GN_CRS3", "--duration",
-                        "5", "--out", out}),
-               InputError);
-  EXPECT_FALSE(std::filesystem::exists(out));
-  std::filesystem::remove_all(out);
-}
-
-TEST(TuningCli, NonFiniteNumbersAndNegativeSeedsAreRefusedNamingTheFlagBeforeAnyOutput) {
-  const std::string out = (std::filesystem::temp_directory_path() /
-                           ("auvdx-test-tune-flags-" + std::to_string(::getpid())))
-                              .string();
-  std::filesystem::remove_all(out);
-  const std::vector<std::string> base{"--scenario", kData + "/scenarios/qv-linear.yaml",
-                                      "--space",    kData + "/spaces/gains-qv.yaml",
-                                      "--budget",   "2",
-                                      "--jobs",     "1",
-                                      "--out",      out};
-  const std::vector<std::pair<std::vector<std::string>, std::string>> bad{
-      {{"--duration", "nan"}, "--duration"},
-      {{"--duration", "inf"}, "--duration"},
-      {{"--wall", "nan"}, "--wall"},
-      {{"--seed", "-5"}, "--seed"},
-      {{"--seed", "1.5"}, "--seed"},
-      {{"--max-memory-mb", "nan"}, "--max-memory-mb"},
-      {{"--duration", "1e6", "--max-memory-mb", "64"}, "--max-memory-mb"}};
-  for (const auto& [extra, flag] : bad) {
-    std::vector<std::string> args = base;
-    args.insert(args.end(), extra.begin(), extra.end());
-    try {
-      run_cli(args);
-      ADD_FAILURE() << "accepted " << join(extra, " ");
-    } catch (const InputError& e) {
-      EXPECT_EQ(e.file(), flag) << e.what();
-      EXPECT_NE(e.problem().find("allowed"), std::string::npos) << e.what();
-    } catch (const CLI::ParseError& e) {  // a CLI11 range check (also exit 2, flag named)
-      EXPECT_NE(std::string(e.what()).find(flag), std::string::npos) << e.what();
-    }
-    EXPECT_FALSE(std::filesystem::exists(out)) << join(extra, " ");
-  }
-  std::filesystem::remove_all(out);
-}
-
-/// A backend that evaluates in this process's threads but is not the writer (an MPI rank
-/// other than 0).
-class NonWriterBackend final : public Backend {
- public:
-  std::size_t execute(const EngineJob& job, const EngineOptions& opt) override {
-    return threads_.execute(job, opt);
-  }
-  bool writer() const override { return false; }
-
- private:
-  ThreadBackend threads_;
-};
-
-std::string temp_out(const std::string& tag) {
-  return (std::filesystem::temp_directory_path() /
-          ("auvdx-test-tune-" + tag + "-" + std::to_string(::getpid())))
-      .string();
-}
-
-TEST(TuningCli, RobustSpaceWritesTheMonteCarloReportOfTheTunedGains) {
-  const std::string out = temp_out("robust");
-  std::filesystem::remove_all(out);
-  run_cli({"--scenario", kData + "/scenarios/qv-complex-1.yaml", "--space",
-           kData + "/spaces/gains-qv-robust-cvar.yaml", "--method", "nlopt:LN_BOBYQA", "--budget",
-           "3", "--duration", "20", "--jobs", "2", "--mc-samples", "8", "--threshold",
-           "RMS_e_L<=0.001", "--out", out});
-  std::ifstream js(out + "/summary.json");
-  const nlohmann::json s = nlohmann::json::parse(js);
-  EXPECT_EQ(s["aggregate"], "cvar:0.9");
-  EXPECT_EQ(s["draws"]["count"], 16);
-  EXPECT_EQ(s["draws"]["sampling"], "sobol");
-  EXPECT_EQ(s["montecarlo"]["samples"], 8);
-  EXPECT_EQ(s["montecarlo"]["seed"], 2);  // fresh draws: the space's seed + 1
-  EXPECT_EQ(s["montecarlo"]["cases"], nlohmann::json::array({"tuned", "start"}));
-  // The Monte Carlo set: both cases under the same 8 draws.
-  for (const char* f : {"samples.csv", "summary.json", "report.html"}) {
-    EXPECT_TRUE(std::filesystem::exists(out + "/montecarlo/" + f)) << f;
-  }
-  // The threshold reaches the report: no run keeps RMS‖e_L‖ below 1 mm.
-  std::ifstream mj(out + "/montecarlo/summary.json");
-  const nlohmann::json m = nlohmann::json::parse(mj);
-  EXPECT_EQ(m["cases"]["tuned"]["runs"]["above_threshold"], 8) << m["cases"]["tuned"]["runs"];
-  std::ifstream ms(out + "/montecarlo/samples.csv");
-  std::string line;
-  int rows = 0;
-  std::getline(ms, line);
-  while (std::getline(ms, line)) ++rows;
-  EXPECT_EQ(rows, 16);
-  std::ifstream page(out + "/report.html");
-  const std::string html((std::istreambuf_iterator<char>(page)), std::istreambuf_iterator<char>());
-  EXPECT_NE(html.find("montecarlo/report.html"), std::string::npos);
-  // The reported robust costs are those of the space at the start and tuned points.
-  const SearchSpace sp = load_space(kData + "/spaces/gains-qv-robust-cvar.yaml");
-  std::vector<double> x0, x1;
-  for (const auto& p : s["parameters"]) {
-    x0.push_back(p["start"].get<double>());
-    x1.push_back(p["tuned"].get<double>());
-  }
-  const std::vector<RunSpec> cases{setup_for("qv-complex-1.yaml", 20)};
-  EXPECT_DOUBLE_EQ(cost(cases, sp, x0), s["start_cost"].get<double>());
-  EXPECT_DOUBLE_EQ(cost(cases, sp, x1), s["final_cost"].get<double>());
-  std::filesystem::remove_all(out);
-}
-
-TEST(TuningCli, MonteCarloSamplesAreCheckedBeforeAnyOutput) {
-  const std::string out = temp_out("mc-flags");
-  std::filesystem::remove_all(out);
-  struct Bad {
-    std::string space, samples, says;
-  };
-  for (const Bad& b : {Bad{"gains-qv-robust-cvar.yaml", "100", "power of two"},
-                       Bad{"gains-qv-robust-cvar.yaml", "1", "[2, 10000000]"},
-                       Bad{"gains-qv.yaml", "64", "no sampled draws"}}) {
-    try {
-      run_cli({"--scenario", kData + "/scenarios/qv-complex-1.yaml", "--space",
-               kData + "/spaces/" + b.space, "--budget", "2", "--mc-samples", b.samples, "--out",
-               out});
-      ADD_FAILURE() << b.samples << " accepted";
-    } catch (const InputError& e) {
-      EXPECT_EQ(e.file(), "--mc-samples") << e.what();
-      EXPECT_NE(e.problem().find(b.says), std::string::npos) << e.what();
-    }
-    EXPECT_FALSE(std::filesystem::exists(out));
-  }
-}
-
-TEST(TuningCli, CeresWithANonMeanAggregateIsRefusedBeforeAnyOutput) {
-  const std::string out = temp_out("ceres-cvar");
-  std::filesystem::remove_all(out);
-  try {
-    run_cli({"--scenario", kData + "/scenarios/qv-complex-1.yaml", "--space",
-             kData + "/spaces/gains-qv-robust-cvar.yaml", "--method", "ceres", "--budget", "2",
-             "--out", out});
-    ADD_FAILURE() << "cvar accepted with ceres";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.file(), kData + "/spaces/gains-qv-robust-cvar.yaml");
-    EXPECT_EQ(e.key(), "aggregate");
-    EXPECT_NE(e.problem().find("allowed with --method ceres: mean"), std::string::npos) << e.what();
-  }
-  EXPECT_FALSE(std::filesystem::exists(out));
-}
-
-TEST(TuningCli, AProcessThatIsNotTheWriterWritesNothing) {
-  const std::string out = temp_out("nonwriter");
-  std::filesystem::remove_all(out);
-  auvdx::studies::TuneCommandOptions o;
-  o.scenarios = {kData + "/scenarios/qv-linear.yaml"};
-  o.space = kData + "/spaces/gains-qv.yaml";
-  o.budget = 2;
-  o.duration = 10.0;
-  o.jobs = 1;
-  o.out = out;
-  NonWriterBackend backend;
-  EXPECT_EQ(auvdx::studies::tune_command(o, StopToken{}, &backend), 0);
-  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 TEST(TuningCost, WorstCaseAggregateIsTheMaximumOverCases) {
