@@ -1,10 +1,10 @@
 #!/bin/sh
 # usage: isa_confinement.sh OBJDUMP LIBRARY [wide]
 # The default build must run on any x86-64 (SSE2): only the batched runs' per-instruction-set
-# functions of core/src/batch.cpp (kernels batch_avx2_*, batch_avx512_*, their right-hand
-# sides IsaRhs<…, LaneIsa 1|2> and libmvec's wrappers vector_*<LaneIsa 1|2>) may use AVX
-# (VEX/EVEX-encoded) instructions, since run_batch calls them only on processors that have
-# them. Fails naming every other function that does. With "wide", also checks that the AVX2
+# code of core/src/batch.cpp and core/src/lanes.hpp (the kernels batch_avx2_*, batch_avx512_*
+# and functions of the AVX2/AVX-512 lane types, LaneIsa 1 and 2: right-hand sides, libmvec's
+# wrappers, AVX-512 compares) may use AVX (VEX/EVEX-encoded) instructions, since run_batch
+# calls them only on processors that have them. Fails naming every other function that does. With "wide", also checks that the AVX2
 # and AVX-512 right-hand sides really use 4- and 8-double registers (ymm, zmm).
 set -eu
 objdump=$1
@@ -24,7 +24,7 @@ trap 'rm -f "$out"' EXIT
     for (n in ymm) print "ymm\t" n
     for (n in zmm) print "zmm\t" n
   }' > "$out"
-allowed='batch_avx(2|512)_(libm|vector)\(|IsaRhs<auvdx::LanesT<\(auvdx::LaneMath\)[01], \(auvdx::LaneIsa\)[12]>|vector_(sin|cos|tanh)<\(auvdx::LaneIsa\)[12]>'
+allowed='batch_avx(2|512)_(libm|vector)\(|\(auvdx::LaneIsa\)[12]'
 bad=$(grep '^avx' "$out" | cut -f2 | grep -Ev "$allowed" || true)
 if [ -n "$bad" ]; then
   echo "AVX instructions outside the per-instruction-set batch functions of $library:"

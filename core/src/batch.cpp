@@ -12,6 +12,12 @@
 
 #include "lanes.hpp"
 
+/// The instruction sets of the batch kernels (lanes.hpp). AVX-512 with DQ: its mask-to-vector
+/// moves turn a lane comparison into a select mask in one instruction (every AVX-512
+/// processor but the Xeon Phi has it; best_batch_isa() asks for both).
+#define AUVDX_TARGET_AVX2 [[gnu::target("avx2")]]
+#define AUVDX_TARGET_AVX512 [[gnu::target("avx512f,avx512dq")]]
+
 namespace auvdx {
 
 namespace {
@@ -229,8 +235,8 @@ struct IsaRhs;
     }                                                                                      \
   };
 AUVDX_ISA_RHS(LaneIsa::kSse2, )
-AUVDX_ISA_RHS(LaneIsa::kAvx2, [[gnu::target("avx2")]])
-AUVDX_ISA_RHS(LaneIsa::kAvx512, [[gnu::target("avx512f")]])
+AUVDX_ISA_RHS(LaneIsa::kAvx2, AUVDX_TARGET_AVX2)
+AUVDX_ISA_RHS(LaneIsa::kAvx512, AUVDX_TARGET_AVX512)
 #undef AUVDX_ISA_RHS
 
 /// One batch: runs[0..live) are real, the rest pad the batch (copies of a real run).
@@ -392,11 +398,10 @@ using BatchKernel = void (*)(const std::array<const RunSpec*, kLanes>&, int,
   }
 AUVDX_BATCH_KERNEL(batch_sse2_libm, LaneMath::kLibm, LaneIsa::kSse2, )
 AUVDX_BATCH_KERNEL(batch_sse2_vector, LaneMath::kVector, LaneIsa::kSse2, )
-AUVDX_BATCH_KERNEL(batch_avx2_libm, LaneMath::kLibm, LaneIsa::kAvx2, [[gnu::target("avx2")]])
-AUVDX_BATCH_KERNEL(batch_avx2_vector, LaneMath::kVector, LaneIsa::kAvx2, [[gnu::target("avx2")]])
-AUVDX_BATCH_KERNEL(batch_avx512_libm, LaneMath::kLibm, LaneIsa::kAvx512, [[gnu::target("avx512f")]])
-AUVDX_BATCH_KERNEL(batch_avx512_vector, LaneMath::kVector, LaneIsa::kAvx512,
-                   [[gnu::target("avx512f")]])
+AUVDX_BATCH_KERNEL(batch_avx2_libm, LaneMath::kLibm, LaneIsa::kAvx2, AUVDX_TARGET_AVX2)
+AUVDX_BATCH_KERNEL(batch_avx2_vector, LaneMath::kVector, LaneIsa::kAvx2, AUVDX_TARGET_AVX2)
+AUVDX_BATCH_KERNEL(batch_avx512_libm, LaneMath::kLibm, LaneIsa::kAvx512, AUVDX_TARGET_AVX512)
+AUVDX_BATCH_KERNEL(batch_avx512_vector, LaneMath::kVector, LaneIsa::kAvx512, AUVDX_TARGET_AVX512)
 #undef AUVDX_BATCH_KERNEL
 
 BatchKernel kernel(BatchIsa isa, BatchMath math) {
@@ -427,12 +432,12 @@ extern "C" {
 V2 _ZGVbN2v_sin(V2);
 V2 _ZGVbN2v_cos(V2);
 V2 _ZGVbN2v_tanh(V2);
-[[gnu::target("avx2")]] V4 _ZGVdN4v_sin(V4);
-[[gnu::target("avx2")]] V4 _ZGVdN4v_cos(V4);
-[[gnu::target("avx2")]] V4 _ZGVdN4v_tanh(V4);
-[[gnu::target("avx512f")]] V8 _ZGVeN8v_sin(V8);
-[[gnu::target("avx512f")]] V8 _ZGVeN8v_cos(V8);
-[[gnu::target("avx512f")]] V8 _ZGVeN8v_tanh(V8);
+AUVDX_TARGET_AVX2 V4 _ZGVdN4v_sin(V4);
+AUVDX_TARGET_AVX2 V4 _ZGVdN4v_cos(V4);
+AUVDX_TARGET_AVX2 V4 _ZGVdN4v_tanh(V4);
+AUVDX_TARGET_AVX512 V8 _ZGVeN8v_sin(V8);
+AUVDX_TARGET_AVX512 V8 _ZGVeN8v_cos(V8);
+AUVDX_TARGET_AVX512 V8 _ZGVeN8v_tanh(V8);
 }
 
 namespace lanes_detail {
@@ -450,12 +455,12 @@ namespace lanes_detail {
 AUVDX_VECTOR_MATH(vector_sin, LaneIsa::kSse2, , V2, _ZGVbN2v_sin)
 AUVDX_VECTOR_MATH(vector_cos, LaneIsa::kSse2, , V2, _ZGVbN2v_cos)
 AUVDX_VECTOR_MATH(vector_tanh, LaneIsa::kSse2, , V2, _ZGVbN2v_tanh)
-AUVDX_VECTOR_MATH(vector_sin, LaneIsa::kAvx2, [[gnu::target("avx2")]], V4, _ZGVdN4v_sin)
-AUVDX_VECTOR_MATH(vector_cos, LaneIsa::kAvx2, [[gnu::target("avx2")]], V4, _ZGVdN4v_cos)
-AUVDX_VECTOR_MATH(vector_tanh, LaneIsa::kAvx2, [[gnu::target("avx2")]], V4, _ZGVdN4v_tanh)
-AUVDX_VECTOR_MATH(vector_sin, LaneIsa::kAvx512, [[gnu::target("avx512f")]], V8, _ZGVeN8v_sin)
-AUVDX_VECTOR_MATH(vector_cos, LaneIsa::kAvx512, [[gnu::target("avx512f")]], V8, _ZGVeN8v_cos)
-AUVDX_VECTOR_MATH(vector_tanh, LaneIsa::kAvx512, [[gnu::target("avx512f")]], V8, _ZGVeN8v_tanh)
+AUVDX_VECTOR_MATH(vector_sin, LaneIsa::kAvx2, AUVDX_TARGET_AVX2, V4, _ZGVdN4v_sin)
+AUVDX_VECTOR_MATH(vector_cos, LaneIsa::kAvx2, AUVDX_TARGET_AVX2, V4, _ZGVdN4v_cos)
+AUVDX_VECTOR_MATH(vector_tanh, LaneIsa::kAvx2, AUVDX_TARGET_AVX2, V4, _ZGVdN4v_tanh)
+AUVDX_VECTOR_MATH(vector_sin, LaneIsa::kAvx512, AUVDX_TARGET_AVX512, V8, _ZGVeN8v_sin)
+AUVDX_VECTOR_MATH(vector_cos, LaneIsa::kAvx512, AUVDX_TARGET_AVX512, V8, _ZGVeN8v_cos)
+AUVDX_VECTOR_MATH(vector_tanh, LaneIsa::kAvx512, AUVDX_TARGET_AVX512, V8, _ZGVeN8v_tanh)
 #undef AUVDX_VECTOR_MATH
 }  // namespace lanes_detail
 
@@ -466,7 +471,9 @@ int batch_lanes() {
 BatchIsa best_batch_isa() {
   // libgcc's processor model: the instruction set and the operating system's support of its
   // registers (XSAVE state), so a set it reports can run.
-  if (__builtin_cpu_supports("avx512f")) return BatchIsa::kAvx512;
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq")) {
+    return BatchIsa::kAvx512;
+  }
   if (__builtin_cpu_supports("avx2")) return BatchIsa::kAvx2;
   return BatchIsa::kSse2;
 }

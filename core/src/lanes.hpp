@@ -17,6 +17,8 @@
 /// differ from libm's and between instruction sets (libmvec has one algorithm per set).
 /// Branches of the law are masked selects (`select`, scalar.hpp); `LaneMaskT` is the per-lane
 /// truth value.
+#include <immintrin.h>
+
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
@@ -112,6 +114,35 @@ LaneMaskT<I> operator!(const LaneMaskT<I>& a) {
   for (int k = 0; k < LaneMaskT<I>::kRegs; ++k) m.r[k] = ~a.r[k];
   return m;
 }
+/// AVX-512's own mask: one bit per lane, as its compare and blend instructions use it. (A
+/// generic vector mask would do, but GCC 12 turns the comparisons that fill one into scalar
+/// compares when the comparison sits in a function inlined into an AVX-512 one.)
+template <>
+struct LaneMaskT<LaneIsa::kAvx512> {
+  unsigned char bits;
+  LaneMaskT() = default;
+  explicit LaneMaskT(bool b) : bits(b ? 0xff : 0) {}
+  bool lane(int i) const { return ((bits >> i) & 1) != 0; }
+  bool any() const { return bits != 0; }
+};
+inline LaneMaskT<LaneIsa::kAvx512> operator|(const LaneMaskT<LaneIsa::kAvx512>& a,
+                                             const LaneMaskT<LaneIsa::kAvx512>& b) {
+  LaneMaskT<LaneIsa::kAvx512> m;
+  m.bits = static_cast<unsigned char>(a.bits | b.bits);
+  return m;
+}
+inline LaneMaskT<LaneIsa::kAvx512> operator&(const LaneMaskT<LaneIsa::kAvx512>& a,
+                                             const LaneMaskT<LaneIsa::kAvx512>& b) {
+  LaneMaskT<LaneIsa::kAvx512> m;
+  m.bits = static_cast<unsigned char>(a.bits & b.bits);
+  return m;
+}
+inline LaneMaskT<LaneIsa::kAvx512> operator!(const LaneMaskT<LaneIsa::kAvx512>& a) {
+  LaneMaskT<LaneIsa::kAvx512> m;
+  m.bits = static_cast<unsigned char>(~a.bits);
+  return m;
+}
+
 /// A scalar condition applied to every lane.
 template <LaneIsa I>
 LaneMaskT<I> operator&&(bool a, const LaneMaskT<I>& b) {
@@ -335,6 +366,31 @@ LanesT<M, I> select(const LaneMaskT<I>& m, const LanesT<M, I>& a, const LanesT<M
   for (int k = 0; k < lanes_detail::kRegs<I>; ++k) x.r[k] = m.r[k] ? a.r[k] : b.r[k];
   return x;
 }
+/// The AVX-512 comparisons and select, on its bit masks (intrinsics, so compiled for AVX-512:
+/// called only from the AVX-512 kernels of batch.cpp). Ordered, quiet predicates: a NaN lane
+/// compares false, as with the C operators.
+#define AUVDX_AVX512_COMPARE(OP, PREDICATE)                                         \
+  template <LaneMath M>                                                             \
+  [[gnu::target("avx512f,avx512dq")]] LaneMaskT<LaneIsa::kAvx512> operator OP(      \
+      const LanesT<M, LaneIsa::kAvx512>& a, const LanesT<M, LaneIsa::kAvx512>& b) { \
+    LaneMaskT<LaneIsa::kAvx512> m;                                                  \
+    m.bits = _mm512_cmp_pd_mask((__m512d)a.r[0], (__m512d)b.r[0], PREDICATE);       \
+    return m;                                                                       \
+  }
+AUVDX_AVX512_COMPARE(<, _CMP_LT_OQ)
+AUVDX_AVX512_COMPARE(<=, _CMP_LE_OQ)
+AUVDX_AVX512_COMPARE(>, _CMP_GT_OQ)
+#undef AUVDX_AVX512_COMPARE
+template <LaneMath M>
+[[gnu::target("avx512f,avx512dq")]] LanesT<M, LaneIsa::kAvx512> select(
+    const LaneMaskT<LaneIsa::kAvx512>& m, const LanesT<M, LaneIsa::kAvx512>& a,
+    const LanesT<M, LaneIsa::kAvx512>& b) {
+  LanesT<M, LaneIsa::kAvx512> x;
+  x.r[0] = (lanes_detail::Reg<LaneIsa::kAvx512>)_mm512_mask_blend_pd(m.bits, (__m512d)b.r[0],
+                                                                     (__m512d)a.r[0]);
+  return x;
+}
+
 /// `f(double) -> double` applied to each lane's value (per-lane bookkeeping such as angle
 /// wrapping that the scalar path does on value_of()).
 template <LaneMath M, LaneIsa I, class F>
