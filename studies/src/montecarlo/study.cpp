@@ -242,17 +242,9 @@ MonteCarloResult run_montecarlo(const MonteCarloInputs& in, const MonteCarloSett
     start(study.size - pending, pending);
     out.outcome = run_study(study, out.rows, eo);
   } else {
-    StoreSpec<RowResult> spec;
-    spec.dir = opt.store_dir;
-    spec.study = "montecarlo";
-    spec.command = opt.command;
-    spec.fingerprint = montecarlo_fingerprint(in, s);
-    spec.shard = opt.shard;
-    spec.columns = store_columns(in);
-    spec.values = [&](std::size_t p, const RowResult& r) {
-      return store_values(in, out.unit, p, r);
-    };
-    spec.notice = opt.notice;
+    StoreSpec<RowResult> spec = store_spec<RowResult>(
+        opt, opt.store_dir, "montecarlo", montecarlo_fingerprint(in, s), store_columns(in),
+        [&](std::size_t p, const RowResult& r) { return store_values(in, out.unit, p, r); });
     spec.on_start = start;
     const StoredOutcome so = run_stored_study(study, spec, out.rows, eo);
     out.outcome = so;

@@ -114,17 +114,9 @@ void evaluate_missing(const SweepConfig& cfg, const SweepInputs& in, const Sweep
   study.decode = [n_indices](const std::string& t) {
     return parse_checkpoint_record(t, n_indices).result;
   };
-  StoreSpec<RowResult> spec;
-  spec.dir = opt.out_dir;
-  spec.study = "sweep";
-  spec.command = opt.command;
-  spec.fingerprint = fingerprint(cfg, in);
-  spec.shard = opt.shard;
-  spec.columns = sweep_columns(cfg);
-  spec.values = [&](std::size_t row, const RowResult& r) {
-    return sweep_values(cfg, dims, row, r);
-  };
-  spec.notice = opt.notice;
+  StoreSpec<RowResult> spec = store_spec<RowResult>(
+      opt, opt.out_dir, "sweep", fingerprint(cfg, in), sweep_columns(cfg),
+      [&](std::size_t row, const RowResult& r) { return sweep_values(cfg, dims, row, r); });
   spec.on_start = [&](std::size_t resumed, std::size_t pending) {
     if (!opt.show_progress || pending == 0) return;
     progress.emplace("sweep", static_cast<long>(pending));

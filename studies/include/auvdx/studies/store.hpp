@@ -37,7 +37,8 @@
 ///      every number; decode throws on text it did not write, e.g. a record edited by hand).
 ///   2. Fill a StoreSpec<R>: the DIR, the study's name, the fingerprint JSON of the RESOLVED
 ///      inputs (values, not file names), the shard (parse_shard of --shard), the query
-///      columns and `values`, which maps a point and its result to one Value per column.
+///      columns and `values`, which maps a point and its result to one Value per column
+///      (store_spec() fills one from run options that carry the command, shard and notice).
 ///   3. On the writer, hold DIR's OutputSet (lock) before calling, and list
 ///      store_files() in its `kept` names.
 ///   4. Call run_stored_study instead of run_study, on every process (it is collective under
@@ -52,6 +53,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -163,6 +165,25 @@ struct StoreSpec {
 struct StoredOutcome : EngineOutcome {
   std::size_t dropped = 0;  ///< stored records that did not decode (computed again)
 };
+
+/// Step 2 of the contract for a study whose run options carry the store's `command`, `shard`
+/// and `notice` (sweep, montecarlo): the store of `dir` for the study named `study`, with the
+/// fingerprint of its resolved inputs and how a point reads in the runs table (`columns`,
+/// `values`). The caller may add `on_start`.
+template <class R, class RunOptions>
+StoreSpec<R> store_spec(const RunOptions& opt, std::string dir, std::string study,
+                        nlohmann::json fingerprint, std::vector<Column> columns,
+                        std::function<std::vector<Value>(std::size_t, const R&)> values) {
+  return StoreSpec<R>{.dir = std::move(dir),
+                      .study = std::move(study),
+                      .command = opt.command,
+                      .fingerprint = std::move(fingerprint),
+                      .shard = opt.shard,
+                      .columns = std::move(columns),
+                      .values = std::move(values),
+                      .notice = opt.notice,
+                      .on_start = {}};
+}
 
 /// The metadata a spec records for a study of `points` points.
 StoreMetadata make_metadata(const std::string& study, const std::vector<std::string>& command,
