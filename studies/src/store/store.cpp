@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <system_error>
 
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/text.hpp"
@@ -43,7 +44,17 @@ void Db::fail(int rc, const std::string& what) const {
     throw InputError(
         path_, "",
         "is not an auvdx store (" + std::string(sqlite3_errstr(rc)) + "); use another --out DIR");
-  throw std::runtime_error(path_ + ": " + what + ": " + sqlite3_errmsg(db_));
+  std::string msg = path_ + ": " + what + ": " + sqlite3_errmsg(db_);
+  // A full disk or a file-size limit (ulimit -f: EFBIG) is an I/O error to SQLite: name the
+  // system's error when SQLite kept it.
+  if (primary == SQLITE_IOERR || primary == SQLITE_FULL || primary == SQLITE_CANTOPEN) {
+    const int os_error = sqlite3_system_errno(db_);
+    msg.append(" (");
+    msg.append(os_error != 0 ? std::error_code(os_error, std::generic_category()).message()
+                             : std::string("is the disk full, or a file-size limit reached?"));
+    msg.append(")");
+  }
+  throw std::runtime_error(msg);
 }
 
 void Db::exec(const std::string& sql) {
@@ -407,7 +418,16 @@ void Store::put(std::size_t point, const std::vector<Value>& values, const std::
   int i = 2;
   for (const Value& v : values) st.bind(i++, v);
   st.bind(i, Value(record));
-  st.step();
+  try {
+    st.step();
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::runtime_error& e) {  // the disk (full, a file-size limit)
+    st.reset();
+    throw std::runtime_error(std::string(e.what()) +
+                             "; the points committed before are kept: make room and run the "
+                             "same command again to resume");
+  }
   st.reset();
 }
 
