@@ -43,6 +43,7 @@ auvdx_add_core_test(test_engine test_engine.cpp)
 auvdx_add_tuning_test(test_uncertainty test_uncertainty.cpp)
 auvdx_add_tuning_test(test_estimators test_estimators.cpp)
 auvdx_add_tuning_test(test_local_sensitivity test_local_sensitivity.cpp)
+auvdx_add_tuning_test(test_gradient test_gradient.cpp)
 
 # The umbrella header names every public header of core and tuning.
 add_test(NAME umbrella_header_complete

@@ -1,19 +1,10 @@
 // The ceres method: Levenberg–Marquardt on the sampled error/effort residuals of every case,
 // with exact Jacobians from running the closed loop in ceres::Jet (no numeric differences).
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wunused-parameter"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
-#include <ceres/ceres.h>
-#include <ceres/jet.h>
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
-
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 
+#include "ceres_jet.hpp"
 #include "evaluate.hpp"
 
 namespace auvdx::tuning {
@@ -21,36 +12,86 @@ namespace auvdx::tuning {
 namespace detail {
 namespace {
 
-/// Residuals (and, if `jac` is non-null, their row-major Jacobian, one column per entry of v)
-/// of all cases at v, in Jet<double, N>. With `log_vars`, v holds ln p for log-scaled
-/// parameters (the change of variables of the ceres search); otherwise v = p. Fills `cc`.
+/// Offsets of each case's residuals in the stacked vector of all cases (one entry more).
+std::vector<long> residual_offsets(const std::vector<RunSpec>& cases) {
+  std::vector<long> offset(cases.size() + 1, 0);
+  for (std::size_t c = 0; c < cases.size(); ++c)
+    offset[c + 1] = offset[c] + residual_count(cases[c]);
+  return offset;
+}
+
+/// The search variables v as Jets seeded in their own slot; with `log_vars`, v holds ln p for
+/// log-scaled parameters (the change of variables of the ceres search) and the Jet is p = e^v.
+template <int N>
+std::vector<ceres::Jet<double, N>> seeded(const SearchSpace& sp, const std::vector<double>& v,
+                                          bool log_vars) {
+  using J = ceres::Jet<double, N>;
+  std::vector<J> x(sp.free.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const J yi(v[i], static_cast<int>(i));
+    x[i] = log_vars && sp.free[i].log ? exp(yi) : yi;
+  }
+  return x;
+}
+
+/// Residuals and their row-major Jacobian (one column per entry of v) of all cases at v, in
+/// Jet<double, N>, written straight into Ceres' arrays. Fills `cc`.
 template <int N>
 void jet_residuals(const std::vector<RunSpec>& cases, const SearchSpace& sp,
                    const std::vector<double>& v, bool log_vars, double* res, double* jac,
                    std::vector<CaseCost>& cc, bool parallel) {
   using J = ceres::Jet<double, N>;
-  const std::size_t n = sp.free.size();
-  std::vector<J> x(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const J yi(v[i], static_cast<int>(i));
-    x[i] = log_vars && sp.free[i].log ? exp(yi) : yi;
-  }
-  std::vector<long> offset(cases.size() + 1, 0);
-  for (std::size_t c = 0; c < cases.size(); ++c)
-    offset[c + 1] = offset[c] + residual_count(cases[c]);
+  const std::vector<J> x = seeded<N>(sp, v, log_vars);
+  const long n = static_cast<long>(x.size());
+  const std::vector<long> offset = residual_offsets(cases);
   const double scale = 1.0 / std::sqrt(static_cast<double>(cases.size()));
   cc.resize(cases.size());
   for_each_index(cases.size(), parallel, [&](std::size_t c) {
-    std::vector<J> r(static_cast<std::size_t>(offset[c + 1] - offset[c]));
-    cc[c] = run_case<J>(cases[c], sp, x, scale, r.data());
-    for (std::size_t k = 0; k < r.size(); ++k) {
-      const long row = offset[c] + static_cast<long>(k);
-      res[row] = r[k].a;
-      if (jac != nullptr) {
-        for (std::size_t j = 0; j < n; ++j) jac[row * static_cast<long>(n) + j] = r[k].v[j];
+    auto store = [&](long k, const SampleResiduals<J>& r) {
+      const long row0 = offset[c] + kResidualsPerSample * k;
+      for (int i = 0; i < kResidualsPerSample; ++i) {
+        const long row = row0 + i;
+        res[row] = r[i].a;
+        for (long j = 0; j < n; ++j) jac[row * n + j] = r[i].v[j];
       }
-    }
+    };
+    cc[c] = run_case<J>(cases[c], sp, x, scale, store);
   });
+}
+
+/// ½‖r‖² and Jᵀr of all cases at x (physical units) in Jet<double, N>, without the Jacobian:
+/// each case sums its own residuals sample by sample, the cases are added in order (the same
+/// numbers for any thread count).
+template <int N>
+double jet_gradient(const std::vector<RunSpec>& cases, const SearchSpace& sp,
+                    const std::vector<double>& x, std::vector<double>& gradient) {
+  using J = ceres::Jet<double, N>;
+  using Vec = Eigen::Matrix<double, N, 1>;
+  const std::vector<J> xj = seeded<N>(sp, x, false);
+  const double scale = 1.0 / std::sqrt(static_cast<double>(cases.size()));
+  std::vector<double> half_sq(cases.size(), 0.0);
+  std::vector<Vec, Eigen::aligned_allocator<Vec>> grad(cases.size(), Vec::Zero());
+  for_each_index(cases.size(), true, [&](std::size_t c) {
+    double ss = 0;
+    Vec g = Vec::Zero();
+    auto accumulate = [&](long, const SampleResiduals<J>& r) {
+      for (const J& ri : r) {
+        ss += ri.a * ri.a;
+        g += ri.a * ri.v;
+      }
+    };
+    run_case<J>(cases[c], sp, xj, scale, accumulate);
+    half_sq[c] = 0.5 * ss;
+    grad[c] = g;
+  });
+  double f = 0;
+  Vec g = Vec::Zero();
+  for (std::size_t c = 0; c < cases.size(); ++c) {
+    f += half_sq[c];
+    g += grad[c];
+  }
+  gradient.assign(g.data(), g.data() + xj.size());
+  return f;
 }
 
 /// Dispatch on the number of free parameters (≤ 17: 15 gains and x_g, z_g): Jet sizes 4, 12
@@ -68,17 +109,42 @@ void residuals_with_jacobian(const std::vector<RunSpec>& cases, const SearchSpac
   }
 }
 
+/// least_squares_cost's gradient path, with the Jet sizes of residuals_with_jacobian.
+double cost_with_gradient(const std::vector<RunSpec>& cases, const SearchSpace& sp,
+                          const std::vector<double>& x, std::vector<double>& gradient) {
+  const std::size_t n = sp.free.size();
+  if (n <= 4) return jet_gradient<4>(cases, sp, x, gradient);
+  if (n <= 12) return jet_gradient<12>(cases, sp, x, gradient);
+  return jet_gradient<17>(cases, sp, x, gradient);
+}
+
 void residuals_double(const std::vector<RunSpec>& cases, const SearchSpace& sp,
                       const std::vector<double>& x, double* res, std::vector<CaseCost>& cc,
                       bool parallel) {
-  std::vector<long> offset(cases.size() + 1, 0);
-  for (std::size_t c = 0; c < cases.size(); ++c)
-    offset[c + 1] = offset[c] + residual_count(cases[c]);
+  const std::vector<long> offset = residual_offsets(cases);
   const double scale = 1.0 / std::sqrt(static_cast<double>(cases.size()));
   cc.resize(cases.size());
   for_each_index(cases.size(), parallel, [&](std::size_t c) {
-    cc[c] = run_case<double>(cases[c], sp, x, scale, res + offset[c]);
+    cc[c] = run_case<double>(cases[c], sp, x, scale, StoreResiduals<double>{res + offset[c]});
   });
+}
+
+/// ½‖r‖² of all cases at x in double, summed as jet_gradient sums it.
+double cost_double(const std::vector<RunSpec>& cases, const SearchSpace& sp,
+                   const std::vector<double>& x) {
+  const double scale = 1.0 / std::sqrt(static_cast<double>(cases.size()));
+  std::vector<double> half_sq(cases.size(), 0.0);
+  for_each_index(cases.size(), true, [&](std::size_t c) {
+    double ss = 0;
+    auto accumulate = [&](long, const SampleResiduals<double>& r) {
+      for (double ri : r) ss += ri * ri;
+    };
+    run_case<double>(cases[c], sp, x, scale, accumulate);
+    half_sq[c] = 0.5 * ss;
+  });
+  double f = 0;
+  for (double h : half_sq) f += h;
+  return f;
 }
 
 long total_residuals(const std::vector<RunSpec>& cases) {
@@ -198,23 +264,8 @@ StartResult ceres_search(Objective& obj, const std::vector<double>& x0) {
 
 double least_squares_cost(const std::vector<RunSpec>& cases, const SearchSpace& space,
                           const std::vector<double>& x, std::vector<double>* gradient) {
-  const long m = detail::total_residuals(cases);
-  const std::size_t n = space.free.size();
-  std::vector<double> r(static_cast<std::size_t>(m));
-  std::vector<CaseCost> cc;
-  if (gradient == nullptr) {
-    detail::residuals_double(cases, space, x, r.data(), cc, true);
-  } else {
-    std::vector<double> jac(static_cast<std::size_t>(m) * n);
-    detail::residuals_with_jacobian(cases, space, x, false, r.data(), jac.data(), cc, true);
-    gradient->assign(n, 0.0);
-    for (long k = 0; k < m; ++k) {
-      for (std::size_t j = 0; j < n; ++j) (*gradient)[j] += jac[k * n + j] * r[k];
-    }
-  }
-  double s = 0;
-  for (double v : r) s += v * v;
-  return 0.5 * s;
+  if (gradient == nullptr) return detail::cost_double(cases, space, x);
+  return detail::cost_with_gradient(cases, space, x, *gradient);
 }
 
 }  // namespace auvdx::tuning

@@ -53,7 +53,7 @@ std::vector<CaseCost> case_costs(const std::vector<RunSpec>& cases, const Search
   }
   std::vector<CaseCost> out(cases.size());
   detail::for_each_index(cases.size(), parallel, [&](std::size_t i) {
-    out[i] = detail::run_case<double>(cases[i], space, x, 1.0, nullptr);
+    out[i] = detail::run_case<double>(cases[i], space, x, 1.0, detail::NoResiduals{});
   });
   return out;
 }

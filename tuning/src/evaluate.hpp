@@ -2,10 +2,14 @@
 // Private to tuning: one case evaluated at one point in any scalar T (double or ceres::Jet),
 // the scalar cost of space.hpp and the least-squares residuals of tuner.hpp, plus the
 // per-start objective that counts evaluations and keeps the history and the best point.
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <span>
+#include <type_traits>
 #include <vector>
 
 #include "auvdx/core/metrics.hpp"
@@ -38,16 +42,54 @@ inline double run_cost(const RunSpec& s, const CostWeights& w, const Indices& ix
   return std::isfinite(j) ? j : w.divergence_penalty * 2.0 + 1e6;
 }
 
-/// Runs case `s` with the free parameters `x` (physical units, ordered as sp.free) in scalar
-/// T. When `residuals` is non-null it receives residual_count(s) values (tuner.hpp), each
-/// multiplied by `scale` (1/√n_cases). Returns the scalar cost from the value parts.
-template <class T>
-CaseCost run_case(const RunSpec& s, const SearchSpace& sp, const std::vector<T>& x, double scale,
-                  T* residuals) {
+/// True when the binding sets the CG (x_g or z_g): the models then depend on the parameters.
+inline bool binds_cg(const Binding& b) {
+  for (const Parameter& p : b.parameters()) {
+    if (p.kind == ParamKind::kCgX || p.kind == ParamKind::kCgZ) return true;
+  }
+  return false;
+}
+
+/// Calls f(closed loop) with the run `s` and the differentiable parameters `x` (ordered as
+/// `b`) applied in scalar T. A Jet run that leaves the CG fixed keeps the plant and the
+/// controller's model in double (ClosedLoop<T, double>, simulate.hpp): its value parts are
+/// the same operations, its derivatives cost double × Jet products where a coefficient meets
+/// the state. Otherwise both models are in T.
+template <class T, class F>
+decltype(auto) with_closed_loop(const RunSpec& s, const Binding& b, std::span<const T> x, F&& f) {
   Gains<T> g = s.controller().gains.gains.template cast<T>();
   T xg = T(s.vehicle().x_g_m()), zg = T(s.vehicle().z_g_m());
-  sp.binding.apply_scalars(std::span<const T>(x), g, xg, zg);
-  const ClosedLoop<T> cl = make_closed_loop<T>(s, g, xg, zg);
+  b.apply_scalars(x, g, xg, zg);
+  if constexpr (HasRealPart<T>) {
+    if (!binds_cg(b)) return f(make_closed_loop<T>(s, g));
+  }
+  return f(make_closed_loop<T>(s, g, xg, zg));
+}
+
+/// The residuals of one sample (tuner.hpp): x_e, y_e, z_e, θ_e, ψ_e, τ_u, τ_q, τ_r, scaled.
+template <class T>
+using SampleResiduals = std::array<T, kResidualsPerSample>;
+
+/// A residual sink that takes nothing: run_case then forms no residual.
+struct NoResiduals {
+  template <class T>
+  void operator()(long, const SampleResiduals<T>&) const {}
+};
+
+/// Writes the residuals of one case into `out` (residual_count(s) values, sample-major).
+template <class T>
+struct StoreResiduals {
+  T* out;
+  void operator()(long k, const SampleResiduals<T>& r) const {
+    std::copy(r.begin(), r.end(), out + kResidualsPerSample * k);
+  }
+};
+
+/// run_case's body (below) for the assembled closed loop.
+template <class T, class P, class Sink>
+CaseCost run_loop(const RunSpec& s, const SearchSpace& sp, const ClosedLoop<T, P>& cl, double scale,
+                  Sink& sink) {
+  constexpr bool kWantResiduals = !std::is_same_v<std::decay_t<Sink>, NoResiduals>;
   const long n_samples = s.scenario().sample_count();
   MetricsAccumulator acc(s.scenario().time_step_s, n_samples);
   const CostWeights& w = sp.weights;
@@ -61,11 +103,14 @@ CaseCost run_case(const RunSpec& s, const SearchSpace& sp, const std::vector<T>&
   long k = 0;
   const SimStatus st = simulate(cl, [&](const Sample<T>& sm) {
     acc(sm);
-    if (residuals != nullptr && k < n_samples) {
-      T* r = residuals + kResidualsPerSample * k;
-      for (int i = 0; i < 3; ++i) r[i] = T(c_l) * sm.error[i];
-      for (int i = 3; i < 5; ++i) r[i] = T(c_a) * sm.error[i];
-      for (int i = 0; i < 3; ++i) r[5 + i] = T(c_u * inv_lim[i]) * sm.tau[i];
+    if constexpr (kWantResiduals) {
+      if (k < n_samples) {
+        SampleResiduals<T> r;
+        for (int i = 0; i < 3; ++i) r[i] = c_l * sm.error[i];
+        for (int i = 3; i < 5; ++i) r[i] = c_a * sm.error[i];
+        for (int i = 0; i < 3; ++i) r[5 + i] = (c_u * inv_lim[i]) * sm.tau[i];
+        sink(k, r);
+      }
     }
     ++k;
   });
@@ -74,18 +119,33 @@ CaseCost run_case(const RunSpec& s, const SearchSpace& sp, const std::vector<T>&
   out.diverged = st.diverged;
   out.diverged_at_s = st.diverged_at_s;
   out.cost = run_cost(s, w, out.indices, st);
-  if (residuals != nullptr && k < n_samples) {
-    // After a divergence: ½Σr² over the remaining samples = P·(1 + (T − t_div)/T)·scale².
-    const double horizon = s.scenario().duration_s;
-    const double pen = w.divergence_penalty * (1.0 + (horizon - st.diverged_at_s) / horizon);
-    const double each = std::sqrt(2.0 * pen / static_cast<double>(n_samples - k)) * scale;
-    for (long j = k; j < n_samples; ++j) {
-      T* r = residuals + kResidualsPerSample * j;
+  if constexpr (kWantResiduals) {
+    if (k < n_samples) {
+      // After a divergence: ½Σr² over the remaining samples = P·(1 + (T − t_div)/T)·scale².
+      const double horizon = s.scenario().duration_s;
+      const double pen = w.divergence_penalty * (1.0 + (horizon - st.diverged_at_s) / horizon);
+      const double each = std::sqrt(2.0 * pen / static_cast<double>(n_samples - k)) * scale;
+      SampleResiduals<T> r;
       for (int i = 0; i < kResidualsPerSample; ++i) r[i] = T(0.0);
       r[0] = T(each);
+      for (long j = k; j < n_samples; ++j) sink(j, r);
     }
   }
   return out;
+}
+
+/// Runs case `s` with the free parameters `x` (physical units, ordered as sp.free) in scalar
+/// T. Unless `sink` is NoResiduals it receives, sample by sample in order (k = 0 …
+/// sample_count − 1), the residuals of tuner.hpp, each multiplied by `scale` (1/√n_cases):
+/// `sink(k, residuals)`; after a divergence the remaining samples carry the constant penalty
+/// residuals. The one definition of the residuals, whatever is done with them (stored,
+/// stored with their Jacobian, or summed into ½‖r‖² and Jᵀr). Returns the scalar cost from
+/// the value parts.
+template <class T, class Sink>
+CaseCost run_case(const RunSpec& s, const SearchSpace& sp, const std::vector<T>& x, double scale,
+                  Sink&& sink) {
+  return with_closed_loop<T>(s, sp.binding, std::span<const T>(x),
+                             [&](const auto& cl) { return run_loop(s, sp, cl, scale, sink); });
 }
 
 /// Aggregates per-run costs (cases × draws): SearchSpace::aggregate_costs.

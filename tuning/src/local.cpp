@@ -1,14 +1,6 @@
 // Exact local sensitivities: one closed-loop run in ceres::Jet seeded in the chosen gains and
 // CG coordinates, with the smooth indices accumulated in Jet (local.hpp).
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wunused-parameter"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
-#include <ceres/jet.h>
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
+#include "auvdx/tuning/local.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -16,7 +8,8 @@
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/simulate.hpp"
 #include "auvdx/core/text.hpp"
-#include "auvdx/tuning/local.hpp"
+#include "ceres_jet.hpp"
+#include "evaluate.hpp"
 
 namespace auvdx::tuning {
 
@@ -85,15 +78,14 @@ void run_jet(const RunSpec& run, const Binding& b, LocalSensitivity& out) {
   const std::size_t n = b.size();
   std::vector<J> x(n);
   for (std::size_t j = 0; j < n; ++j) x[j] = J(out.point[j], static_cast<int>(j));
-  Gains<J> g = run.controller().gains.gains.template cast<J>();
-  J xg(run.vehicle().x_g_m()), zg(run.vehicle().z_g_m());
-  b.apply_scalars(std::span<const J>(x), g, xg, zg);
-  const ClosedLoop<J> cl = make_closed_loop<J>(run, g, xg, zg);
   MetricsAccumulator acc(run.scenario().time_step_s, run.scenario().sample_count());
   JetIndices<J> jacc;
-  out.status = simulate(cl, [&](const Sample<J>& s) {
-    acc(s);
-    jacc(s);
+  // The models in double unless the CG is among the parameters (detail::with_closed_loop).
+  out.status = detail::with_closed_loop<J>(run, b, std::span<const J>(x), [&](const auto& cl) {
+    return simulate(cl, [&](const Sample<J>& s) {
+      acc(s);
+      jacc(s);
+    });
   });
   out.all = acc.finish();
   // Monitored-only limits (not enforced) leave the plant's τ unclamped: smooth throughout.

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <type_traits>
 
 #include "auvdx/core/gains.hpp"
 #include "auvdx/core/scalar.hpp"
@@ -212,9 +213,41 @@ struct VirtualCommands {
   T x_e, y_e, z_e;
 };
 
+/// Dual numbers of a constant (time-only) quantity in a run of scalar T: Dual<double> when T is
+/// a Jet (the quantity has no parameter derivative, so its products with the motion's duals are
+/// double × Jet products, with the same values and derivatives as after lifting it to a Jet
+/// with zero derivative parts), Dual<T> otherwise (double, or a lane-parallel T that shares the
+/// value across its lanes).
+template <class T>
+using ConstantDual = std::conditional_t<HasRealPart<T>, Dual<double>, Dual<T>>;
+
+/// Mixed products and sums of a double dual with a dual of a Jet (the ConstantDual of a Jet
+/// run): the operations of Dual<T> with the double operand's derivative parts left out.
+template <HasRealPart T>
+Dual<T> operator*(const Dual<double>& a, const Dual<T>& b) {
+  return {a.v * b.v, a.d * b.v + a.v * b.d};
+}
+template <HasRealPart T>
+Dual<T> operator*(const Dual<T>& a, const Dual<double>& b) {
+  return {a.v * b.v, a.d * b.v + a.v * b.d};
+}
+template <HasRealPart T>
+Dual<T> operator+(const Dual<double>& a, const Dual<T>& b) {
+  return {a.v + b.v, a.d + b.d};
+}
+template <HasRealPart T>
+Dual<T> operator-(const Dual<double>& a, const Dual<T>& b) {
+  return {a.v - b.v, a.d - b.d};
+}
+template <HasRealPart T>
+Dual<T> operator-(const Dual<T>& a, const Dual<double>& b) {
+  return {a.v - b.v, a.d - b.d};
+}
+
 template <class T>
 VirtualCommands<T> virtual_commands(const Gains<T>& g, const ControlInput<T>& in) {
   using D = Dual<T>;
+  using DC = ConstantDual<T>;
   const Vec5<T>& eta = *in.eta;
   const Vec5<T>& eta_dot = *in.eta_dot;
   const Vec5<T>& nu = *in.nu;
@@ -223,9 +256,9 @@ VirtualCommands<T> virtual_commands(const Gains<T>& g, const ControlInput<T>& in
   const D ct(in.c_theta, -in.s_theta * nu[3]);
   const D sp(in.s_psi, in.c_psi * eta_dot[4]);
   const D cp(in.c_psi, -in.s_psi * eta_dot[4]);
-  const D ex(eta[0] - T(ref.p[0]), eta_dot[0] - T(ref.dp[0]));
-  const D ey(eta[1] - T(ref.p[1]), eta_dot[1] - T(ref.dp[1]));
-  const D ez(eta[2] - T(ref.p[2]), eta_dot[2] - T(ref.dp[2]));
+  const D ex(eta[0] - ref.p[0], eta_dot[0] - ref.dp[0]);
+  const D ey(eta[1] - ref.p[1], eta_dot[1] - ref.dp[1]);
+  const D ez(eta[2] - ref.p[2], eta_dot[2] - ref.dp[2]);
   // Reading R13 (core/MODEL.md): every quantity carries its exact time derivative along the
   // motion (η̇ = J(η)ν, ṗ_d, p̈_d, p⃛_d), so μ̇ is exact.
   // Reference velocity and acceleration as duals (derivatives p̈_d, p⃛_d).
@@ -233,13 +266,19 @@ VirtualCommands<T> virtual_commands(const Gains<T>& g, const ControlInput<T>& in
   const D0 xd1(ref.dp[0], ref.ddp[0]), yd1(ref.dp[1], ref.ddp[1]), zd1(ref.dp[2], ref.ddp[2]);
   const D0 xd2(ref.ddp[0], ref.dddp[0]), yd2(ref.ddp[1], ref.dddp[1]), zd2(ref.ddp[2], ref.dddp[2]);
   // (14) and §2.2: θ_d, ψ_d, u_d, q_d, r_d with their time derivatives. They depend on time
-  // only, so they are computed in double and lifted to T (the same values; a Jet's derivative
-  // parts are zero either way, and a lane-parallel T shares them across its lanes).
+  // only, so they are computed in double and kept as constant duals (ConstantDual: double for
+  // a Jet run, lifted to T otherwise; a lane-parallel T shares them across its lanes).
   const DesiredMotion<D0> dm = desired_motion(xd1, yd1, zd1, xd2, yd2, zd2);
-  auto lift = [](const D0& x) { return D(T(x.v), T(x.d)); };
-  const D ud = lift(dm.ud), ctd = lift(dm.c_theta_d), std_ = lift(dm.s_theta_d),
-          cpd = lift(dm.c_psi_d), spd = lift(dm.s_psi_d), qd = lift(dm.q_d),
-          rd_over_ctd = lift(dm.r_d / dm.c_theta_d);
+  auto lift = [](const D0& x) {
+    if constexpr (std::is_same_v<DC, D0>) {
+      return x;
+    } else {
+      return DC(T(x.v), T(x.d));
+    }
+  };
+  const DC ud = lift(dm.ud), ctd = lift(dm.c_theta_d), std_ = lift(dm.s_theta_d),
+           cpd = lift(dm.c_psi_d), spd = lift(dm.s_psi_d), qd = lift(dm.q_d),
+           rd_over_ctd = lift(dm.r_d / dm.c_theta_d);
   // (15)–(17). Reading R7 (core/MODEL.md): rotated with the vehicle's own θ, ψ.
   const auto [xe, ye, ze] = body_frame_errors(st, ct, sp, cp, ex, ey, ez);
   const D s_te = st * ctd - ct * std_;  // sin(θ − θ_d)
@@ -255,9 +294,11 @@ VirtualCommands<T> virtual_commands(const Gains<T>& g, const ControlInput<T>& in
   return vc;
 }
 
-/// One evaluation of the law: τ and the controller-state derivatives.
-template <class T>
-ControlOutput<T> control(const NominalModel<T>& n, const Gains<T>& g, const ActuatorSettings& act,
+/// One evaluation of the law: τ and the controller-state derivatives. The nominal model's
+/// scalar P is T, or double in a Jet run whose parameters do not enter it (vehicle.hpp,
+/// damping_coeffs); the operations are the same either way.
+template <class P, class T>
+ControlOutput<T> control(const NominalModel<P>& n, const Gains<T>& g, const ActuatorSettings& act,
                          const ControlInput<T>& in) {
   using std::abs;
   using std::tanh;
@@ -280,15 +321,16 @@ ControlOutput<T> control(const NominalModel<T>& n, const Gains<T>& g, const Actu
   const std::array<T, 3> zd_dot{zeta1d_dot, vc.mu_q.d, vc.mu_r.d};
   for (int i = 0; i < 3; ++i) out.S[i] = out.zeta_e[i] + g.lambda[i] * in.int_e[i];
 
-  // Nominal generalised forces F̂ (§2.1 with p̂, at the measured ν).
-  const Vec5<T> F = generalised_forces(n.md, nu, in.s_theta, in.c_theta);
+  // Nominal generalised forces F̂ (§2.1 with p̂, at the measured ν); the damping coefficients
+  // are those of the robust gains below.
+  const DampingCoeffs<T> d = damping_coeffs(n.md, nu);
+  const Vec5<T> F = generalised_forces(n.md, nu, d, in.s_theta, in.c_theta);
   const T F1 = F[0];
   const T F4 = n.Y14 * F[0] + n.Y34 * F[2] + F[3];
   const T F5 = n.Y25 * F[1] + F[4];
 
   // Robust gains Π_i, (A40), (A51), (A61), with p̃ = W|p̂| (Reading R12).
-  const DampingCoeffs<T> d = damping_coeffs(n.md, nu);
-  const T W = n.W;
+  const P W = n.W;
   const T B1 = n.t_m22 * abs(v * r) + n.t_m33 * abs(w * q) + n.t_m34 * q * q + n.t_m25 * r * r +
                W * abs(d.d11) * abs(u) + W * abs(d.d14) * abs(q);
   const T B2 =
@@ -310,7 +352,7 @@ ControlOutput<T> control(const NominalModel<T>& n, const Gains<T>& g, const Actu
       B1 * abs(n.Y14) + B2 * abs(n.Y34) + B3 + n.t_N4 * abs(zd_dot[1]) +
           g.lambda[1] * n.t_N4 * abs(out.zeta_e[1]),
       B4 * abs(n.Y25) + B5 + n.t_N5 * abs(zd_dot[2]) + g.lambda[2] * n.t_N5 * abs(out.zeta_e[2])};
-  const std::array<T, 3> Nh{n.N1, n.N4, n.N5};
+  const std::array<P, 3> Nh{n.N1, n.N4, n.N5};
   const std::array<T, 3> Fh{F1, F4, F5};
   // Reading R10 (core/MODEL.md): the switching gain is Π_i + Γ_i (Γ_i is the margin ρ_i) and
   // sgn(S_i) is tanh(S_i/φ_i) with one boundary layer per channel.

@@ -55,11 +55,14 @@ struct SimStatus {
 
 /// The assembled closed loop in scalar T: true plant, controller model, gains, and the run
 /// it was built from (held by value: the Run shares its parts, so this is cheap and safe).
-template <class T>
+/// The plant and the controller's model are in the parameter scalar P: T itself, or double in
+/// a Jet run whose parameters do not enter the models (only gains differentiated, the CG
+/// fixed), which makes every coefficient × state product a double × Jet product.
+template <class T, class P = T>
 struct ClosedLoop {
   RunSpec run;
-  Model<T> plant;
-  NominalModel<T> nominal;
+  Model<P> plant;
+  NominalModel<P> nominal;
   Gains<T> gains;
   ActuatorSettings actuators;  ///< derived from the vehicle and the controller
 };
@@ -84,6 +87,18 @@ ClosedLoop<T> make_closed_loop(const RunSpec& r, const Gains<T>& gains, const T&
                        gains, actuator_settings(r)};
 }
 
+/// The closed loop with gains in scalar T and both models in double (the CG and every
+/// coefficient as in `r`): the Jet run of a derivative in the gains only.
+template <class T>
+ClosedLoop<T, double> make_closed_loop(const RunSpec& r, const Gains<T>& gains) {
+  const VehicleParams& p = r.vehicle().params();
+  const double x_g = r.vehicle().x_g_m(), z_g = r.vehicle().z_g_m();
+  return ClosedLoop<T, double>{
+      r, make_model<double>(p, x_g, z_g),
+      make_nominal<double>(p, x_g, z_g, r.controller().kind, r.controller().nominal), gains,
+      actuator_settings(r)};
+}
+
 template <class T>
 ClosedLoop<T> make_closed_loop(const RunSpec& r) {
   return make_closed_loop<T>(r, r.controller().gains.gains.template cast<T>(),
@@ -92,9 +107,9 @@ ClosedLoop<T> make_closed_loop(const RunSpec& r) {
 
 namespace detail {
 
-template <class T>
+template <class T, class P = T>
 struct Rhs {
-  const ClosedLoop<T>& cl;
+  const ClosedLoop<T, P>& cl;
   Exogenous& exo;
   Sample<T>* sample = nullptr;  ///< filled when non-null
   /// Batched runs only: each lane's disturbance scale (`exo` then evaluates f unscaled).
@@ -301,13 +316,13 @@ SimState<T> initial_state(const Scenario& s) {
 /// Runs the loop; `observer(const Sample<T>&)` is called at t_0..t_N (or up to divergence).
 /// Reading R22 (core/MODEL.md): fixed-step Bogacki–Shampine, the controller evaluated at every
 /// stage. Reading R26 (core/MODEL.md): divergence is checked at every sample and ends the run.
-template <class T, class Observer>
-SimStatus simulate(const ClosedLoop<T>& cl, Observer&& observer) {
+template <class T, class P, class Observer>
+SimStatus simulate(const ClosedLoop<T, P>& cl, Observer&& observer) {
   const Scenario& s = cl.run.scenario();
   const double h = s.time_step_s;
   const long n = s.sample_count() - 1;
   Exogenous exo(s, h);
-  detail::Rhs<T> rhs{cl, exo};
+  detail::Rhs<T, P> rhs{cl, exo};
   Sample<T> sample;
   SimState<T> y = initial_state<T>(s);
   SimState<T> k1;

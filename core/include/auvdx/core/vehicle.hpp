@@ -169,8 +169,13 @@ struct DampingCoeffs {
 
 /// Reading R3 (core/MODEL.md): positive magnitudes, Table 1's "Z_v" is Z_w, cross terms 0
 /// unless a vehicle file gives them.
-template <class T>
-DampingCoeffs<T> damping_coeffs(const Model<T>& md, const Vec5<T>& nu) {
+///
+/// The model's scalar P may differ from the state's T: a Jet run whose parameters do not enter
+/// the model (gains only, the CG fixed) keeps the model in double (P = double, T = Jet), so
+/// each coefficient × state product is a double × Jet product. With P = T the operations are
+/// exactly those of a single-scalar model.
+template <class P, class T>
+DampingCoeffs<T> damping_coeffs(const Model<P>& md, const Vec5<T>& nu) {
   using std::abs;
   const T au = abs(nu[0]), av = abs(nu[1]), aw = abs(nu[2]), aq = abs(nu[3]), ar = abs(nu[4]);
   return {md.X_u + md.X_uu * au, md.X_q + md.X_qq * aq, md.Y_v + md.Y_vv * av,
@@ -181,20 +186,20 @@ DampingCoeffs<T> damping_coeffs(const Model<T>& md, const Vec5<T>& nu) {
 
 /// Restoring pitch moment g4 = W (z_g sinθ + x_g cosθ), N·m.
 /// Reading R4 (core/MODEL.md): neutrally buoyant, W = B = m g.
-template <class T>
-T restoring_pitch(const Model<T>& md, const T& s_theta, const T& c_theta) {
+template <class P, class T>
+T restoring_pitch(const Model<P>& md, const T& s_theta, const T& c_theta) {
   return md.weight * (md.z_g * s_theta + md.x_g * c_theta);
 }
 
 /// The five generalised forces F_1, F_2, F_3, F_41, F_51 of §2.1 (F = −(C° + D° + g)),
 /// evaluated with the parameters of `md`. F_41 includes −g4.
 /// Reading R2 (core/MODEL.md): the F_i printed after (13) (v, w where (A2)/(A4) print v̇, ẇ).
-template <class T>
-Vec5<T> generalised_forces(const Model<T>& md, const Vec5<T>& nu, const T& s_theta,
-                           const T& c_theta) {
+/// `d` = damping_coeffs(md, nu), for a caller that needs them too (the control law).
+template <class P, class T>
+Vec5<T> generalised_forces(const Model<P>& md, const Vec5<T>& nu, const DampingCoeffs<T>& d,
+                           const T& s_theta, const T& c_theta) {
   const T &u = nu[0], &v = nu[1], &w = nu[2], &q = nu[3], &r = nu[4];
-  const DampingCoeffs<T> d = damping_coeffs(md, nu);
-  const T& mzg = md.m_zg;
+  const P& mzg = md.m_zg;
   Vec5<T> F;
   F[0] = -md.m33 * w * q - md.m34 * q * q + md.m25 * r * r + md.m22 * v * r - d.d11 * u - d.d14 * q;
   F[1] = -mzg * q * r - md.m11 * u * r - d.d22 * v - d.d25 * r;
@@ -205,9 +210,17 @@ Vec5<T> generalised_forces(const Model<T>& md, const Vec5<T>& nu, const T& s_the
   return F;
 }
 
+template <class P, class T>
+Vec5<T> generalised_forces(const Model<P>& md, const Vec5<T>& nu, const T& s_theta,
+                           const T& c_theta) {
+  return generalised_forces(md, nu, damping_coeffs(md, nu), s_theta, c_theta);
+}
+
 /// ν̇ = M⁻¹ (F(ν, η) + τ + f), eq. (5); `generalised` is the right-hand side before M⁻¹.
-template <class T>
-Vec5<T> plant_acceleration(const Model<T>& md, const Vec5<T>& generalised) {
+/// (A double model times a Jet vector is Eigen's mixed product: ceres/jet.h declares the
+/// ScalarBinaryOpTraits of Jet and double.)
+template <class P, class T>
+Vec5<T> plant_acceleration(const Model<P>& md, const Vec5<T>& generalised) {
   Eigen::Matrix<T, 3, 1> a(generalised[0], generalised[2], generalised[3]);
   Eigen::Matrix<T, 2, 1> b(generalised[1], generalised[4]);
   const Eigen::Matrix<T, 3, 1> xa = md.inv_uwq * a;
@@ -232,8 +245,8 @@ Vec5<T> kinematics(const Vec5<T>& nu, const T& s_theta, const T& c_theta, const 
 }
 
 /// Kinetic energy K = ½ νᵀ M ν with the model's own M, J.
-template <class T>
-T kinetic_energy(const Model<T>& md, const Vec5<T>& nu) {
+template <class P, class T>
+T kinetic_energy(const Model<P>& md, const Vec5<T>& nu) {
   const T &u = nu[0], &v = nu[1], &w = nu[2], &q = nu[3], &r = nu[4];
   return T(0.5) *
              (md.m11 * u * u + md.m22 * v * v + md.m33 * w * w + md.m44 * q * q + md.m55 * r * r) +
