@@ -38,7 +38,7 @@ bool run_with_store(const Study<R>& study, const std::vector<Column>& columns,
                     std::function<std::vector<Value>(std::size_t, const R&)> values,
                     const nlohmann::json& fingerprint, const SensitivityRunOptions& opt,
                     const std::string& label, std::vector<std::optional<R>>& stored,
-                    SensitivityOutcome& out);
+                    SensitivityOutcome& out, std::size_t batch = 1);
 
 /// "QV" for "qv".
 std::string upper_name(const std::string& s);
@@ -61,6 +61,8 @@ std::vector<SensFigure> stage_figures(OutputSet& set, const std::vector<SensFigu
 void add_figures(HtmlPage& pg, const std::vector<SensFigure>& figs, const std::string& note);
 
 /// The engine options of a run (jobs, stop, backend, progress on stderr under `label`).
+/// run_with_store evaluates `batch` points per call of the study's evaluate_batch (1: one by
+/// one).
 struct EngineRun {
   EngineOptions eo;
   std::shared_ptr<void> progress;  ///< keeps the Progress alive
@@ -83,8 +85,9 @@ bool run_with_store(const Study<R>& study, const std::vector<Column>& columns,
                     std::function<std::vector<Value>(std::size_t, const R&)> values,
                     const nlohmann::json& fingerprint, const SensitivityRunOptions& opt,
                     const std::string& label, std::vector<std::optional<R>>& stored,
-                    SensitivityOutcome& out) {
+                    SensitivityOutcome& out, std::size_t batch) {
   EngineRun er = engine_options(opt, label, study.size);
+  er.eo.batch = batch;
   if (opt.out_dir.empty()) {  // no directory (a library caller computing only): no store
     const EngineOutcome eo = run_study(study, stored, er.eo);
     out.runs = eo.computed;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "auvdx/core/batch.hpp"
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/metrics.hpp"
 #include "auvdx/studies/output.hpp"
@@ -270,26 +271,45 @@ SensitivityOutcome run_screening(const SensitivityConfig& cfg, const SensInputs&
     pos.push_back(static_cast<std::size_t>(std::find(all.begin(), all.end(), ix) - all.begin()));
   Study<DrawResult> st;
   st.size = de.points.rows() * nc;
-  st.evaluate = [&](std::size_t p) {
-    DrawResult r;
+  // Point p's run, or nullopt with r marked infeasible; then r from the run's result.
+  auto prepare = [&](std::size_t p, DrawResult& r) -> std::optional<RunSpec> {
     const RunSpec& base = in.base[p % nc];
     const std::span<const double> u = de.points.row(p / nc);
-    std::optional<RunSpec> s;
     try {
       r.factors = spec.values(base, u);
-      s = spec.binding.apply(base, r.factors, spec.file);
+      return spec.binding.apply(base, r.factors, spec.file);
     } catch (const InputError& e) {
       r.status = RowStatus::kInfeasible;
       r.reason = e.key() + ": " + e.problem();
-      return r;
+      return std::nullopt;
     }
-    const RunResult rr = run(*s);
+  };
+  auto fill = [&](DrawResult& r, const RunResult& rr) {
     r.status = rr.status.diverged ? RowStatus::kDiverged : RowStatus::kOk;
     r.diverged_at_s = rr.status.diverged_at_s;
     r.reason = rr.status.reason;
     const auto named = rr.indices.named();
     for (std::size_t k : pos) r.indices.push_back(named[k].second);
+  };
+  st.evaluate = [&](std::size_t p) {
+    DrawResult r;
+    if (std::optional<RunSpec> s = prepare(p, r)) fill(r, run(*s));
     return r;
+  };
+  // Several points at once: the feasible ones through run_batch (BatchMath::kExact: each
+  // result is bit for bit its run(), so batching changes no number).
+  st.evaluate_batch = [&](std::span<const std::size_t> points, std::span<DrawResult> res) {
+    std::vector<RunSpec> specs;
+    std::vector<std::size_t> slot;
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      res[k] = DrawResult{};
+      if (std::optional<RunSpec> s = prepare(points[k], res[k])) {
+        specs.push_back(std::move(*s));
+        slot.push_back(k);
+      }
+    }
+    const std::vector<RunResult> rr = run_batch(specs, BatchMath::kExact);
+    for (std::size_t j = 0; j < slot.size(); ++j) fill(res[slot[j]], rr[j]);
   };
   st.encode = [](const DrawResult& r) {
     return json{{"s", to_string(r.status)},
@@ -347,7 +367,7 @@ SensitivityOutcome run_screening(const SensitivityConfig& cfg, const SensInputs&
   SensitivityOutcome out;
   if (!run_with_store<DrawResult>(st, cols, values, fp, opt,
                                   std::string("sensitivity ") + kSensMethodNames.name(cfg.method),
-                                  stored, out))
+                                  stored, out, static_cast<std::size_t>(batch_lanes()) * nc))
     return out;
   out.complete = true;
   const std::vector<DrawResult> res = take_results(std::move(stored));
