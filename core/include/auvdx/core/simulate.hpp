@@ -121,7 +121,6 @@ struct Rhs {
   AUVDX_FLATTEN void operator()(double t, const SimState<T>& y, SimState<T>& dy) {
     using std::cos;
     using std::sin;
-    const Scenario& sc = cl.run.scenario();
     const Vec5<T> eta = y.template segment<5>(0);
     const Vec5<T> nu = y.template segment<5>(5);
     T st, ct, sp, cp;
@@ -144,49 +143,56 @@ struct Rhs {
     }
     exo.eval(stage, ref, f);
 
-    std::array<T, 3> tau;
-    ControlOutput<T> co;
-    if (cl.run.controller().kind == ControllerKind::kOpenLoop) {
-      const auto ol = sc.open_loop.eval(t);
-      for (int i = 0; i < 3; ++i) {
-        co.tau_cmd[i] = T(ol[i]);
-        co.tau[i] =
-            saturate(co.tau_cmd[i], cl.actuators.limit[i], cl.actuators.limits_on, co.saturated[i]);
-        tau[i] = co.tau[i];
-        co.d_int[i] = co.d_fhat[i] = co.mu[i] = co.mu_dot[i] = co.S[i] = co.zeta_e[i] = T(0.0);
-      }
-      // The errors (15)–(17) are still defined against the scenario's trajectory.
-      co.body_error = body_frame_errors(st, ct, sp, cp, T(eta[0] - T(ref.p[0])),
-                                        T(eta[1] - T(ref.p[1])), T(eta[2] - T(ref.p[2])));
-      dy.template segment<6>(10).setZero();
-    } else {
-      ControlInput<T> in{&eta, &nu, &eta_dot, st, ct, sp, cp, &ref, y.data() + 10, y.data() + 13};
-      co = control(cl.nominal, cl.gains, cl.actuators, in);
-      tau = co.tau;
-      for (int i = 0; i < 3; ++i) {
-        dy[10 + i] = co.d_int[i];
-        dy[13 + i] = co.d_fhat[i];
-      }
+    // Built in place (no default-constructed output assigned over: for a Jet T that is a
+    // zeroing and a copy of every derivative part).
+    const ControlOutput<T> co = cl.run.controller().kind == ControllerKind::kOpenLoop
+                                    ? open_loop_output(t, eta, st, ct, sp, cp, ref)
+                                    : control(cl.nominal, cl.gains, cl.actuators,
+                                              ControlInput<T>{&eta, &nu, &eta_dot, st, ct, sp, cp,
+                                                              &ref, y.data() + 10, y.data() + 13});
+    const std::array<T, 3>& tau = co.tau;
+    for (int i = 0; i < 3; ++i) {
+      dy[10 + i] = co.d_int[i];
+      dy[13 + i] = co.d_fhat[i];
     }
     // Reading R5 (core/MODEL.md): the disturbance f(t) is added to the right-hand side of (5).
     Vec5<T> gen = generalised_forces(cl.plant, nu, st, ct);
-    std::array<T, 5> fT;
-    for (int i = 0; i < 5; ++i) {
-      if constexpr (lanes_of < T >> 1) {
-        fT[i] = *disturbance_scale * T(f[i]);
-      } else {
-        fT[i] = T(f[i]);
-      }
+    auto add_inputs = [&](const auto& fd) {
+      gen[0] += tau[0] + fd[0];
+      gen[1] += fd[1];
+      gen[2] += fd[2];
+      gen[3] += tau[1] + fd[3];
+      gen[4] += tau[2] + fd[4];
+    };
+    if constexpr (lanes_of < T >> 1) {
+      std::array<T, 5> fT;
+      for (int i = 0; i < 5; ++i) fT[i] = *disturbance_scale * T(f[i]);
+      add_inputs(fT);
+    } else {
+      add_inputs(f);  // f in double: a Jet's sum with it has the same value and derivative
     }
-    gen[0] += tau[0] + fT[0];
-    gen[1] += fT[1];
-    gen[2] += fT[2];
-    gen[3] += tau[1] + fT[3];
-    gen[4] += tau[2] + fT[4];
     dy.template segment<5>(0) = eta_dot;
     dy.template segment<5>(5) = plant_acceleration(cl.plant, gen);
 
     if (sample != nullptr) fill_sample(t, y, eta, nu, ref, co);
+  }
+
+  /// The open loop's "law": the scenario's input τ(t), saturated; no controller state (its
+  /// derivatives are zero).
+  ControlOutput<T> open_loop_output(double t, const Vec5<T>& eta, const T& st, const T& ct,
+                                    const T& sp, const T& cp, const ReferencePoint& ref) const {
+    ControlOutput<T> co;
+    const auto ol = cl.run.scenario().open_loop.eval(t);
+    for (int i = 0; i < 3; ++i) {
+      co.tau_cmd[i] = T(ol[i]);
+      co.tau[i] =
+          saturate(co.tau_cmd[i], cl.actuators.limit[i], cl.actuators.limits_on, co.saturated[i]);
+      co.d_int[i] = co.d_fhat[i] = co.mu[i] = co.mu_dot[i] = co.S[i] = co.zeta_e[i] = T(0.0);
+    }
+    // The errors (15)–(17) are still defined against the scenario's trajectory.
+    co.body_error = body_frame_errors(st, ct, sp, cp, T(eta[0] - T(ref.p[0])),
+                                      T(eta[1] - T(ref.p[1])), T(eta[2] - T(ref.p[2])));
+    return co;
   }
 
   void fill_sample(double t, const SimState<T>& y, const Vec5<T>& eta, const Vec5<T>& nu,
