@@ -1,7 +1,7 @@
 // The exact gradient of the ceres objective ½‖r‖² (tuning/tuner.hpp least_squares_cost): the
 // fast Jet run (gains only: plant and nominal model in double) gives the gradient of the
 // all-Jet run (CG among the parameters: both models in Jet) to rounding, and both agree with
-// central differences; so does the gradient with the CG free.
+// central differences (gradient_test_support.hpp); so does the gradient with the CG free.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +12,7 @@
 #include "auvdx/core/loader.hpp"
 #include "auvdx/tuning/space.hpp"
 #include "auvdx/tuning/tuner.hpp"
+#include "gradient_test_support.hpp"
 #include "test_support.hpp"
 
 namespace auvdx {
@@ -31,39 +32,10 @@ SearchSpace gains_space(bool with_cg) {
   return tuning::make_space(std::move(free), with_cg ? "gains-and-cg" : "gains");
 }
 
-/// Central differences of ½‖r‖² (double runs), step h_i = 1e-5·max(|x_i|, 1e-2): truncation
-/// O(h²) ≈ 1e-10 relative and round-off ε·f/h ≈ 1e-11, far below the 1e-4 bound used.
-std::vector<double> central_gradient(const std::vector<RunSpec>& cases, const SearchSpace& sp,
-                                     const std::vector<double>& x) {
-  std::vector<double> g(x.size());
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    const double h = 1e-5 * std::max(std::abs(x[i]), 1e-2);
-    std::vector<double> xp = x, xm = x;
-    xp[i] += h;
-    xm[i] -= h;
-    g[i] =
-        (least_squares_cost(cases, sp, xp, nullptr) - least_squares_cost(cases, sp, xm, nullptr)) /
-        (2 * h);
-  }
-  return g;
-}
-
 double max_abs(const std::vector<double>& v) {
   double m = 0;
   for (double x : v) m = std::max(m, std::abs(x));
   return m;
-}
-
-void expect_matches_central_differences(const std::vector<RunSpec>& cases, const SearchSpace& sp,
-                                        const std::vector<double>& x,
-                                        const std::vector<double>& g_ad) {
-  const std::vector<double> g_fd = central_gradient(cases, sp, x);
-  ASSERT_EQ(g_ad.size(), g_fd.size());
-  const double gmax = max_abs(g_fd);
-  ASSERT_GT(gmax, 0.0);
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    EXPECT_NEAR(g_ad[i], g_fd[i], 1e-4 * gmax) << sp.free[i].name;
-  }
 }
 
 // Limits off (monitored only): the runs are smooth in the parameters, so the central
@@ -99,7 +71,7 @@ TEST(Gradient, GainsOnlyWithModelsInDoubleEqualsAllJetRun) {
   }
   // The CG enters the all-Jet run: its derivatives are not zero.
   EXPECT_GT(std::abs(g14[12]) + std::abs(g14[13]), 0.0);
-  expect_matches_central_differences(cases, fast, x12, g12);
+  gradient_test::expect_gradient_matches(cases, fast, x12);
 }
 
 TEST(Gradient, CgFreeMatchesCentralDifferences) {
@@ -116,10 +88,9 @@ weights: {rms_e_L: 1, rms_e_A: 2, effort: 0.1}
                                              "cg-space");
   const std::vector<double> x = tuning::start_point(cases, sp);
   std::vector<double> g;
-  const double f = least_squares_cost(cases, sp, x, &g);
-  EXPECT_DOUBLE_EQ(f, least_squares_cost(cases, sp, x, nullptr));
+  least_squares_cost(cases, sp, x, &g);
   ASSERT_GT(std::abs(g[2]) + std::abs(g[3]), 0.0);
-  expect_matches_central_differences(cases, sp, x, g);
+  gradient_test::expect_gradient_matches(cases, sp, x);
 }
 
 TEST(Gradient, FastAndAllJetAgreeAfterADivergence) {
