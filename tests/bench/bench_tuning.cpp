@@ -1,7 +1,8 @@
 // Cost of the tuner's evaluations on the 300-s QV complex case: one scalar cost (double run),
 // and ½‖r‖² with its exact gradient through the Jet simulation — Jet<double, 4> for ≤ 4 free
 // parameters, Jet<double, 12> for the 12 gains of gains-qv.yaml, Jet<double, 17> beyond
-// (gains and CG).
+// (gains and CG). With gains only the plant and the nominal model stay in double; with the CG
+// free (/14) both are Jets.
 #include <benchmark/benchmark.h>
 
 #include "auvdx/core/loader.hpp"
@@ -43,9 +44,9 @@ void BM_LeastSquaresGradient(benchmark::State& state) {
   for (auto _ : state) {
     benchmark::DoNotOptimize(auvdx::tuning::least_squares_cost(c, sp, x, &g));
   }
-  state.SetLabel(state.range(0) <= 4    ? "Jet<double,4>"
-                 : state.range(0) <= 12 ? "Jet<double,12>"
-                                        : "Jet<double,17>");
+  state.SetLabel(state.range(0) <= 4    ? "Jet<double,4>, models in double"
+                 : state.range(0) <= 12 ? "Jet<double,12>, models in double"
+                                        : "Jet<double,17>, models in Jet (CG free)");
 }
 BENCHMARK(BM_LeastSquaresGradient)->Arg(3)->Arg(12)->Arg(14)->Unit(benchmark::kMillisecond);
 
