@@ -54,10 +54,19 @@ template <>
 struct RegOf<LaneIsa::kAvx2> {
   using type = double __attribute__((vector_size(4 * sizeof(double))));
 };
+// GCC's AddressSanitizer places stack objects on at most 32-byte boundaries, so in sanitizer
+// builds the AVX-512 register type asks for no more (its loads and stores are then unaligned
+// ones; the Release build keeps the natural 64).
+#if defined(__SANITIZE_ADDRESS__)
+#define AUVDX_AVX512_ALIGN 32
+#else
+#define AUVDX_AVX512_ALIGN 64
+#endif
 template <>
 struct RegOf<LaneIsa::kAvx512> {
-  using type = double __attribute__((vector_size(8 * sizeof(double))));
+  using type = double __attribute__((vector_size(8 * sizeof(double)), aligned(AUVDX_AVX512_ALIGN)));
 };
+#undef AUVDX_AVX512_ALIGN
 template <LaneIsa I>
 using Reg = typename RegOf<I>::type;
 /// The per-lane truth values of a comparison of two Reg: −1 (all bits set) or 0 per lane.
@@ -160,7 +169,7 @@ struct LanesT {
   static constexpr int kWidth = lanes_detail::width(I);
   static constexpr int kRegs = lanes_detail::kRegs<I>;
   using Reg = lanes_detail::Reg<I>;
-  std::array<Reg, kRegs> r;
+  Reg r[kRegs];
 
   LanesT() = default;
   /// The same value in every lane.
@@ -170,10 +179,10 @@ struct LanesT {
   /// Lane i of the batch.
   double lane(int i) const { return r[i / kWidth][i % kWidth]; }
   void set_lane(int i, double x) { r[i / kWidth][i % kWidth] = x; }
-  void store(double* out) const { std::memcpy(out, r.data(), sizeof r); }
+  void store(double* out) const { std::memcpy(out, r, sizeof r); }
   static LanesT load(const double* in) {
     LanesT x;
-    std::memcpy(x.r.data(), in, sizeof x.r);
+    std::memcpy(x.r, in, sizeof x.r);
     return x;
   }
   LanesT& operator+=(const LanesT& b) {
