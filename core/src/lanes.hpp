@@ -375,28 +375,45 @@ LanesT<M, I> select(const LaneMaskT<I>& m, const LanesT<M, I>& a, const LanesT<M
   for (int k = 0; k < lanes_detail::kRegs<I>; ++k) x.r[k] = m.r[k] ? a.r[k] : b.r[k];
   return x;
 }
-/// The AVX-512 comparisons and select, on its bit masks (intrinsics, so compiled for AVX-512:
-/// called only from the AVX-512 kernels of batch.cpp). Ordered, quiet predicates: a NaN lane
+/// The AVX-512 comparisons and select, on its bit masks. The intrinsics need functions compiled
+/// for AVX-512; these take their operands by address and return a byte, so a call is the same
+/// whatever the caller is compiled for (a LanesT returned by value would travel in a zmm
+/// register from an AVX-512 function but in memory from a plain one). Inlined into the AVX-512
+/// kernels of batch.cpp, the only code that calls them. Ordered, quiet predicates: a NaN lane
 /// compares false, as with the C operators.
-#define AUVDX_AVX512_COMPARE(OP, PREDICATE)                                         \
-  template <LaneMath M>                                                             \
-  [[gnu::target("avx512f,avx512dq")]] LaneMaskT<LaneIsa::kAvx512> operator OP(      \
-      const LanesT<M, LaneIsa::kAvx512>& a, const LanesT<M, LaneIsa::kAvx512>& b) { \
-    LaneMaskT<LaneIsa::kAvx512> m;                                                  \
-    m.bits = _mm512_cmp_pd_mask((__m512d)a.r[0], (__m512d)b.r[0], PREDICATE);       \
-    return m;                                                                       \
+namespace lanes_detail {
+#define AUVDX_AVX512_COMPARE(NAME, PREDICATE)                                                   \
+  [[gnu::target("avx512f,avx512dq")]] inline unsigned char NAME(const void* a, const void* b) { \
+    return _mm512_cmp_pd_mask(_mm512_loadu_pd(a), _mm512_loadu_pd(b), PREDICATE);               \
   }
-AUVDX_AVX512_COMPARE(<, _CMP_LT_OQ)
-AUVDX_AVX512_COMPARE(<=, _CMP_LE_OQ)
-AUVDX_AVX512_COMPARE(>, _CMP_GT_OQ)
+AUVDX_AVX512_COMPARE(avx512_lt, _CMP_LT_OQ)
+AUVDX_AVX512_COMPARE(avx512_le, _CMP_LE_OQ)
+AUVDX_AVX512_COMPARE(avx512_gt, _CMP_GT_OQ)
 #undef AUVDX_AVX512_COMPARE
+/// out = a where m is set, b elsewhere.
+[[gnu::target("avx512f,avx512dq")]] inline void avx512_blend(unsigned char m, const void* a,
+                                                             const void* b, void* out) {
+  _mm512_storeu_pd(out, _mm512_mask_blend_pd(m, _mm512_loadu_pd(b), _mm512_loadu_pd(a)));
+}
+}  // namespace lanes_detail
+#define AUVDX_AVX512_OPERATOR(OP, NAME)                                           \
+  template <LaneMath M>                                                           \
+  LaneMaskT<LaneIsa::kAvx512> operator OP(const LanesT<M, LaneIsa::kAvx512>& a,   \
+                                          const LanesT<M, LaneIsa::kAvx512>& b) { \
+    LaneMaskT<LaneIsa::kAvx512> m;                                                \
+    m.bits = lanes_detail::NAME(a.r, b.r);                                        \
+    return m;                                                                     \
+  }
+AUVDX_AVX512_OPERATOR(<, avx512_lt)
+AUVDX_AVX512_OPERATOR(<=, avx512_le)
+AUVDX_AVX512_OPERATOR(>, avx512_gt)
+#undef AUVDX_AVX512_OPERATOR
 template <LaneMath M>
-[[gnu::target("avx512f,avx512dq")]] LanesT<M, LaneIsa::kAvx512> select(
-    const LaneMaskT<LaneIsa::kAvx512>& m, const LanesT<M, LaneIsa::kAvx512>& a,
-    const LanesT<M, LaneIsa::kAvx512>& b) {
+LanesT<M, LaneIsa::kAvx512> select(const LaneMaskT<LaneIsa::kAvx512>& m,
+                                   const LanesT<M, LaneIsa::kAvx512>& a,
+                                   const LanesT<M, LaneIsa::kAvx512>& b) {
   LanesT<M, LaneIsa::kAvx512> x;
-  x.r[0] = (lanes_detail::Reg<LaneIsa::kAvx512>)_mm512_mask_blend_pd(m.bits, (__m512d)b.r[0],
-                                                                     (__m512d)a.r[0]);
+  lanes_detail::avx512_blend(m.bits, a.r, b.r, x.r);
   return x;
 }
 
