@@ -14,6 +14,7 @@
 #include "auvdx/core/loader.hpp"
 #include "auvdx/tuning/space.hpp"
 #include "auvdx/tuning/tuner.hpp"
+#include "gradient_test_support.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -23,6 +24,7 @@ using namespace auvdx::tuning;
 
 using auvdx::test::kData;
 using auvdx::test::setup_for;
+using gradient_test::expect_gradient_matches;
 
 /// A deliberately poor start: slow kinematic loop, weak sliding gains, sluggish adaptation.
 void make_poor(RunSpec& s) {
@@ -45,42 +47,6 @@ free:
   - {name: beta1,   lo: 0.1,  hi: 100, scale: log}
 )",
                      "small-space");
-}
-
-/// Central differences of ½‖r‖² with step h_i = 1e-5·max(|x_i|, 1e-2) (truncation error
-/// O(h²) ≈ 1e-10 relative, round-off ε·f/h ≈ 1e-11/1e-5: both far below the 1e-4 bound).
-std::vector<double> central_gradient(const std::vector<RunSpec>& cases, const SearchSpace& sp,
-                                     const std::vector<double>& x) {
-  std::vector<double> g(x.size());
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    const double h = 1e-5 * std::max(std::abs(x[i]), 1e-2);
-    std::vector<double> xp = x, xm = x;
-    xp[i] += h;
-    xm[i] -= h;
-    g[i] =
-        (least_squares_cost(cases, sp, xp, nullptr) - least_squares_cost(cases, sp, xm, nullptr)) /
-        (2 * h);
-  }
-  return g;
-}
-
-void expect_gradient_matches(const std::vector<RunSpec>& cases, const SearchSpace& sp,
-                             const std::vector<double>& x) {
-  std::vector<double> g_ad;
-  const double f_ad = least_squares_cost(cases, sp, x, &g_ad);
-  EXPECT_DOUBLE_EQ(f_ad, least_squares_cost(cases, sp, x, nullptr));
-  const std::vector<double> g_fd = central_gradient(cases, sp, x);
-  double num = 0, den = 0, gmax = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    num += (g_ad[i] - g_fd[i]) * (g_ad[i] - g_fd[i]);
-    den += g_fd[i] * g_fd[i];
-    gmax = std::max(gmax, std::abs(g_fd[i]));
-  }
-  ASSERT_GT(den, 0.0);
-  EXPECT_LT(std::sqrt(num / den), 1e-4);
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    EXPECT_NEAR(g_ad[i], g_fd[i], 1e-4 * gmax) << sp.free[i].name;
-  }
 }
 
 TEST(TuningJacobian, JetGradientMatchesCentralDifferencesFewParameters) {
