@@ -3,7 +3,7 @@
 # The default build must run on any x86-64 (SSE2): only the batched runs' per-instruction-set
 # code of core/src/batch.cpp and core/src/lanes.hpp (the kernels batch_avx2_*, batch_avx512_*
 # and functions of the AVX2/AVX-512 lane types, LaneIsa 1 and 2: right-hand sides, libmvec's
-# wrappers, AVX-512 compares) may use AVX (VEX/EVEX-encoded) instructions, since run_batch
+# wrappers, the AVX-512 compare and blend helpers lanes_detail::avx512_*) may use AVX (VEX/EVEX-encoded) instructions, since run_batch
 # calls them only on processors that have them. Fails naming every other function that does. With "wide", also checks that the AVX2
 # and AVX-512 right-hand sides really use 4- and 8-double registers (ymm, zmm).
 set -eu
@@ -24,7 +24,7 @@ trap 'rm -f "$out"' EXIT
     for (n in ymm) print "ymm\t" n
     for (n in zmm) print "zmm\t" n
   }' > "$out"
-allowed='batch_avx(2|512)_(libm|vector)\(|\(auvdx::LaneIsa\)[12]'
+allowed='batch_avx(2|512)_(libm|vector)\(|\(auvdx::LaneIsa\)[12]|lanes_detail::avx512_'
 bad=$(grep '^avx' "$out" | cut -f2 | grep -Ev "$allowed" || true)
 if [ -n "$bad" ]; then
   echo "AVX instructions outside the per-instruction-set batch functions of $library:"
