@@ -1,11 +1,12 @@
 #!/bin/sh
 # usage: isa_confinement.sh OBJDUMP LIBRARY [wide]
 # The default build must run on any x86-64 (SSE2): only the batched runs' per-instruction-set
-# code of core/src/batch.cpp and core/src/lanes.hpp (the kernels batch_avx2_*, batch_avx512_*
-# and functions of the AVX2/AVX-512 lane types, LaneIsa 1 and 2: right-hand sides, libmvec's
-# wrappers, the AVX-512 compare and blend helpers lanes_detail::avx512_*) may use AVX (VEX/EVEX-encoded) instructions, since run_batch
-# calls them only on processors that have them. Fails naming every other function that does. With "wide", also checks that the AVX2
-# and AVX-512 right-hand sides really use 4- and 8-double registers (ymm, zmm).
+# code of core/src/batch.cpp and core/src/lanes.hpp may use AVX (VEX/EVEX-encoded)
+# instructions — the kernels batch_avx2_*, batch_avx512_*, functions of the AVX2/AVX-512 lane
+# types (LaneIsa 1 and 2: right-hand sides, libmvec's wrappers) and the AVX-512 compare and
+# blend helpers lanes_detail::avx512_* — since run_batch calls them only on processors that
+# have them. Fails naming every other function that does. With "wide", also checks that the
+# AVX2 and AVX-512 right-hand sides really use 4- and 8-double registers (ymm, zmm).
 set -eu
 objdump=$1
 library=$2
