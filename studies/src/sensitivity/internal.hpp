@@ -4,6 +4,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "auvdx/core/run.hpp"
@@ -11,6 +12,7 @@
 #include "auvdx/studies/html.hpp"
 #include "auvdx/studies/output_set.hpp"
 #include "auvdx/studies/sensitivity.hpp"
+#include "auvdx/tuning/estimators.hpp"
 
 namespace auvdx::studies::sens_detail {
 
@@ -56,6 +58,22 @@ struct SensFigure {
 /// a rendering error, `note` says so.
 std::vector<SensFigure> stage_figures(OutputSet& set, const std::vector<SensFigure>& figs,
                                       std::string* note);
+
+/// The figures and readings of the morris and sobol reports (screening_report.cpp).
+SensFigure morris_figure(const std::string& ctrl, const std::string& index,
+                         const std::vector<std::string>& names,
+                         const std::vector<tuning::MorrisEffects>& me);
+SensFigure sobol_figure(const std::string& ctrl, const std::string& index,
+                        const std::vector<std::string>& names, const tuning::SobolIndices& s);
+SensFigure convergence_figure(const std::string& ctrl, const std::string& index,
+                              const std::vector<std::string>& names,
+                              const std::vector<std::pair<std::size_t, tuning::SobolIndices>>& cv);
+/// One sentence: which factors matter for `index` of controller `ctrl`.
+std::string morris_reading(const std::string& ctrl, const std::string& index,
+                           const std::vector<std::string>& names,
+                           const std::vector<tuning::MorrisEffects>& me);
+std::string sobol_reading(const std::string& ctrl, const std::string& index,
+                          const std::vector<std::string>& names, const tuning::SobolIndices& s);
 
 /// The page's figure section: each figure with its caption and a link to its PNG.
 void add_figures(HtmlPage& pg, const std::vector<SensFigure>& figs, const std::string& note);
