@@ -28,6 +28,12 @@
 #include "auvdx/core/scalar.hpp"
 #include "auvdx/core/vehicle.hpp"
 
+/// The instruction sets of the batch kernels (lanes.hpp). AVX-512 with DQ: its mask-to-vector
+/// moves turn a lane comparison into a select mask in one instruction (every AVX-512
+/// processor but the Xeon Phi has it; best_batch_isa() asks for both).
+#define AUVDX_TARGET_AVX2 [[gnu::target("avx2")]]
+#define AUVDX_TARGET_AVX512 [[gnu::target("avx512f,avx512dq")]]
+
 namespace auvdx {
 
 /// Runs advanced together by one batched simulation.
@@ -382,17 +388,17 @@ LanesT<M, I> select(const LaneMaskT<I>& m, const LanesT<M, I>& a, const LanesT<M
 /// kernels of batch.cpp, the only code that calls them. Ordered, quiet predicates: a NaN lane
 /// compares false, as with the C operators.
 namespace lanes_detail {
-#define AUVDX_AVX512_COMPARE(NAME, PREDICATE)                                                   \
-  [[gnu::target("avx512f,avx512dq")]] inline unsigned char NAME(const void* a, const void* b) { \
-    return _mm512_cmp_pd_mask(_mm512_loadu_pd(a), _mm512_loadu_pd(b), PREDICATE);               \
+#define AUVDX_AVX512_COMPARE(NAME, PREDICATE)                                     \
+  AUVDX_TARGET_AVX512 inline unsigned char NAME(const void* a, const void* b) {   \
+    return _mm512_cmp_pd_mask(_mm512_loadu_pd(a), _mm512_loadu_pd(b), PREDICATE); \
   }
 AUVDX_AVX512_COMPARE(avx512_lt, _CMP_LT_OQ)
 AUVDX_AVX512_COMPARE(avx512_le, _CMP_LE_OQ)
 AUVDX_AVX512_COMPARE(avx512_gt, _CMP_GT_OQ)
 #undef AUVDX_AVX512_COMPARE
 /// out = a where m is set, b elsewhere.
-[[gnu::target("avx512f,avx512dq")]] inline void avx512_blend(unsigned char m, const void* a,
-                                                             const void* b, void* out) {
+AUVDX_TARGET_AVX512 inline void avx512_blend(unsigned char m, const void* a, const void* b,
+                                             void* out) {
   _mm512_storeu_pd(out, _mm512_mask_blend_pd(m, _mm512_loadu_pd(b), _mm512_loadu_pd(a)));
 }
 }  // namespace lanes_detail
@@ -461,40 +467,3 @@ struct ScalarBinaryOpTraits<double, auvdx::LanesT<M, I>, BinaryOp> {
   using ReturnType = auvdx::LanesT<M, I>;
 };
 }  // namespace Eigen
-
-namespace auvdx {
-
-/// ν̇ = M⁻¹(F + τ + f) of vehicle.hpp's plant_acceleration, rounded in each lane exactly as
-/// the scalar path rounds it. The scalar path's 3×3 product is Eigen's, whose summation order
-/// depends on the build: with 2- or 4-double packets and no FMA (the default flags) rows 0 and
-/// 1 are one packet, (p0 + p1) + p2, and row 2 its scalar tail, p0 + (p1 + p2), which the lanes
-/// repeat; in a build whose scalar path has FMA (e.g. -march=native on an AVX-512 machine) each
-/// lane calls the double product itself. test_batch checks the outcome bit for bit.
-template <LaneMath M, LaneIsa I>
-Vec5<LanesT<M, I>> plant_acceleration(const Model<LanesT<M, I>>& md, const Vec5<LanesT<M, I>>& g) {
-  using L = LanesT<M, I>;
-  Vec5<L> nu_dot;
-#if defined(__FMA__) || defined(__AVX512F__)
-  Model<double> lane;
-  for (int j = 0; j < kLanes; ++j) {
-    for (int k = 0; k < 9; ++k) lane.inv_uwq.data()[k] = md.inv_uwq.data()[k].lane(j);
-    for (int k = 0; k < 4; ++k) lane.inv_vr.data()[k] = md.inv_vr.data()[k].lane(j);
-    Vec5d gj;
-    for (int k = 0; k < 5; ++k) gj[k] = g[k].lane(j);
-    const Vec5d a = plant_acceleration(lane, gj);
-    for (int k = 0; k < 5; ++k) nu_dot[k].set_lane(j, a[k]);
-  }
-#else
-  const L a[3] = {g[0], g[2], g[3]};
-  const auto& m = md.inv_uwq;
-  const auto& v = md.inv_vr;
-  nu_dot[0] = (m(0, 0) * a[0] + m(0, 1) * a[1]) + m(0, 2) * a[2];
-  nu_dot[1] = v(0, 0) * g[1] + v(0, 1) * g[4];
-  nu_dot[2] = (m(1, 0) * a[0] + m(1, 1) * a[1]) + m(1, 2) * a[2];
-  nu_dot[3] = m(2, 0) * a[0] + (m(2, 1) * a[1] + m(2, 2) * a[2]);
-  nu_dot[4] = v(1, 0) * g[1] + v(1, 1) * g[4];
-#endif
-  return nu_dot;
-}
-
-}  // namespace auvdx
