@@ -216,33 +216,10 @@ struct VirtualCommands {
 /// Dual numbers of a constant (time-only) quantity in a run of scalar T: Dual<double> when T is
 /// a Jet (the quantity has no parameter derivative, so its products with the motion's duals are
 /// double × Jet products, with the same values and derivatives as after lifting it to a Jet
-/// with zero derivative parts), Dual<T> otherwise (double, or a lane-parallel T that shares the
-/// value across its lanes).
+/// with zero derivative parts; scalar.hpp's dual operators mix the two), Dual<T> otherwise
+/// (double, or a lane-parallel T that shares the value across its lanes).
 template <class T>
 using ConstantDual = std::conditional_t<HasRealPart<T>, Dual<double>, Dual<T>>;
-
-/// Mixed products and sums of a double dual with a dual of a Jet (the ConstantDual of a Jet
-/// run): the operations of Dual<T> with the double operand's derivative parts left out.
-template <HasRealPart T>
-Dual<T> operator*(const Dual<double>& a, const Dual<T>& b) {
-  return {a.v * b.v, a.d * b.v + a.v * b.d};
-}
-template <HasRealPart T>
-Dual<T> operator*(const Dual<T>& a, const Dual<double>& b) {
-  return {a.v * b.v, a.d * b.v + a.v * b.d};
-}
-template <HasRealPart T>
-Dual<T> operator+(const Dual<double>& a, const Dual<T>& b) {
-  return {a.v + b.v, a.d + b.d};
-}
-template <HasRealPart T>
-Dual<T> operator-(const Dual<double>& a, const Dual<T>& b) {
-  return {a.v - b.v, a.d - b.d};
-}
-template <HasRealPart T>
-Dual<T> operator-(const Dual<T>& a, const Dual<double>& b) {
-  return {a.v - b.v, a.d - b.d};
-}
 
 template <class T>
 VirtualCommands<T> virtual_commands(const Gains<T>& g, const ControlInput<T>& in) {

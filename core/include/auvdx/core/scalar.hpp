@@ -67,20 +67,33 @@ struct Dual {
   explicit Dual(const T& value) : v(value), d(T(0.0)) {}
 };
 
-template <class T>
-Dual<T> operator+(const Dual<T>& a, const Dual<T>& b) {
+/// Two duals an operation may combine: of the same scalar, or one of them of double (a
+/// time-only constant in a Jet run, whose zero parameter derivatives it need not carry: the
+/// same values and derivatives as after lifting it, at the cost of double × Jet products).
+template <class A, class B>
+concept DualOperands =
+    std::is_same_v<A, B> || std::is_same_v<A, double> || std::is_same_v<B, double>;
+/// The scalar of the result: the one that is not double.
+template <class A, class B>
+using DualResult = std::conditional_t<std::is_same_v<A, double>, B, A>;
+
+template <class A, class B>
+requires DualOperands<A, B> Dual<DualResult<A, B>>
+operator+(const Dual<A>& a, const Dual<B>& b) {
   return {a.v + b.v, a.d + b.d};
 }
-template <class T>
-Dual<T> operator-(const Dual<T>& a, const Dual<T>& b) {
+template <class A, class B>
+requires DualOperands<A, B> Dual<DualResult<A, B>>
+operator-(const Dual<A>& a, const Dual<B>& b) {
   return {a.v - b.v, a.d - b.d};
 }
 template <class T>
 Dual<T> operator-(const Dual<T>& a) {
   return {-a.v, -a.d};
 }
-template <class T>
-Dual<T> operator*(const Dual<T>& a, const Dual<T>& b) {
+template <class A, class B>
+requires DualOperands<A, B> Dual<DualResult<A, B>>
+operator*(const Dual<A>& a, const Dual<B>& b) {
   return {a.v * b.v, a.d * b.v + a.v * b.d};
 }
 template <class T>
