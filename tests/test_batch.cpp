@@ -118,6 +118,23 @@ TEST(Batch, EveryLaneEqualsItsScalarRun) {
   }
 }
 
+TEST(Batch, RunsLongerThanTheSharedInputsEqualTheirScalarRuns) {
+  // The batches of one call share their time-only inputs up to about 36 000 steps (32 MiB,
+  // core/src/input_tape.hpp); a 2000-s run at Δt = 0.05 s (40 000 steps) goes on past them
+  // from the evaluator's state there, in the first batch and in the second, which reads the
+  // shared inputs back: still the single run's bits.
+  const RunSpec base = test::edit_scenario(test::without_limits(test::setup("qv-complex-1.yaml")),
+                                           [](Scenario& s) { s.duration_s = 2000.0; });
+  ASSERT_GT(base.scenario().sample_count(), 36'200);
+  const std::vector<RunSpec> runs = varied(base);
+  ASSERT_GT(runs.size(), static_cast<std::size_t>(batch_lanes()));  // two batches
+  const std::vector<RunResult> batched = run_batch(runs, BatchMath::kExact);
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    EXPECT_GT(batched[i].status.steps, 36'200) << i;
+    expect_same(batched[i], run(runs[i]), "2000-s run " + std::to_string(i));
+  }
+}
+
 TEST(Batch, ALaneDoesNotDependOnItsBatch) {
   const RunSpec base = shortened(test::setup("qv-complex-2.yaml"), 60.0);
   const RunSpec point = with_gain(base, 1.2, 1.5);

@@ -149,6 +149,7 @@ const HandGains kGains{
 struct LawCall {
   Vec5d eta, nu, eta_dot;
   ReferencePoint ref;
+  DesiredMotion<Dual<double>> motion;
   std::array<double, 3> ie, fh;
   ControlInput<double> in() const {
     return {&eta,
@@ -159,6 +160,7 @@ struct LawCall {
             std::sin(eta[4]),
             std::cos(eta[4]),
             &ref,
+            &motion,
             ie.data(),
             fh.data()};
   }
@@ -172,6 +174,7 @@ LawCall law_call(const HandState& s) {
   const Trajectory tr =
       Trajectory::linear({s.pd[0], s.pd[1], s.pd[2]}, {s.dpd[0], s.dpd[1], s.dpd[2]});
   c.ref = tr.eval(0.0);
+  c.motion = reference_motion(c.ref);
   for (int i = 0; i < 3; ++i) {
     c.ie[i] = s.ie[i];
     c.fh[i] = s.fh[i];

@@ -118,6 +118,7 @@ TEST(VirtualCommands, ExactDerivativeMatchesFiniteDifferencesAlongARun) {
         const Vec5d ed = kinematics(sm.nu, std::sin(eta[3]), std::cos(eta[3]), std::sin(eta[4]),
                                     std::cos(eta[4]));
         const ReferencePoint ref = s.scenario().trajectory.eval(sm.t + ds);
+        const DesiredMotion<Dual<double>> motion = reference_motion(ref);
         ControlInput<double> in{&eta,
                                 &sm.nu,
                                 &ed,
@@ -126,6 +127,7 @@ TEST(VirtualCommands, ExactDerivativeMatchesFiniteDifferencesAlongARun) {
                                 std::sin(eta[4]),
                                 std::cos(eta[4]),
                                 &ref,
+                                &motion,
                                 sm.int_e.data(),
                                 sm.f_hat.data()};
         const VirtualCommands<double> vc = virtual_commands(g, in);
@@ -306,9 +308,9 @@ TEST(Exogenous, StageValuesMatchDirectEvaluationOverALongRun) {
     for (int stage = 0; stage < 3; ++stage) {
       const double t = tk + Exogenous::kStageOffset[stage] * h;
       EXPECT_EQ(exo.stage_of(t), stage);
-      ReferencePoint a;
-      Vec5d fa;
-      exo.eval(stage, a, fa);
+      const TimeInputs& in = exo.inputs(stage);
+      const ReferencePoint& a = in.ref;
+      const Vec5d& fa = in.f;
       const ReferencePoint b = s.scenario().trajectory.eval(t);
       const Vec5d fb = s.scenario().disturbance.eval(t);
       worst = std::max({worst, (a.p - b.p).cwiseAbs().maxCoeff(),

@@ -10,6 +10,7 @@
 #include <string>
 #include <type_traits>
 
+#include "input_tape.hpp"
 #include "lane_batch.hpp"
 #include "lanes.hpp"
 
@@ -43,16 +44,23 @@ bool closed_loop(const RunSpec& r) {
 
 using namespace batch_detail;
 
-/// One batch: runs[0..live) are real, the rest pad the batch (copies of a real run).
+/// The scenario of a group with its disturbance unscaled: the time-only inputs its batches
+/// share (each lane scales its disturbance itself).
+Scenario unscaled(const Scenario& s) {
+  Scenario u = s;
+  u.disturbance.scale = 1.0;
+  return u;
+}
+
+/// One batch: runs[0..live) are real, the rest pad the batch (copies of a real run); `tape`
+/// holds the time-only inputs of the batch's group.
 template <class Lanes>
-void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live,
+void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live, InputTape& tape,
                     std::unique_ptr<SeriesBuffer>& buffer, RunResult* out) {
   const RunSpec& r0 = *runs[0];
-  // The shared time-only inputs, unscaled: each lane scales its disturbance itself.
-  Scenario shared = r0.scenario();
-  shared.disturbance.scale = 1.0;
-  const double h = shared.time_step_s;
-  const long n = shared.sample_count() - 1;
+  const Scenario& s = r0.scenario();
+  const double h = s.time_step_s;
+  const long n = s.sample_count() - 1;
 
   std::array<Model<double>, kLanes> plants;
   std::array<NominalModel<double>, kLanes> nominals;
@@ -72,9 +80,9 @@ void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live,
   const SimState<Lanes> y0 = pack<SimState<Lanes>>(starts);
   const Lanes dist_scale = Lanes::load(scale.data());
 
-  Exogenous exo(shared, h);
-  IsaRhs<Lanes> isa_rhs{detail::Rhs<Lanes>{cl, exo}};
-  detail::Rhs<Lanes>& rhs = isa_rhs.f;
+  InputCursor exo(tape);
+  IsaRhs<Lanes> isa_rhs{{cl, exo}};
+  auto& rhs = isa_rhs.f;
   rhs.disturbance_scale = &dist_scale;
   Sample<Lanes> sample;
   SimState<Lanes> y = y0, k1;
@@ -110,7 +118,6 @@ void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live,
     times.push_back(sample.t);
   };
 
-  const Scenario& s = shared;
   rhs.sample = &sample;
   isa_rhs(0.0, y, k1);
   observe(0);
@@ -193,12 +200,13 @@ void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live,
 
 /// A batch for one instruction set and one source of sin, cos and tanh: simulate_lanes
 /// compiled for that set (everything but the right-hand side, IsaRhs, inlined into it).
-using BatchKernel = void (*)(const std::array<const RunSpec*, kLanes>&, int,
+using BatchKernel = void (*)(const std::array<const RunSpec*, kLanes>&, int, InputTape&,
                              std::unique_ptr<SeriesBuffer>&, RunResult*);
 #define AUVDX_BATCH_KERNEL(NAME, MATH, ISA, TARGET)                                        \
   TARGET AUVDX_FLATTEN void NAME(const std::array<const RunSpec*, kLanes>& runs, int live, \
-                                 std::unique_ptr<SeriesBuffer>& buffer, RunResult* out) {  \
-    simulate_lanes<LanesT<MATH, ISA>>(runs, live, buffer, out);                            \
+                                 InputTape& tape, std::unique_ptr<SeriesBuffer>& buffer,   \
+                                 RunResult* out) {                                         \
+    simulate_lanes<LanesT<MATH, ISA>>(runs, live, tape, buffer, out);                      \
   }
 AUVDX_BATCH_KERNEL(batch_sse2_libm, LaneMath::kLibm, LaneIsa::kSse2, )
 AUVDX_BATCH_KERNEL(batch_sse2_vector, LaneMath::kVector, LaneIsa::kSse2, )
@@ -222,12 +230,16 @@ BatchKernel kernel(BatchIsa isa, BatchMath math) {
 
 }  // namespace
 
-// ---- libmvec's sin, cos, tanh per instruction set (lanes.hpp, LaneMath::kVector) ----
+// ---- libmvec's sin, cos and expm1 (for tanh) per instruction set (lanes.hpp, LaneMath::kVector)
+// ----
 
 namespace {
 using V2 = double __attribute__((vector_size(16)));
 using V4 = double __attribute__((vector_size(32)));
 using V8 = double __attribute__((vector_size(64)));
+using B2 = long __attribute__((vector_size(16)));
+using B4 = long __attribute__((vector_size(32)));
+using B8 = long __attribute__((vector_size(64)));
 }  // namespace
 
 // glibc's vector math library: its names are the vector-function ABI's (b: SSE2, 2 doubles;
@@ -235,13 +247,13 @@ using V8 = double __attribute__((vector_size(64)));
 extern "C" {
 V2 _ZGVbN2v_sin(V2);
 V2 _ZGVbN2v_cos(V2);
-V2 _ZGVbN2v_tanh(V2);
 AUVDX_TARGET_AVX2 V4 _ZGVdN4v_sin(V4);
 AUVDX_TARGET_AVX2 V4 _ZGVdN4v_cos(V4);
-AUVDX_TARGET_AVX2 V4 _ZGVdN4v_tanh(V4);
 AUVDX_TARGET_AVX512 V8 _ZGVeN8v_sin(V8);
 AUVDX_TARGET_AVX512 V8 _ZGVeN8v_cos(V8);
-AUVDX_TARGET_AVX512 V8 _ZGVeN8v_tanh(V8);
+V2 _ZGVbN2v_expm1(V2);
+AUVDX_TARGET_AVX2 V4 _ZGVdN4v_expm1(V4);
+AUVDX_TARGET_AVX512 V8 _ZGVeN8v_expm1(V8);
 }
 
 namespace lanes_detail {
@@ -258,14 +270,36 @@ namespace lanes_detail {
   }
 AUVDX_VECTOR_MATH(vector_sin, LaneIsa::kSse2, , V2, _ZGVbN2v_sin)
 AUVDX_VECTOR_MATH(vector_cos, LaneIsa::kSse2, , V2, _ZGVbN2v_cos)
-AUVDX_VECTOR_MATH(vector_tanh, LaneIsa::kSse2, , V2, _ZGVbN2v_tanh)
 AUVDX_VECTOR_MATH(vector_sin, LaneIsa::kAvx2, AUVDX_TARGET_AVX2, V4, _ZGVdN4v_sin)
 AUVDX_VECTOR_MATH(vector_cos, LaneIsa::kAvx2, AUVDX_TARGET_AVX2, V4, _ZGVdN4v_cos)
-AUVDX_VECTOR_MATH(vector_tanh, LaneIsa::kAvx2, AUVDX_TARGET_AVX2, V4, _ZGVdN4v_tanh)
 AUVDX_VECTOR_MATH(vector_sin, LaneIsa::kAvx512, AUVDX_TARGET_AVX512, V8, _ZGVeN8v_sin)
 AUVDX_VECTOR_MATH(vector_cos, LaneIsa::kAvx512, AUVDX_TARGET_AVX512, V8, _ZGVeN8v_cos)
-AUVDX_VECTOR_MATH(vector_tanh, LaneIsa::kAvx512, AUVDX_TARGET_AVX512, V8, _ZGVeN8v_tanh)
 #undef AUVDX_VECTOR_MATH
+
+/// tanh x = sgn x · e/(e + 2) with e = expm1(2|x|): libmvec's expm1 is about 1.5× faster than
+/// its tanh (6 against 13 ns per 8 doubles on AVX-512) and accurate in relative terms near 0,
+/// so the quotient is within a few ulp of libm's tanh everywhere (test_batch bounds the
+/// indices). |x| is capped at 20, where tanh is 1 in double; a NaN passes through. B is the
+/// integer vector of V's size: a cast between the two reinterprets the bits.
+#define AUVDX_VECTOR_TANH(ISA, TARGET, V, B, EXPM1)                        \
+  template <>                                                              \
+  TARGET void vector_tanh<ISA>(const double* in, double* out) {            \
+    const B sign_bit = B{} + std::numeric_limits<long>::min();             \
+    for (std::size_t k = 0; k < kLanes * sizeof(double); k += sizeof(V)) { \
+      V x;                                                                 \
+      std::memcpy(&x, reinterpret_cast<const char*>(in) + k, sizeof x);    \
+      const B sign = (B)x & sign_bit;                                      \
+      V a = (V)((B)x & ~sign_bit);                                         \
+      a = a > 20.0 ? V{} + 20.0 : a;                                       \
+      const V e = EXPM1(a + a);                                            \
+      x = (V)((B)(e / (e + 2.0)) | sign);                                  \
+      std::memcpy(reinterpret_cast<char*>(out) + k, &x, sizeof x);         \
+    }                                                                      \
+  }
+AUVDX_VECTOR_TANH(LaneIsa::kSse2, , V2, B2, _ZGVbN2v_expm1)
+AUVDX_VECTOR_TANH(LaneIsa::kAvx2, AUVDX_TARGET_AVX2, V4, B4, _ZGVdN4v_expm1)
+AUVDX_VECTOR_TANH(LaneIsa::kAvx512, AUVDX_TARGET_AVX512, V8, B8, _ZGVeN8v_expm1)
+#undef AUVDX_VECTOR_TANH
 }  // namespace lanes_detail
 
 int batch_lanes() {
@@ -353,6 +387,8 @@ std::vector<RunResult> run_batch(std::span<const RunSpec> runs, BatchMath math, 
   std::array<RunResult, kLanes> lane_out;
   std::unique_ptr<SeriesBuffer> buffer;
   for (const auto& gr : groups) {
+    const Scenario& sc = runs[gr.front()].scenario();
+    InputTape tape(unscaled(sc), sc.sample_count());
     for (std::size_t b = 0; b < gr.size(); b += kLanes) {
       const int live = static_cast<int>(std::min<std::size_t>(kLanes, gr.size() - b));
       if (live == 1 && math == BatchMath::kExact) {  // the same bits, without the padding
@@ -361,7 +397,7 @@ std::vector<RunResult> run_batch(std::span<const RunSpec> runs, BatchMath math, 
       }
       std::array<const RunSpec*, kLanes> lane_runs;
       for (int j = 0; j < kLanes; ++j) lane_runs[j] = &runs[gr[b + std::min(j, live - 1)]];
-      simulate(lane_runs, live, buffer, lane_out.data());
+      simulate(lane_runs, live, tape, buffer, lane_out.data());
       for (int j = 0; j < live; ++j) out[gr[b + j]] = std::move(lane_out[j]);
     }
   }

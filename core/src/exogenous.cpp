@@ -61,15 +61,17 @@ void Exogenous::set_base(double t_k) {
   }
 }
 
-int Exogenous::stage_of(double t) const {
-  const double a = (t - base_) / h_;
+int Exogenous::stage_in_step(double t, double base, double h) {
+  const double a = (t - base) / h;
   for (int k = 0; k < 3; ++k) {
     if (std::abs(a - kStageOffset[k]) < 1e-9) return k;
   }
   return -1;
 }
 
-void Exogenous::eval(int stage, ReferencePoint& ref, Vec5d& f) const {
+const TimeInputs& Exogenous::inputs(int stage) {
+  ReferencePoint& ref = current_.ref;
+  Vec5d& f = current_.f;
   const double t = base_ + kStageOffset[stage] * h_;
   for (int i = 0; i < 3; ++i) {
     const Poly& p = poly_[i];
@@ -92,6 +94,8 @@ void Exogenous::eval(int stage, ReferencePoint& ref, Vec5d& f) const {
     add_sinusoid(tm.amplitude, tm.omega, s, c, ref.p[a], ref.dp[a], ref.ddp[a], ref.dddp[a]);
   }
   for (int i = 0; i < 5; ++i) f[i] = scale_ * dist[i];
+  current_.motion = reference_motion(ref);
+  return current_;
 }
 
 }  // namespace auvdx

@@ -14,6 +14,7 @@
 
 #include "auvdx/core/metrics.hpp"
 #include "auvdx/core/simulate.hpp"
+#include "input_tape.hpp"
 #include "lanes.hpp"
 
 namespace auvdx {
@@ -235,7 +236,7 @@ struct IsaRhs;
   template <LaneMath M>                                                                    \
   struct IsaRhs<LanesT<M, ISA>> {                                                          \
     using L = LanesT<M, ISA>;                                                              \
-    detail::Rhs<L> f;                                                                      \
+    detail::Rhs<L, L, InputCursor> f;                                                      \
     TARGET [[gnu::noinline]] AUVDX_FLATTEN void operator()(double t, const SimState<L>& y, \
                                                            SimState<L>& dy) {              \
       f(t, y, dy);                                                                         \

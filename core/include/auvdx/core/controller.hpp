@@ -167,6 +167,8 @@ struct ControlInput {
   const Vec5<T>* eta_dot;
   T s_theta, c_theta, s_psi, c_psi;
   const ReferencePoint* ref;
+  /// reference_motion(*ref) (trajectory.hpp), from the time-only inputs of the instant.
+  const DesiredMotion<Dual<double>>* motion;
   const T* int_e;  ///< ∫ζ_1e, ∫ζ_4e, ∫ζ_5e
   const T* f_hat;  ///< f̂_u, f̂_ζ4, f̂_ζ5
 };
@@ -238,14 +240,12 @@ VirtualCommands<T> virtual_commands(const Gains<T>& g, const ControlInput<T>& in
   const D ez(eta[2] - ref.p[2], eta_dot[2] - ref.dp[2]);
   // Reading R13 (core/MODEL.md): every quantity carries its exact time derivative along the
   // motion (η̇ = J(η)ν, ṗ_d, p̈_d, p⃛_d), so μ̇ is exact.
-  // Reference velocity and acceleration as duals (derivatives p̈_d, p⃛_d).
+  // (14) and §2.2: θ_d, ψ_d, u_d, q_d, r_d with their time derivatives (from p̈_d, p⃛_d).
+  // They depend on time only, so they come in double with the instant's other time-only
+  // inputs (in.motion) and are kept as constant duals (ConstantDual: double for a Jet run,
+  // lifted to T otherwise; a lane-parallel T shares them across its lanes).
   using D0 = Dual<double>;
-  const D0 xd1(ref.dp[0], ref.ddp[0]), yd1(ref.dp[1], ref.ddp[1]), zd1(ref.dp[2], ref.ddp[2]);
-  const D0 xd2(ref.ddp[0], ref.dddp[0]), yd2(ref.ddp[1], ref.dddp[1]), zd2(ref.ddp[2], ref.dddp[2]);
-  // (14) and §2.2: θ_d, ψ_d, u_d, q_d, r_d with their time derivatives. They depend on time
-  // only, so they are computed in double and kept as constant duals (ConstantDual: double for
-  // a Jet run, lifted to T otherwise; a lane-parallel T shares them across its lanes).
-  const DesiredMotion<D0> dm = desired_motion(xd1, yd1, zd1, xd2, yd2, zd2);
+  const DesiredMotion<D0>& dm = *in.motion;
   auto lift = [](const D0& x) {
     if constexpr (std::is_same_v<DC, D0>) {
       return x;

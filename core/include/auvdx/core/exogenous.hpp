@@ -11,8 +11,16 @@
 #include <vector>
 
 #include "auvdx/core/scenario.hpp"
+#include "auvdx/core/trajectory.hpp"
 
 namespace auvdx {
+
+/// Everything one right-hand side call takes from time alone.
+struct TimeInputs {
+  ReferencePoint ref;                  ///< p_d and its first three derivatives
+  Vec5d f;                             ///< the disturbance, scaled by the scenario's scale
+  DesiredMotion<Dual<double>> motion;  ///< reference_motion(ref), for the law
+};
 
 class Exogenous {
  public:
@@ -27,9 +35,13 @@ class Exogenous {
   void set_base(double t_k);
   double base() const { return base_; }
   /// Stage index of time t within the current step (0, 1 or 2); −1 if t is not a stage time.
-  int stage_of(double t) const;
-  /// p_d and its derivatives, and f, at stage `stage` of the current step.
-  void eval(int stage, ReferencePoint& ref, Vec5d& f) const;
+  int stage_of(double t) const { return stage_in_step(t, base_, h_); }
+  /// Stage index of t within the step of length h that starts at `base`; −1 if none.
+  static int stage_in_step(double t, double base, double h);
+  /// The time-only inputs at stage `stage` of the current step (valid until the next call).
+  const TimeInputs& inputs(int stage);
+  /// The desired attitude of (14) at the instant of `in` (attitude_reference, trajectory.hpp).
+  AttitudeReference attitude(const TimeInputs& in) const { return attitude_reference(in.ref); }
 
  private:
   struct Term {
@@ -47,6 +59,7 @@ class Exogenous {
   std::vector<Term> terms_;
   std::vector<double> sin_, cos_;
   std::array<Poly, 8> poly_;
+  TimeInputs current_;
   int since_anchor_ = 0;
   double h_, base_ = 0.0, scale_ = 1.0;
 };

@@ -107,10 +107,13 @@ ClosedLoop<T> make_closed_loop(const RunSpec& r) {
 
 namespace detail {
 
-template <class T, class P = T>
+/// The closed loop's right-hand side. `Exo` supplies the time-only inputs: Exogenous, or a
+/// batch's view of inputs shared by its batches (core/src/lane_batch.hpp), with the same
+/// stage_of, set_base, inputs and attitude.
+template <class T, class P = T, class Exo = Exogenous>
 struct Rhs {
   const ClosedLoop<T, P>& cl;
-  Exogenous& exo;
+  Exo& exo;
   Sample<T>* sample = nullptr;  ///< filled when non-null
   /// Batched runs only: each lane's disturbance scale (`exo` then evaluates f unscaled).
   const T* disturbance_scale = nullptr;
@@ -134,22 +137,23 @@ struct Rhs {
       cp = cos(eta[4]);
     }
     const Vec5<T> eta_dot = kinematics(nu, st, ct, sp, cp);
-    ReferencePoint ref;
-    Vec5d f;
     int stage = exo.stage_of(t);
     if (stage < 0) {
       exo.set_base(t);
       stage = 0;
     }
-    exo.eval(stage, ref, f);
+    const TimeInputs& in = exo.inputs(stage);
+    const ReferencePoint& ref = in.ref;
+    const Vec5d& f = in.f;
 
     // Built in place (no default-constructed output assigned over: for a Jet T that is a
     // zeroing and a copy of every derivative part).
-    const ControlOutput<T> co = cl.run.controller().kind == ControllerKind::kOpenLoop
-                                    ? open_loop_output(t, eta, st, ct, sp, cp, ref)
-                                    : control(cl.nominal, cl.gains, cl.actuators,
-                                              ControlInput<T>{&eta, &nu, &eta_dot, st, ct, sp, cp,
-                                                              &ref, y.data() + 10, y.data() + 13});
+    const ControlOutput<T> co =
+        cl.run.controller().kind == ControllerKind::kOpenLoop
+            ? open_loop_output(t, eta, st, ct, sp, cp, ref)
+            : control(cl.nominal, cl.gains, cl.actuators,
+                      ControlInput<T>{&eta, &nu, &eta_dot, st, ct, sp, cp, &ref, &in.motion,
+                                      y.data() + 10, y.data() + 13});
     const std::array<T, 3>& tau = co.tau;
     for (int i = 0; i < 3; ++i) {
       dy[10 + i] = co.d_int[i];
@@ -174,7 +178,7 @@ struct Rhs {
     dy.template segment<5>(0) = eta_dot;
     dy.template segment<5>(5) = plant_acceleration(cl.plant, gen);
 
-    if (sample != nullptr) fill_sample(t, y, eta, nu, ref, co);
+    if (sample != nullptr) fill_sample(t, y, eta, nu, in, co);
   }
 
   /// The open loop's "law": the scenario's input τ(t), saturated; no controller state (its
@@ -196,9 +200,10 @@ struct Rhs {
   }
 
   void fill_sample(double t, const SimState<T>& y, const Vec5<T>& eta, const Vec5<T>& nu,
-                   const ReferencePoint& ref, const ControlOutput<T>& co) {
+                   const TimeInputs& in, const ControlOutput<T>& co) {
     Sample<T>& sm = *sample;
-    const AttitudeReference att = attitude_reference(ref);
+    const ReferencePoint& ref = in.ref;
+    const AttitudeReference att = exo.attitude(in);
     sm.t = t;
     sm.eta = eta;
     sm.nu = nu;

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "auvdx/core/scalar.hpp"
+
 namespace auvdx {
 
 struct Sinusoid {
@@ -96,6 +98,17 @@ DesiredMotion<S> desired_motion(const S& xd1, const S& yd1, const S& zd1, const 
   m.q_d = -(zd2 * m.h - zd1 * hdot) / m.ud2;
   m.r_d = (xd1 * yd2 - yd1 * xd2) / m.h2;
   return m;
+}
+
+/// desired_motion at one reference point with every quantity's exact time derivative (its
+/// Dual part, from p̈_d and p⃛_d): what the law takes from time alone (reading R13,
+/// core/MODEL.md). Computed once per right-hand side call by the time-only inputs
+/// (exogenous.hpp), not by the law.
+inline DesiredMotion<Dual<double>> reference_motion(const ReferencePoint& ref) {
+  using D0 = Dual<double>;
+  const D0 xd1(ref.dp[0], ref.ddp[0]), yd1(ref.dp[1], ref.ddp[1]), zd1(ref.dp[2], ref.ddp[2]);
+  const D0 xd2(ref.ddp[0], ref.dddp[0]), yd2(ref.ddp[1], ref.dddp[1]), zd2(ref.ddp[2], ref.dddp[2]);
+  return desired_motion(xd1, yd1, zd1, xd2, yd2, zd2);
 }
 
 /// Reading R6 (core/MODEL.md): (14) with a two-argument atan2, θ_d = −atan2(ż_d, √(ẋ_d²+ẏ_d²)),
