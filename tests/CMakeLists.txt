@@ -44,6 +44,8 @@ auvdx_add_tuning_test(test_uncertainty test_uncertainty.cpp)
 auvdx_add_tuning_test(test_estimators test_estimators.cpp)
 auvdx_add_tuning_test(test_local_sensitivity test_local_sensitivity.cpp)
 auvdx_add_tuning_test(test_gradient test_gradient.cpp)
+# The derivative scalar of each path is chosen through tuning's private gradient.hpp.
+target_include_directories(test_gradient PRIVATE ${PROJECT_SOURCE_DIR}/tuning/src)
 
 # The umbrella header names every public header of core and tuning.
 add_test(NAME umbrella_header_complete

@@ -6,6 +6,7 @@
 
 #include "ceres_jet.hpp"
 #include "evaluate.hpp"
+#include "gradient.hpp"
 
 namespace auvdx::tuning {
 
@@ -94,11 +95,11 @@ double jet_gradient(const std::vector<RunSpec>& cases, const SearchSpace& sp,
   return f;
 }
 
-/// Dispatch on the number of free parameters (≤ 17: 15 gains and x_g, z_g): Jet sizes 4, 12
-/// (the twelve k/λ/Γ/β gains) and 17; unused derivative slots stay zero.
-void residuals_with_jacobian(const std::vector<RunSpec>& cases, const SearchSpace& sp,
-                             const std::vector<double>& v, bool log_vars, double* res, double* jac,
-                             std::vector<CaseCost>& cc, bool parallel) {
+/// Jet sizes 4, 12 (the twelve k/λ/Γ/β gains) and 17 (≤ 17 free parameters: 15 gains and
+/// x_g, z_g); unused derivative slots stay zero.
+void jet_residuals_any(const std::vector<RunSpec>& cases, const SearchSpace& sp,
+                       const std::vector<double>& v, bool log_vars, double* res, double* jac,
+                       std::vector<CaseCost>& cc, bool parallel) {
   const std::size_t n = sp.free.size();
   if (n <= 4) {
     jet_residuals<4>(cases, sp, v, log_vars, res, jac, cc, parallel);
@@ -109,14 +110,95 @@ void residuals_with_jacobian(const std::vector<RunSpec>& cases, const SearchSpac
   }
 }
 
-/// least_squares_cost's gradient path, with the Jet sizes of residuals_with_jacobian.
-double cost_with_gradient(const std::vector<RunSpec>& cases, const SearchSpace& sp,
-                          const std::vector<double>& x, std::vector<double>& gradient) {
+double jet_gradient_any(const std::vector<RunSpec>& cases, const SearchSpace& sp,
+                        const std::vector<double>& x, std::vector<double>& gradient) {
   const std::size_t n = sp.free.size();
   if (n <= 4) return jet_gradient<4>(cases, sp, x, gradient);
   if (n <= 12) return jet_gradient<12>(cases, sp, x, gradient);
   return jet_gradient<17>(cases, sp, x, gradient);
 }
+
+/// The point of the VDual runs: x_i = v_i seeded with slope 1, or with `log_vars` x_i = e^{v_i}
+/// with slope e^{v_i} for a log-scaled parameter (as seeded() does for the Jets).
+SeededPoint seeded_point(const SearchSpace& sp, const std::vector<double>& v, bool log_vars) {
+  SeededPoint p{v, std::vector<double>(v.size(), 1.0)};
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (log_vars && sp.free[i].log) p.value[i] = p.slope[i] = std::exp(v[i]);
+  }
+  return p;
+}
+
+/// jet_residuals in VDual.
+void vdual_residuals(const std::vector<RunSpec>& cases, const SearchSpace& sp,
+                     const std::vector<double>& v, bool log_vars, double* res, double* jac,
+                     std::vector<CaseCost>& cc, bool parallel, BatchIsa isa) {
+  const SeededPoint p = seeded_point(sp, v, log_vars);
+  const long n = static_cast<long>(v.size());
+  const std::vector<long> offset = residual_offsets(cases);
+  const double scale = 1.0 / std::sqrt(static_cast<double>(cases.size()));
+  cc.resize(cases.size());
+  for_each_index(cases.size(), parallel, [&](std::size_t c) {
+    auto store = [&](long k, const double* r, const double* dr, std::size_t stride) {
+      const long row0 = offset[c] + kResidualsPerSample * k;
+      std::copy(r, r + kResidualsPerSample, res + row0);
+      for (int i = 0; i < kResidualsPerSample; ++i) {
+        std::copy(dr + i * stride, dr + i * stride + n, jac + (row0 + i) * n);
+      }
+    };
+    cc[c] = vdual_case(cases[c], sp, p, scale, isa, store);
+  });
+}
+
+/// jet_gradient in VDual: the same sums in the same order.
+double vdual_gradient(const std::vector<RunSpec>& cases, const SearchSpace& sp,
+                      const std::vector<double>& x, std::vector<double>& gradient, BatchIsa isa) {
+  const SeededPoint p = seeded_point(sp, x, false);
+  const std::size_t n = x.size();
+  const double scale = 1.0 / std::sqrt(static_cast<double>(cases.size()));
+  std::vector<double> half_sq(cases.size(), 0.0);
+  std::vector<std::vector<double>> grad(cases.size(), std::vector<double>(n, 0.0));
+  for_each_index(cases.size(), true, [&](std::size_t c) {
+    double ss = 0;
+    std::vector<double>& g = grad[c];
+    auto accumulate = [&](long, const double* r, const double* dr, std::size_t stride) {
+      for (int i = 0; i < kResidualsPerSample; ++i) {
+        ss += r[i] * r[i];
+        for (std::size_t j = 0; j < n; ++j) g[j] += r[i] * dr[i * stride + j];
+      }
+    };
+    vdual_case(cases[c], sp, p, scale, isa, accumulate);
+    half_sq[c] = 0.5 * ss;
+  });
+  double f = 0;
+  gradient.assign(n, 0.0);
+  for (std::size_t c = 0; c < cases.size(); ++c) {
+    f += half_sq[c];
+    for (std::size_t j = 0; j < n; ++j) gradient[j] += grad[c][j];
+  }
+  return f;
+}
+
+}  // namespace
+
+void residuals_with_jacobian(const std::vector<RunSpec>& cases, const SearchSpace& sp,
+                             const std::vector<double>& v, bool log_vars, double* res, double* jac,
+                             std::vector<CaseCost>& cc, bool parallel, DerivativeScalar with) {
+  if (with.ceres_jet || !vdual_covers(sp, with.isa)) {
+    jet_residuals_any(cases, sp, v, log_vars, res, jac, cc, parallel);
+  } else {
+    vdual_residuals(cases, sp, v, log_vars, res, jac, cc, parallel, with.isa);
+  }
+}
+
+double cost_with_gradient(const std::vector<RunSpec>& cases, const SearchSpace& sp,
+                          const std::vector<double>& x, std::vector<double>& gradient,
+                          DerivativeScalar with) {
+  if (with.ceres_jet || !vdual_covers(sp, with.isa))
+    return jet_gradient_any(cases, sp, x, gradient);
+  return vdual_gradient(cases, sp, x, gradient, with.isa);
+}
+
+namespace {
 
 void residuals_double(const std::vector<RunSpec>& cases, const SearchSpace& sp,
                       const std::vector<double>& x, double* res, std::vector<CaseCost>& cc,

@@ -50,6 +50,21 @@ inline bool binds_cg(const Binding& b) {
   return false;
 }
 
+/// The gains and the CG of run `s` with the differentiable parameters `x` (ordered as `b`)
+/// applied in scalar T.
+template <class T>
+struct ScalarParameters {
+  Gains<T> gains;
+  T x_g, z_g;
+};
+template <class T>
+ScalarParameters<T> scalar_parameters(const RunSpec& s, const Binding& b, std::span<const T> x) {
+  ScalarParameters<T> p{s.controller().gains.gains.template cast<T>(), T(s.vehicle().x_g_m()),
+                        T(s.vehicle().z_g_m())};
+  b.apply_scalars(x, p.gains, p.x_g, p.z_g);
+  return p;
+}
+
 /// Calls f(closed loop) with the run `s` and the differentiable parameters `x` (ordered as
 /// `b`) applied in scalar T. A Jet run that leaves the CG fixed keeps the plant and the
 /// controller's model in double (ClosedLoop<T, double>, simulate.hpp): its value parts are
@@ -57,13 +72,11 @@ inline bool binds_cg(const Binding& b) {
 /// the state. Otherwise both models are in T.
 template <class T, class F>
 decltype(auto) with_closed_loop(const RunSpec& s, const Binding& b, std::span<const T> x, F&& f) {
-  Gains<T> g = s.controller().gains.gains.template cast<T>();
-  T xg = T(s.vehicle().x_g_m()), zg = T(s.vehicle().z_g_m());
-  b.apply_scalars(x, g, xg, zg);
+  const ScalarParameters<T> p = scalar_parameters(s, b, x);
   if constexpr (HasRealPart<T>) {
-    if (!binds_cg(b)) return f(make_closed_loop<T>(s, g));
+    if (!binds_cg(b)) return f(make_closed_loop<T>(s, p.gains));
   }
-  return f(make_closed_loop<T>(s, g, xg, zg));
+  return f(make_closed_loop<T>(s, p.gains, p.x_g, p.z_g));
 }
 
 /// The residuals of one sample (tuner.hpp): x_e, y_e, z_e, θ_e, ψ_e, τ_u, τ_q, τ_r, scaled.
@@ -146,6 +159,16 @@ CaseCost run_case(const RunSpec& s, const SearchSpace& sp, const std::vector<T>&
                   Sink&& sink) {
   return with_closed_loop<T>(s, sp.binding, std::span<const T>(x),
                              [&](const auto& cl) { return run_loop(s, sp, cl, scale, sink); });
+}
+
+/// run_case for a binding that leaves the CG fixed, in the closed loop with_closed_loop builds
+/// for it (both models in double), instantiating only that one (gradient_kernels.cpp).
+template <class T, class Sink>
+CaseCost run_case_models_in_double(const RunSpec& s, const SearchSpace& sp, const std::vector<T>& x,
+                                   double scale, Sink&& sink) {
+  AUVDX_ASSERT(!binds_cg(sp.binding), "the models depend on the parameters when the CG is free");
+  const ScalarParameters<T> p = scalar_parameters(s, sp.binding, std::span<const T>(x));
+  return run_loop(s, sp, make_closed_loop<T>(s, p.gains), scale, sink);
 }
 
 /// Aggregates per-run costs (cases × draws): SearchSpace::aggregate_costs.
