@@ -58,6 +58,10 @@ add_test(NAME umbrella_header_complete
 add_test(NAME isa_confinement
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/isa_confinement.sh ${CMAKE_OBJDUMP}
                  $<TARGET_FILE:auvdx_core> $<IF:$<BOOL:${AUVDX_SANITIZE}>,narrow,wide>)
+# The same for tuning: AVX only in the exact gradients' kernels (tuning/src/gradient_kernels.cpp).
+add_test(NAME isa_confinement_tuning
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/isa_confinement.sh ${CMAKE_OBJDUMP}
+                 $<TARGET_FILE:auvdx_tuning> $<IF:$<BOOL:${AUVDX_SANITIZE}>,narrow,wide>)
 
 # The installed package, used from outside the tree (studies/examples).
 add_subdirectory(package)
