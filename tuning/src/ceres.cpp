@@ -1,8 +1,9 @@
 // The ceres method: Levenberg–Marquardt on the sampled error/effort residuals of every case,
-// with exact Jacobians from running the closed loop in ceres::Jet (no numeric differences).
-#include <Eigen/Core>
+// with exact Jacobians from running the closed loop in a forward-mode scalar (gradient.hpp:
+// VDual with gains only, ceres::Jet with the CG free; no numeric differences).
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "ceres_jet.hpp"
 #include "evaluate.hpp"
@@ -21,105 +22,54 @@ std::vector<long> residual_offsets(const std::vector<RunSpec>& cases) {
   return offset;
 }
 
-/// The search variables v as Jets seeded in their own slot; with `log_vars`, v holds ln p for
-/// log-scaled parameters (the change of variables of the ceres search) and the Jet is p = e^v.
+/// One case in ceres::Jet<double, N> with the interface of vdual_case (gradient.hpp): x_i =
+/// value[i] with derivative slope[i] in slot i, the residuals and their derivatives passed on
+/// in double (rows of N).
 template <int N>
-std::vector<ceres::Jet<double, N>> seeded(const SearchSpace& sp, const std::vector<double>& v,
-                                          bool log_vars) {
+CaseCost jet_case(const RunSpec& s, const SearchSpace& sp, const SeededPoint& x, double scale,
+                  const DerivativeSink& sink) {
   using J = ceres::Jet<double, N>;
-  std::vector<J> x(sp.free.size());
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    const J yi(v[i], static_cast<int>(i));
-    x[i] = log_vars && sp.free[i].log ? exp(yi) : yi;
+  const std::size_t n = x.value.size();
+  AUVDX_ASSERT(n <= static_cast<std::size_t>(N), "more parameters than derivative slots");
+  std::vector<J> xj(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    xj[i] = J(x.value[i]);
+    xj[i].v[static_cast<int>(i)] = x.slope[i];
   }
-  return x;
+  double r[kResidualsPerSample];
+  double dr[kResidualsPerSample * N];
+  auto receive = [&](long k, const SampleResiduals<J>& res) {
+    for (int i = 0; i < kResidualsPerSample; ++i) {
+      r[i] = res[i].a;
+      for (int j = 0; j < N; ++j) dr[i * N + j] = res[i].v[j];
+    }
+    sink(k, r, dr, N);
+  };
+  return run_case<J>(s, sp, xj, scale, receive);
 }
 
-/// Residuals and their row-major Jacobian (one column per entry of v) of all cases at v, in
-/// Jet<double, N>, written straight into Ceres' arrays. Fills `cc`.
-template <int N>
-void jet_residuals(const std::vector<RunSpec>& cases, const SearchSpace& sp,
-                   const std::vector<double>& v, bool log_vars, double* res, double* jac,
-                   std::vector<CaseCost>& cc, bool parallel) {
-  using J = ceres::Jet<double, N>;
-  const std::vector<J> x = seeded<N>(sp, v, log_vars);
-  const long n = static_cast<long>(x.size());
-  const std::vector<long> offset = residual_offsets(cases);
-  const double scale = 1.0 / std::sqrt(static_cast<double>(cases.size()));
-  cc.resize(cases.size());
-  for_each_index(cases.size(), parallel, [&](std::size_t c) {
-    auto store = [&](long k, const SampleResiduals<J>& r) {
-      const long row0 = offset[c] + kResidualsPerSample * k;
-      for (int i = 0; i < kResidualsPerSample; ++i) {
-        const long row = row0 + i;
-        res[row] = r[i].a;
-        for (long j = 0; j < n; ++j) jac[row * n + j] = r[i].v[j];
-      }
+/// One case of the derivative runs (vdual_case or jet_case).
+using CaseEvaluator = std::function<CaseCost(const RunSpec&, const SearchSpace&, const SeededPoint&,
+                                             double, const DerivativeSink&)>;
+
+/// The case evaluator of `with` for the space: VDual where it covers the space, else Jet sizes
+/// 4, 12 (the twelve k/λ/Γ/β gains) and 17 (≤ 17 free parameters: 15 gains and x_g, z_g).
+CaseEvaluator case_evaluator(const SearchSpace& sp, DerivativeScalar with) {
+  if (!with.ceres_jet && vdual_covers(sp, with.isa)) {
+    return [isa = with.isa](const RunSpec& s, const SearchSpace& space, const SeededPoint& x,
+                            double scale, const DerivativeSink& sink) {
+      return vdual_case(s, space, x, scale, isa, sink);
     };
-    cc[c] = run_case<J>(cases[c], sp, x, scale, store);
-  });
-}
-
-/// ½‖r‖² and Jᵀr of all cases at x (physical units) in Jet<double, N>, without the Jacobian:
-/// each case sums its own residuals sample by sample, the cases are added in order (the same
-/// numbers for any thread count).
-template <int N>
-double jet_gradient(const std::vector<RunSpec>& cases, const SearchSpace& sp,
-                    const std::vector<double>& x, std::vector<double>& gradient) {
-  using J = ceres::Jet<double, N>;
-  using Vec = Eigen::Matrix<double, N, 1>;
-  const std::vector<J> xj = seeded<N>(sp, x, false);
-  const double scale = 1.0 / std::sqrt(static_cast<double>(cases.size()));
-  std::vector<double> half_sq(cases.size(), 0.0);
-  std::vector<Vec, Eigen::aligned_allocator<Vec>> grad(cases.size(), Vec::Zero());
-  for_each_index(cases.size(), true, [&](std::size_t c) {
-    double ss = 0;
-    Vec g = Vec::Zero();
-    auto accumulate = [&](long, const SampleResiduals<J>& r) {
-      for (const J& ri : r) {
-        ss += ri.a * ri.a;
-        g += ri.a * ri.v;
-      }
-    };
-    run_case<J>(cases[c], sp, xj, scale, accumulate);
-    half_sq[c] = 0.5 * ss;
-    grad[c] = g;
-  });
-  double f = 0;
-  Vec g = Vec::Zero();
-  for (std::size_t c = 0; c < cases.size(); ++c) {
-    f += half_sq[c];
-    g += grad[c];
   }
-  gradient.assign(g.data(), g.data() + xj.size());
-  return f;
-}
-
-/// Jet sizes 4, 12 (the twelve k/λ/Γ/β gains) and 17 (≤ 17 free parameters: 15 gains and
-/// x_g, z_g); unused derivative slots stay zero.
-void jet_residuals_any(const std::vector<RunSpec>& cases, const SearchSpace& sp,
-                       const std::vector<double>& v, bool log_vars, double* res, double* jac,
-                       std::vector<CaseCost>& cc, bool parallel) {
   const std::size_t n = sp.free.size();
-  if (n <= 4) {
-    jet_residuals<4>(cases, sp, v, log_vars, res, jac, cc, parallel);
-  } else if (n <= 12) {
-    jet_residuals<12>(cases, sp, v, log_vars, res, jac, cc, parallel);
-  } else {
-    jet_residuals<17>(cases, sp, v, log_vars, res, jac, cc, parallel);
-  }
+  if (n <= 4) return jet_case<4>;
+  if (n <= 12) return jet_case<12>;
+  return jet_case<17>;
 }
 
-double jet_gradient_any(const std::vector<RunSpec>& cases, const SearchSpace& sp,
-                        const std::vector<double>& x, std::vector<double>& gradient) {
-  const std::size_t n = sp.free.size();
-  if (n <= 4) return jet_gradient<4>(cases, sp, x, gradient);
-  if (n <= 12) return jet_gradient<12>(cases, sp, x, gradient);
-  return jet_gradient<17>(cases, sp, x, gradient);
-}
-
-/// The point of the VDual runs: x_i = v_i seeded with slope 1, or with `log_vars` x_i = e^{v_i}
-/// with slope e^{v_i} for a log-scaled parameter (as seeded() does for the Jets).
+/// The point of the derivative runs: x_i = v_i seeded with slope 1; with `log_vars`, v holds
+/// ln p for log-scaled parameters (the change of variables of the ceres search) and x_i = e^{v_i}
+/// with slope e^{v_i}.
 SeededPoint seeded_point(const SearchSpace& sp, const std::vector<double>& v, bool log_vars) {
   SeededPoint p{v, std::vector<double>(v.size(), 1.0)};
   for (std::size_t i = 0; i < v.size(); ++i) {
@@ -128,12 +78,14 @@ SeededPoint seeded_point(const SearchSpace& sp, const std::vector<double>& v, bo
   return p;
 }
 
-/// jet_residuals in VDual.
-void vdual_residuals(const std::vector<RunSpec>& cases, const SearchSpace& sp,
-                     const std::vector<double>& v, bool log_vars, double* res, double* jac,
-                     std::vector<CaseCost>& cc, bool parallel, BatchIsa isa) {
+}  // namespace
+
+void residuals_with_jacobian(const std::vector<RunSpec>& cases, const SearchSpace& sp,
+                             const std::vector<double>& v, bool log_vars, double* res, double* jac,
+                             std::vector<CaseCost>& cc, bool parallel, DerivativeScalar with) {
+  const CaseEvaluator run = case_evaluator(sp, with);
   const SeededPoint p = seeded_point(sp, v, log_vars);
-  const long n = static_cast<long>(v.size());
+  const std::size_t n = v.size();
   const std::vector<long> offset = residual_offsets(cases);
   const double scale = 1.0 / std::sqrt(static_cast<double>(cases.size()));
   cc.resize(cases.size());
@@ -145,13 +97,14 @@ void vdual_residuals(const std::vector<RunSpec>& cases, const SearchSpace& sp,
         std::copy(dr + i * stride, dr + i * stride + n, jac + (row0 + i) * n);
       }
     };
-    cc[c] = vdual_case(cases[c], sp, p, scale, isa, store);
+    cc[c] = run(cases[c], sp, p, scale, store);
   });
 }
 
-/// jet_gradient in VDual: the same sums in the same order.
-double vdual_gradient(const std::vector<RunSpec>& cases, const SearchSpace& sp,
-                      const std::vector<double>& x, std::vector<double>& gradient, BatchIsa isa) {
+double cost_with_gradient(const std::vector<RunSpec>& cases, const SearchSpace& sp,
+                          const std::vector<double>& x, std::vector<double>& gradient,
+                          DerivativeScalar with) {
+  const CaseEvaluator run = case_evaluator(sp, with);
   const SeededPoint p = seeded_point(sp, x, false);
   const std::size_t n = x.size();
   const double scale = 1.0 / std::sqrt(static_cast<double>(cases.size()));
@@ -166,7 +119,7 @@ double vdual_gradient(const std::vector<RunSpec>& cases, const SearchSpace& sp,
         for (std::size_t j = 0; j < n; ++j) g[j] += r[i] * dr[i * stride + j];
       }
     };
-    vdual_case(cases[c], sp, p, scale, isa, accumulate);
+    run(cases[c], sp, p, scale, accumulate);
     half_sq[c] = 0.5 * ss;
   });
   double f = 0;
@@ -176,26 +129,6 @@ double vdual_gradient(const std::vector<RunSpec>& cases, const SearchSpace& sp,
     for (std::size_t j = 0; j < n; ++j) gradient[j] += grad[c][j];
   }
   return f;
-}
-
-}  // namespace
-
-void residuals_with_jacobian(const std::vector<RunSpec>& cases, const SearchSpace& sp,
-                             const std::vector<double>& v, bool log_vars, double* res, double* jac,
-                             std::vector<CaseCost>& cc, bool parallel, DerivativeScalar with) {
-  if (with.ceres_jet || !vdual_covers(sp, with.isa)) {
-    jet_residuals_any(cases, sp, v, log_vars, res, jac, cc, parallel);
-  } else {
-    vdual_residuals(cases, sp, v, log_vars, res, jac, cc, parallel, with.isa);
-  }
-}
-
-double cost_with_gradient(const std::vector<RunSpec>& cases, const SearchSpace& sp,
-                          const std::vector<double>& x, std::vector<double>& gradient,
-                          DerivativeScalar with) {
-  if (with.ceres_jet || !vdual_covers(sp, with.isa))
-    return jet_gradient_any(cases, sp, x, gradient);
-  return vdual_gradient(cases, sp, x, gradient, with.isa);
 }
 
 namespace {
@@ -211,7 +144,7 @@ void residuals_double(const std::vector<RunSpec>& cases, const SearchSpace& sp,
   });
 }
 
-/// ½‖r‖² of all cases at x in double, summed as jet_gradient sums it.
+/// ½‖r‖² of all cases at x in double, summed as cost_with_gradient sums it.
 double cost_double(const std::vector<RunSpec>& cases, const SearchSpace& sp,
                    const std::vector<double>& x) {
   const double scale = 1.0 / std::sqrt(static_cast<double>(cases.size()));
