@@ -1,7 +1,8 @@
 // One case of the ceres objective in VDual (vdual.hpp), compiled per instruction set: the
-// kernels are functions with a target attribute that inline everything below them (flatten),
-// so the whole closed loop's derivative arithmetic runs in the kernel's registers; vdual_case
-// picks the kernel for the number of free parameters and the instruction set.
+// AVX2 and AVX-512 kernels are functions with a target attribute that inline everything below
+// them (flatten), so the whole closed loop's derivative arithmetic runs in the kernel's
+// registers; vdual_case picks the kernel for the number of free parameters and the
+// instruction set.
 #include <algorithm>
 #include <cstring>
 #include <stdexcept>
@@ -45,9 +46,11 @@ using Kernel = CaseCost (*)(const RunSpec&, const SearchSpace&, const SeededPoin
                             const DerivativeSink&);
 
 /// The kernel of N derivative slots for instruction set I: vdual_run compiled for I with
-/// everything below it inlined (flatten; the SSE2 kernels need no target and are ordinary
-/// instantiations). A template, so that the instruction set appears in its name:
-/// tests/isa_confinement.sh allows AVX only in functions of LaneIsa 1 and 2.
+/// everything below it inlined (flatten). The SSE2 kernels need no target; the one of 4 slots
+/// is an ordinary instantiation (measured: faster so than flattened, 9.1 against 17 ms for a
+/// 300-s run's gradient), the one of 12 is flattened (38 against 45 ms). A template, so that
+/// the instruction set appears in its name: tests/isa_confinement.sh allows AVX only in
+/// functions of LaneIsa 1 and 2.
 template <int N, LaneIsa I>
 CaseCost vdual_kernel(const RunSpec& s, const SearchSpace& sp, const SeededPoint& x, double scale,
                       const DerivativeSink& sink);
@@ -59,7 +62,7 @@ CaseCost vdual_kernel(const RunSpec& s, const SearchSpace& sp, const SeededPoint
     return vdual_run<N, ISA>(s, sp, x, scale, sink);                                \
   }
 AUVDX_VDUAL_KERNEL(4, LaneIsa::kSse2, )
-AUVDX_VDUAL_KERNEL(12, LaneIsa::kSse2, )
+AUVDX_VDUAL_KERNEL(12, LaneIsa::kSse2, AUVDX_FLATTEN)
 AUVDX_VDUAL_KERNEL(4, LaneIsa::kAvx2, AUVDX_TARGET_AVX2 AUVDX_FLATTEN)
 AUVDX_VDUAL_KERNEL(12, LaneIsa::kAvx2, AUVDX_TARGET_AVX2 AUVDX_FLATTEN)
 AUVDX_VDUAL_KERNEL(16, LaneIsa::kAvx512, AUVDX_TARGET_AVX512 AUVDX_FLATTEN)
