@@ -3,8 +3,8 @@
 # The default build must run on any x86-64 (SSE2): only the batched runs' per-instruction-set
 # code of core/src/batch.cpp and core/src/lanes.hpp may use AVX (VEX/EVEX-encoded)
 # instructions — the kernels batch_avx2_*, batch_avx512_*, functions of the AVX2/AVX-512 lane
-# types (LaneIsa 1 and 2: right-hand sides, libmvec's wrappers) and the AVX-512 compare and
-# blend helpers lanes_detail::avx512_* — since run_batch calls them only on processors that
+# types (LaneIsa 1 and 2: right-hand sides, libmvec's wrappers) and the intrinsic helpers
+# lanes_detail::avx2_* and lanes_detail::avx512_* (compare, blend, ceil) — since run_batch calls them only on processors that
 # have them. Fails naming every other function that does. With "wide", also checks that the
 # AVX2 and AVX-512 right-hand sides really use 4- and 8-double registers (ymm, zmm).
 set -eu
@@ -25,7 +25,7 @@ trap 'rm -f "$out"' EXIT
     for (n in ymm) print "ymm\t" n
     for (n in zmm) print "zmm\t" n
   }' > "$out"
-allowed='batch_avx(2|512)_(libm|vector)\(|\(auvdx::LaneIsa\)[12]|lanes_detail::avx512_'
+allowed='batch_avx(2|512)_(libm|vector)\(|\(auvdx::LaneIsa\)[12]|lanes_detail::avx(2|512)_'
 bad=$(grep '^avx' "$out" | cut -f2 | grep -Ev "$allowed" || true)
 if [ -n "$bad" ]; then
   echo "AVX instructions outside the per-instruction-set batch functions of $library:"

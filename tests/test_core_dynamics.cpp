@@ -275,6 +275,35 @@ TEST(Metrics, SettlingTimeOnHandMadeSeries) {
   EXPECT_DOUBLE_EQ(ix.peak[4], 0.3);
 }
 
+TEST(Metrics, SettlingTimeFindsThePeakAndTheLastExcursionAnywhere) {
+  // x_e is 1 at sample p, 0.03 at sample p + 1 and 0 elsewhere (Δt = 1 s; fewer than 20
+  // samples, so the final value is the last sample's, 0). The band is 5 % of the peak, 0.05:
+  // the 0.03 sample is inside it, p is the last sample outside, and the run settles at p + 1
+  // unless that is the last sample. A 0.03 counted as the peak would give the 0.02-m floor and
+  // put the last excursion at p + 1. Every size and position, across the series' blocks, and
+  // the same below zero (the peak deviation then comes from the series' minimum).
+  for (const double sign : {1.0, -1.0}) {
+    for (int n = 3; n <= 14; ++n) {
+      for (int p = 0; p <= n - 2; ++p) {
+        MetricsAccumulator acc(1.0, n);
+        for (int k = 0; k < n; ++k) {
+          const double x = sign * (k == p ? 1.0 : (k == p + 1 && k < n - 1) ? 0.03 : 0.0);
+          acc.add(static_cast<double>(k), {x, 0, 0, 0, 0}, {0, 0, 0}, {false, false, false}, 0.0);
+        }
+        const Indices ix = acc.finish();
+        const std::string what = "n = " + std::to_string(n) + ", p = " + std::to_string(p) +
+                                 ", sign " + std::to_string(sign);
+        if (p + 1 < n - 1) {
+          ASSERT_TRUE(ix.settling_s[0].has_value()) << what;
+          EXPECT_EQ(*ix.settling_s[0], static_cast<double>(p + 1)) << what;
+        } else {
+          EXPECT_FALSE(ix.settling_s[0].has_value()) << what;
+        }
+      }
+    }
+  }
+}
+
 TEST(Metrics, SaturationTimeCountsIntervalsNotSamples) {
   // Reading R24: 11 samples (10 intervals of 0.1 s); τ_q saturated at every sample → 1.0 s;
   // τ_r saturated at samples 0..3 only → intervals [0, 0.4) → 0.4 s; τ_u only at the last

@@ -192,7 +192,7 @@ void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live, In
     out[j].status = std::move(status[j]);
     std::array<SeriesView, 5> v;
     for (int i = 0; i < 5; ++i) {
-      v[i] = {buffer->series(j, i), 1, static_cast<std::size_t>(samples[j])};
+      v[i] = {buffer->series(j, i), static_cast<std::size_t>(samples[j])};
     }
     out[j].indices = finish_indices(sums[j], h, rule, v, times.data());
   }

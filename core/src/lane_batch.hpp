@@ -133,13 +133,15 @@ void store_state(const SimState<L>& y, std::array<std::array<double, kLanes>, 16
 /// A lane adds only while `active` (its run has not ended).
 template <class L>
 struct LaneSums {
-  std::array<L, 5> sum_abs, sum, sum_sq, peak;
+  std::array<L, 5> sum_abs, sum, sum_sq, peak, max, min;
   std::array<L, 3> sum_abs_tau, sat_count;
   std::array<mask_t<L>, 3> last_sat;
   L sum_eL2, sum_eA2, sum_K;
 
   LaneSums() {
     for (auto* a : {&sum_abs, &sum, &sum_sq, &peak}) a->fill(L(0.0));
+    max.fill(L(MetricsSums::kNoMax));
+    min.fill(L(MetricsSums::kNoMin));
     sum_abs_tau.fill(L(0.0));
     sat_count.fill(L(0.0));
     last_sat.fill(mask_t<L>(false));
@@ -156,6 +158,8 @@ struct LaneSums {
       acc(sum[i], e);
       acc(sum_sq[i], e * e);
       peak[i] = select(active & (peak[i] < a), a, peak[i]);  // std::max(peak, a)
+      max[i] = select(active & (max[i] < e), e, max[i]);     // std::max(max, e)
+      min[i] = select(active & (e < min[i]), e, min[i]);     // std::min(min, e)
     }
     // The saturated interval [t_{k−1}, t_k) counts when sample k − 1 was saturated.
     for (int i = 0; i < 3; ++i) {
@@ -177,6 +181,8 @@ struct LaneSums {
       m.sum[i] = sum[i].lane(j);
       m.sum_sq[i] = sum_sq[i].lane(j);
       m.peak[i] = peak[i].lane(j);
+      m.max[i] = max[i].lane(j);
+      m.min[i] = min[i].lane(j);
     }
     for (int i = 0; i < 3; ++i) {
       m.sum_abs_tau[i] = sum_abs_tau[i].lane(j);

@@ -25,6 +25,7 @@
 #include <cstddef>
 #include <cstring>
 
+#include "auvdx/core/constants.hpp"
 #include "auvdx/core/scalar.hpp"
 #include "auvdx/core/vehicle.hpp"
 
@@ -428,6 +429,47 @@ LanesT<M, LaneIsa::kAvx512> select(const LaneMaskT<LaneIsa::kAvx512>& m,
 template <LaneMath M, LaneIsa I, class F>
 LanesT<M, I> map_value(const LanesT<M, I>& x, F&& f) {
   return lanes_detail::per_lane(x, f);
+}
+
+/// ⌈a⌉ per lane. Rounding is exact, so the AVX2/AVX-512 rounding instructions give std::ceil's
+/// bits (SSE2 has none: lane by lane there).
+namespace lanes_detail {
+AUVDX_TARGET_AVX2 inline void avx2_ceil(const void* in, void* out) {
+  for (int k = 0; k < kLanes; k += 4) {
+    _mm256_storeu_pd(static_cast<double*>(out) + k,
+                     _mm256_round_pd(_mm256_loadu_pd(static_cast<const double*>(in) + k),
+                                     _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC));
+  }
+}
+AUVDX_TARGET_AVX512 inline void avx512_ceil(const void* in, void* out) {
+  // The masked form with every lane set (the unmasked one starts from an undefined register,
+  // which GCC 12 reports as possibly uninitialised).
+  const __m512d x = _mm512_loadu_pd(in);
+  _mm512_storeu_pd(
+      out, _mm512_mask_roundscale_pd(x, 0xFF, x, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC));
+}
+}  // namespace lanes_detail
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> ceil(const LanesT<M, I>& a) {
+  if constexpr (I == LaneIsa::kSse2) {
+    return lanes_detail::per_lane(a, [](double x) { return std::ceil(x); });
+  } else {
+    LanesT<M, I> x;
+    if constexpr (I == LaneIsa::kAvx2) {
+      lanes_detail::avx2_ceil(a.r, x.r);
+    } else {
+      lanes_detail::avx512_ceil(a.r, x.r);
+    }
+    return x;
+  }
+}
+/// wrap_offset of simulate.hpp per lane, by wrap_angle's operations in its order:
+/// (a − 2π⌈(a − π)/2π⌉) − a.
+template <LaneMath M, LaneIsa I>
+LanesT<M, I> wrap_offset(const LanesT<M, I>& a) {
+  using L = LanesT<M, I>;
+  const L w = a - L(kTwoPi) * ceil((a - L(kPi)) / L(kTwoPi));
+  return w - a;
 }
 
 /// Actuator saturation per lane (the scalar saturate() of controller.hpp, lane by lane).

@@ -1,6 +1,7 @@
 #include "auvdx/core/metrics.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -24,6 +25,8 @@ void MetricsAccumulator::add(double t, const std::array<double, 5>& e,
     s_.sum[i] += e[i];
     s_.sum_sq[i] += e[i] * e[i];
     s_.peak[i] = std::max(s_.peak[i], a);
+    s_.max[i] = std::max(s_.max[i], e[i]);
+    s_.min[i] = std::min(s_.min[i], e[i]);
     series_[i].push_back(e[i]);
   }
   t_.push_back(t);
@@ -42,9 +45,25 @@ void MetricsAccumulator::add(double t, const std::array<double, 5>& e,
 
 Indices MetricsAccumulator::finish() const {
   std::array<SeriesView, 5> v;
-  for (int i = 0; i < 5; ++i) v[i] = {series_[i].data(), 1, series_[i].size()};
+  for (int i = 0; i < 5; ++i) v[i] = series_[i];
   return finish_indices(s_, dt_, rule_, v, t_.data());
 }
+
+namespace {
+
+/// The last k with |s_k − c| > band, or −1: blocks of four tested whole from the end, the
+/// block that holds one searched sample by sample.
+long last_outside(SeriesView s, double c, double band) {
+  auto out = [&](std::size_t k) { return std::abs(s[k] - c) > band; };
+  std::size_t end = s.size();
+  while (end >= 4 && !(out(end - 1) | out(end - 2) | out(end - 3) | out(end - 4))) end -= 4;
+  for (std::size_t k = end; k-- > 0;) {
+    if (out(k)) return static_cast<long>(k);
+  }
+  return -1;
+}
+
+}  // namespace
 
 Indices finish_indices(const MetricsSums& sums, double dt, const SettlingRule& rule,
                        const std::array<SeriesView, 5>& series, const double* t) {
@@ -61,25 +80,21 @@ Indices finish_indices(const MetricsSums& sums, double dt, const SettlingRule& r
     // Reading R25 (core/MODEL.md): settling time against the final value (mean of the last
     // 10 % of samples).
     const SeriesView& s = series[i];
-    const std::size_t tail = std::max<std::size_t>(1, s.size / 10);
+    const std::size_t tail = std::max<std::size_t>(1, s.size() / 10);
     double ef = 0;
-    for (std::size_t k = s.size - tail; k < s.size; ++k) ef += s[k];
+    for (std::size_t k = s.size() - tail; k < s.size(); ++k) ef += s[k];
     ef /= static_cast<double>(tail);
-    double dev_peak = 0;
-    for (std::size_t k = 0; k < s.size; ++k) dev_peak = std::max(dev_peak, std::abs(s[k] - ef));
     const double floor = i < 3 ? rule.floor_m : rule.floor_rad;
+    // max_k |s_k − e_f| from the series' extremes: rounding is monotonic and symmetric, so
+    // max_k fl(s_k − e_f) = fl(max_k s_k − e_f) and likewise below: the same bits as the
+    // sample-by-sample maximum, without a pass over the series.
+    const double dev_peak = std::max(std::max(0.0, sums.max[i] - ef), ef - sums.min[i]);
     const double band = std::max(rule.fraction * dev_peak, floor);
-    long last_out = -1;
-    for (long k = static_cast<long>(s.size) - 1; k >= 0; --k) {
-      if (std::abs(s[static_cast<std::size_t>(k)] - ef) > band) {
-        last_out = k;
-        break;
-      }
-    }
+    const long last_out = last_outside(s, ef, band);
     // Settled only if it stays inside the band for at least the final 10 % of the run.
     if (last_out < 0) {
       ix.settling_s[i] = t[0];
-    } else if (static_cast<std::size_t>(last_out + 1) < s.size - tail) {
+    } else if (static_cast<std::size_t>(last_out + 1) < s.size() - tail) {
       ix.settling_s[i] = t[last_out + 1];
     }
   }

@@ -2,7 +2,8 @@
 //  - amortised ms per 300-s QV complex run on one core, scalar run() vs run_batch() on each
 //    instruction set this processor has (target ≤ 1.0 ms batched);
 //  - the 41 × 41 (x_g, z_g) × {QV, CL} complex sweep through the study engine on 2 threads,
-//    runs/s with evaluate (scalar) vs evaluate_batch = run_batch (target ≥ 3000 runs/s).
+//    runs/s with evaluate (scalar) vs evaluate_batch = run_batch (target ≥ 3000 runs/s), in
+//    calls of study_batch_size(2) points as the sweep command makes them.
 // Run: ./build/tests/bench/bench_batch --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 
@@ -81,7 +82,9 @@ BENCHMARK(BM_QvComplex300s_Batched)
     ->ArgsProduct({{1, 2, 3}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
 
-// The complex sweep of bench_sweep as a study: point p = (controller, x_g, z_g).
+// The complex sweep of bench_sweep as a study, its points ordered as `auvdx sweep` orders its
+// rows: point p is grid point p / 2 for controller p % 2 (QV, CL), so a call of
+// study_batch_size(2) points holds whole batches of both.
 struct Sweep {
   RunSpec qv = auvdx::load_run(kData + "/scenarios/qv-complex-1.yaml",
                                {{}, kData + "/gains/eq27-qv-complex.yaml", {}, {}, {}, false});
@@ -90,8 +93,8 @@ struct Sweep {
       {{}, kData + "/gains/eq28-cl.yaml", auvdx::ControllerKind::kCL, {}, {}, false});
   static constexpr std::size_t kSide = 41, kPoints = 2 * kSide * kSide;
   RunSpec spec(std::size_t p) const {
-    const RunSpec& base = p < kSide * kSide ? qv : cl;
-    const std::size_t k = p % (kSide * kSide);
+    const RunSpec& base = p % 2 == 0 ? qv : cl;
+    const std::size_t k = p / 2;
     const double x_g = -0.3 + 0.6 * static_cast<double>(k / kSide) / (kSide - 1);
     const double z_g = 0.4 * static_cast<double>(k % kSide) / (kSide - 1);
     return base.with_vehicle(base.vehicle().with_cg(x_g, z_g, "bench"));
@@ -123,7 +126,7 @@ void sweep(benchmark::State& state, bool batched, auvdx::BatchMath math) {
   }
   auvdx::EngineOptions opt;
   opt.jobs = static_cast<int>(state.range(0));
-  opt.batch = batched ? 32 : 1;
+  opt.batch = batched ? auvdx::study_batch_size(2) : 1;
   long diverged = 0;
   double cpu = 0.0;
   for (auto _ : state) {

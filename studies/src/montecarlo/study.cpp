@@ -206,7 +206,7 @@ Study<RowResult> montecarlo_study(const MonteCarloInputs& in, const tuning::Poin
 }
 
 std::size_t montecarlo_batch(const MonteCarloInputs& in) {
-  return static_cast<std::size_t>(batch_lanes()) * in.cases.size();
+  return study_batch_size(in.cases.size());
 }
 
 MonteCarloResult run_montecarlo(const MonteCarloInputs& in, const MonteCarloSettings& s,

@@ -231,7 +231,7 @@ SensitivityOutcome run_screening(const SensitivityConfig& cfg, const SensInputs&
   SensitivityOutcome out;
   if (!run_with_store<DrawResult>(st, cols, values, fp, opt,
                                   std::string("sensitivity ") + kSensMethodNames.name(cfg.method),
-                                  stored, out, static_cast<std::size_t>(batch_lanes()) * nc))
+                                  stored, out, study_batch_size(nc)))
     return out;
   out.complete = true;
   const std::vector<DrawResult> res = take_results(std::move(stored));

@@ -115,7 +115,7 @@ std::vector<double> point_values(const SweepConfig& cfg, std::size_t point) {
 }  // namespace
 
 std::size_t batch_size(const SweepConfig& cfg) {
-  return cfg.retune ? 1 : static_cast<std::size_t>(batch_lanes()) * cfg.controllers.size();
+  return cfg.retune ? 1 : study_batch_size(cfg.controllers.size());
 }
 
 void run_rows(const SweepConfig& cfg, const SweepInputs& in, std::span<const std::size_t> rows,

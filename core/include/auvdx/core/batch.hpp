@@ -13,6 +13,11 @@
 /// its runs by structure; a group's last incomplete batch is padded (the pad lanes' results are
 /// dropped) and a group of one is run alone.
 ///
+/// The batches of one group in one call share their time-only inputs: the reference, the
+/// disturbance signals and the desired motion at every stage time are computed once per call
+/// (core/src/input_tape.hpp), so a call with several batches per group costs less per run than
+/// one with a single batch; study_batch_size() says how many runs a study should hand over.
+///
 /// Each lane has its own status: a lane that diverges stops counting (its indices are those of
 /// the samples before divergence, its status says when and why), the others go on.
 ///
@@ -25,6 +30,7 @@
 /// order (nothing fused into a multiply-add), sin, cos and tanh are libm's per lane, and no
 /// operation mixes lanes. So a run's result does not depend on the batch it is in, nor on the
 /// thread or process count, nor on the processor.
+#include <cstddef>
 #include <span>
 #include <vector>
 
@@ -36,6 +42,17 @@ namespace auvdx {
 
 /// Runs advanced together by one batched simulation (8, in every build).
 int batch_lanes();
+
+/// Batches of each structure a study hands to one run_batch call (4: the shared time-only
+/// inputs then cost a quarter of a batch's own per run; more buys little and makes the unit of
+/// work an interrupted study loses larger).
+inline constexpr int kStudyBatchesPerCall = 4;
+/// Points per run_batch call for a study whose consecutive points cycle through `structures`
+/// run structures (e.g. its controllers or cases): kStudyBatchesPerCall full batches of each.
+inline std::size_t study_batch_size(std::size_t structures) {
+  return static_cast<std::size_t>(kStudyBatchesPerCall) * static_cast<std::size_t>(batch_lanes()) *
+         structures;
+}
 
 /// The instruction set of a batch: kBest, the widest this processor has, or one of them.
 enum class BatchIsa { kBest, kSse2, kAvx2, kAvx512 };

@@ -7,7 +7,9 @@
 /// settling times. Readings R23–R25 (core/MODEL.md).
 #include <array>
 #include <cstddef>
+#include <limits>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -47,21 +49,21 @@ struct SettlingRule {
 /// The running sums behind the indices (MetricsAccumulator's state; the batched runs keep the
 /// same sums lane by lane, core/src/batch.cpp).
 struct MetricsSums {
+  static constexpr double kNoMax = -std::numeric_limits<double>::infinity();
+  static constexpr double kNoMin = std::numeric_limits<double>::infinity();
   long n = 0;  ///< samples added
   std::array<double, 5> sum_abs{}, sum{}, sum_sq{}, peak{};
+  /// Largest and smallest sample of each error series (a NaN sample passed over, as std::max
+  /// and std::min pass over it): the settling band's peak deviation from any final value.
+  std::array<double, 5> max{kNoMax, kNoMax, kNoMax, kNoMax, kNoMax};
+  std::array<double, 5> min{kNoMin, kNoMin, kNoMin, kNoMin, kNoMin};
   std::array<double, 3> sum_abs_tau{};
   std::array<long, 3> sat_count{};
   double sum_eL2 = 0, sum_eA2 = 0, sum_K = 0;
 };
 
-/// One error series as `size` values `stride` doubles apart (a series stored alone, stride 1,
-/// or one lane of series stored sample by sample for several runs).
-struct SeriesView {
-  const double* data = nullptr;
-  std::size_t stride = 1;
-  std::size_t size = 0;
-  double operator[](std::size_t k) const { return data[k * stride]; }
-};
+/// One error series, sample by sample.
+using SeriesView = std::span<const double>;
 
 /// The indices from the sums, the five error series and the sample times `t` (t[k] of sample
 /// k; at least sums.n of them): the one place the means, RMS values and settling times are

@@ -105,6 +105,14 @@ ClosedLoop<T> make_closed_loop(const RunSpec& r) {
                              T(r.vehicle().x_g_m()), T(r.vehicle().z_g_m()));
 }
 
+/// wrap_angle(a) − a for the value of a, as a T: the multiple of 2π that wraps it into
+/// (−π, π] (bookkeeping on the value: a Jet's derivatives are those of a; a lane-parallel T
+/// has its own, lanes.hpp).
+template <class T>
+T wrap_offset(const T& a) {
+  return map_value(a, [](double x) { return wrap_angle(x) - x; });
+}
+
 namespace detail {
 
 /// The closed loop's right-hand side. `Exo` supplies the time-only inputs: Exogenous, or a
@@ -214,11 +222,8 @@ struct Rhs {
     for (int i = 0; i < 3; ++i) sm.error[i] = co.body_error[i];
     // Reading R8 (core/MODEL.md): the reported ψ_e is wrapped to (−π, π]; θ_e is not.
     sm.error[3] = eta[3] - T(att.theta_d);
-    const double psi_d = att.psi_d;
-    sm.error[4] = eta[4] - T(psi_d) + map_value(eta[4], [psi_d](double e) {
-                    const double raw = e - psi_d;
-                    return wrap_angle(raw) - raw;
-                  });
+    const T raw = eta[4] - T(att.psi_d);
+    sm.error[4] = raw + wrap_offset(raw);
     sm.mu = co.mu;
     sm.tau_cmd = co.tau_cmd;
     sm.tau = co.tau;

@@ -112,8 +112,8 @@ Study<RowResult> montecarlo_study(const MonteCarloInputs& in, const tuning::Poin
 /// not the runs, so a resume may ask for others.
 nlohmann::json montecarlo_fingerprint(const MonteCarloInputs& in, const MonteCarloSettings& s);
 
-/// Points per evaluate_batch call: batch_lanes() per case, so consecutive (sample, case)
-/// points fill whole lane batches of each controller (core/batch.hpp).
+/// Points per evaluate_batch call: study_batch_size(cases) (core/batch.hpp), so consecutive
+/// (sample, case) points fill whole lane batches of each case, several per call.
 std::size_t montecarlo_batch(const MonteCarloInputs& in);
 
 /// How to run (does not change the results).

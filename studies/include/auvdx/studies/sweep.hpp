@@ -200,7 +200,8 @@ RowResult run_row(const SweepConfig& cfg, const SweepInputs& in, std::size_t row
 void run_rows(const SweepConfig& cfg, const SweepInputs& in, std::span<const std::size_t> rows,
               std::span<RowResult> out);
 
-/// Rows per engine batch: the lanes of run_batch times the controllers (1 with --retune).
+/// Rows per engine batch: study_batch_size(controllers) (core/batch.hpp), whole lane batches
+/// of each controller, several per call (1 with --retune).
 std::size_t batch_size(const SweepConfig& cfg);
 
 /// Runs (or resumes) a sweep into `opt.out_dir`: locks DIR (a second process on it fails at
