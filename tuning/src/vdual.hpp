@@ -16,9 +16,10 @@
 /// -ffp-contract=off: no multiply-add): where Ceres forms a value differently (f / g as
 /// f·(1/g)), the value here is the double quotient f / g.
 ///
-/// Only the operations the closed loop applies to its scalar are defined (+ − × ÷ with a
-/// VDual or a double, unary −, the compound assignments, comparisons of the values, |·|, √,
-/// sin, cos, tanh), each of them checked through the gradient tests (tests/test_gradient.cpp).
+/// Only the operations the closed loop applies to its scalar are defined (+ − × with a VDual
+/// or a double, ÷ of two VDuals, unary −, += with a VDual or a double, |·|, sin, cos, tanh;
+/// its comparisons and branches are on value_of(), scalar.hpp), so each of them is checked by
+/// the gradient tests (tests/test_gradient.cpp) through the closed loop.
 #include <Eigen/Core>
 #include <cmath>
 #include <cstddef>
@@ -77,32 +78,12 @@ struct alignas(vdual_detail::alignment<I>()) VDual {
     for (int k = 0; k < kRegs; ++k) v[k] += b.v[k];
     return *this;
   }
-  VDual& operator-=(const VDual& b) {
-    a -= b.a;
-    for (int k = 0; k < kRegs; ++k) v[k] -= b.v[k];
-    return *this;
-  }
-  VDual& operator*=(const VDual& b);
-  VDual& operator/=(const VDual& b);
   VDual& operator+=(double s) {
     a += s;
     return *this;
   }
-  VDual& operator-=(double s) {
-    a -= s;
-    return *this;
-  }
-  VDual& operator*=(double s) {
-    a *= s;
-    for (Reg& r : v) r *= s;
-    return *this;
-  }
 };
 
-template <int N, LaneIsa I>
-VDual<N, I> operator+(const VDual<N, I>& f) {
-  return f;
-}
 template <int N, LaneIsa I>
 VDual<N, I> operator-(const VDual<N, I>& f) {
   VDual<N, I> x(-f.a, typename VDual<N, I>::Unset{});
@@ -173,53 +154,6 @@ VDual<N, I> operator*(double s, const VDual<N, I>& f) {
   for (int k = 0; k < VDual<N, I>::kRegs; ++k) x.v[k] = s * f.v[k];
   return x;
 }
-/// (f / s)' = f' · (1/s); the value is the double quotient.
-template <int N, LaneIsa I>
-VDual<N, I> operator/(const VDual<N, I>& f, double s) {
-  const double inv = 1.0 / s;
-  VDual<N, I> x(f.a / s, typename VDual<N, I>::Unset{});
-  for (int k = 0; k < VDual<N, I>::kRegs; ++k) x.v[k] = f.v[k] * inv;
-  return x;
-}
-/// (s / g)' = −s g' / g².
-template <int N, LaneIsa I>
-VDual<N, I> operator/(double s, const VDual<N, I>& g) {
-  const double c = -s / (g.a * g.a);
-  VDual<N, I> x(s / g.a, typename VDual<N, I>::Unset{});
-  for (int k = 0; k < VDual<N, I>::kRegs; ++k) x.v[k] = g.v[k] * c;
-  return x;
-}
-
-template <int N, LaneIsa I>
-VDual<N, I>& VDual<N, I>::operator*=(const VDual& b) {
-  return *this = *this * b;
-}
-template <int N, LaneIsa I>
-VDual<N, I>& VDual<N, I>::operator/=(const VDual& b) {
-  return *this = *this / b;
-}
-
-/// Comparisons of the values (as ceres::Jet's), with a VDual or a double on either side.
-#define AUVDX_VDUAL_COMPARISON(OP)                               \
-  template <int N, LaneIsa I>                                    \
-  bool operator OP(const VDual<N, I>& f, const VDual<N, I>& g) { \
-    return f.a OP g.a;                                           \
-  }                                                              \
-  template <int N, LaneIsa I>                                    \
-  bool operator OP(const VDual<N, I>& f, double s) {             \
-    return f.a OP s;                                             \
-  }                                                              \
-  template <int N, LaneIsa I>                                    \
-  bool operator OP(double s, const VDual<N, I>& g) {             \
-    return s OP g.a;                                             \
-  }
-AUVDX_VDUAL_COMPARISON(<)
-AUVDX_VDUAL_COMPARISON(<=)
-AUVDX_VDUAL_COMPARISON(>)
-AUVDX_VDUAL_COMPARISON(>=)
-AUVDX_VDUAL_COMPARISON(==)
-AUVDX_VDUAL_COMPARISON(!=)
-#undef AUVDX_VDUAL_COMPARISON
 
 /// |f|' = sgn(f) f' (copysign(1, f), as Ceres: at f = ±0 the sign of the zero).
 template <int N, LaneIsa I>
@@ -227,15 +161,6 @@ VDual<N, I> abs(const VDual<N, I>& f) {
   const double s = std::copysign(1.0, f.a);
   VDual<N, I> x(std::abs(f.a), typename VDual<N, I>::Unset{});
   for (int k = 0; k < VDual<N, I>::kRegs; ++k) x.v[k] = s * f.v[k];
-  return x;
-}
-/// √f' = f' / (2√f).
-template <int N, LaneIsa I>
-VDual<N, I> sqrt(const VDual<N, I>& f) {
-  const double r = std::sqrt(f.a);
-  const double c = 1.0 / (2.0 * r);
-  VDual<N, I> x(r, typename VDual<N, I>::Unset{});
-  for (int k = 0; k < VDual<N, I>::kRegs; ++k) x.v[k] = f.v[k] * c;
   return x;
 }
 /// sin(f)' = cos(f) f'.
