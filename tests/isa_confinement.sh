@@ -1,12 +1,13 @@
 #!/bin/sh
 # usage: isa_confinement.sh OBJDUMP LIBRARY [wide]
-# The default build must run on any x86-64 (SSE2): only the batched runs' per-instruction-set
-# code of core/src/batch.cpp and core/src/lanes.hpp may use AVX (VEX/EVEX-encoded)
-# instructions — the kernels batch_avx2_*, batch_avx512_*, functions of the AVX2/AVX-512 lane
-# types (LaneIsa 1 and 2: right-hand sides, libmvec's wrappers) and the intrinsic helpers
-# lanes_detail::avx2_* and lanes_detail::avx512_* (compare, blend, ceil) — since run_batch calls them only on processors that
-# have them. Fails naming every other function that does. With "wide", also checks that the
-# AVX2 and AVX-512 right-hand sides really use 4- and 8-double registers (ymm, zmm).
+# The default build must run on any x86-64 (SSE2): only the per-instruction-set code may use
+# AVX (VEX/EVEX-encoded) instructions — in libauvdx_core.a the batch kernels batch_avx2_*,
+# batch_avx512_*, functions of the AVX2/AVX-512 lane types (LaneIsa 1 and 2: right-hand sides,
+# libmvec's wrappers) and the intrinsic helpers lanes_detail::avx2_* and lanes_detail::avx512_*
+# (compare, blend, ceil); in libauvdx_tuning.a the gradient kernels vdual_kernel<N, LaneIsa 1
+# or 2> — since they are called only on processors that have the set. Fails naming every
+# other function that does. With "wide", also checks that some AVX2 and some AVX-512 function
+# (LaneIsa 1, 2) really uses 4- and 8-double registers (ymm, zmm).
 set -eu
 objdump=$1
 library=$2
@@ -33,9 +34,9 @@ if [ -n "$bad" ]; then
   exit 1
 fi
 n=$(grep -c '^avx' "$out" || true)
-echo "AVX instructions in $n functions, all of them batch kernels for AVX2/AVX-512"
+echo "AVX instructions in $n functions, all of them kernels for AVX2/AVX-512"
 if [ "$wide" = wide ]; then
-  grep '^ymm' "$out" | grep -q 'LaneIsa)1>' || { echo "the AVX2 right-hand side uses no ymm register"; exit 1; }
-  grep '^zmm' "$out" | grep -q 'LaneIsa)2>' || { echo "the AVX-512 right-hand side uses no zmm register"; exit 1; }
-  echo "the AVX2 and AVX-512 right-hand sides use ymm and zmm registers"
+  grep '^ymm' "$out" | grep -q 'LaneIsa)1>' || { echo "no AVX2 kernel uses a ymm register"; exit 1; }
+  grep '^zmm' "$out" | grep -q 'LaneIsa)2>' || { echo "no AVX-512 kernel uses a zmm register"; exit 1; }
+  echo "the AVX2 and AVX-512 kernels use ymm and zmm registers"
 fi
