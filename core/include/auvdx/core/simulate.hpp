@@ -116,7 +116,7 @@ T wrap_offset(const T& a) {
 namespace detail {
 
 /// The closed loop's right-hand side. `Exo` supplies the time-only inputs: Exogenous, or a
-/// batch's view of inputs shared by its batches (core/src/lane_batch.hpp), with the same
+/// batch's view of inputs shared by its batches (core/src/input_tape.hpp), with the same
 /// stage_of, set_base, inputs and attitude.
 template <class T, class P = T, class Exo = Exogenous>
 struct Rhs {
