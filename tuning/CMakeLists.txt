@@ -30,7 +30,7 @@ target_link_libraries(auvdx_tuning
 set_target_properties(auvdx_tuning PROPERTIES EXPORT_NAME tuning)
 # The exact gradients' kernels (gradient_kernels.cpp, vdual.hpp) are compiled for SSE2, AVX2 and
 # AVX-512 (functions with a target attribute, picked at run time) with core's register types
-# and target attributes (core/src/lanes.hpp, private to core: one definition of both, included
+# and target attributes (core/src/lane_registers.hpp, private to core: one definition of both, included
 # by this one file). -ffp-contract=off: nothing is fused into a multiply-add, so a value part
 # rounds like the double run on every instruction set; -fno-math-errno as for core's batches.
 set_source_files_properties(src/gradient_kernels.cpp PROPERTIES
