@@ -122,3 +122,8 @@ if(AUVDX_BUILD_CLI)
   target_compile_definitions(test_montecarlo PRIVATE AUVDX_BIN="$<TARGET_FILE:auvdx>")
   add_dependencies(test_montecarlo auvdx)
 endif()
+
+# The command-surface probe (tests/probe): every subcommand against hostile input.
+if(AUVDX_BUILD_CLI)
+  add_subdirectory(probe)
+endif()
