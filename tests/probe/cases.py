@@ -4,9 +4,12 @@ input, hostile study directories, planted journals, foreign stores, exhausted di
 import glob
 import os
 import shutil
+import signal
 import sqlite3
+import subprocess
+import time
 
-from probe import edit_json, edit_text, no_file, sql, write
+from probe import edit_json, edit_text, gnuplot_children, no_file, sql, write
 
 LINEAR = "{DATA}/scenarios/qv-linear.yaml"
 COMPLEX = "{DATA}/scenarios/qv-complex-1.yaml"
@@ -34,6 +37,7 @@ def add_cases(p, only=None):
         "--jobs", "2", "--out", "{OUT}"]])
     mc_args = [d(a) for a in ["montecarlo", "--scenario", LINEAR, "--uncertainty", COEFFS,
                               "--samples", "8", "--jobs", "2"]]
+    mc16_args = [a if a != "8" else "16" for a in mc_args]
     shard1 = p.fixture("mc-shard1", mc_args + ["--threshold", "RMS_e_L<=5", "--shard", "1/2",
                                                "--out", "{OUT}"])
     shard2 = p.fixture("mc-shard2", mc_args + ["--threshold", "RMS_e_L<=5", "--shard", "2/2",
@@ -221,6 +225,44 @@ def add_cases(p, only=None):
              ["--samples", n, "--out", "O"], 2, names=["--samples"], out="O")
     case("montecarlo all infeasible", "montecarlo",
          mc_args + ["--threshold", "RMS_e_L<=0", "--out", "O"], 0)
+
+    # A run killed with SIGKILL while it draws its figures leaves no gnuplot behind, and no
+    # file of its directory changes after it died; the same command then completes the set.
+    survivors = []
+
+    def mtimes(root):
+        out = {}
+        for base, _, files in os.walk(root):
+            for f in files:
+                try:
+                    out[os.path.join(base, f)] = os.stat(os.path.join(base, f)).st_mtime_ns
+                except OSError:
+                    out[os.path.join(base, f)] = None
+        return out
+
+    def killed_while_drawing(dd):
+        argv = [a.replace("{D}", dd) for a in mc16_args + ["--out", "O"]]
+        for delay in [0.4, 0.8, 1.2, 1.6]:
+            proc = subprocess.Popen([p.auvdx] + argv, cwd=dd, env=p.env,
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            time.sleep(delay)
+            proc.kill()
+            proc.wait()
+            time.sleep(0.3)
+            left = gnuplot_children(dd)
+            state = mtimes(os.path.join(dd, "O"))
+            time.sleep(1.0)
+            later = mtimes(os.path.join(dd, "O"))
+            if left or state != later:
+                survivors.append(f"killed after {delay} s: {len(left)} gnuplot left, "
+                                 f"{len(set(later.items()) - set(state.items()))} files written")
+            for pid in left:
+                os.kill(pid, signal.SIGKILL)
+
+    case("montecarlo killed while drawing, then resumed", "montecarlo",
+         mc16_args + ["--out", "O"], 0, prepare=killed_while_drawing,
+         check=lambda dd, rc, out, err: ("mixed or lost", "; ".join(survivors))
+         if survivors else None)
 
     # --- sensitivity ------------------------------------------------------------------------
     case("sensitivity morris ok", "sensitivity",
