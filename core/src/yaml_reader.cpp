@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/text.hpp"
@@ -218,7 +219,63 @@ void YamlReader::accept(const std::string& key) {
   read_.insert(key);
 }
 
+namespace {
+
+/// The unit a key's name ends with ("duration_s" → "s", "X_u_Ns_per_m" → "N·s/m"); "" when
+/// the name carries none.
+std::string key_unit(const std::string& key) {
+  static const std::pair<const char*, const char*> kUnits[] = {{"_Ns2_per_m2", "N·s²/m²"},
+                                                               {"_Ns2_per_m", "N·s²/m"},
+                                                               {"_Nms2", "N·m·s²"},
+                                                               {"_Ns2", "N·s²"},
+                                                               {"_Ns_per_m", "N·s/m"},
+                                                               {"_Nms", "N·m·s"},
+                                                               {"_Ns", "N·s"},
+                                                               {"_kg_m2", "kg·m²"},
+                                                               {"_m_s2", "m/s²"},
+                                                               {"_rad_per_N_m", "rad/(N·m)"},
+                                                               {"_m_per_N", "m/N"},
+                                                               {"_rad_s", "rad/s"},
+                                                               {"_m_s", "m/s"},
+                                                               {"_N_m", "N·m"},
+                                                               {"_per_s", "1/s"},
+                                                               {"_kg", "kg"},
+                                                               {"_rad", "rad"},
+                                                               {"_N", "N"},
+                                                               {"_m", "m"},
+                                                               {"_s", "s"}};
+  for (const auto& [suffix, unit] : kUnits) {
+    const std::string sfx = suffix;
+    if (key.size() > sfx.size() && key.compare(key.size() - sfx.size(), sfx.size(), sfx) == 0)
+      return unit;
+  }
+  return "";
+}
+
+/// What a numeric key accepts: "a number in (0, 1e+06] s (the unit is part of the key name)".
+std::string accepted_number(const std::string& key, double lo, double hi, bool lo_open) {
+  std::string r;
+  if (std::isinf(lo) && std::isinf(hi))
+    r = "a finite number";
+  else if (std::isinf(hi))
+    r = std::string("a number ") + (lo_open ? "> " : ">= ") + fmt_value(lo);
+  else if (std::isinf(lo))
+    r = "a number <= " + fmt_value(hi);
+  else
+    r = std::string("a number in ") + (lo_open ? "(" : "[") + fmt_value(lo) + ", " + fmt_value(hi) +
+        "]";
+  const std::string unit = key_unit(key);
+  return unit.empty() ? r : r + " " + unit + " (the unit is part of the key name)";
+}
+
+}  // namespace
+
 double YamlReader::number(const std::string& key, double lo, double hi, std::optional<double> def) {
+  return number_in(key, lo, hi, false, def);
+}
+
+double YamlReader::number_in(const std::string& key, double lo, double hi, bool lo_open,
+                             std::optional<double> def) {
   return guarded(*this, key, [&]() -> double {
     read_.insert(key);
     const YAML::Node n = node_->n[key];
@@ -230,7 +287,7 @@ double YamlReader::number(const std::string& key, double lo, double hi, std::opt
         if (key.rfind(k + "_", 0) == 0)
           fail(k, "has no unit; write it with its unit as '" + key + "'");
       }
-      fail(key, "missing; required, a number in [" + fmt_value(lo) + ", " + fmt_value(hi) + "]");
+      fail(key, "missing; required: " + accepted_number(key, lo, hi, lo_open));
     }
     if (!n.IsScalar()) fail(key, "expected a number, got " + type_name(n));
     double x = 0;
@@ -241,15 +298,16 @@ double YamlReader::number(const std::string& key, double lo, double hi, std::opt
                     type_name(n));
     }
     if (!std::isfinite(x)) fail(key, "expected a finite number, got " + type_name(n));
-    check_range(file_, key_path(key), x, lo, hi);
+    if (lo_open)
+      check_positive(file_, key_path(key), x, hi);
+    else
+      check_range(file_, key_path(key), x, lo, hi);
     return x;
   });
 }
 
 double YamlReader::positive(const std::string& key, double hi, std::optional<double> def) {
-  const double x = number(key, -INFINITY, INFINITY, def);
-  check_positive(file_, key_path(key), x, hi);
-  return x;
+  return number_in(key, 0.0, hi, true, def);
 }
 
 std::string YamlReader::string(const std::string& key, std::optional<std::string> def) {

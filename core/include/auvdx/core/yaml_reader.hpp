@@ -62,6 +62,9 @@ class YamlReader {
 
  private:
   YamlReader(std::shared_ptr<const Node> node, std::string file, std::string path);
+  /// number() and positive(): a number from lo (excluded when `lo_open`) to hi.
+  double number_in(const std::string& key, double lo, double hi, bool lo_open,
+                   std::optional<double> def);
   /// Refuses non-scalar, null, non-UTF-8 and repeated keys of this mapping.
   void check_keys() const;
   std::shared_ptr<const Node> node_;
