@@ -99,6 +99,12 @@ if(AUVDX_BUILD_CLI)
                                AUVDX_LSAN_MPI_SUPP="${CMAKE_CURRENT_SOURCE_DIR}/lsan-mpi.supp")
     add_dependencies(test_mpi auvdx)
   endif()
+  # Commands that do not distribute, under mpirun (skipped without mpirun).
+  if(AUVDX_HAVE_MPI)
+    auvdx_add_core_test(test_mpi_commands test_mpi_commands.cpp)
+    target_compile_definitions(test_mpi_commands PRIVATE AUVDX_BIN="$<TARGET_FILE:auvdx>")
+    add_dependencies(test_mpi_commands auvdx)
+  endif()
   target_link_libraries(test_output_set PRIVATE nlohmann_json::nlohmann_json)
   auvdx_add_test(test_sensitivity test_sensitivity.cpp)
 

@@ -19,14 +19,31 @@
 
 namespace auvdx::studies {
 
+namespace {
+constexpr const char* kSizeVariables[] = {"OMPI_COMM_WORLD_SIZE", "PMIX_SIZE", "PMI_SIZE",
+                                          "MPI_LOCALNRANKS"};
+}  // namespace
+
 int mpirun_world_size() {
-  for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMIX_SIZE", "PMI_SIZE", "MPI_LOCALNRANKS"}) {
+  for (const char* var : kSizeVariables) {
     if (const char* v = std::getenv(var)) {
       const int n = std::atoi(v);
       if (n > 0) return n;
     }
   }
   return 0;
+}
+
+int mpirun_rank() {
+  if (mpirun_world_size() == 0) return 0;
+  for (const char* var : {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK", "MPI_LOCALRANKID"}) {
+    if (const char* v = std::getenv(var)) return std::atoi(v);
+  }
+  return 0;
+}
+
+void leave_mpirun_job() {
+  for (const char* var : kSizeVariables) ::unsetenv(var);
 }
 
 #if AUVDX_HAVE_MPI

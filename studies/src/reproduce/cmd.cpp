@@ -10,6 +10,7 @@
 #include "auvdx/core/text.hpp"
 #include "auvdx/studies/commands.hpp"
 #include "auvdx/studies/common/checks.hpp"
+#include "auvdx/studies/common/flags.hpp"
 #include "auvdx/studies/output_set.hpp"
 #include "auvdx/studies/reproduce.hpp"
 
@@ -118,7 +119,8 @@ const char* const kFooter =
     "DIR/table2.md, DIR/figures/CASE/*.svg|png (like the paper's Figures 2-7, limits on solid,\n"
     "off dashed) and DIR/report.html with a verdict per case computed from the numbers.\n"
     "The files of DIR are replaced as one set (an interrupted run leaves the previous set).\n"
-    "Without gnuplot the tables and the HTML are still written (without figures).\n\n"
+    "Without gnuplot the tables and the HTML are still written (without figures).\n"
+    "MPI: under mpirun every rank runs cases and rank 0 writes (the bytes of one process).\n\n"
     "Examples:\n"
     "  auvdx reproduce\n"
     "  auvdx reproduce --out out/repro --jobs 2\n"
@@ -138,7 +140,7 @@ void register_reproduce(CLI::App& app, CliContext& ctx) {
       "reproduce", "Reproduce Table 2 of the paper beside its values, with figures and a report");
   sub->footer(kFooter);
   sub->add_option("--out", opt->out, "Output directory")->capture_default_str();
-  sub->add_option("--jobs", opt->jobs, "Worker threads (0 = all cores)")
+  integer_flag<int>(sub->add_option("--jobs", opt->jobs, "Worker threads (0 = all cores)"), 0)
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
   sub->add_option("--cases", opt->cases,

@@ -33,6 +33,15 @@ bool mpi_available();
 /// environment); the number of processes of the job, 0 when not started so.
 int mpirun_world_size();
 
+/// This process's rank in the mpirun job from the same environment (before MPI_Init, which a
+/// command that does not distribute never calls); 0 when not started by mpirun.
+int mpirun_rank();
+
+/// Removes the job's variables from this process's environment, so mpirun_world_size() is 0
+/// here and in the processes it starts (merge runs an auvdx command: it must not join the job
+/// as a rank). For commands that run on rank 0 alone.
+void leave_mpirun_job();
+
 class MpiBackend final : public Backend {
  public:
   /// Initialises MPI (thread level "serialized"); finalises in the destructor. Throws
