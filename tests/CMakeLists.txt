@@ -99,6 +99,12 @@ if(AUVDX_BUILD_CLI)
                                AUVDX_LSAN_MPI_SUPP="${CMAKE_CURRENT_SOURCE_DIR}/lsan-mpi.supp")
     add_dependencies(test_mpi auvdx)
   endif()
+  # Sizes bounded and messages that name what was typed, through the auvdx command.
+  foreach(suite test_cli_bounds test_cli_messages)
+    auvdx_add_core_test(${suite} ${suite}.cpp)
+    target_compile_definitions(${suite} PRIVATE AUVDX_BIN="$<TARGET_FILE:auvdx>")
+    add_dependencies(${suite} auvdx)
+  endforeach()
   # Commands that do not distribute, under mpirun (skipped without mpirun).
   if(AUVDX_HAVE_MPI)
     auvdx_add_core_test(test_mpi_commands test_mpi_commands.cpp)

@@ -46,6 +46,26 @@ std::uint64_t parse_seed(const std::string& flag, const std::string& key, const 
   return v;
 }
 
+void apply_time_flags(ScenarioFile& sf, const std::optional<double>& dt,
+                      const std::optional<double>& duration) {
+  Scenario& sc = sf.scenario;
+  if (dt) sc.time_step_s = *dt;
+  if (duration) sc.duration_s = *duration;
+  if (!(sc.time_step_s > sc.duration_s)) return;
+  const std::string step = fmt_value(sc.time_step_s), length = fmt_value(sc.duration_s);
+  if (dt && duration)
+    throw InputError("--dt", "dt",
+                     "value " + step + " s exceeds --duration " + length +
+                         " s; allowed: --dt no longer than --duration");
+  if (dt)
+    throw InputError("--dt", "dt",
+                     "value " + step + " s exceeds the duration_s " + length + " s of " + sc.file +
+                         "; allowed: --dt in (0, " + length + "] s, or a longer --duration");
+  throw InputError("--duration", "duration",
+                   "value " + length + " s is shorter than the time_step_s " + step + " s of " +
+                       sc.file + "; allowed: --duration of at least " + step + " s");
+}
+
 void require_utf8_run(const RunSpec& run, const RunSources& from) {
   const Scenario& sc = run.scenario();
   require_utf8(from.scenario_flag, "scenario", sc.file);

@@ -9,8 +9,10 @@
 #include "auvdx/studies/commands.hpp"
 #include "auvdx/studies/common/checks.hpp"
 #include "auvdx/studies/common/controllers.hpp"
+#include "auvdx/studies/common/flags.hpp"
 #include "auvdx/studies/montecarlo.hpp"
 #include "auvdx/studies/output.hpp"
+#include "auvdx/studies/simulate/memory.hpp"
 #include "auvdx/studies/store.hpp"
 
 namespace auvdx::studies {
@@ -24,6 +26,7 @@ struct MonteCarloCmdOptions {
   long samples = 1000;
   int jobs = 0;
   long max_points = -1;
+  std::optional<double> max_memory_mb;
   bool no_limits = false;
 };
 
@@ -56,6 +59,9 @@ int run_montecarlo_cmd(const MonteCarloCmdOptions& o, CliContext& ctx) {
   const MonteCarloConfig cfg = make_config(o);
   const ShardSpec shard = parse_shard(o.shard);
   const MonteCarloInputs in = load_montecarlo_inputs(cfg);
+  check_study_size(
+      montecarlo_size(cfg.settings.samples, in.cases.size(), in.uncertainty.dimension()),
+      memory_limit_bytes(o.max_memory_mb, "--max-memory-mb"));
   std::optional<OutputSet> set;  // the lock first: a second writer fails before any run
   if (ctx.writer()) set.emplace(o.out, "auvdx montecarlo", store_files());
   MonteCarloRunOptions ro;
@@ -111,7 +117,9 @@ const char* kFooter =
     "run the same command again. Other inputs on the same DIR are refused, naming what\n"
     "differs (--threshold may change: it changes the outputs, not the runs). --shard K/N runs\n"
     "every N-th point into its own DIR; `auvdx merge --out DIR SHARD_DIR...` joins them and\n"
-    "writes the outputs, byte for byte those of one run.\n\n"
+    "writes the outputs, byte for byte those of one run. Draws whose runs would need more\n"
+    "memory than --max-memory-mb (default a quarter of RAM) are refused with the estimate.\n"
+    "MPI: under mpirun every rank runs draws and rank 0 writes (the bytes of one process).\n\n"
     "Examples:\n"
     "  auvdx montecarlo --scenario data/scenarios/qv-complex-1.yaml \\\n"
     "      --uncertainty data/uncertainty/coefficients-20pct.yaml --samples 1000 \\\n"
@@ -136,7 +144,9 @@ void register_montecarlo(CLI::App& app, CliContext& ctx) {
   sub->add_option("--uncertainty", opt->uncertainty, "Uncertainty file (YAML)")
       ->required()
       ->check(CLI::ExistingFile);
-  sub->add_option("--samples", opt->samples, "Draws N (default 1000; sobol: a power of two)");
+  integer_flag<long>(
+      sub->add_option("--samples", opt->samples, "Draws N (default 1000; sobol: a power of two)"),
+      0);
   sub->add_option("--controllers", opt->controllers, "Comma-separated: qv,cl (default qv,cl)");
   sub->add_option("--gains", opt->gains,
                   "Gains FILE for every controller, or CONTROLLER=FILE (once per controller); "
@@ -145,11 +155,15 @@ void register_montecarlo(CLI::App& app, CliContext& ctx) {
   sub->add_option("--seed", opt->seed, "Seed of the draws and the bootstrap (default 1)");
   sub->add_option("--threshold", opt->thresholds,
                   "Failure criterion INDEX<=VALUE (repeatable), e.g. RMS_e_L<=0.5");
-  sub->add_option("--jobs", opt->jobs, "Threads (default: all cores)")->check(CLI::Range(0, 1024));
+  integer_flag<int>(sub->add_option("--jobs", opt->jobs, "Threads (default: all cores)"), 0)
+      ->check(CLI::Range(0, 1024));
   sub->add_flag("--no-limits", opt->no_limits, "Do not apply the actuator limits");
-  sub->add_option("--max-points", opt->max_points,
-                  "Stop after N newly computed runs (for testing interruption)")
+  integer_flag<long>(sub->add_option("--max-points", opt->max_points,
+                                     "Stop after N newly computed runs (for testing interruption)"),
+                     0)
       ->check(CLI::Range(0L, 1000000000L));
+  sub->add_option("--max-memory-mb", opt->max_memory_mb,
+                  "Refuse a study whose runs need more memory (default: a quarter of RAM)");
   add_shard_option(sub, opt->shard);
   sub->add_option("--out", opt->out, "Output directory")->required();
   sub->callback([opt, &ctx] { ctx.exit_code = run_montecarlo_cmd(*opt, ctx); });

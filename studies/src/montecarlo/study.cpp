@@ -71,6 +71,22 @@ void check_montecarlo_settings(const MonteCarloSettings& s, const tuning::Uncert
   if (s.resamples < 1) throw InputError("code", "resamples", "0; allowed: at least 1");
 }
 
+StudySize montecarlo_size(std::size_t samples, std::size_t cases, std::size_t dimension) {
+  const std::size_t n_indices = Indices::names().size();
+  StudySize z;
+  z.flag = "--samples";
+  z.key = "samples";
+  z.value = static_cast<double>(samples);
+  z.min = 2;
+  z.unit = "draws";
+  z.records_per_unit = static_cast<double>(cases);
+  // The result (with its indices), the draw's unit point and the CSV row of ~24 bytes a cell.
+  z.bytes_per_record = sizeof(std::optional<RowResult>) + 8 * (n_indices + dimension) +
+                       24 * (n_indices + dimension + 6);
+  z.record = "a run's result, unit point and samples.csv row, for each case";
+  return z;
+}
+
 Threshold parse_failure_threshold(const std::string& arg) {
   const std::size_t le = arg.find("<=");
   if (le == std::string::npos) return parse_threshold(arg);

@@ -8,8 +8,10 @@
 #include "auvdx/studies/commands.hpp"
 #include "auvdx/studies/common/checks.hpp"
 #include "auvdx/studies/common/controllers.hpp"
+#include "auvdx/studies/common/flags.hpp"
 #include "auvdx/studies/output.hpp"
 #include "auvdx/studies/sensitivity.hpp"
+#include "auvdx/studies/simulate/memory.hpp"
 #include "auvdx/studies/store.hpp"
 
 namespace auvdx::studies {
@@ -20,7 +22,7 @@ struct SensCmdOptions {
   std::string method, scenario, vehicle, controllers = "qv,cl", uncertainty, sampling = "sobol",
                                          seed = "1", out, shard;
   std::vector<std::string> gains, indices, params, grid;
-  std::optional<double> duration;
+  std::optional<double> duration, max_memory_mb;
   long trajectories = 10, samples = 256, resamples = 1000;
   int levels = 4, jobs = 0;
   bool no_limits = false, second_order = false;
@@ -72,6 +74,12 @@ int run_cmd(const SensCmdOptions& o, const CliContext& ctx) {
   ro.backend = ctx.backend;
   ro.writer = ctx.writer();
   ro.shard = parse_shard(o.shard);
+  ro.memory_limit = memory_limit_bytes(o.max_memory_mb, "--max-memory-mb");
+  if (ro.shard.active() && cfg.method == SensMethod::kLocal && cfg.grid.empty())
+    throw InputError("--shard", "shard",
+                     "--method local without --grid is one exact run per controller, which is "
+                     "not split into shards; allowed: --shard with --method morris, sobol or "
+                     "local --grid, or no --shard");
   const SensitivityOutcome r = run_sensitivity(cfg, ro);
   if (r.sharded) {
     if (ctx.writer()) std::cout << "sensitivity " << r.notice << "\n";
@@ -121,7 +129,12 @@ void register_sensitivity(CLI::App& app, CliContext& ctx) {
       "set in --out: tables (CSV), summary.json, figures (SVG/PNG) and report.html.\n"
       "morris, sobol and --grid commit each run into DIR/store.sqlite: after Ctrl-C run the\n"
       "same command to resume; --shard K/N computes the runs r with r mod N = K-1 into its own\n"
-      "DIR (no outputs) and 'auvdx merge --out DIR SHARD_DIR...' writes the outputs.\n\n"
+      "DIR (no outputs) and 'auvdx merge --out DIR SHARD_DIR...' writes the outputs; --method\n"
+      "local without --grid refuses --shard. A design (trajectories, base rows, bootstrap\n"
+      "resamples, grid points) that would need more memory than --max-memory-mb (default a\n"
+      "quarter of RAM) is refused with the estimate before anything is written.\n"
+      "MPI: under mpirun every rank runs design rows and rank 0 writes (the bytes of one\n"
+      "process).\n\n"
       "Examples:\n"
       "  auvdx sensitivity --method local --scenario data/scenarios/qv-linear.yaml \\\n"
       "      --controllers qv --index RMS_e_L --index RMS_e_A --out out/local-eq26\n"
@@ -148,18 +161,26 @@ void register_sensitivity(CLI::App& app, CliContext& ctx) {
   sub->add_flag("--no-limits", opt->no_limits, "Do not apply the actuator limits");
   sub->add_option("--uncertainty", opt->uncertainty, "Uncertainty file: factors (morris, sobol)")
       ->check(CLI::ExistingFile);
-  sub->add_option("--trajectories", opt->trajectories, "Morris trajectories r (default 10)");
-  sub->add_option("--levels", opt->levels, "Morris grid levels p, even (default 4)");
-  sub->add_option("--samples", opt->samples, "Sobol base rows N (default 256)");
+  integer_flag<long>(
+      sub->add_option("--trajectories", opt->trajectories, "Morris trajectories r (default 10)"),
+      0);
+  integer_flag<int>(
+      sub->add_option("--levels", opt->levels, "Morris grid levels p, even (default 4)"), 0);
+  integer_flag<long>(sub->add_option("--samples", opt->samples, "Sobol base rows N (default 256)"),
+                     0);
   sub->add_option("--sampling", opt->sampling, "Sobol base points: sobol | random (default sobol)");
   sub->add_flag("--second-order", opt->second_order, "Sobol: also the second-order indices");
   sub->add_option("--seed", opt->seed, "Seed of the design and the bootstrap (default 1)");
-  sub->add_option("--bootstrap", opt->resamples, "Bootstrap resamples (default 1000)");
+  integer_flag<long>(
+      sub->add_option("--bootstrap", opt->resamples, "Bootstrap resamples (default 1000)"), 0);
   sub->add_option("--params", opt->params,
                   "local: parameters to differentiate (gains, x_g, z_g; default the 15 gains)");
   sub->add_option("--grid", opt->grid, "local: x_g=LO:HI:N or z_g=LO:HI:N (CG grid)");
   add_shard_option(sub, opt->shard);
-  sub->add_option("--jobs", opt->jobs, "Threads (default: all cores)")->check(CLI::Range(0, 1024));
+  integer_flag<int>(sub->add_option("--jobs", opt->jobs, "Threads (default: all cores)"), 0)
+      ->check(CLI::Range(0, 1024));
+  sub->add_option("--max-memory-mb", opt->max_memory_mb,
+                  "Refuse a study whose design needs more memory (default: a quarter of RAM)");
   sub->add_option("--out", opt->out, "Output directory")->required();
   sub->callback([opt, &ctx] { ctx.exit_code = run_cmd(*opt, ctx); });
 }

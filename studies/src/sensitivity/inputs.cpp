@@ -14,6 +14,7 @@
 #include "auvdx/studies/common/controllers.hpp"
 #include "auvdx/studies/gnuplot.hpp"
 #include "auvdx/studies/progress.hpp"
+#include "auvdx/studies/simulate/memory.hpp"
 #include "auvdx/tuning/local.hpp"
 #include "internal.hpp"
 
@@ -93,7 +94,7 @@ SensInputs load_sens_inputs(const SensitivityConfig& cfg) {
   ScenarioFile sf = load_scenario(cfg.scenario_file);
   if (cfg.duration_s) {
     check_positive("--duration", "duration", *cfg.duration_s, ScenarioLimits::kMaxDuration_s);
-    sf.scenario.duration_s = *cfg.duration_s;
+    apply_time_flags(sf, std::nullopt, cfg.duration_s);
   }
   SensInputs in;
   RunOverrides ov;
@@ -103,6 +104,60 @@ SensInputs load_sens_inputs(const SensitivityConfig& cfg) {
   for (ControllerKind k : cfg.controllers)
     in.controller_names.emplace_back(kControllerNames.name(k));
   return in;
+}
+
+void check_design_size(const SensitivityConfig& cfg, std::size_t factors, std::size_t controllers,
+                       const SensitivityRunOptions& opt) {
+  const std::size_t limit = opt.memory_limit > 0 ? opt.memory_limit : default_memory_limit_bytes();
+  const double d = static_cast<double>(factors), ni = static_cast<double>(cfg.indices.size());
+  StudySize z;
+  z.records_per_unit = static_cast<double>(controllers);
+  // Per run: the result record and its values (the factors and indices of a design row, or
+  // each index and its two derivatives at a grid point) and its CSV row (~24 bytes a cell).
+  const double values = cfg.method == SensMethod::kLocal ? 3 * ni : d + ni;
+  z.bytes_per_record = sizeof(std::string) + 2 * sizeof(std::vector<double>) + 3 * sizeof(double) +
+                       static_cast<std::size_t>(32 * (values + 4));
+  z.record = "a run's result and its CSV row, for each controller";
+  if (cfg.method == SensMethod::kLocal) {
+    if (cfg.grid.empty()) return;
+    z.flag = "--grid";
+    z.key = "grid";
+    z.unit = "grid points";
+    z.value = 1;
+    for (const Axis& a : cfg.grid) z.value *= static_cast<double>(a.values.size());
+  } else if (cfg.method == SensMethod::kMorris) {
+    z.flag = "--trajectories";
+    z.key = "trajectories";
+    z.unit = "trajectories";
+    z.min = 2;
+    z.value = static_cast<double>(cfg.trajectories);
+    z.records_per_unit *= d + 1;  // a trajectory is d + 1 design rows
+    z.record = std::to_string(factors + 1) + " design rows (d + 1) × " + z.record;
+  } else {
+    z.flag = "--samples";
+    z.key = "samples";
+    z.unit = "base rows";
+    z.min = 16;
+    z.value = static_cast<double>(cfg.samples);
+    const std::size_t rows = cfg.second_order ? 2 * factors + 2 : factors + 2;
+    z.records_per_unit *= static_cast<double>(rows);
+    z.record = std::to_string(rows) + " design rows × " + z.record;
+  }
+  check_study_size(z, limit);
+  if (cfg.method == SensMethod::kLocal) return;
+  // The bootstrap keeps every resample of each statistic (μ, μ*, σ or S1, ST, S2 per factor).
+  StudySize b;
+  b.flag = "--bootstrap";
+  b.key = "bootstrap";
+  b.unit = "resamples";
+  b.min = 10;
+  b.value = static_cast<double>(cfg.resamples);
+  b.records_per_unit = cfg.method == SensMethod::kMorris ? 3 * d
+                       : cfg.second_order                ? 2 * d + d * (d - 1) / 2
+                                                         : 2 * d;
+  b.bytes_per_record = sizeof(double);
+  b.record = "one value of each statistic per resample";
+  check_study_size(b, limit);
 }
 
 json summary_base(const SensitivityConfig& cfg, const SensInputs& in) {
@@ -226,6 +281,7 @@ SensitivityOutcome run_sensitivity(const SensitivityConfig& cfg, const Sensitivi
   const SensInputs in = load_sens_inputs(cfg);
   SensitivityOutcome out;
   if (cfg.method == SensMethod::kLocal) {
+    check_design_size(cfg, 0, in.base.size(), opt);
     out = cfg.grid.empty() ? run_local(cfg, in, opt) : run_local_grid(cfg, in, opt);
   } else {
     out = run_screening(cfg, in, opt);

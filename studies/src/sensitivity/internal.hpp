@@ -24,6 +24,12 @@ struct SensInputs {
 /// Checks the flags that every method shares and loads the base runs.
 SensInputs load_sens_inputs(const SensitivityConfig& cfg);
 
+/// Refuses, before anything is created, a design whose results (Morris trajectories, Sobol
+/// base rows, CG grid points, each run by `controllers` controllers with `factors` factors)
+/// or bootstrap resamples would need more memory than opt.memory_limit (check_study_size).
+void check_design_size(const SensitivityConfig& cfg, std::size_t factors, std::size_t controllers,
+                       const SensitivityRunOptions& opt);
+
 /// The common part of summary.json: command, scenario, controllers, limits, indices.
 nlohmann::json summary_base(const SensitivityConfig& cfg, const SensInputs& in);
 

@@ -127,6 +127,7 @@ SensitivityOutcome run_screening(const SensitivityConfig& cfg, const SensInputs&
   const tuning::UncertaintySpec spec = tuning::load_uncertainty(cfg.uncertainty_file);
   for (const RunSpec& b : in.base) spec.check_nominal(b);
   morris ? check_morris(cfg, spec) : check_sobol(cfg, spec);
+  check_design_size(cfg, spec.dimension(), in.base.size(), opt);
   const std::size_t d = spec.dimension(), nc = in.base.size();
   const Design de = make_design(cfg, d);
   std::vector<std::size_t> pos;

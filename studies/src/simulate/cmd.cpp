@@ -38,8 +38,7 @@ void check_flags(const SimulateOptions& o) {
 /// The run the flags describe; every string of it that reaches summary.json is UTF-8.
 RunSpec make_setup(const SimulateOptions& o) {
   ScenarioFile sf = load_scenario(o.scenario);
-  if (o.dt) sf.scenario.time_step_s = *o.dt;
-  if (o.duration) sf.scenario.duration_s = *o.duration;
+  apply_time_flags(sf, o.dt, o.duration);
   if (o.anti_windup) sf.anti_windup = true;
   RunOverrides ov;
   ov.vehicle_file = o.vehicle;
@@ -81,7 +80,9 @@ void register_simulate(CLI::App& app, CliContext& ctx) {
       "Writes DIR/timeseries.csv (every sample) and DIR/summary.json (status, diverged_at_s,\n"
       "indices of §4.1) as one set and prints a short table. A run whose time series would\n"
       "need more memory than the limit (--max-memory-mb, default a quarter of RAM) is refused\n"
-      "with the estimate before anything runs.\n\n"
+      "with the estimate before anything runs.\n"
+      "MPI: one run has nothing to distribute; under mpirun rank 0 runs and writes, the other\n"
+      "ranks exit at once with 0 and print nothing.\n\n"
       "Examples:\n"
       "  auvdx simulate --scenario data/scenarios/qv-linear.yaml --out out/qv-linear\n"
       "  auvdx simulate --scenario data/scenarios/qv-complex-1.yaml --no-limits --out out/c1\n"

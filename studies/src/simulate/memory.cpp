@@ -43,18 +43,50 @@ std::size_t memory_limit_bytes(const std::optional<double>& max_mb, const std::s
   return static_cast<std::size_t>(*max_mb * 1048576.0);
 }
 
+namespace {
+
+std::string mib(double bytes) {
+  return fmt_num(bytes / 1048576.0);
+}
+
+std::string limit_text(std::size_t limit) {
+  return mib(static_cast<double>(limit)) + " MiB (default: a quarter of physical memory)";
+}
+
+std::string count_text(double n) {
+  return n < 1e15 && n == std::floor(n) ? std::to_string(static_cast<long long>(n)) : fmt_num(n);
+}
+
+}  // namespace
+
 void check_memory(std::size_t need, long samples, std::size_t limit, const std::string& flag) {
   if (need <= limit) return;
-  const auto mib = [](std::size_t b) { return fmt_num(static_cast<double>(b) / 1048576.0); };
   throw InputError(flag, "max-memory-mb",
-                   "the run needs about " + mib(need) + " MiB (" + std::to_string(samples) +
-                       " samples × " + std::to_string(sizeof(Sample<double>)) +
+                   "the run needs about " + mib(static_cast<double>(need)) + " MiB (" +
+                       std::to_string(samples) + " samples × " +
+                       std::to_string(sizeof(Sample<double>)) +
                        " bytes of time series plus 48 bytes of metrics each), above the limit "
                        "of " +
-                       mib(limit) +
-                       " MiB (default: a quarter of physical memory); allowed: lower it with a "
-                       "shorter --duration or a larger --dt, or raise the limit with " +
+                       limit_text(limit) +
+                       "; allowed: lower it with a shorter --duration or a larger --dt, or raise "
+                       "the limit with " +
                        flag);
+}
+
+void check_study_size(const StudySize& s, std::size_t limit) {
+  const double per_unit = s.records_per_unit * static_cast<double>(s.bytes_per_record);
+  if (s.bytes() <= static_cast<double>(limit)) return;
+  const double most = std::floor(static_cast<double>(limit) / per_unit);
+  const std::string allowed = most >= s.min
+                                  ? count_text(s.min) + " to " + count_text(most) + " " + s.unit +
+                                        " under this limit, or raise the limit with --max-memory-mb"
+                                  : "raise the limit with --max-memory-mb";
+  throw InputError(s.flag, s.key,
+                   count_text(s.value) + " " + s.unit + " need about " + mib(s.bytes()) +
+                       " MiB of memory (" + count_text(s.value) + " × " +
+                       count_text(s.records_per_unit) + " × " + std::to_string(s.bytes_per_record) +
+                       " bytes: " + s.record + "), above the limit of " + limit_text(limit) +
+                       "; allowed: " + allowed);
 }
 
 }  // namespace auvdx::studies

@@ -6,12 +6,17 @@
 #include <optional>
 
 #include "auvdx/core/errors.hpp"
+#include "auvdx/core/gains.hpp"
 #include "auvdx/core/loader.hpp"
+#include "auvdx/core/metrics.hpp"
 #include "auvdx/studies/commands.hpp"
 #include "auvdx/studies/common/controllers.hpp"
+#include "auvdx/studies/common/flags.hpp"
 #include "auvdx/studies/output.hpp"
+#include "auvdx/studies/simulate/memory.hpp"
 #include "auvdx/studies/store.hpp"
 #include "auvdx/studies/sweep.hpp"
+#include "auvdx/tuning/tuner.hpp"
 
 namespace auvdx::studies {
 
@@ -25,6 +30,7 @@ struct SweepCmdOptions {
   int jobs = 0;
   long max_points = -1;
   long max_runs = static_cast<long>(kDefaultMaxRuns);
+  std::optional<double> max_memory_mb;
   bool no_limits = false;
   std::string shard;
 };
@@ -50,6 +56,23 @@ std::vector<Axis> make_axes(const SweepCmdOptions& o) {
   return axes;
 }
 
+/// The rows a sweep holds while it runs and writes: one per grid point and controller.
+StudySize sweep_size(const SweepConfig& cfg) {
+  const std::size_t n_indices = Indices::names().size(), n_axes = cfg.axes.size();
+  StudySize z;
+  z.flag = "--xg/--zg/--param";
+  z.key = "grid";
+  z.unit = "grid points";
+  z.value = static_cast<double>(grid_size(grid_dims(cfg.axes)));
+  z.records_per_unit = static_cast<double>(cfg.controllers.size());
+  // The result (indices, and the gains a retune finds), its sweep.csv row (~24 bytes a cell)
+  // and its envelope entries.
+  z.bytes_per_record = sizeof(std::optional<RowResult>) + 8 * (n_indices + kGainInfo.size()) +
+                       24 * (n_axes + n_indices + 5) + 2;
+  z.record = "a run's result and sweep.csv row, for each controller";
+  return z;
+}
+
 SweepConfig make_config(const SweepCmdOptions& o) {
   SweepConfig cfg;
   cfg.scenario_file = o.scenario;
@@ -58,7 +81,13 @@ SweepConfig make_config(const SweepCmdOptions& o) {
   cfg.gains_files = parse_gains(o.gains, cfg.controllers);
   cfg.axes = make_axes(o);
   cfg.threshold = parse_threshold(o.threshold);
+  check_study_size(sweep_size(cfg), memory_limit_bytes(o.max_memory_mb, "--max-memory-mb"));
   if (!o.retune_space.empty()) {
+    try {
+      tuning::check_method(o.retune_method);
+    } catch (const InputError& e) {
+      throw InputError("--retune-method", "retune-method", e.problem());
+    }
     RetuneSettings rs;
     rs.space_file = o.retune_space;
     rs.budget = o.retune_budget;
@@ -120,9 +149,11 @@ std::string sweep_footer() {
       "after Ctrl-C (or a kill) run the same command again. A sweep with other inputs (gains,\n"
       "vehicle, scenario, axes, threshold, retune settings) on the same DIR is refused, naming\n"
       "what differs; one process writes a DIR at a time. A grid above 1000000 runs needs\n"
-      "--max-runs.\n"
-      "Many machines: under mpirun every rank evaluates runs and rank 0 writes (same bytes for\n"
-      "any number of ranks); or --shard K/N per job (runs r with r mod N = K-1, no outputs)\n"
+      "--max-runs; one whose runs need more memory than --max-memory-mb (default a quarter of\n"
+      "RAM) is refused with the estimate.\n"
+      "MPI: under mpirun every rank evaluates runs and rank 0 writes (same bytes for any\n"
+      "number of ranks). Many machines: or --shard K/N per job (runs r with r mod N = K-1, no\n"
+      "outputs)\n"
       "and auvdx merge --out DIR SHARD_DIR... to write the outputs.\n\n"
       "--param names: x_g/z_g are --xg/--zg; scenario: W, disturbance_scale, initial_x_m,\n"
       "initial_y_m, initial_z_m, initial_theta_rad, initial_psi_rad (offsets added to the\n"
@@ -152,8 +183,9 @@ void add_retune_options(CLI::App* sub, SweepCmdOptions& o) {
   sub->add_option("--retune", o.retune_space,
                   "Search-space file: tune every point before scoring it (performance envelope)")
       ->check(CLI::ExistingFile);
-  sub->add_option("--retune-budget", o.retune_budget,
-                  "Cost evaluations per point and controller (default 60)")
+  integer_flag<long>(sub->add_option("--retune-budget", o.retune_budget,
+                                     "Cost evaluations per point and controller (default 60)"),
+                     0)
       ->check(CLI::Range(1L, 1000000L));
   sub->add_option("--retune-method", o.retune_method, "Tuning method (default nlopt:LN_BOBYQA)");
 }
@@ -177,14 +209,20 @@ void register_sweep(CLI::App& app, CliContext& ctx) {
                   "default: the scenario's gains");
   sub->add_option("--threshold", opt->threshold,
                   "Envelope criterion INDEX=VALUE (default RMS_e_L=1.5)");
-  sub->add_option("--jobs", opt->jobs, "Threads (default: all cores)")->check(CLI::Range(0, 1024));
+  integer_flag<int>(sub->add_option("--jobs", opt->jobs, "Threads (default: all cores)"), 0)
+      ->check(CLI::Range(0, 1024));
   sub->add_flag("--no-limits", opt->no_limits, "Do not apply the actuator limits");
-  sub->add_option("--max-points", opt->max_points,
-                  "Stop after N newly computed runs (for testing interruption)")
+  integer_flag<long>(sub->add_option("--max-points", opt->max_points,
+                                     "Stop after N newly computed runs (for testing interruption)"),
+                     0)
       ->check(CLI::Range(0L, 1000000000L));
-  sub->add_option("--max-runs", opt->max_runs,
-                  "Largest grid (points x controllers) to accept (default 1000000)")
+  integer_flag<long>(
+      sub->add_option("--max-runs", opt->max_runs,
+                      "Largest grid (points x controllers) to accept (default 1000000)"),
+      0)
       ->check(CLI::Range(1L, 1000000000000L));
+  sub->add_option("--max-memory-mb", opt->max_memory_mb,
+                  "Refuse a grid whose runs need more memory (default: a quarter of RAM)");
   if (retune_available()) add_retune_options(sub, *opt);
   add_shard_option(sub, opt->shard);
   sub->add_option("--out", opt->out, "Output directory")->required();

@@ -11,6 +11,7 @@
 #include "auvdx/core/loader.hpp"
 #include "auvdx/studies/commands.hpp"
 #include "auvdx/studies/common/checks.hpp"
+#include "auvdx/studies/common/flags.hpp"
 #include "auvdx/studies/output.hpp"
 #include "auvdx/studies/progress.hpp"
 #include "auvdx/studies/simulate/memory.hpp"
@@ -83,7 +84,7 @@ std::vector<RunSpec> load_cases(const TuneCommandOptions& o) {
   std::vector<RunSpec> cases;
   for (const auto& f : o.scenarios) {
     ScenarioFile sf = load_scenario(f);
-    if (o.duration) sf.scenario.duration_s = *o.duration;
+    apply_time_flags(sf, std::nullopt, o.duration);
     RunOverrides ov;
     ov.vehicle_file = o.vehicle;
     ov.gains_file = o.gains;
@@ -160,6 +161,14 @@ TuneInputs prepare_tune(const TuneCommandOptions& o) {
   in.options.max_wall_s = o.wall_s;
   in.options.starts = o.starts;
   in.montecarlo = montecarlo_settings(o, *in.space);
+  if (in.montecarlo.samples > 0) {
+    // The report's runs: the tuned and the start gains of every scenario on each draw.
+    StudySize z = montecarlo_size(in.montecarlo.samples, 2 * in.cases.size(),
+                                  in.space->draws->spec.dimension());
+    z.flag = "--mc-samples";
+    z.key = "mc-samples";
+    check_study_size(z, memory_limit_bytes(o.max_memory_mb, "--max-memory-mb"));
+  }
   return in;
 }
 
@@ -252,7 +261,8 @@ const char* const kFooter =
     "Methods: nlopt:ALG[+LOCAL] (any derivative-free NLopt algorithm, e.g. LN_BOBYQA,\n"
     "LN_SBPLX, LN_NELDERMEAD, GN_CRS2_LM, GN_ISRES, GN_DIRECT_L, GN_MLSL_LDS+LN_BOBYQA),\n"
     "ceres (Levenberg–Marquardt, exact Jacobians through ceres::Jet), heuristic (role-ranked\n"
-    "1-D log-grid search k → λ → Γ → β → φ → CG).\n\n"
+    "1-D log-grid search k → λ → Γ → β → φ → CG).\n"
+    "MPI: under mpirun every rank evaluates the cost's runs and rank 0 writes.\n\n"
     "Examples:\n"
     "  auvdx tune --scenario data/scenarios/qv-linear.yaml --space data/spaces/gains-qv.yaml \\\n"
     "             --method nlopt:LN_BOBYQA --budget 200 --out out/tune-bobyqa\n"
@@ -289,20 +299,22 @@ void register_tune(CLI::App& app, CliContext& ctx) {
       ->check(CLI::ExistingFile);
   sub->add_option("--method", opt->method, "nlopt:ALG[+LOCAL] | ceres | heuristic")
       ->capture_default_str();
-  sub->add_option("--budget", opt->budget, "Max cost evaluations (all starts)")
+  integer_flag<long>(sub->add_option("--budget", opt->budget, "Max cost evaluations (all starts)"),
+                     0)
       ->capture_default_str()
       ->check(CLI::Range(1L, 100000000L));
   sub->add_option("--wall", opt->wall_s, "Wall-time limit per start in s (0 = none)")
       ->check(CLI::Range(0.0, 1e7));
-  sub->add_option("--starts", opt->starts,
-                  "Multi-start: number of starts (the first from --gains, the others random\n"
-                  "in the box)")
+  integer_flag<int>(sub->add_option("--starts", opt->starts,
+                                    "Multi-start: number of starts (the first from --gains, the "
+                                    "others random\nin the box)"),
+                    0)
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
   sub->add_option("--seed", opt->seed,
                   "Seed (random starts, stochastic NLopt algorithms), an integer >= 0")
       ->capture_default_str();
-  sub->add_option("--jobs", opt->jobs, "Threads (0 = all cores, 1 = serial)")
+  integer_flag<int>(sub->add_option("--jobs", opt->jobs, "Threads (0 = all cores, 1 = serial)"), 0)
       ->capture_default_str()
       ->check(CLI::Range(0, 4096));
   sub->add_option("--duration", opt->duration, "Override every scenario's duration in s")
@@ -310,9 +322,11 @@ void register_tune(CLI::App& app, CliContext& ctx) {
   sub->add_option("--max-memory-mb", opt->max_memory_mb,
                   "Refuse a tuning whose runs need more memory (default: a quarter of RAM)");
   sub->add_flag("--no-limits", opt->no_limits, "Do not apply the actuator limits");
-  sub->add_option("--mc-samples", opt->mc_samples,
-                  "Robust space only: Monte Carlo samples of the report of the tuned gains\n"
-                  "in DIR/montecarlo (default 256; 0 = no report)");
+  integer_flag<long>(
+      sub->add_option("--mc-samples", opt->mc_samples,
+                      "Robust space only: Monte Carlo samples of the report of the tuned gains\n"
+                      "in DIR/montecarlo (default 256; 0 = no report)"),
+      0);
   sub->add_option("--threshold", opt->mc_thresholds,
                   "Robust space only: the report's failure criterion INDEX<=VALUE besides\n"
                   "divergence (e.g. RMS_e_L<=5); repeat for several");

@@ -39,6 +39,7 @@
 #include "auvdx/core/engine.hpp"
 #include "auvdx/core/run.hpp"
 #include "auvdx/studies/output_set.hpp"
+#include "auvdx/studies/simulate/memory.hpp"
 #include "auvdx/studies/store.hpp"
 #include "auvdx/studies/sweep.hpp"
 #include "auvdx/tuning/estimators.hpp"
@@ -83,6 +84,12 @@ struct MonteCarloSettings {
 /// balance of scrambled Sobol points holds only for 2^k points: refused, not warned); the
 /// dimension against sobol_max_dimension() (InputError(file, "parameters", …)).
 void check_montecarlo_settings(const MonteCarloSettings& s, const tuning::UncertaintySpec& u);
+
+/// The memory a Monte Carlo study of `samples` draws of `dimension` parameters, each run by
+/// `cases` cases, holds while it runs and writes (per run: its result, its draw's unit point
+/// and its samples.csv row), as --samples sets it; check it with check_study_size (memory.hpp)
+/// before anything is created.
+StudySize montecarlo_size(std::size_t samples, std::size_t cases, std::size_t dimension);
 
 /// Parses a failure criterion "INDEX<=VALUE" (the run passes while INDEX ≤ VALUE; the sweep's
 /// spelling INDEX=VALUE is accepted too); InputError("--threshold", …) naming the index.

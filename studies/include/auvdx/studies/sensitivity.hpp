@@ -74,6 +74,7 @@ struct SensitivityRunOptions {
   Backend* backend = nullptr;
   bool writer = true;  ///< false: compute only (MPI ranks other than 0)
   bool show_progress = true;
+  std::size_t memory_limit = 0;  ///< the design's memory limit in bytes (0: a quarter of RAM)
 };
 
 struct SensitivityOutcome {

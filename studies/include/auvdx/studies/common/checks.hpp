@@ -29,6 +29,12 @@ void require_finite(const std::string& flag, const std::string& key,
 /// refused with InputError(flag, key, …).
 std::uint64_t parse_seed(const std::string& flag, const std::string& key, const std::string& text);
 
+/// Sets the scenario's time step and duration from --dt and --duration where given; a step
+/// longer than the duration is refused naming the flags typed (InputError("--dt" or
+/// "--duration", …) with the file's value of the other), never the file's time_step_s.
+void apply_time_flags(ScenarioFile& sf, const std::optional<double>& dt,
+                      const std::optional<double>& duration);
+
 /// Where the parts of a run came from, for messages about the strings they carry.
 struct RunSources {
   std::string scenario_flag = "--scenario";  ///< the flag naming the scenario file
