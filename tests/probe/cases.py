@@ -242,10 +242,22 @@ def add_cases(p, only=None):
 
     def killed_while_drawing(dd):
         argv = [a.replace("{D}", dd) for a in mc16_args + ["--out", "O"]]
-        for delay in [0.4, 0.8, 1.2, 1.6]:
+        for attempt in range(3):
             proc = subprocess.Popen([p.auvdx] + argv, cwd=dd, env=p.env,
                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-            time.sleep(delay)
+            # Kill it the moment a gnuplot child of it is drawing (each attempt a later figure).
+            seen = 0
+            deadline = time.time() + 20
+            while proc.poll() is None and time.time() < deadline:
+                if gnuplot_children(dd):
+                    seen += 1
+                    if seen > 2 * attempt:
+                        break
+                    time.sleep(0.05)
+                time.sleep(0.005)
+            if proc.poll() is not None:
+                survivors.append(f"attempt {attempt}: the run ended before it drew a figure")
+                continue
             proc.kill()
             proc.wait()
             time.sleep(0.3)
@@ -254,8 +266,9 @@ def add_cases(p, only=None):
             time.sleep(1.0)
             later = mtimes(os.path.join(dd, "O"))
             if left or state != later:
-                survivors.append(f"killed after {delay} s: {len(left)} gnuplot left, "
-                                 f"{len(set(later.items()) - set(state.items()))} files written")
+                survivors.append(f"killed while drawing (attempt {attempt}): {len(left)} gnuplot "
+                                 f"left, {len(set(later.items()) - set(state.items()))} files "
+                                 "written after the kill")
             for pid in left:
                 os.kill(pid, signal.SIGKILL)
 
@@ -279,7 +292,7 @@ def add_cases(p, only=None):
          2, names=["--samples"], out="O")
     case("sensitivity sobol 2e9 bootstrap", "sensitivity",
          [d(a) for a in ["sensitivity", "--method", "sobol", "--scenario", LINEAR,
-                         "--uncertainty", GROUPS, "--samples", "8", "--bootstrap",
+                         "--uncertainty", GROUPS, "--samples", "16", "--bootstrap",
                          "2000000000", "--out", "O"]], 2, names=["--bootstrap"], out="O")
     case("sensitivity local 1e5 x 1e5 grid", "sensitivity",
          [d(a) for a in ["sensitivity", "--method", "local", "--scenario", LINEAR,
