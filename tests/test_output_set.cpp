@@ -1,6 +1,10 @@
 // Output sets: one writer per directory, whole sets or nothing, recovery of an interrupted
-// commit from every intermediate state the journal can leave.
+// commit from every intermediate state the journal can leave; a directory copied from
+// elsewhere (planted journals, manifests, symbolic links) never moves or deletes a file
+// outside it; a failed commit (a full disk, a rename that fails) leaves the old set; another
+// command's set is not replaced without --replace.
 #include <gtest/gtest.h>
+#include <sys/mount.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -216,6 +220,220 @@ TEST(OutputSet, NamedSetsShareADirectoryWithoutTouchingEachOther) {
   commit_set(d.str(), "again");  // the results set is replaced, the report set stays
   EXPECT_EQ(read(d.path / "a.csv"), "a again");
   EXPECT_EQ(read(d.path / "fig.png"), "png 1");
+}
+
+// ---- a directory copied from elsewhere: its names are data ---------------------------------
+
+/// A manifest as auvdx writes it, listing `files` (JSON array text).
+std::string manifest_json(const std::string& files, const std::string& command = "test",
+                          const std::string& txn = "1") {
+  return R"({"format":"auvdx-output-set-1","command":")" + command + R"(","transaction":")" + txn +
+         R"(","files":)" + files + "}";
+}
+
+/// Opens DIR as the next writer would and commits a new set, whether or not it is refused;
+/// true when it was refused with an InputError.
+bool next_writer_refused(const fs::path& dir) {
+  try {
+    OutputSet s(dir.string(), "test");
+    s.write("a.csv", "next");
+    s.commit();
+    return false;
+  } catch (const InputError&) {
+    return true;
+  }
+}
+
+TEST(OutputSet, APlantedJournalCannotDeleteFilesOutsideTheDirectory) {
+  TempDir d;
+  const fs::path dir = d.path / "out", rel_victim = d.path / "victim",
+                 abs_victim = d.path / "abs-victim";
+  commit_set(dir.string(), "old");
+  write(rel_victim, "outside, relative");
+  write(abs_victim, "outside, absolute");
+  write(dir / ".previous-99999/.old-set-aside", "\n");
+  write(dir / ".staging-99999/manifest.json",
+        manifest_json(R"(["../victim",")" + abs_victim.string() + R"("])", "test", "99999"));
+  EXPECT_TRUE(next_writer_refused(dir));
+  EXPECT_EQ(read(rel_victim), "outside, relative");
+  EXPECT_EQ(read(abs_victim), "outside, absolute");
+}
+
+TEST(OutputSet, AManifestEntryThroughASymbolicLinkCannotDeleteAnOutsideFile) {
+  TempDir d;
+  const fs::path dir = d.path / "out", outside = d.path / "outside";
+  write(outside / "file.txt", "outside");
+  fs::create_directories(dir);
+  fs::create_directory_symlink(outside, dir / "lnk");
+  write(dir / "manifest.json", manifest_json(R"(["lnk/file.txt"])"));
+  try {
+    OutputSet s(dir.string(), "test");
+    FAIL() << "a manifest listing a file behind a symbolic link was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("manifest.json"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("lnk/file.txt"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(next_writer_refused(dir));
+  EXPECT_EQ(read(outside / "file.txt"), "outside");
+}
+
+TEST(OutputSet, AManifestEntryWithDotDotCannotMoveAnOutsideFileIn) {
+  TempDir d;
+  const fs::path dir = d.path / "out";
+  write(d.path / "v.txt", "outside");
+  write(dir / "manifest.json", manifest_json(R"(["../v.txt"])"));
+  EXPECT_TRUE(next_writer_refused(dir));
+  EXPECT_EQ(read(d.path / "v.txt"), "outside");
+  EXPECT_FALSE(fs::exists(dir / "v.txt"));
+}
+
+TEST(OutputSet, APlantedJournalIsNeverFollowedThroughASymbolicLink) {
+  TempDir d;
+  const fs::path dir = d.path / "out", outside = d.path / "outside";
+  write(outside / "a.csv", "outside a");
+  write(outside / "secret.txt", "outside secret");
+  commit_set(dir.string(), "old");
+  // A journal directory that is a link out of DIR: its files must not be moved into DIR.
+  fs::create_directory_symlink(outside, dir / ".previous-99998");
+  EXPECT_TRUE(next_writer_refused(dir));
+  EXPECT_EQ(read(outside / "a.csv"), "outside a");
+  EXPECT_EQ(read(outside / "secret.txt"), "outside secret");
+  fs::remove(dir / ".previous-99998");
+  // A journal holding a link: it must not become a file of the set.
+  fs::create_directories(dir / ".previous-99997");
+  fs::create_symlink(outside / "secret.txt", dir / ".previous-99997/a.csv");
+  EXPECT_TRUE(next_writer_refused(dir));
+  EXPECT_FALSE(fs::is_symlink(dir / "a.csv"));
+  EXPECT_EQ(read(dir / "a.csv"), "a old");
+  EXPECT_EQ(read(outside / "secret.txt"), "outside secret");
+}
+
+TEST(OutputSet, APlantedLockLinkCannotTruncateAnOutsideFile) {
+  TempDir d;
+  const fs::path dir = d.path / "out";
+  write(d.path / "precious.txt", "keep me");
+  fs::create_directories(dir);
+  fs::create_symlink(d.path / "precious.txt", dir / ".auvdx.lock");
+  EXPECT_TRUE(next_writer_refused(dir));
+  EXPECT_EQ(read(d.path / "precious.txt"), "keep me");
+}
+
+TEST(OutputSet, ANewFileIsNeverWrittenThroughASymbolicLink) {
+  TempDir d;
+  const fs::path dir = d.path / "out", outside = d.path / "outside";
+  fs::create_directories(outside);
+  fs::create_directories(dir);
+  fs::create_directory_symlink(outside, dir / "sub");
+  try {
+    OutputSet s(dir.string(), "test");
+    s.write("sub/b.txt", "b");
+    s.commit();
+  } catch (const InputError&) {
+  }
+  EXPECT_FALSE(fs::exists(outside / "b.txt"));
+}
+
+// ---- another command's set -----------------------------------------------------------------
+
+TEST(OutputSet, AnotherCommandsSetIsNotReplaced) {
+  TempDir d;
+  {
+    OutputSet mc(d.str(), "auvdx montecarlo");
+    mc.write("samples.csv", "samples");
+    mc.commit();
+  }
+  try {
+    OutputSet sim(d.str(), "auvdx simulate");
+    FAIL() << "a simulate set was allowed to replace a montecarlo set";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(d.str()), std::string::npos) << m;
+    EXPECT_NE(m.find("auvdx montecarlo"), std::string::npos) << m;
+    EXPECT_NE(m.find("--replace"), std::string::npos) << m;
+  }
+  EXPECT_EQ(read(d.path / "samples.csv"), "samples");
+  {
+    OutputSet again(d.str(), "auvdx montecarlo");  // the same command replaces its own set
+    again.write("samples.csv", "samples 2");
+    again.commit();
+  }
+  EXPECT_EQ(read(d.path / "samples.csv"), "samples 2");
+}
+
+// ---- a failed commit -----------------------------------------------------------------------
+
+/// True when DIR holds no journal directory (.previous-*).
+bool journal_clean(const fs::path& dir) {
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().rfind(".previous-", 0) == 0) return false;
+  return true;
+}
+
+TEST(OutputSet, AFailedRenameDuringTheCommitPutsTheOldSetBackBeforeItThrows) {
+  TempDir d;
+  commit_set(d.str(), "old");
+  {
+    OutputSet s(d.str(), "test");
+    s.write("a.csv", "a new");
+    s.write("c.txt", "c new");
+    s.write("sub/b.txt", "b new");
+    // c.txt becomes a non-empty directory before the commit: its rename fails after a.csv
+    // was moved in and the old set aside.
+    write(d.path / "c.txt/inside", "x");
+    EXPECT_ANY_THROW(s.commit());
+  }
+  EXPECT_EQ(read(d.path / "a.csv"), "a old");
+  EXPECT_EQ(read(d.path / "sub/b.txt"), "b old");
+  EXPECT_EQ(manifest_files(d.str()), (std::vector<std::string>{"a.csv", "sub/b.txt"}));
+  EXPECT_TRUE(journal_clean(d.path));
+}
+
+/// A small tmpfs mounted at `dir` for one test (tests run as root in CI); unmounted at the end.
+struct SmallDisk {
+  fs::path dir;
+  bool mounted = false;
+  explicit SmallDisk(const fs::path& d, const char* opts) : dir(d) {
+    fs::create_directories(dir);
+    mounted = ::mount("tmpfs", dir.c_str(), "tmpfs", 0, opts) == 0;
+  }
+  ~SmallDisk() {
+    if (mounted) ::umount(dir.c_str());
+  }
+};
+
+/// Creates empty files in `dir` until the disk has no inode left; returns how many.
+int fill_inodes(const fs::path& dir) {
+  fs::create_directories(dir);
+  int n = 0;
+  while (true) {
+    std::ofstream f(dir / std::to_string(n));
+    if (!f) return n;
+    ++n;
+  }
+}
+
+TEST(OutputSet, AFullDiskDuringTheCommitLeavesTheOldSet) {
+  TempDir d;
+  SmallDisk disk(d.path / "disk", "size=1m,nr_inodes=64");
+  if (!disk.mounted) GTEST_SKIP() << "mounting a tmpfs is not permitted here";
+  const fs::path dir = disk.dir / "out";
+  commit_set(dir.string(), "old");
+  {
+    OutputSet s(dir.string(), "test");
+    s.write("a.csv", "a new");
+    s.write("sub/b.txt", "b new");
+    const int filled = fill_inodes(disk.dir / "filler");
+    ASSERT_GT(filled, 0);
+    // Two inodes left: the staged manifest and the journal directory fit, the journal's
+    // sub-directory does not (after a.csv was set aside).
+    fs::remove(disk.dir / "filler" / std::to_string(filled - 1));
+    fs::remove(disk.dir / "filler" / std::to_string(filled - 2));
+    EXPECT_ANY_THROW(s.commit());
+  }
+  EXPECT_EQ(read(dir / "a.csv"), "a old");
+  EXPECT_EQ(read(dir / "sub/b.txt"), "b old");
+  EXPECT_EQ(manifest_files(dir.string()), (std::vector<std::string>{"a.csv", "sub/b.txt"}));
+  EXPECT_TRUE(journal_clean(dir));
 }
 
 TEST(OutputSet, AnAdoptedFileMayBeReplaced) {

@@ -1,4 +1,6 @@
 // Output sets: one writer per directory (flock), staging, journaled commit and recovery.
+// Every name read back from DIR (a manifest, a journal, a directory listing) is checked to be
+// a file of DIR before anything is moved or deleted: DIR may have been copied from elsewhere.
 #include "auvdx/studies/output_set.hpp"
 
 #include <fcntl.h>
@@ -24,9 +26,11 @@ namespace {
 
 constexpr const char* kLockName = ".auvdx.lock";
 constexpr const char* kManifest = "manifest.json";
+constexpr const char* kFormat = "auvdx-output-set-1";
 constexpr const char* kStagingPrefix = ".staging-";
 constexpr const char* kPreviousPrefix = ".previous-";
 constexpr const char* kAsideMarker = ".old-set-aside";  ///< step 1 of a commit is complete
+constexpr const char* kRepair = "run the same auvdx command again to restore it";
 
 std::string read_text(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -35,40 +39,135 @@ std::string read_text(const fs::path& p) {
   return ss.str();
 }
 
-/// Files a manifest lists; empty when there is none or it cannot be read (a torn manifest
-/// cannot exist: it is renamed into place whole).
-std::vector<std::string> manifest_entries(const fs::path& manifest, std::string* txn) {
-  std::vector<std::string> out;
-  std::error_code ec;
-  if (!fs::is_regular_file(manifest, ec)) return out;
-  try {
-    const json j = json::parse(read_text(manifest));
-    for (const auto& f : j.at("files")) out.push_back(f.get<std::string>());
-    if (txn != nullptr) *txn = j.at("transaction").get<std::string>();
-  } catch (const std::exception&) {
-    out.clear();
-  }
-  return out;
+/// A text read from DIR, quoted for a message (control characters escaped).
+std::string quote_text(const std::string& s) {
+  return json(s).dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
-/// A file name of a set: relative, no "..", not one of the bookkeeping names.
-void check_name(const std::string& dir, const std::string& name) {
-  const fs::path p(name);
-  bool ok = !name.empty() && p.is_relative();
-  for (const auto& part : p) ok = ok && part != ".." && part != ".";
-  ok = ok && name.rfind("manifest", 0) != 0 && name != kLockName && name.rfind('.', 0) != 0;
-  AUVDX_ASSERT(ok, "output-set file names are relative paths without '..' or a leading dot");
-  (void)dir;
+fs::file_type type_of(const fs::path& p) {
+  std::error_code ec;
+  return fs::symlink_status(p, ec).type();  // never follows a symbolic link
+}
+
+/// Why `name` is not a plain relative path ("" when it is): no component empty, "." or "..".
+std::string syntax_reason(const std::string& name) {
+  if (name.empty()) return "an empty name";
+  if (name.find('\0') != std::string::npos) return "a name holding a NUL character";
+  if (name.front() == '/') return "an absolute path";
+  std::size_t b = 0;
+  while (true) {
+    const std::size_t e = name.find('/', b);
+    const std::string part = name.substr(b, e == std::string::npos ? e : e - b);
+    if (part.empty() || part == "." || part == "..") return "a path through '" + part + "'";
+    if (e == std::string::npos) return "";
+    b = e + 1;
+  }
+}
+
+/// Why `name` cannot be acted on as a file of `dir` ("" when it can): a plain relative path
+/// (syntax_reason), every directory on the way a real directory of `dir` (not a symbolic
+/// link) and the file itself, if present, a regular file.
+std::string outside_reason(const fs::path& dir, const std::string& name) {
+  const std::string bad = syntax_reason(name);
+  if (!bad.empty()) return bad;
+  fs::path p = dir;
+  std::size_t b = 0;
+  while (true) {
+    const std::size_t e = name.find('/', b);
+    p /= name.substr(b, e == std::string::npos ? e : e - b);
+    const fs::file_type t = type_of(p);
+    if (t == fs::file_type::not_found) return "";  // nothing there to move or delete
+    if (t == fs::file_type::symlink) return p.string() + " is a symbolic link";
+    if (e == std::string::npos) {
+      return t == fs::file_type::regular ? "" : p.string() + " is not a regular file";
+    }
+    if (t != fs::file_type::directory) return p.string() + " is not a directory";
+    b = e + 1;
+  }
+}
+
+/// A file name of a set as auvdx writes it: no leading dot, not a bookkeeping name.
+bool set_file_name(const std::string& name) {
+  return !name.empty() && name.rfind("manifest", 0) != 0 && name != kLockName &&
+         name.front() != '.';
+}
+
+/// Refuses `name` (read from `source`) unless it is a file of `dir` (outside_reason).
+void check_inside(const fs::path& dir, const std::string& name, const std::string& source,
+                  const std::string& key) {
+  std::string why = outside_reason(dir, name);
+  if (why.empty() && !set_file_name(name)) why = "a bookkeeping name";
+  if (why.empty()) return;
+  throw InputError(source, key,
+                   "entry " + quote_text(name) + " is not a file of " + dir.string() + " (" + why +
+                       "); nothing was moved or deleted; allowed: relative names of regular "
+                       "files in the directory, as auvdx writes them (this one was not written "
+                       "by auvdx: remove it or choose another --out)");
+}
+
+/// DIR's manifest of one set: absent, or checked (format, every entry a file of DIR).
+struct Manifest {
+  bool present = false;
+  std::string command, transaction;
+  std::vector<std::string> files;
+};
+
+Manifest read_manifest(const fs::path& path, const fs::path& dir) {
+  Manifest m;
+  const fs::file_type t = type_of(path);
+  if (t == fs::file_type::not_found) return m;
+  const std::string src = path.string();
+  const std::string allowed =
+      "; allowed: an output-set manifest auvdx wrote (move it away or "
+      "choose another --out)";
+  if (t != fs::file_type::regular) throw InputError(src, "", "is not a regular file" + allowed);
+  try {
+    const json j = json::parse(read_text(path));
+    if (j.at("format").get<std::string>() != kFormat) throw std::runtime_error("format");
+    m.command = j.at("command").get<std::string>();
+    m.transaction = j.at("transaction").get<std::string>();
+    for (const auto& f : j.at("files")) m.files.push_back(f.get<std::string>());
+  } catch (const std::exception&) {
+    throw InputError(src, "",
+                     std::string("is not an auvdx output-set manifest (") + kFormat +
+                         " with format, command, transaction and files)" + allowed);
+  }
+  for (const std::string& f : m.files) check_inside(dir, f, src, "files");
+  m.present = true;
+  return m;
+}
+
+bool contains(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
+
+/// Flushes a file or directory to disk; throws on failure (a full or failing disk).
+void sync_path(const fs::path& p) {
+  const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+  const bool ok = fd >= 0 && ::fsync(fd) == 0;
+  const int err = errno;
+  if (fd >= 0) ::close(fd);
+  if (!ok)
+    throw std::runtime_error(p.string() + ": cannot be flushed to disk: " + std::strerror(err));
+}
+
+/// Writes a whole file and flushes it to disk, or throws naming it.
+void write_synced(const fs::path& p, const std::string& content) {
+  {
+    std::ofstream out(p, std::ios::binary | std::ios::trunc);
+    out << content;
+    out.close();
+    if (!out) {
+      throw std::runtime_error(p.string() + ": write failed (" + std::strerror(errno) + ")");
+    }
+  }
+  sync_path(p);
 }
 
 void move_file(const fs::path& from, const fs::path& to) {
   fs::create_directories(to.parent_path());
   fs::rename(from, to);
 }
-
-}  // namespace
-
-namespace {
 
 std::string manifest_name(const std::string& set_name) {
   return set_name.empty() ? std::string(kManifest) : "manifest-" + set_name + ".json";
@@ -89,19 +188,79 @@ std::vector<fs::directory_entry> entries_of(const std::string& dir) {
   return out;
 }
 
+/// The files a journal directory holds (relative names), each checked to be a regular file
+/// there and a file of `dir` where it goes back; symbolic links are never followed. The
+/// marker and the set's manifest are its bookkeeping.
+std::vector<std::string> journal_files(const fs::path& journal, const fs::path& dir,
+                                       const std::string& manifest) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(journal)) {
+    const fs::file_type t = type_of(e.path());
+    if (t == fs::file_type::directory) continue;
+    if (t != fs::file_type::regular) {
+      throw InputError(e.path().string(), "",
+                       "is not a regular file; nothing was moved or deleted; allowed: the "
+                       "files an interrupted auvdx commit set aside (remove this journal "
+                       "directory if you did not expect it, or choose another --out)");
+    }
+    const std::string rel = e.path().lexically_relative(journal).string();
+    if (rel != kAsideMarker && rel != manifest) check_inside(dir, rel, journal.string(), "");
+    out.push_back(rel);
+  }
+  return out;
+}
+
+/// Undoes the renames of a failed commit, newest first: the new files back into staging,
+/// then the marker removed (an undo interrupted after that is recovered as "old set aside"),
+/// then the old set back into DIR. Stops at the first failure, leaving a journal state the
+/// next OutputSet recovers; true when everything was undone (the journal is then removed).
+bool undo(const std::vector<std::pair<fs::path, fs::path>>& moved, std::size_t aside,
+          const fs::path& previous) {
+  std::error_code ec;
+  for (std::size_t i = moved.size(); i-- > 0;) {
+    if (i + 1 == aside) {
+      fs::remove(previous / kAsideMarker, ec);
+      if (ec) return false;
+    }
+    fs::rename(moved[i].second, moved[i].first, ec);
+    if (ec) return false;
+  }
+  fs::remove(previous / kAsideMarker, ec);
+  if (ec) return false;
+  fs::remove_all(previous, ec);
+  return !ec;
+}
+
 }  // namespace
 
 std::vector<std::string> manifest_files(const std::string& dir, const std::string& set_name) {
-  return manifest_entries(fs::path(dir) / manifest_name(set_name), nullptr);
+  return read_manifest(fs::path(dir) / manifest_name(set_name), dir).files;
+}
+
+void require_clean_journal(const std::string& dir, const std::string& set_name,
+                           const std::string& writer) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;
+  const std::string tag = set_name.empty() ? std::string() : set_name + "-";
+  for (const auto& e : entries_of(dir)) {
+    const std::string n = e.path().filename().string();
+    if (!is_journal_of(n, kPreviousPrefix, tag)) continue;
+    throw InputError(dir, "",
+                     "holds an interrupted commit of its output set (" + n +
+                         "), so its files may be a mix of two runs; allowed: a directory "
+                         "whose last commit completed (run the '" +
+                         writer + "' command that wrote it again to restore it)");
+  }
 }
 
 OutputSet::OutputSet(std::string dir, std::string command, std::vector<std::string> kept,
-                     std::string set_name)
+                     std::string set_name, bool replace)
     : dir_(std::move(dir)),
       command_(std::move(command)),
       manifest_(manifest_name(set_name)),
       tag_(set_name.empty() ? std::string() : set_name + "-"),
-      kept_(std::move(kept)) {
+      kept_(std::move(kept)),
+      replace_(replace) {
   AUVDX_ASSERT(set_name.find('/') == std::string::npos && set_name.rfind('.', 0) != 0,
                "a set name is a plain file name");
   std::error_code ec;
@@ -111,9 +270,12 @@ OutputSet::OutputSet(std::string dir, std::string command, std::vector<std::stri
   fs::create_directories(dir_, ec);
   if (ec) throw InputError(dir_, "", "cannot be created: " + ec.message());
   const std::string lock_path = (fs::path(dir_) / kLockName).string();
-  lock_fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  // O_NOFOLLOW: a lock file planted as a symbolic link must not truncate its target.
+  lock_fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
   if (lock_fd_ < 0) {
-    throw InputError(dir_, "", std::string("cannot be written: ") + std::strerror(errno));
+    throw InputError(lock_path, "",
+                     std::string("cannot be written: ") + std::strerror(errno) +
+                         "; allowed: a regular file auvdx creates");
   }
   if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
     const std::string holder = read_text(lock_path);
@@ -128,53 +290,83 @@ OutputSet::OutputSet(std::string dir, std::string command, std::vector<std::stri
   if (::ftruncate(lock_fd_, 0) != 0 || ::write(lock_fd_, pid.data(), pid.size()) < 0) {
     // The pid is informational; the lock itself is held.
   }
-  // Recover what an interrupted commit left, then clear stale staging and temp files.
-  for (const auto& e : entries_of(dir_)) {
-    const std::string n = e.path().filename().string();
-    if (!is_journal_of(n, kPreviousPrefix, tag_) || !e.is_directory()) continue;
-    const std::string txn = n.substr(std::strlen(kPreviousPrefix));
-    std::string current_txn;
-    manifest_entries(fs::path(dir_) / manifest_, &current_txn);
-    if (current_txn != txn) {
-      // The new manifest never landed. Once the old set was completely aside (the marker),
-      // new files may have been moved in: take them out. Then put the old set back.
-      const fs::path staging = fs::path(dir_) / (kStagingPrefix + txn);
-      if (fs::exists(e.path() / kAsideMarker, ec)) {
-        for (const std::string& f : manifest_entries(staging / manifest_, nullptr)) {
-          fs::remove(fs::path(dir_) / f, ec);
-        }
-        fs::remove(e.path() / kAsideMarker, ec);
-      }
-      std::vector<fs::path> olds;
-      for (const auto& old : fs::recursive_directory_iterator(e.path())) {
-        if (old.is_regular_file()) olds.push_back(old.path());
-      }
-      for (const fs::path& old : olds) {
-        move_file(old, fs::path(dir_) / fs::relative(old, e.path()));
-      }
+  // A refused directory is not left locked: the destructor does not run after a throw here.
+  struct Unlock {
+    int& fd;
+    bool armed = true;
+    ~Unlock() {
+      if (!armed) return;
+      ::close(fd);
+      fd = -1;
     }
-    fs::remove_all(e.path(), ec);
+  } unlock{lock_fd_};
+  recover();
+  const Manifest current = read_manifest(fs::path(dir_) / manifest_, dir_);
+  if (current.present && current.command != command_ && !replace_) {
+    throw InputError(dir_, "",
+                     "holds the output set of " + quote_text(current.command) + " (" + manifest_ +
+                         "), which " + quote_text(command_) +
+                         " would replace; allowed: a new directory, one this command wrote, or "
+                         "--replace to replace that set");
   }
   // Stale staging of this set, and temp files auvdx's atomic writes leave beside a file of
   // this set when killed ("NAME.tmp" or "NAME.tmp.PID").
-  std::vector<std::string> own = manifest_files(dir_, set_name);
+  old_files_ = current.files;
+  std::vector<std::string> own = current.files;
   own.insert(own.end(), kept_.begin(), kept_.end());
   for (const auto& e : entries_of(dir_)) {
     const std::string n = e.path().filename().string();
-    bool stale = e.is_directory() && is_journal_of(n, kStagingPrefix, tag_);
-    const std::size_t t = n.rfind(".tmp");
-    if (!stale && t != std::string::npos && e.is_regular_file()) {
-      const std::string rest = n.substr(t + 4);
+    const fs::file_type t = type_of(e.path());
+    bool stale = t == fs::file_type::directory && is_journal_of(n, kStagingPrefix, tag_);
+    const std::size_t tmp = n.rfind(".tmp");
+    if (!stale && tmp != std::string::npos && t == fs::file_type::regular) {
+      const std::string rest = n.substr(tmp + 4);
       const bool pid_suffix =
           rest.empty() || (rest[0] == '.' && rest.size() > 1 &&
                            std::all_of(rest.begin() + 1, rest.end(), ::isdigit));
-      stale = pid_suffix && std::find(own.begin(), own.end(), n.substr(0, t)) != own.end();
+      stale = pid_suffix && contains(own, n.substr(0, tmp));
     }
     if (stale) fs::remove_all(e.path(), ec);
   }
   staging_ = (fs::path(dir_) / (kStagingPrefix + tag_ + pid)).string();
   fs::create_directories(staging_, ec);
   if (ec) throw InputError(dir_, "", "cannot be written: " + ec.message());
+  unlock.armed = false;
+}
+
+void OutputSet::recover() {
+  // Recover what an interrupted commit left. Every name is checked before anything moves.
+  const fs::path dir(dir_);
+  for (const auto& e : entries_of(dir_)) {
+    const std::string n = e.path().filename().string();
+    if (!is_journal_of(n, kPreviousPrefix, tag_)) continue;
+    if (type_of(e.path()) != fs::file_type::directory) {
+      throw InputError(e.path().string(), "",
+                       "is not a directory; nothing was moved or deleted; allowed: a journal "
+                       "directory an interrupted auvdx commit left (remove it if you did not "
+                       "expect it, or choose another --out)");
+    }
+    const std::string txn = n.substr(std::strlen(kPreviousPrefix));
+    const Manifest current = read_manifest(dir / manifest_, dir);
+    if (current.transaction != txn) {
+      // The new manifest never landed. Once the old set was completely aside (the marker),
+      // new files may have been moved in: take them out. Then put the old set back.
+      const std::vector<std::string> olds = journal_files(e.path(), dir, manifest_);
+      std::vector<std::string> news;
+      if (contains(olds, kAsideMarker)) {
+        const fs::path staging = dir / (kStagingPrefix + txn);
+        if (type_of(staging) == fs::file_type::directory) {
+          news = read_manifest(staging / manifest_, dir).files;
+        }
+      }
+      for (const std::string& f : news) fs::remove(dir / f);
+      if (contains(olds, kAsideMarker)) fs::remove(e.path() / kAsideMarker);
+      for (const std::string& f : olds) {
+        if (f != kAsideMarker) move_file(e.path() / f, dir / f);
+      }
+    }
+    fs::remove_all(e.path());
+  }
 }
 
 OutputSet::~OutputSet() {
@@ -183,22 +375,30 @@ OutputSet::~OutputSet() {
   if (lock_fd_ >= 0) ::close(lock_fd_);
 }
 
-std::string OutputSet::staged_path(const std::string& name) {
-  check_name(dir_, name);
+void OutputSet::claim(const std::string& name) {
+  AUVDX_ASSERT(set_file_name(name) && syntax_reason(name).empty(),
+               "output-set file names are relative paths without '..' or a leading dot");
   const fs::path target = fs::path(dir_) / name;
-  std::error_code ec;
-  if (fs::exists(target, ec)) {
-    const std::vector<std::string> old = manifest_entries(fs::path(dir_) / manifest_, nullptr);
-    const bool ours = std::find(old.begin(), old.end(), name) != old.end() ||
-                      std::find(adopted_.begin(), adopted_.end(), name) != adopted_.end();
-    const bool kept = std::find(kept_.begin(), kept_.end(), name) != kept_.end();
-    if (!ours || kept || !fs::is_regular_file(target, ec)) {
-      throw InputError(dir_, name,
-                       "exists and is not part of an output set auvdx wrote here; allowed: a "
-                       "new or auvdx-written output directory (move the file or choose "
-                       "another --out)");
-    }
+  const std::string why = outside_reason(dir_, name);
+  if (!why.empty()) {
+    throw InputError(target.string(), "",
+                     "cannot be written (" + why +
+                         "); allowed: regular files and directories "
+                         "in the output directory (remove it or choose another --out)");
   }
+  if (type_of(target) == fs::file_type::not_found) return;
+  const bool ours = contains(old_files_, name) || contains(adopted_, name);
+  if (contains(kept_, name) || (!ours && !replace_)) {
+    throw InputError(dir_, name,
+                     "exists and is not part of an output set auvdx wrote here; allowed: a "
+                     "new or auvdx-written output directory (move the file, choose another "
+                     "--out, or pass --replace to replace it)");
+  }
+  if (!ours) adopted_.push_back(name);
+}
+
+std::string OutputSet::staged_path(const std::string& name) {
+  claim(name);
   const fs::path p = fs::path(staging_) / name;
   fs::create_directories(p.parent_path());
   return p.string();
@@ -209,11 +409,11 @@ void OutputSet::add_existing(const std::string& name) {
   std::error_code ec;
   AUVDX_ASSERT(fs::is_regular_file(fs::path(staging_) / name, ec),
                "add_existing names a file that was not staged");
-  if (std::find(files_.begin(), files_.end(), name) == files_.end()) files_.push_back(name);
+  if (!contains(files_, name)) files_.push_back(name);
 }
 
 void OutputSet::adopt(const std::string& name) {
-  check_name(dir_, name);
+  AUVDX_ASSERT(set_file_name(name), "output-set file names have no leading dot");
   adopted_.push_back(name);
 }
 
@@ -223,13 +423,13 @@ void OutputSet::write(const std::string& name, const std::string& content) {
   {
     std::ofstream out(p, std::ios::binary | std::ios::trunc);
     out << content;
-    out.flush();
+    out.close();
     if (!out) {
       throw std::runtime_error(p + ": write failed (" + std::strerror(errno) + "); nothing in " +
                                dir_ + " was changed");
     }
   }
-  if (std::find(files_.begin(), files_.end(), name) == files_.end()) files_.push_back(name);
+  if (!contains(files_, name)) files_.push_back(name);
 }
 
 void OutputSet::commit() {
@@ -239,35 +439,57 @@ void OutputSet::commit() {
   std::vector<std::string> names = files_;
   std::sort(names.begin(), names.end());
   json m;
-  m["format"] = "auvdx-output-set-1";
+  m["format"] = kFormat;
   m["command"] = command_;
   m["transaction"] = txn;
   m["files"] = names;
-  {
-    std::ofstream out(fs::path(staging_) / manifest_, std::ios::binary | std::ios::trunc);
-    out << m.dump(2) << "\n";
-    out.flush();
-    if (!out) {
-      throw std::runtime_error(staging_ + "/" + manifest_ + ": write failed; nothing in " + dir_ +
-                               " was changed");
-    }
+  const fs::path dir(dir_), staging(staging_), previous = dir / (kPreviousPrefix + txn);
+  try {
+    // The staged files reach the disk before the manifest that declares them complete.
+    for (const std::string& f : names) sync_path(staging / f);
+    write_synced(staging / manifest_, m.dump(2) + "\n");
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string(e.what()) + "; nothing in " + dir_ + " was changed");
   }
-  // 1. The old set (and its manifest) aside; 2. the new files in; 3. the manifest last.
-  const fs::path dir(dir_), previous = dir / (kPreviousPrefix + txn);
-  fs::create_directories(previous);
-  std::vector<std::string> old = manifest_entries(dir / manifest_, nullptr);
+  std::vector<std::string> old = old_files_;
   for (const std::string& a : adopted_) {
-    if (std::find(old.begin(), old.end(), a) == old.end()) old.push_back(a);
+    if (!contains(old, a)) old.push_back(a);
   }
   old.push_back(manifest_);
-  std::error_code ec;
-  for (const std::string& f : old) {
-    if (fs::is_regular_file(dir / f, ec)) move_file(dir / f, previous / f);
+  // 1. The old set (and its manifest) aside; 2. the new files in; 3. the manifest last. Each
+  // rename is recorded, so a failure (a full or failing disk) undoes them before it is
+  // reported: no reader sees a mix of the two sets, even before the next run.
+  std::vector<std::pair<fs::path, fs::path>> moved;
+  std::size_t aside = 0;  // the first `aside` moves put the old set aside
+  auto move = [&moved](const fs::path& from, const fs::path& to) {
+    move_file(from, to);
+    moved.emplace_back(from, to);
+  };
+  try {
+    fs::create_directories(previous);
+    for (const std::string& f : old) {
+      if (type_of(dir / f) == fs::file_type::regular) move(dir / f, previous / f);
+    }
+    aside = moved.size();
+    write_synced(previous / kAsideMarker, "\n");
+    for (const std::string& f : names) move(staging / f, dir / f);
+    move(staging / manifest_, dir / manifest_);
+    std::vector<fs::path> parents{dir};
+    for (const std::string& f : names) parents.push_back((dir / f).parent_path());
+    std::sort(parents.begin(), parents.end());
+    parents.erase(std::unique(parents.begin(), parents.end()), parents.end());
+    for (const fs::path& p : parents) sync_path(p);
+  } catch (const std::exception& e) {
+    const bool undone = undo(moved, aside, previous);
+    // An undo that failed leaves the journal to the next OutputSet, which needs the staged
+    // manifest: the staging directory is kept (as after a commit).
+    committed_ = !undone;
+    throw std::runtime_error(std::string(e.what()) + "; " +
+                             (undone ? "the previous set in " + dir_ + " is intact"
+                                     : dir_ + " holds an interrupted commit: " + kRepair));
   }
-  std::ofstream(previous / kAsideMarker).put('\n');
-  for (const std::string& f : names) move_file(fs::path(staging_) / f, dir / f);
-  fs::rename(fs::path(staging_) / manifest_, dir / manifest_);
   committed_ = true;
+  std::error_code ec;
   fs::remove_all(previous, ec);
   fs::remove_all(staging_, ec);
 }

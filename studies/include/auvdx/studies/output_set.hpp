@@ -9,10 +9,19 @@
 ///  - Commit: the set is moved into DIR as a journaled transaction. The files of the previous
 ///    set (those its DIR/manifest.json lists) are first moved into DIR/.previous-PID/, then
 ///    the new files, then the new manifest.json last; then .previous-PID is removed.
+///  - A commit that fails (a full or failing disk) undoes its renames before it throws, so
+///    the old set is back in place before the process exits.
 ///  - Recovery: the next OutputSet on DIR finds what an interrupted commit left (a killed
-///    process, a full disk) and restores the complete old set, or completes the new one when
-///    its manifest is already in place; stale staging directories and temp files are removed.
+///    process, an undo that failed too) and restores the complete old set, or completes the
+///    new one when its manifest is already in place; stale staging directories and temp
+///    files are removed. Until then readers refuse DIR (require_clean_journal).
 /// So after any failure DIR holds the complete old set or the complete new set.
+///
+/// DIR may have been copied from elsewhere: every name read from a manifest, a journal or a
+/// directory listing is checked to be a plain relative name of a regular file in DIR (no
+/// "..", no absolute path, no symbolic link on the way) before anything is moved or deleted;
+/// a manifest or journal that fails is refused (InputError naming it and the entry) and
+/// nothing is changed. Symbolic links are never followed.
 ///
 /// DIR may also hold files that are not part of the set (a sweep's checkpoint.jsonl and
 /// command.json, the user's own files): an OutputSet only moves the files it wrote and those
@@ -22,7 +31,8 @@
 ///
 /// Several sets may share a directory (a sweep's results and the reports written beside
 /// them): each named set has its own manifest (manifest-NAME.json) and journal; the lock is
-/// per directory.
+/// per directory. A manifest records the command that wrote the set: another command's set of
+/// the same name is not replaced unless the caller passes `replace` (the CLI's --replace).
 #include <string>
 #include <vector>
 
@@ -33,8 +43,11 @@ class OutputSet {
   /// Locks `dir` (creating it), recovers an interrupted commit, clears stale staging.
   /// `command` names the set in the manifest (e.g. "auvdx simulate"); `kept` lists names of
   /// files other than a previous set that may already be in DIR (e.g. a sweep's checkpoint).
+  /// InputError when DIR's set of this name was written by another command, unless
+  /// `replace`; `replace` also allows replacing existing files no manifest lists (not kept
+  /// ones).
   OutputSet(std::string dir, std::string command, std::vector<std::string> kept = {},
-            std::string set_name = "");
+            std::string set_name = "", bool replace = false);
   ~OutputSet();
   OutputSet(const OutputSet&) = delete;
   OutputSet& operator=(const OutputSet&) = delete;
@@ -43,6 +56,10 @@ class OutputSet {
   /// Where a staged file lives (for writers that need a path, e.g. gnuplot); `name` may
   /// contain sub-directories ("figures/a.png"), created on demand.
   std::string staged_path(const std::string& name);
+  /// Refuses now (InputError) a name staged_path would refuse: an existing DIR/name that is
+  /// not this set's (nor adopted, nor `replace`), a kept name, a symbolic link on the way.
+  /// Lets a command refuse before it computes anything.
+  void claim(const std::string& name);
   /// Writes one file of the set into staging.
   void write(const std::string& name, const std::string& content);
   /// Registers a file a writer put at staged_path(name) itself.
@@ -60,14 +77,22 @@ class OutputSet {
   const std::vector<std::string>& files() const { return files_; }
 
  private:
+  void recover();
+
   std::string dir_, command_, staging_, manifest_, tag_;
-  std::vector<std::string> kept_, files_, adopted_;
+  std::vector<std::string> kept_, files_, adopted_, old_files_;
   int lock_fd_ = -1;
-  bool committed_ = false;
+  bool replace_ = false, committed_ = false;
 };
 
 /// Reads DIR's manifest of set `set_name` (manifest.json for the unnamed set): the files of
-/// that set in DIR (empty if there is none).
+/// that set in DIR (empty if there is none). InputError for a manifest auvdx did not write.
 std::vector<std::string> manifest_files(const std::string& dir, const std::string& set_name = "");
+
+/// For readers of a set: InputError when DIR holds an interrupted commit of set `set_name`
+/// (its files may be a mix of two runs), naming the repair (running `writer`, e.g.
+/// "auvdx sweep", again).
+void require_clean_journal(const std::string& dir, const std::string& set_name,
+                           const std::string& writer);
 
 }  // namespace auvdx::studies
