@@ -89,6 +89,8 @@ if(AUVDX_BUILD_CLI)
   target_link_libraries(test_sweep PRIVATE SQLite::SQLite3)
   target_link_libraries(test_sweep_guards PRIVATE SQLite::SQLite3)
   auvdx_add_test(test_output_set test_output_set.cpp)
+  target_compile_definitions(test_output_set PRIVATE AUVDX_BIN="$<TARGET_FILE:auvdx>")
+  add_dependencies(test_output_set auvdx)
   auvdx_add_test(test_store test_store.cpp)
   target_link_libraries(test_store PRIVATE SQLite::SQLite3)
   # The MPI backend and shards through the command (mpirun from openmpi-bin; .ci/setup).

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -434,6 +435,84 @@ TEST(OutputSet, AFullDiskDuringTheCommitLeavesTheOldSet) {
   EXPECT_EQ(read(dir / "sub/b.txt"), "b old");
   EXPECT_EQ(manifest_files(dir.string()), (std::vector<std::string>{"a.csv", "sub/b.txt"}));
   EXPECT_TRUE(journal_clean(dir));
+}
+
+// ---- the commands --------------------------------------------------------------------------
+
+struct Result {
+  int code;
+  std::string out;
+};
+
+/// Runs a shell command; its exit code and its stdout and stderr together.
+Result sh(const std::string& cmd) {
+  const fs::path log =
+      fs::temp_directory_path() / ("auvdx-output-set-cli-" + std::to_string(::getpid()) + ".txt");
+  const int st = std::system((cmd + " > " + log.string() + " 2>&1").c_str());
+  Result r{WIFEXITED(st) ? WEXITSTATUS(st) : -1, read(log)};
+  fs::remove(log);
+  return r;
+}
+
+std::string simulate(const fs::path& out, const std::string& extra = "") {
+  return std::string(AUVDX_BIN) + " simulate --scenario " + AUVDX_DATA_DIR +
+         "/scenarios/qv-linear.yaml --duration 2 --out " + out.string() + extra;
+}
+
+TEST(OutputSetCli, SimulateRefusesToReplaceAMonteCarloSetWithoutReplace) {
+  TempDir d;
+  const fs::path mc = d.path / "mc";
+  const Result m = sh("AUVDX_NO_GNUPLOT=1 " + std::string(AUVDX_BIN) + " montecarlo --scenario " +
+                      AUVDX_DATA_DIR + "/scenarios/qv-linear.yaml --uncertainty " + AUVDX_DATA_DIR +
+                      "/uncertainty/coefficients-20pct.yaml --samples 4 --out " + mc.string());
+  ASSERT_EQ(m.code, 0) << m.out;
+  ASSERT_TRUE(fs::exists(mc / "samples.csv"));
+  const Result r = sh(simulate(mc));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find(mc.string()), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("auvdx montecarlo"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--replace"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(mc / "samples.csv"));
+  EXPECT_FALSE(fs::exists(mc / "timeseries.csv"));
+  const Result forced = sh(simulate(mc, " --replace"));
+  EXPECT_EQ(forced.code, 0) << forced.out;
+  EXPECT_TRUE(fs::exists(mc / "timeseries.csv"));
+  EXPECT_FALSE(fs::exists(mc / "samples.csv"));
+  const Result own = sh(simulate(mc));  // simulate replaces its own set
+  EXPECT_EQ(own.code, 0) << own.out;
+}
+
+TEST(OutputSetCli, AReaderRefusesADirectoryWithAnInterruptedCommit) {
+  TempDir d;
+  const fs::path sw = d.path / "sweep";
+  const Result s =
+      sh(std::string(AUVDX_BIN) + " sweep --scenario " + AUVDX_DATA_DIR +
+         "/scenarios/qv-linear.yaml --xg -0.1:0.1:2 --zg 0:0.2:2 --jobs 1 --out " + sw.string());
+  ASSERT_EQ(s.code, 0) << s.out;
+  // What a commit killed half-way leaves: a file of the old set aside, its new one not in.
+  fs::create_directories(sw / ".previous-4242");
+  fs::rename(sw / "envelope-qv.csv", sw / ".previous-4242/envelope-qv.csv");
+  const Result r = sh("AUVDX_NO_GNUPLOT=1 " + std::string(AUVDX_BIN) + " report " + sw.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("interrupted commit"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("auvdx sweep"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(sw / "report.html"));
+}
+
+TEST(OutputSetCli, AFullDiskFailsSimulateWithExit1AndKeepsTheOldSet) {
+  TempDir d;
+  SmallDisk disk(d.path / "disk", "size=256k");
+  if (!disk.mounted) GTEST_SKIP() << "mounting a tmpfs is not permitted here";
+  const fs::path out = disk.dir / "sim";
+  const Result first = sh(simulate(out));
+  ASSERT_EQ(first.code, 0) << first.out;
+  const std::string old_summary = read(out / "summary.json"), old_ts = read(out / "timeseries.csv");
+  const Result full = sh(std::string(AUVDX_BIN) + " simulate --scenario " + AUVDX_DATA_DIR +
+                         "/scenarios/qv-linear.yaml --duration 60 --out " + out.string());
+  EXPECT_EQ(full.code, 1) << full.out;
+  EXPECT_EQ(read(out / "summary.json"), old_summary);
+  EXPECT_EQ(read(out / "timeseries.csv"), old_ts);
+  EXPECT_TRUE(journal_clean(out));
 }
 
 TEST(OutputSet, AnAdoptedFileMayBeReplaced) {

@@ -19,6 +19,7 @@ namespace {
 struct MergeOptions {
   std::string out;
   std::vector<std::string> shards;
+  bool replace = false;
 };
 
 /// Runs this executable with `args` in `cwd` (the directory the shards ran in, so relative
@@ -53,7 +54,9 @@ int run_merge(const MergeOptions& o) {
             << " points, into " << store_path(o.out) << "; writing the outputs with: auvdx";
   for (const std::string& a : md.command) std::cout << " " << a;
   std::cout << std::endl;
-  const int rc = run_recorded(md.command, md.cwd);
+  std::vector<std::string> args = md.command;
+  if (o.replace) args.push_back("--replace");
+  const int rc = run_recorded(args, md.cwd);
   if (rc != 0)
     std::cerr << "auvdx merge: the recorded command ended with exit code " << rc << "; "
               << store_path(o.out) << " holds every point: fix the cause and run that command "
@@ -85,6 +88,7 @@ void register_merge(CLI::App& app, CliContext& ctx) {
       "  auvdx merge --out out/sweep out/s*");
   sub->add_option("--out", opt->out, "Directory of the merged study (new)")->required();
   sub->add_option("SHARD_DIR", opt->shards, "The shards' output directories")->required();
+  add_replace_option(sub, opt->replace);
   sub->callback([opt, &ctx] { ctx.exit_code = run_merge(*opt); });
 }
 

@@ -24,7 +24,7 @@ struct MonteCarloCmdOptions {
   long samples = 1000;
   int jobs = 0;
   long max_points = -1;
-  bool no_limits = false;
+  bool no_limits = false, replace = false;
 };
 
 MonteCarloConfig make_config(const MonteCarloCmdOptions& o) {
@@ -57,7 +57,7 @@ int run_montecarlo_cmd(const MonteCarloCmdOptions& o, CliContext& ctx) {
   const ShardSpec shard = parse_shard(o.shard);
   const MonteCarloInputs in = load_montecarlo_inputs(cfg);
   std::optional<OutputSet> set;  // the lock first: a second writer fails before any run
-  if (ctx.writer()) set.emplace(o.out, "auvdx montecarlo", store_files());
+  if (ctx.writer()) set.emplace(o.out, "auvdx montecarlo", store_files(), "", o.replace);
   MonteCarloRunOptions ro;
   ro.jobs = o.jobs;
   ro.stop = ctx.stop;
@@ -152,6 +152,7 @@ void register_montecarlo(CLI::App& app, CliContext& ctx) {
       ->check(CLI::Range(0L, 1000000000L));
   add_shard_option(sub, opt->shard);
   sub->add_option("--out", opt->out, "Output directory")->required();
+  add_replace_option(sub, opt->replace);
   sub->callback([opt, &ctx] { ctx.exit_code = run_montecarlo_cmd(*opt, ctx); });
 }
 

@@ -15,6 +15,7 @@ namespace {
 
 struct ReportCmdOptions {
   std::string dir, index, out, threshold, derivatives;
+  bool replace = false;
 };
 
 void run_report(const ReportCmdOptions& o) {
@@ -35,6 +36,7 @@ void run_report(const ReportCmdOptions& o) {
   ro.threshold = thr;
   ro.out_html = o.out;
   ro.derivatives_dir = o.derivatives;
+  ro.replace = o.replace;
   const std::string index = o.index.empty() ? t.threshold.index : o.index;
   if (!thr && index == t.threshold.index) thr = t.threshold.value;
   std::cout << limits_sentence(t.limits) << "\n";
@@ -82,6 +84,7 @@ void register_report(CLI::App& app, CliContext&) {
                   "Output directory of 'auvdx sensitivity --method local --grid' on the same "
                   "grid: its exact derivative maps are shown beside the heat maps")
       ->check(CLI::ExistingDirectory);
+  add_replace_option(sub, opt->replace);
   sub->callback([opt] { run_report(*opt); });
 }
 

@@ -156,7 +156,7 @@ std::string write_report(const SweepTable& t, const ReportOptions& opt) {
   const std::string page_name = fs::path(html_path).filename().string();
   // The page and its figures are one output set of their own (named after the page), beside
   // the sweep's set: they appear together or not at all, under the directory's lock.
-  OutputSet set(html_dir.string(), "auvdx report", {}, page_name);
+  OutputSet set(html_dir.string(), "auvdx report", {}, page_name, opt.replace);
   std::error_code ec;
   const bool old_report = fs::is_regular_file(html_path, ec);  // check_report_target passed
   std::vector<ReportFigure> figs;

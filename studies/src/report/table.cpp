@@ -12,6 +12,7 @@
 
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/metrics.hpp"
+#include "auvdx/studies/output_set.hpp"
 #include "auvdx/studies/store.hpp"
 #include "auvdx/studies/sweep_report.hpp"
 
@@ -226,6 +227,7 @@ double SweepTable::value(std::size_t c, std::size_t p, std::size_t col) const {
 }
 
 SweepTable read_sweep(const std::string& dir) {
+  require_clean_journal(dir, "", "auvdx sweep");
   SweepTable t;
   t.dir = dir;
   const std::string sum_path = dir + "/summary.json", csv_path = dir + "/sweep.csv";
@@ -260,6 +262,7 @@ SweepTable parse_derivative_grid(const std::string& summary_text, const std::str
 }
 
 SweepTable read_derivative_grid(const std::string& dir) {
+  require_clean_journal(dir, "", "auvdx sensitivity");
   const std::string sum_path = dir + "/summary.json", csv_path = dir + "/derivatives.csv";
   std::error_code ec;
   if (!fs::exists(sum_path, ec) || !fs::exists(csv_path, ec))

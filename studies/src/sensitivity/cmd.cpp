@@ -23,7 +23,7 @@ struct SensCmdOptions {
   std::optional<double> duration;
   long trajectories = 10, samples = 256, resamples = 1000;
   int levels = 4, jobs = 0;
-  bool no_limits = false, second_order = false;
+  bool no_limits = false, second_order = false, replace = false;
 };
 
 SensitivityConfig make_config(const SensCmdOptions& o) {
@@ -67,6 +67,7 @@ int run_cmd(const SensCmdOptions& o, const CliContext& ctx) {
   const SensitivityConfig cfg = make_config(o);
   SensitivityRunOptions ro;
   ro.out_dir = o.out;
+  ro.replace = o.replace;
   ro.jobs = o.jobs;
   ro.stop = ctx.stop;
   ro.backend = ctx.backend;
@@ -161,6 +162,7 @@ void register_sensitivity(CLI::App& app, CliContext& ctx) {
   add_shard_option(sub, opt->shard);
   sub->add_option("--jobs", opt->jobs, "Threads (default: all cores)")->check(CLI::Range(0, 1024));
   sub->add_option("--out", opt->out, "Output directory")->required();
+  add_replace_option(sub, opt->replace);
   sub->callback([opt, &ctx] { ctx.exit_code = run_cmd(*opt, ctx); });
 }
 

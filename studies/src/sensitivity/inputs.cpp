@@ -147,7 +147,8 @@ json fingerprint_base(const SensitivityConfig& cfg, const SensInputs& in) {
 
 std::unique_ptr<OutputSet> open_output_set(const SensitivityRunOptions& opt) {
   if (!opt.writer) return nullptr;
-  return std::make_unique<OutputSet>(opt.out_dir, "auvdx sensitivity", store_files());
+  return std::make_unique<OutputSet>(opt.out_dir, "auvdx sensitivity", store_files(), "",
+                                     opt.replace);
 }
 
 std::string upper_name(const std::string& s) {

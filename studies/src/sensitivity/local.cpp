@@ -175,7 +175,7 @@ SensitivityOutcome run_local(const SensitivityConfig& cfg, const SensInputs& in,
                                    {"point", res[c].point}};
   }
   sum["runs"] = per;
-  OutputSet set(opt.out_dir, "auvdx sensitivity");
+  OutputSet set(opt.out_dir, "auvdx sensitivity", {}, "", opt.replace);
   set.write("local.csv", local_csv(in, res));
   set.write("summary.json", json_text(sum, "summary.json"));
   std::vector<SensFigure> figs;

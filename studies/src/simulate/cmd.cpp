@@ -22,6 +22,7 @@ struct SimulateOptions {
   std::optional<double> xg, zg, dt, duration, max_memory_mb;
   bool no_limits = false;
   bool anti_windup = false;
+  bool replace = false;
 };
 
 void check_flags(const SimulateOptions& o) {
@@ -63,7 +64,7 @@ void run_simulate(const SimulateOptions& o, const CliContext& ctx) {
   const MemoryEstimate need = estimate_run_memory(setup, true);
   check_memory(need.total(), need.samples, limit, "--max-memory-mb");
   if (!ctx.writer()) return;
-  OutputSet set(o.out, "auvdx simulate");
+  OutputSet set(o.out, "auvdx simulate", {}, "", o.replace);
   const RunResult r = run(setup, true);
   const std::string summary = json_text(summary_json(setup, r), "summary.json");
   stage_timeseries_csv(set, "timeseries.csv", r.timeseries);
@@ -107,6 +108,7 @@ void register_simulate(CLI::App& app, CliContext& ctx) {
   sub->add_flag("--no-limits", opt->no_limits, "Do not apply the actuator limits");
   sub->add_flag("--anti-windup", opt->anti_windup, "Freeze ∫ζ_e and f̂ of a saturated channel");
   sub->add_option("--out", opt->out, "Output directory")->required();
+  add_replace_option(sub, opt->replace);
   sub->callback([opt, &ctx] { run_simulate(*opt, ctx); });
 }
 

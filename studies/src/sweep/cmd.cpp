@@ -25,7 +25,7 @@ struct SweepCmdOptions {
   int jobs = 0;
   long max_points = -1;
   long max_runs = static_cast<long>(kDefaultMaxRuns);
-  bool no_limits = false;
+  bool no_limits = false, replace = false;
   std::string shard;
 };
 
@@ -74,6 +74,7 @@ int run_sweep_cmd(const SweepCmdOptions& o, const CliContext& ctx) {
   ro.shard = parse_shard(o.shard);
   ro.backend = ctx.backend;
   ro.out_dir = o.out;
+  ro.replace = o.replace;
   ro.jobs = o.jobs;
   ro.max_points = o.max_points;
   ro.max_runs = static_cast<std::size_t>(o.max_runs);
@@ -188,6 +189,7 @@ void register_sweep(CLI::App& app, CliContext& ctx) {
   if (retune_available()) add_retune_options(sub, *opt);
   add_shard_option(sub, opt->shard);
   sub->add_option("--out", opt->out, "Output directory")->required();
+  add_replace_option(sub, opt->replace);
   sub->callback([opt, &ctx] { ctx.exit_code = run_sweep_cmd(*opt, ctx); });
 }
 

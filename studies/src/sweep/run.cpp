@@ -158,7 +158,7 @@ SweepOutcome run_sweep(const SweepConfig& cfg, const SweepRunOptions& opt) {
   if (writer) {
     std::vector<std::string> kept = store_files();
     kept.insert(kept.end(), {"command.json", "checkpoint.jsonl"});
-    set.emplace(opt.out_dir, "auvdx sweep", kept);
+    set.emplace(opt.out_dir, "auvdx sweep", kept, "", opt.replace);
     refuse_legacy_checkpoint(opt.out_dir);
   }
   std::vector<std::optional<RowResult>> stored;

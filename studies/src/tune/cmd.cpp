@@ -211,7 +211,7 @@ int tune_command(const TuneCommandOptions& o, const StopToken& stop, Backend* ba
   const bool writer = backend == nullptr || backend->writer();
   // Only the writer locks the output directory and writes; other processes compute.
   std::optional<OutputSet> set;
-  if (writer) set.emplace(o.out, "auvdx tune");
+  if (writer) set.emplace(o.out, "auvdx tune", std::vector<std::string>{}, "", o.replace);
   Progress progress("tune " + o.method, o.budget);
   in.options.show_progress = progress.enabled();
   in.options.on_evaluation = [&progress](long, double) { progress.advance(); };
@@ -317,6 +317,7 @@ void register_tune(CLI::App& app, CliContext& ctx) {
                   "Robust space only: the report's failure criterion INDEX<=VALUE besides\n"
                   "divergence (e.g. RMS_e_L<=5); repeat for several");
   sub->add_option("--out", opt->out, "Output directory")->required();
+  add_replace_option(sub, opt->replace);
   sub->callback([opt, &ctx] { ctx.exit_code = tune_command(*opt, ctx.stop, ctx.backend); });
 }
 

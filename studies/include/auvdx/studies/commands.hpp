@@ -12,6 +12,14 @@ namespace auvdx::studies {
 /// Directory of the bundled data (vehicles, gains, scenarios, paper values).
 std::string data_dir();
 
+/// Registers `--replace` on a subcommand that writes an output set: without it the command
+/// refuses an output directory holding another command's set or files auvdx did not write.
+inline void add_replace_option(CLI::App* sub, bool& target) {
+  sub->add_flag("--replace", target,
+                "Replace what is in the output directory although another auvdx command's "
+                "output set or files auvdx did not write are there");
+}
+
 /// Each subcommand registers itself on the app; `ctx` outlives the parse (it carries the
 /// stop token and receives the exit code).
 void register_simulate(CLI::App& app, CliContext& ctx);

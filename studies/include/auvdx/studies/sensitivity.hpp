@@ -74,6 +74,7 @@ struct SensitivityRunOptions {
   Backend* backend = nullptr;
   bool writer = true;  ///< false: compute only (MPI ranks other than 0)
   bool show_progress = true;
+  bool replace = false;  ///< --replace: another command's set in out_dir may be replaced
 };
 
 struct SensitivityOutcome {

@@ -166,6 +166,7 @@ struct SweepRunOptions {
   ShardSpec shard;
   /// The command line recorded in the store (empty: this process's arguments).
   std::vector<std::string> command;
+  bool replace = false;  ///< --replace: another command's set in out_dir may be replaced
 };
 
 struct SweepOutcome {

@@ -101,6 +101,7 @@ struct ReportOptions {
   /// A `sensitivity --method local --grid` output directory whose derivative maps are shown
   /// beside the heat maps (checked with check_derivatives_match); "" = none.
   std::string derivatives_dir;
+  bool replace = false;  ///< --replace: files auvdx did not write beside the page may be replaced
 };
 
 /// The actuator limits of the runs in one sentence, e.g. "Actuator limits (vehicle ROPOS):

@@ -37,6 +37,7 @@ struct TuneCommandOptions {
   /// Failure criteria of that report besides divergence, "INDEX<=VALUE" (--threshold, as in
   /// `auvdx montecarlo`).
   std::vector<std::string> mc_thresholds;
+  bool replace = false;  ///< --replace: another command's set in `out` may be replaced
 };
 
 /// Default samples of the Monte Carlo report of a robust tuning (a power of two, so Sobol
