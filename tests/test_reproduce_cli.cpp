@@ -86,6 +86,44 @@ TEST(ReproduceCli, RelativeOutputDirectoryGetsFiguresAndReadmeAssets) {
   fs::remove_all(work);
 }
 
+TEST(ReproduceCli, ReadmeAssetsNeverOverwriteAFileAuvdxDidNotWrite) {
+  const fs::path work = fresh_dir("assets-foreign");
+  const fs::path assets = work / "assets", out = work / "out", err = work / "stderr.txt";
+  fs::create_directories(assets);
+  std::ofstream(assets / "table2.md") << "notes of my own";
+  const std::string cmd = std::string(AUVDX_BIN) + " reproduce --data " + AUVDX_DATA_DIR +
+                          " --cases qv-linear --no-figures --out " + out.string() +
+                          " --readme-assets " + assets.string();
+  auto run = [&](const std::string& extra) {
+    const int st = std::system((cmd + extra + " > /dev/null 2> " + err.string()).c_str());
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  };
+  EXPECT_EQ(run(""), 2) << read_all(err);
+  EXPECT_NE(read_all(err).find("table2.md"), std::string::npos) << read_all(err);
+  EXPECT_NE(read_all(err).find("--replace"), std::string::npos) << read_all(err);
+  EXPECT_EQ(read_all(assets / "table2.md"), "notes of my own");
+  EXPECT_FALSE(fs::exists(out / "table2.csv"));  // refused before anything ran
+  // Forced, the file becomes auvdx's; from then on the same command replaces it.
+  EXPECT_EQ(run(" --replace"), 0) << read_all(err);
+  EXPECT_EQ(read_all(assets / "table2.md").rfind("Table 2 of Herman", 0), 0u);
+  EXPECT_EQ(manifest_files(assets.string(), "readme-assets"),
+            std::vector<std::string>{"table2.md"});
+  EXPECT_EQ(run(""), 0) << read_all(err);
+  fs::remove_all(work);
+}
+
+TEST(ReproduceCli, TheCheckedInReadmeAssetsAreListedAsWrittenByReproduce) {
+  // `auvdx reproduce --readme-assets studies/results` (the README's command) replaces only
+  // files its manifest lists.
+  const fs::path results = fs::path(AUVDX_DATA_DIR).parent_path() / "studies" / "results";
+  const std::vector<std::string> listed = manifest_files(results.string(), "readme-assets");
+  EXPECT_EQ(listed, (std::vector<std::string>{"reproduce-qv-complex-1_plan.png",
+                                              "reproduce-qv-complex-1_plan.svg", "table2.md"}));
+  for (const std::string& f : listed) EXPECT_TRUE(fs::is_regular_file(results / f)) << f;
+  const nlohmann::json m = nlohmann::json::parse(read_all(results / "manifest-readme-assets.json"));
+  EXPECT_EQ(m["command"], "auvdx reproduce");
+}
+
 TEST(ReproduceCli, BadCaseIdExitsWithCode2AndWritesNothing) {
   const fs::path out = fresh_dir("badcase");
   const std::string cmd = std::string(AUVDX_BIN) + " reproduce --cases nope --out " + out.string() +

@@ -2,6 +2,7 @@
 // an HTML report, from the bundled data. Flags are checked, the inputs planned, then the
 // output directory is locked, the runs made and the set written as a whole.
 #include <array>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -15,6 +16,8 @@
 
 namespace auvdx::studies {
 
+namespace fs = std::filesystem;
+
 namespace {
 
 struct ReproduceCliOptions {
@@ -26,7 +29,7 @@ struct ReproduceCliOptions {
   bool no_figures = false;
   std::optional<double> nominal_error, nominal_sign, bound_W;
   std::optional<std::string> nominal_seed;
-  bool anti_windup = false;
+  bool anti_windup = false, replace = false;
   std::vector<double> limits;
 };
 
@@ -82,8 +85,8 @@ void report_written(const ReproduceCliOptions& o, const Reproduction& r) {
   std::cout << "\n";
 }
 
-void readme_assets(const ReproduceCliOptions& o, const Reproduction& r) {
-  const auto files = copy_readme_assets(r, o.out, o.readme_assets);
+void readme_assets(const ReproduceCliOptions& o, const Reproduction& r, OutputSet& assets) {
+  const auto files = copy_readme_assets(r, o.out, assets);
   std::cout << "README assets:";
   for (const auto& f : files) std::cout << " " << f;
   std::cout << "\n";
@@ -96,19 +99,34 @@ void readme_assets(const ReproduceCliOptions& o, const Reproduction& r) {
 // Under mpirun every process plans and runs the study (collective); only the writer locks,
 // writes and prints.
 void run_reproduce_cmd(const ReproduceCliOptions& o, const CliContext& ctx) {
+  std::error_code ec;
+  if (!o.readme_assets.empty() &&
+      fs::weakly_canonical(o.readme_assets, ec) == fs::weakly_canonical(o.out, ec)) {
+    throw InputError(
+        "--readme-assets", "readme-assets",
+        "'" + o.readme_assets + "' is the --out directory; allowed: another directory");
+  }
   ReproduceOptions ro = to_options(o, ctx.stop);
   ro.backend = ctx.backend;
   ro.show_progress = ctx.writer();
   ReproductionPlan plan;
   plan_reproduction(ro, plan);
-  std::optional<OutputSet> set;
-  if (ctx.writer()) set.emplace(o.out, "auvdx reproduce");
+  std::optional<OutputSet> assets, set;
+  if (ctx.writer() && !o.readme_assets.empty()) {
+    // The README assets are a set of their own: a file there auvdx did not write is refused
+    // before anything runs.
+    assets.emplace(o.readme_assets, "auvdx reproduce", std::vector<std::string>{}, kReadmeAssetsSet,
+                   o.replace);
+    for (const std::string& name : readme_asset_names()) assets->claim(name);
+  }
+  if (ctx.writer())
+    set.emplace(o.out, "auvdx reproduce", std::vector<std::string>{}, "", o.replace);
   Reproduction r = run_reproduction(plan, ro);
   if (!ctx.writer()) return;
   stage_reproduction(r, *set, !o.no_figures, o.jobs);
   set->commit();
   report_written(o, r);
-  if (!o.readme_assets.empty()) readme_assets(o, r);
+  if (assets) readme_assets(o, r, *assets);
 }
 
 const char* const kFooter =
@@ -149,7 +167,8 @@ void register_reproduce(CLI::App& app, CliContext& ctx) {
       ->check(CLI::ExistingDirectory);
   sub->add_option("--readme-assets", opt->readme_assets,
                   "Also copy table2.md and the README figure (complex trajectory (1), plan view, "
-                  "limits on vs off) into this directory");
+                  "limits on vs off) into this directory, as a set of their own that replaces "
+                  "only files it wrote there");
   sub->add_flag("--no-figures", opt->no_figures, "Do not render figures");
   sub->add_option("--nominal-error", opt->nominal_error,
                   "Reading switch: nominal-model error W (default: the scenarios', 0.2); also "
@@ -169,6 +188,7 @@ void register_reproduce(CLI::App& app, CliContext& ctx) {
          "Reading switch: actuator limits TAU_U_N,TAU_Q_NM,TAU_R_NM for the limits-on runs")
       ->delimiter(',')
       ->expected(3);
+  add_replace_option(sub, opt->replace);
   sub->callback([opt, &ctx] { run_reproduce_cmd(*opt, ctx); });
 }
 

@@ -84,18 +84,22 @@ std::vector<std::string> write_reproduction(Reproduction& r, const std::string& 
   return written;
 }
 
+std::vector<std::string> readme_asset_names() {
+  std::vector<std::string> names{"table2.md"};
+  for (const char* ext : {".svg", ".png"}) {
+    names.push_back(std::string("reproduce-") + kReadmeFigureCase + "_" + kReadmeFigureKey + ext);
+  }
+  return names;
+}
+
 std::vector<std::string> copy_readme_assets(const Reproduction& r, const std::string& out_dir,
-                                            const std::string& assets_dir) {
-  ensure_output_dir(assets_dir);
-  std::vector<std::string> written;
+                                            OutputSet& assets) {
   auto copy = [&](const fs::path& from, const std::string& name) {
     std::ifstream in(from, std::ios::binary);
     if (!in) throw InputError(from.string(), "", "cannot read the generated file to copy");
     std::stringstream ss;
     ss << in.rdbuf();
-    const std::string to = (fs::path(assets_dir) / name).string();
-    write_file_atomic(to, ss.str());
-    written.push_back(to);
+    assets.write(name, ss.str());
   };
   copy(fs::path(out_dir) / "table2.md", "table2.md");
   const auto it = r.figures.find(kReadmeFigureCase);
@@ -108,6 +112,10 @@ std::vector<std::string> copy_readme_assets(const Reproduction& r, const std::st
       }
     }
   }
+  assets.commit();
+  std::vector<std::string> written;
+  for (const std::string& f : assets.files())
+    written.push_back((fs::path(assets.dir()) / f).string());
   return written;
 }
 

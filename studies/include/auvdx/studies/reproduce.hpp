@@ -245,9 +245,17 @@ std::vector<std::string> write_reproduction(Reproduction& r, const std::string& 
 inline constexpr const char* kReadmeFigureCase = "qv-complex-1";
 inline constexpr const char* kReadmeFigureKey = "plan";
 
-/// Copies table2.md and the README figure (SVG + PNG) from `out_dir` into `assets_dir`.
-/// Returns the files written.
+/// The README assets are an output set of their own in their directory (this set name, the
+/// command "auvdx reproduce"): a file there that its manifest does not list is never
+/// replaced (unless --replace).
+inline constexpr const char* kReadmeAssetsSet = "readme-assets";
+
+/// The names of the README assets: table2.md and the README figure (SVG + PNG).
+std::vector<std::string> readme_asset_names();
+
+/// Copies table2.md and the README figure (SVG + PNG) from `out_dir` into `assets` (the
+/// OutputSet of set kReadmeAssetsSet) and commits it. Returns the files written.
 std::vector<std::string> copy_readme_assets(const Reproduction& r, const std::string& out_dir,
-                                            const std::string& assets_dir);
+                                            OutputSet& assets);
 
 }  // namespace auvdx::studies
