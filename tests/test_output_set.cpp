@@ -334,6 +334,21 @@ TEST(OutputSet, ANewFileIsNeverWrittenThroughASymbolicLink) {
   EXPECT_FALSE(fs::exists(outside / "b.txt"));
 }
 
+TEST(OutputSet, APlantedStagingLinkIsNotWrittenThrough) {
+  TempDir d;
+  const fs::path dir = d.path / "out", outside = d.path / "outside";
+  fs::create_directories(outside);
+  fs::create_directories(dir);
+  // The staging name of this process, planted as a link out of DIR.
+  fs::create_directory_symlink(outside, dir / (".staging-" + std::to_string(::getpid())));
+  OutputSet s(dir.string(), "test");
+  s.write("a.csv", "a");
+  EXPECT_TRUE(fs::is_empty(outside));
+  s.commit();
+  EXPECT_TRUE(fs::is_empty(outside));
+  EXPECT_EQ(read(dir / "a.csv"), "a");
+}
+
 // ---- another command's set -----------------------------------------------------------------
 
 TEST(OutputSet, AnotherCommandsSetIsNotReplaced) {

@@ -317,7 +317,8 @@ OutputSet::OutputSet(std::string dir, std::string command, std::vector<std::stri
   for (const auto& e : entries_of(dir_)) {
     const std::string n = e.path().filename().string();
     const fs::file_type t = type_of(e.path());
-    bool stale = t == fs::file_type::directory && is_journal_of(n, kStagingPrefix, tag_);
+    // remove_all never follows a link: a planted staging link is removed, not its target.
+    bool stale = is_journal_of(n, kStagingPrefix, tag_);
     const std::size_t tmp = n.rfind(".tmp");
     if (!stale && tmp != std::string::npos && t == fs::file_type::regular) {
       const std::string rest = n.substr(tmp + 4);
@@ -329,8 +330,10 @@ OutputSet::OutputSet(std::string dir, std::string command, std::vector<std::stri
     if (stale) fs::remove_all(e.path(), ec);
   }
   staging_ = (fs::path(dir_) / (kStagingPrefix + tag_ + pid)).string();
-  fs::create_directories(staging_, ec);
-  if (ec) throw InputError(dir_, "", "cannot be written: " + ec.message());
+  fs::create_directory(staging_, ec);
+  if (ec || type_of(staging_) != fs::file_type::directory) {
+    throw InputError(dir_, "", "cannot be written: " + (ec ? ec.message() : staging_ + " exists"));
+  }
   unlock.armed = false;
 }
 
