@@ -27,7 +27,7 @@ struct MonteCarloCmdOptions {
   int jobs = 0;
   long max_points = -1;
   std::optional<double> max_memory_mb;
-  bool no_limits = false;
+  bool no_limits = false, replace = false;
 };
 
 MonteCarloConfig make_config(const MonteCarloCmdOptions& o) {
@@ -63,7 +63,7 @@ int run_montecarlo_cmd(const MonteCarloCmdOptions& o, CliContext& ctx) {
       montecarlo_size(cfg.settings.samples, in.cases.size(), in.uncertainty.dimension()),
       memory_limit_bytes(o.max_memory_mb, "--max-memory-mb"));
   std::optional<OutputSet> set;  // the lock first: a second writer fails before any run
-  if (ctx.writer()) set.emplace(o.out, "auvdx montecarlo", store_files());
+  if (ctx.writer()) set.emplace(o.out, "auvdx montecarlo", store_files(), "", o.replace);
   MonteCarloRunOptions ro;
   ro.jobs = o.jobs;
   ro.stop = ctx.stop;
@@ -166,6 +166,7 @@ void register_montecarlo(CLI::App& app, CliContext& ctx) {
                   "Refuse a study whose runs need more memory (default: a quarter of RAM)");
   add_shard_option(sub, opt->shard);
   sub->add_option("--out", opt->out, "Output directory")->required();
+  add_replace_option(sub, opt->replace);
   sub->callback([opt, &ctx] { ctx.exit_code = run_montecarlo_cmd(*opt, ctx); });
 }
 

@@ -25,7 +25,7 @@ struct SensCmdOptions {
   std::optional<double> duration, max_memory_mb;
   long trajectories = 10, samples = 256, resamples = 1000;
   int levels = 4, jobs = 0;
-  bool no_limits = false, second_order = false;
+  bool no_limits = false, second_order = false, replace = false;
 };
 
 SensitivityConfig make_config(const SensCmdOptions& o) {
@@ -69,6 +69,7 @@ int run_cmd(const SensCmdOptions& o, const CliContext& ctx) {
   const SensitivityConfig cfg = make_config(o);
   SensitivityRunOptions ro;
   ro.out_dir = o.out;
+  ro.replace = o.replace;
   ro.jobs = o.jobs;
   ro.stop = ctx.stop;
   ro.backend = ctx.backend;
@@ -182,6 +183,7 @@ void register_sensitivity(CLI::App& app, CliContext& ctx) {
   sub->add_option("--max-memory-mb", opt->max_memory_mb,
                   "Refuse a study whose design needs more memory (default: a quarter of RAM)");
   sub->add_option("--out", opt->out, "Output directory")->required();
+  add_replace_option(sub, opt->replace);
   sub->callback([opt, &ctx] { ctx.exit_code = run_cmd(*opt, ctx); });
 }
 
