@@ -204,6 +204,7 @@ class Probe:
             elif os.path.isfile(w):
                 before[w] = sha(w)
         whole_before = snapshot(d, set())
+        problems_before = set(set_problems(d))  # what a case planted on purpose
         setup = None
         if rlimit is not None:
             import resource
@@ -214,7 +215,7 @@ class Probe:
         rc, sout, serr, secs = self.run(argv, d, timeout=timeout, setup=setup)
         time.sleep(0.05)
         verdict = self.classify(d, rc, sout, serr, expect, names, out_abs, out_existed, watched,
-                                before, check, whole_before)
+                                before, check, whole_before, problems_before)
         cls, why = verdict
         self.counts[cls] += 1
         if cls in BAD_CLASSES:
@@ -226,7 +227,7 @@ class Probe:
                 print("    " + serr.strip().replace("\n", "\n    ")[:800], flush=True)
 
     def classify(self, d, rc, sout, serr, expect, names, out_abs, out_existed, watched, before,
-                 check, whole_before):
+                 check, whole_before, problems_before):
         if rc < 0 and rc != -999:
             return "uncaught", f"killed by signal {-rc}"
         if rc == -999:
@@ -247,7 +248,7 @@ class Probe:
                              {k for k in before if k in after and before[k] != after[k]})
             return "silently wrong", "changed outside --out: " + ", ".join(
                 os.path.relpath(c, d) for c in changed[:4])
-        problems = set_problems(d)
+        problems = [x for x in set_problems(d) if x not in problems_before]
         if problems:
             return "mixed or lost", "; ".join(problems[:3])
         allowed = expect if isinstance(expect, tuple) else (expect,)
