@@ -29,7 +29,7 @@ if(AUVDX_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
-# Core suites (issue 2).
+# Core suites.
 auvdx_add_core_test(test_core_physics test_core_physics.cpp)
 auvdx_add_core_test(test_core_dynamics test_core_dynamics.cpp)
 auvdx_add_core_test(test_control_law test_control_law.cpp)
@@ -129,7 +129,7 @@ auvdx_add_core_test(test_nominal_errors test_nominal_errors.cpp)
 auvdx_add_tuning_test(test_robust_tuning test_robust_tuning.cpp)
 auvdx_add_core_test(test_batch test_batch.cpp)
 
-# Monte Carlo robustness (issue 11): the library and the `auvdx montecarlo` command.
+# Monte Carlo robustness: the library and the `auvdx montecarlo` command.
 if(AUVDX_BUILD_CLI)
   auvdx_add_test(test_montecarlo test_montecarlo.cpp)
   target_link_libraries(test_montecarlo PRIVATE nlohmann_json::nlohmann_json)

@@ -12,7 +12,7 @@
 namespace auvdx {
 namespace {
 
-// The agreement issue 12 asks of batched runs off the actuator limits (batch.hpp,
+// The agreement asked of batched runs with vector math off the actuator limits (batch.hpp,
 // BatchMath::kVector, libmvec); observed: ≤ 3.2e-14 on these 300-s runs.
 constexpr double kVectorMathTolerance = 1e-12;
 

@@ -257,7 +257,7 @@ TEST(SweepReportTarget, RefusesFilesThatAreNotItsReports) {
     EXPECT_EQ(e.path().filename().string().find(".report-staging"), std::string::npos);
 }
 
-// Issue 8: the report states the limits the sweep used, not the ROPOS defaults.
+// The report states the limits the sweep used, not the ROPOS defaults.
 TEST(SweepReport, StatesTheActuatorLimitsTheSweepUsed) {
   const std::string in = fresh_dir("limits-inputs");
   fs::create_directories(in);

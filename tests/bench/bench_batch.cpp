@@ -1,4 +1,4 @@
-// Batched runs (issue 12 targets), the scalar path measured in the same binary and run:
+// Batched runs (target ≤ 1.0 ms a run), the scalar path measured in the same binary and run:
 //  - amortised ms per 300-s QV complex run on one core, scalar run() vs run_batch() on each
 //    instruction set this processor has (target ≤ 1.0 ms batched);
 //  - the 41 × 41 (x_g, z_g) × {QV, CL} complex sweep through the study engine on 2 threads,

@@ -1,4 +1,4 @@
-// Speed of a Monte Carlo study (issue 11 target): 1000 draws of ±20 % coefficient errors
+// Speed of a Monte Carlo study: 1000 draws of ±20 % coefficient errors
 // (data/uncertainty/coefficients-20pct.yaml) × {QV with gains (27), CL with gains (28)} on the
 // complex trajectory (24) of qv-complex-1, 300 s per run, actuator limits on, at 1 and 2
 // threads (the benchmark argument). Target: under 10 s on the 2-core machine. Also: the same

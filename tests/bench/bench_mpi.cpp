@@ -1,4 +1,4 @@
-// Speed of the MPI backend and of the results store (issue 10 targets).
+// Speed of the MPI backend and of the results store.
 //  - SweepRanks/1 and /2: the 41 × 41 × {QV, CL} complex sweep (300 s runs, gains (27)/(28),
 //    no limits) as one process of one thread, and as `mpirun -np 2` of one thread per rank.
 //    Efficiency = T(1) / (2 T(2)) of the sweep's own time (its 'in X s', without MPI start-up;

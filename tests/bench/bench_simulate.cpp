@@ -1,4 +1,4 @@
-// Speed of one closed-loop run (issue 2 target: a 300-s QV complex run under 5 ms on one core).
+// Speed of one closed-loop run (target: a 300-s QV complex run under 5 ms on one core).
 #include <benchmark/benchmark.h>
 
 #include "auvdx/core/loader.hpp"

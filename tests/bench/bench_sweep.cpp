@@ -1,4 +1,4 @@
-// Speed of a full coupling sweep (issue 5 target): a 41 × 41 (x_g, z_g) grid × {QV, CL} on the
+// Speed of a full coupling sweep: a 41 × 41 (x_g, z_g) grid × {QV, CL} on the
 // complex trajectory (24), 300 s per run, gains (27) for QV and (28) for CL, at 1 and 2 threads
 // (the benchmark argument). Target: under 30 s on the 2-core machine, speed-up ≥ 1.8.
 // Run: ./build/tests/bench/bench_sweep --benchmark_filter=NoLimits

@@ -1,4 +1,4 @@
-# Browser checks of the HTML reports (issue 9): every report the tool writes is opened in
+# Browser checks of the HTML reports: every report the tool writes is opened in
 # headless Chromium (Debian package `chromium`, installed by .ci/setup) and must show every
 # image, have no broken or external link and raise no console error. The checker is
 # browser_check.py (Python 3 standard library only, DevTools protocol over a pipe).
