@@ -101,6 +101,10 @@ if(AUVDX_BUILD_CLI)
   endif()
   target_link_libraries(test_output_set PRIVATE nlohmann_json::nlohmann_json)
   auvdx_add_test(test_sensitivity test_sensitivity.cpp)
+  # Text from a study directory never runs as gnuplot code; figure failures fail the command.
+  auvdx_add_test(test_gnuplot_safety test_gnuplot_safety.cpp)
+  target_compile_definitions(test_gnuplot_safety PRIVATE AUVDX_BIN="$<TARGET_FILE:auvdx>")
+  add_dependencies(test_gnuplot_safety auvdx)
 
   # Sub-directories owned by other suites (fuzzing of the loaders, reports in a browser);
   # they may use auvdx_add_test, auvdx_add_tuning_test and auvdx_add_core_test.

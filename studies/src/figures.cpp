@@ -1,9 +1,12 @@
 #include "auvdx/studies/figures.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <sstream>
+#include <stdexcept>
 
 #include "auvdx/core/text.hpp"
 #include "auvdx/studies/gnuplot.hpp"
@@ -33,13 +36,6 @@ const char* kRunStyles[] = {"lc rgb '#1f77b4' lw 1.6 dt 1", "lc rgb '#d62728' lw
 
 std::string run_style(std::size_t i) {
   return kRunStyles[i % 4];
-}
-
-/// Quotes a string for a gnuplot single-quoted literal.
-std::string gq(const std::string& s) {
-  std::string o = "'";
-  for (char c : s) o += c == '\'' ? std::string("''") : std::string(1, c);
-  return o + "'";
 }
 
 std::string dat_file(const std::string& prefix, std::size_t i) {
@@ -86,11 +82,11 @@ class BodyBuilder {
   /// Stacked panels sharing the time axis, one line per run.
   std::string stacked(const std::string& title, const std::vector<Panel>& panels) const {
     std::ostringstream os;
-    os << "set multiplot layout " << panels.size() << ",1 title " << gq(title) << "\n";
+    os << "set multiplot layout " << panels.size() << ",1 title " << gp_quote(title) << "\n";
     os << "set grid\nset key outside right top font ',9'\nset xrange [0:" << t_end_ << "]\n";
     os << "set lmargin 12\n";
     for (std::size_t p = 0; p < panels.size(); ++p) {
-      os << "set ylabel " << gq(panels[p].ylabel) << "\n";
+      os << "set ylabel " << gp_quote(panels[p].ylabel) << "\n";
       if (p + 1 == panels.size())
         os << "set xlabel 't [s]'\n";
       else
@@ -98,8 +94,9 @@ class BodyBuilder {
       os << "plot ";
       for (std::size_t r = 0; r < in_.runs.size(); ++r) {
         if (r) os << ", ";
-        os << gq(dat_file(prefix_, r)) << " using " << col("t") << ":" << col(panels[p].column)
-           << " with lines " << run_style(r) << " title " << gq(in_.runs[r].label);
+        os << gp_quote(dat_file(prefix_, r)) << " using " << col("t") << ":"
+           << col(panels[p].column) << " with lines " << run_style(r) << " title "
+           << gp_quote(gp_enhanced_literal(in_.runs[r].label));
       }
       if (panels[p].limit > 0) {
         os << ", " << panels[p].limit << " with lines lc rgb '#444444' dt 3 lw 1 title 'limit'"
@@ -115,13 +112,15 @@ class BodyBuilder {
   std::string single(const std::string& title, const std::string& ylabel,
                      const std::string& column) const {
     std::ostringstream os;
-    os << "set title " << gq(title) << "\nset grid\nset key top right\n";
-    os << "set xrange [0:" << t_end_ << "]\nset xlabel 't [s]'\nset ylabel " << gq(ylabel) << "\n";
+    os << "set title " << gp_quote(title) << "\nset grid\nset key top right\n";
+    os << "set xrange [0:" << t_end_ << "]\nset xlabel 't [s]'\nset ylabel " << gp_quote(ylabel)
+       << "\n";
     os << "plot ";
     for (std::size_t r = 0; r < in_.runs.size(); ++r) {
       if (r) os << ", ";
-      os << gq(dat_file(prefix_, r)) << " using " << col("t") << ":" << col(column)
-         << " with lines " << run_style(r) << " title " << gq(in_.runs[r].label);
+      os << gp_quote(dat_file(prefix_, r)) << " using " << col("t") << ":" << col(column)
+         << " with lines " << run_style(r) << " title "
+         << gp_quote(gp_enhanced_literal(in_.runs[r].label));
     }
     os << "\n";
     return os.str();
@@ -129,15 +128,15 @@ class BodyBuilder {
 
   std::string trajectory_3d(const std::string& title) const {
     std::ostringstream os;
-    os << "set title " << gq(title) << "\nset grid\nset key top left\n";
+    os << "set title " << gp_quote(title) << "\nset grid\nset key top left\n";
     os << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset zlabel 'z [m] (down)' rotate parallel\n";
     os << "set zrange [*:*] reverse\nset view 60,30\nset xyplane relative 0\n";
-    os << "splot " << gq(dat_file(prefix_, 0)) << " using " << col("x_d") << ":" << col("y_d")
+    os << "splot " << gp_quote(dat_file(prefix_, 0)) << " using " << col("x_d") << ":" << col("y_d")
        << ":" << col("z_d") << " with lines lc rgb '#000000' lw 2 dt 1 title 'p_d (desired)'";
     for (std::size_t r = 0; r < in_.runs.size(); ++r) {
-      os << ", " << gq(dat_file(prefix_, r)) << " using " << col("x") << ":" << col("y") << ":"
-         << col("z") << " with lines " << run_style(r) << " title "
-         << gq("p, " + in_.runs[r].label);
+      os << ", " << gp_quote(dat_file(prefix_, r)) << " using " << col("x") << ":" << col("y")
+         << ":" << col("z") << " with lines " << run_style(r) << " title "
+         << gp_quote("p, " + gp_enhanced_literal(in_.runs[r].label));
     }
     os << "\n";
     return os.str();
@@ -145,13 +144,14 @@ class BodyBuilder {
 
   std::string plan(const std::string& title) const {
     std::ostringstream os;
-    os << "set title " << gq(title) << "\nset grid\nset key top left\n";
+    os << "set title " << gp_quote(title) << "\nset grid\nset key top left\n";
     os << "set xlabel 'x [m]'\nset ylabel 'y [m]'\n";
-    os << "plot " << gq(dat_file(prefix_, 0)) << " using " << col("x_d") << ":" << col("y_d")
+    os << "plot " << gp_quote(dat_file(prefix_, 0)) << " using " << col("x_d") << ":" << col("y_d")
        << " with lines lc rgb '#000000' lw 2 dt 1 title 'p_d (desired)'";
     for (std::size_t r = 0; r < in_.runs.size(); ++r) {
-      os << ", " << gq(dat_file(prefix_, r)) << " using " << col("x") << ":" << col("y")
-         << " with lines " << run_style(r) << " title " << gq("p, " + in_.runs[r].label);
+      os << ", " << gp_quote(dat_file(prefix_, r)) << " using " << col("x") << ":" << col("y")
+         << " with lines " << run_style(r) << " title "
+         << gp_quote("p, " + gp_enhanced_literal(in_.runs[r].label));
     }
     os << "\n";
     return os.str();
@@ -170,7 +170,7 @@ struct FigureSpec {
 
 /// Every figure of run_figure_keys(): key, caption, gnuplot body, size.
 std::vector<FigureSpec> figure_specs(const BodyBuilder& b, const RunFigureInput& in) {
-  const std::string& T = in.title;
+  const std::string T = gp_enhanced_literal(in.title);
   return {
       {"trajectory_3d", "Desired p_d and actual p trajectory in 3-D (z down), m",
        b.trajectory_3d(T + ": trajectory p_d vs p"), 800, 650},
@@ -217,45 +217,95 @@ const std::vector<std::string>& run_figure_keys() {
   return keys;
 }
 
-std::vector<std::string> render_figure_batch(const std::vector<FigureJob>& jobs,
-                                             const std::string& dir_in, std::string* error) {
-  if (jobs.empty()) return {};
+std::string figure_batch_script(const std::vector<FigureJob>& jobs, std::vector<int>* first_lines) {
+  std::string script;
+  int line = 1;
+  for (const FigureJob& j : jobs) {
+    if (first_lines) first_lines->push_back(line);
+    const std::string size = std::to_string(j.width) + "," + std::to_string(j.height);
+    const std::string part = "reset\nset terminal svg size " + size +
+                             " dynamic enhanced font 'Sans,11' background '#ffffff'\n"
+                             "set output " +
+                             gp_quote(j.stem + ".svg.tmp") + "\n" + j.body +
+                             "\nunset output\n"
+                             "reset\nset terminal pngcairo size " +
+                             size + " enhanced font 'Sans,10'\nset output " +
+                             gp_quote(j.stem + ".png.tmp") + "\n" + j.body + "\nunset output\n";
+    line += static_cast<int>(std::count(part.begin(), part.end(), '\n'));
+    script += part;
+  }
+  return script;
+}
+
+namespace {
+
+/// Why a rendered figure file is not whole ("" when it is): an SVG ends with </svg>, a PNG
+/// with its IEND chunk; a full disk or a file-size limit cuts them short.
+std::string incomplete(const fs::path& file, const std::string& ext) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) return "was not written";
+  const std::uintmax_t size = fs::file_size(file, ec);
+  if (ec || size == 0) return "is empty (is the disk full?)";
+  std::ifstream in(file, std::ios::binary);
+  const std::size_t tail = static_cast<std::size_t>(std::min<std::uintmax_t>(size, 64));
+  std::string end(tail, '\0');
+  in.seekg(static_cast<std::streamoff>(size - tail));
+  in.read(end.data(), static_cast<std::streamsize>(tail));
+  if (!in) return "cannot be read back";
+  bool whole = false;
+  if (ext == ".png") {
+    static const std::string iend("\0\0\0\0IEND\xae\x42\x60\x82", 12);
+    whole =
+        end.size() >= iend.size() && end.compare(end.size() - iend.size(), iend.size(), iend) == 0;
+  } else {
+    while (!end.empty() && std::isspace(static_cast<unsigned char>(end.back()))) end.pop_back();
+    whole = end.size() >= 6 && end.compare(end.size() - 6, 6, "</svg>") == 0;
+  }
+  if (whole) return "";
+  return "is cut short at " + std::to_string(size) + " bytes (" +
+         (ext == ".png" ? "no PNG end chunk" : "no closing </svg>") +
+         "): the disk is full or a file-size limit was reached";
+}
+
+}  // namespace
+
+void render_figure_batch(const std::vector<FigureJob>& jobs, const std::string& dir_in) {
+  if (jobs.empty()) return;
   // run_gnuplot changes into the directory and names its script by path: make it absolute so
   // a relative output directory (e.g. the default out/reproduce) works.
   const std::string dir = fs::absolute(dir_in).lexically_normal().string();
-  std::ostringstream script;
-  for (const FigureJob& j : jobs) {
-    const std::string size = std::to_string(j.width) + "," + std::to_string(j.height);
-    script << "reset\nset terminal svg size " << size
-           << " dynamic enhanced font 'Sans,11' background '#ffffff'\n"
-           << "set output " << gq(j.stem + ".svg.tmp") << "\n"
-           << j.body << "\nunset output\n"
-           << "reset\nset terminal pngcairo size " << size << " enhanced font 'Sans,10'\n"
-           << "set output " << gq(j.stem + ".png.tmp") << "\n"
-           << j.body << "\nunset output\n";
+  std::vector<int> first;
+  const GnuplotRun run = run_gnuplot(figure_batch_script(jobs, &first), dir);
+  std::string failure;
+  if (!run.ok) {
+    // Name the figure whose commands gnuplot stopped at, and its message (never the log).
+    const auto [line, msg] = gnuplot_error_line(run.log);
+    std::size_t k = 0;
+    while (line > 0 && k + 1 < jobs.size() && first[k + 1] <= line) ++k;
+    failure = "cannot draw figure " + jobs[k].stem + " in " + dir + ": " + run.cause +
+              (msg.empty() ? "" : " (" + msg + ")");
   }
-  const bool ok = run_gnuplot(script.str(), dir, error);
-  std::vector<std::string> done;
-  for (const FigureJob& j : jobs) {
-    bool both = ok;
+  for (std::size_t k = 0; failure.empty() && k < jobs.size(); ++k) {
     for (const char* ext : {".svg", ".png"}) {
-      const fs::path tmp = fs::path(dir) / (j.stem + ext + ".tmp");
-      std::error_code ec;
-      if (!ok) {
-        fs::remove(tmp, ec);
-        continue;
-      }
-      if (fs::exists(tmp, ec) && fs::file_size(tmp, ec) > 0) {
-        fs::rename(tmp, fs::path(dir) / (j.stem + ext), ec);
-        if (ec) both = false;
-      } else {
-        fs::remove(tmp, ec);
-        both = false;
+      const std::string why = incomplete(fs::path(dir) / (jobs[k].stem + ext + ".tmp"), ext);
+      if (!why.empty()) {
+        failure = "figure " + jobs[k].stem + ext + " in " + dir + " " + why;
+        break;
       }
     }
-    if (both) done.push_back(j.stem);
   }
-  return done;
+  std::error_code ec;
+  for (const FigureJob& j : jobs) {
+    for (const char* ext : {".svg", ".png"}) {
+      const fs::path tmp = fs::path(dir) / (j.stem + ext + ".tmp");
+      if (failure.empty()) fs::rename(tmp, fs::path(dir) / (j.stem + ext), ec);
+      if (failure.empty() && ec)
+        failure = "figure " + j.stem + ext + " in " + dir +
+                  " cannot be moved into place: " + ec.message();
+      if (!failure.empty()) fs::remove(tmp, ec);
+    }
+  }
+  if (!failure.empty()) throw std::runtime_error(failure);
 }
 
 std::vector<FigureFile> write_run_figures(const RunFigureInput& in, const std::string& dir,
@@ -285,13 +335,9 @@ std::vector<FigureFile> write_run_figures(const RunFigureInput& in, const std::s
 
   std::vector<FigureJob> jobs;
   for (const FigureSpec& s : specs) jobs.push_back({prefix + "_" + s.key, s.body, s.w, s.h});
-  const std::vector<std::string> done = render_figure_batch(jobs, dir, error);
+  render_figure_batch(jobs, dir);
   std::vector<FigureFile> out;
-  for (const FigureSpec& s : specs) {
-    const std::string stem = prefix + "_" + s.key;
-    if (std::find(done.begin(), done.end(), stem) != done.end())
-      out.push_back({s.key, stem, s.caption});
-  }
+  for (const FigureSpec& s : specs) out.push_back({s.key, prefix + "_" + s.key, s.caption});
   return out;
 }
 

@@ -36,7 +36,9 @@ std::size_t index_pos(const std::string& name) {
   return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
 }
 
+/// A number of the figures' data (NaN, which gnuplot skips, for a non-finite one).
 std::string num(double x) {
+  if (!std::isfinite(x)) return "NaN";
   std::ostringstream os;
   os.precision(17);
   os << x;
@@ -96,10 +98,11 @@ Figure ecdf_figure(const ReportData& d, const std::string& index) {
     body += d.datablock(c, "x", {pos});
     if (!plot.empty()) plot += ", ";
     plot += "$c" + std::to_string(c) + "_x using 1:(1) smooth cnormal with steps lw 2 lc rgb '" +
-            colour(c) + "' title '" + d.in.cases[c].label + "'";
+            colour(c) + "' title " + gp_quote(d.in.cases[c].label);
   }
-  body += "set title 'ECDF of " + index + " (runs with status ok)'\nset xlabel '" + index +
-          "'\nset ylabel 'fraction of runs <= x'\nset yrange [0:1]\nplot " + plot + "\n";
+  body += "set title " + gp_quote("ECDF of " + index + " (runs with status ok)") + "\nset xlabel " +
+          gp_quote(index) + "\nset ylabel 'fraction of runs <= x'\nset yrange [0:1]\nplot " + plot +
+          "\n";
   return {{"figures/ecdf-" + index, body, 800, 500},
           "Empirical distribution function of " + index +
               " per case over the runs that did "
@@ -111,11 +114,12 @@ Figure histogram_figure(const ReportData& d, const std::string& index) {
   double lo = INFINITY, hi = -INFINITY;
   for (std::size_t c : d.drawable())
     for (std::size_t k = 0; k < d.r.unit.rows(); ++k)
-      if (d.row(k, c).status == RowStatus::kOk) {
+      if (d.row(k, c).status == RowStatus::kOk && std::isfinite(d.row(k, c).indices[pos])) {
         lo = std::min(lo, d.row(k, c).indices[pos]);
         hi = std::max(hi, d.row(k, c).indices[pos]);
       }
-  if (!(hi > lo)) {  // one value: a bin around it
+  if (!std::isfinite(lo)) lo = hi = 0;  // no finite value: an empty range around 0
+  if (!(hi > lo)) {                     // one value: a bin around it
     const double w = std::max(1e-12, 1e-6 * std::abs(lo));
     lo -= w;
     hi += w;
@@ -127,10 +131,11 @@ Figure histogram_figure(const ReportData& d, const std::string& index) {
     body += d.datablock(c, "x", {static_cast<long>(pos)});
     if (!plot.empty()) plot += ", ";
     plot += "$c" + std::to_string(c) + "_x using 1:(1) bins=30 binrange [" + num(lo) + ":" +
-            num(hi) + "] with boxes lc rgb '" + colour(c) + "' title '" + d.in.cases[c].label + "'";
+            num(hi) + "] with boxes lc rgb '" + colour(c) + "' title " +
+            gp_quote(d.in.cases[c].label);
   }
-  body += "set title 'Histogram of " + index + " (30 bins)'\nset xlabel '" + index +
-          "'\nset ylabel 'runs'\nset key top right\nplot " + plot + "\n";
+  body += "set title " + gp_quote("Histogram of " + index + " (30 bins)") + "\nset xlabel " +
+          gp_quote(index) + "\nset ylabel 'runs'\nset key top right\nplot " + plot + "\n";
   return {{"figures/hist-" + index, body, 800, 500},
           "Histogram of " + index + " per case (30 equal bins over the range of all cases)."};
 }
@@ -150,8 +155,8 @@ std::optional<Figure> influence_figure(const ReportData& d, const std::string& i
   const std::vector<std::size_t> params = influential(d, pos);
   if (params.empty()) return std::nullopt;
   std::string body = kCommon;
-  body += "set multiplot layout 1," + std::to_string(params.size()) + " title '" + index +
-          " against its most influential parameters (Spearman rho)'\n";
+  body += "set multiplot layout 1," + std::to_string(params.size()) + " title " +
+          gp_quote(index + " against its most influential parameters (Spearman rho)") + "\n";
   for (std::size_t j : params) {
     std::string plot;
     std::vector<std::string> rhos;
@@ -160,15 +165,15 @@ std::optional<Figure> influence_figure(const ReportData& d, const std::string& i
       body += d.datablock(c, tag, {-1 - static_cast<long>(j), static_cast<long>(pos)});
       if (!plot.empty()) plot += ", ";
       plot += "$c" + std::to_string(c) + "_" + tag +
-              " using 1:2 with points pt 7 ps 0.35 lc rgb '" + colour(c) + "' title '" +
-              d.in.cases[c].label + "'";
+              " using 1:2 with points pt 7 ps 0.35 lc rgb '" + colour(c) + "' title " +
+              gp_quote(d.in.cases[c].label);
       rhos.push_back(d.in.cases[c].label + " " +
                      fmt_num(d.sum.cases[c].indices[pos].rank_correlation[j], 2));
     }
     const Parameter& p = d.in.uncertainty.binding[j];
-    body += "set title 'rho: " + join(rhos) + "'\nset xlabel '" + p.name +
-            (p.unit.empty() ? "" : " [" + p.unit + "]") + "'\nset ylabel '" + index + "'\nplot " +
-            plot + "\n";
+    body += "set title " + gp_quote("rho: " + join(rhos)) + "\nset xlabel " +
+            gp_quote(p.name + (p.unit.empty() ? "" : " [" + p.unit + "]")) + "\nset ylabel " +
+            gp_quote(index) + "\nplot " + plot + "\n";
   }
   body += "unset multiplot\n";
   return Figure{
@@ -178,47 +183,61 @@ std::optional<Figure> influence_figure(const ReportData& d, const std::string& i
           "|Spearman rank correlation|."};
 }
 
-/// The estimate of every case at the prefixes n = 2, 4, …, N, with interval bars.
-Figure settling_figure(const ReportData& d, const std::string& stem, const std::string& what,
-                       const std::function<Estimate(const PrefixEstimate&, std::size_t)>& get,
-                       const std::string& caption) {
+/// The estimate of every case at the prefixes n = 2, 4, …, N, with interval bars; none (and
+/// a sentence in `notes`) when no case has an estimate to draw (e.g. no run with status ok).
+std::optional<Figure> settling_figure(
+    const ReportData& d, const std::string& stem, const std::string& what,
+    const std::function<Estimate(const PrefixEstimate&, std::size_t)>& get,
+    const std::string& caption, std::vector<std::string>& notes) {
   std::string body = kCommon;
   std::string plot;
+  bool any = false;
   for (std::size_t c = 0; c < d.in.cases.size(); ++c) {
     const std::string name = "$s" + std::to_string(c);
     body += name + " << EOD\n";
     for (const PrefixEstimate& p : d.sum.settling) {
       const Estimate e = get(p, c);
-      if (std::isfinite(e.value))
-        body += num(static_cast<double>(p.n)) + " " + num(e.value) + " " + num(e.lo) + " " +
-                num(e.hi) + "\n";
+      if (!std::isfinite(e.value)) continue;
+      any = true;
+      body += num(static_cast<double>(p.n)) + " " + num(e.value) + " " + num(e.lo) + " " +
+              num(e.hi) + "\n";
     }
     body += "EOD\n";
     if (!plot.empty()) plot += ", ";
     plot += name + " using 1:2:3:4 with yerrorlines lw 1.5 pt 7 ps 0.6 lc rgb '" + colour(c) +
-            "' title '" + d.in.cases[c].label + "'";
+            "' title " + gp_quote(d.in.cases[c].label);
   }
-  body += "set logscale x 2\nset format x '%.0f'\nset title '" + what +
-          " as N grows'\nset xlabel 'draws N'\nset ylabel '" + what +
-          "'\nset key top right\nplot " + plot + "\n";
-  return {{stem, body, 800, 450}, caption};
+  if (!any) {
+    notes.push_back("The figure of " + what +
+                    " as N grows is not drawn: no case has an "
+                    "estimate (no run with status ok).");
+    return std::nullopt;
+  }
+  body += "set logscale x 2\nset format x '%.0f'\nset title " + gp_quote(what + " as N grows") +
+          "\nset xlabel 'draws N'\nset ylabel " + gp_quote(what) + "\nset key top right\nplot " +
+          plot + "\n";
+  return Figure{{stem, body, 800, 450}, caption};
 }
 
-std::vector<Figure> figure_specs(const ReportData& d) {
+std::vector<Figure> figure_specs(const ReportData& d, std::vector<std::string>& notes) {
   std::vector<Figure> out;
   const std::string lvl = fmt_num(100 * d.s.level, 3) + " %";
-  out.push_back(settling_figure(
-      d, "figures/settling-failure", "P(failure)",
-      [](const PrefixEstimate& p, std::size_t c) { return p.p_failure[c]; },
-      "P(failure) of the first N draws with its Wilson " + lvl + " interval."));
+  if (auto f = settling_figure(
+          d, "figures/settling-failure", "P(failure)",
+          [](const PrefixEstimate& p, std::size_t c) { return p.p_failure[c]; },
+          "P(failure) of the first N draws with its Wilson " + lvl + " interval.", notes))
+    out.push_back(std::move(*f));
   for (std::size_t i = 0; i < 2; ++i) {
     const std::string& k = montecarlo_key_indices()[i];
-    out.push_back(settling_figure(
-        d, "figures/settling-mean-" + k, "mean " + k,
-        [i](const PrefixEstimate& p, std::size_t c) { return p.mean[c][i]; },
-        "Mean " + k + " over the runs with status ok among the first N draws, with its " + lvl +
-            " interval."));
+    if (auto f = settling_figure(
+            d, "figures/settling-mean-" + k, "mean " + k,
+            [i](const PrefixEstimate& p, std::size_t c) { return p.mean[c][i]; },
+            "Mean " + k + " over the runs with status ok among the first N draws, with its " + lvl +
+                " interval.",
+            notes))
+      out.push_back(std::move(*f));
   }
+  if (d.drawable().empty()) notes.push_back("No distribution figures: no run with status ok.");
   if (d.drawable().empty()) return out;
   for (const std::string& k : montecarlo_key_indices()) {
     out.push_back(ecdf_figure(d, k));
@@ -229,14 +248,17 @@ std::vector<Figure> figure_specs(const ReportData& d) {
 }
 
 /// Renders the figures into the staging area beside the set's files under `dirp`; returns
-/// those written and fills `note` when gnuplot is missing or failed.
+/// them and fills `note` when gnuplot is missing or a figure has nothing to draw. Throws
+/// (render_figure_batch) when a figure cannot be rendered.
 std::vector<Figure> stage_figures(OutputSet& set, const std::string& dirp, const ReportData& d,
                                   std::string& note) {
   if (!gnuplot_available()) {
     note = "gnuplot not found: figures skipped (samples.csv holds the data).";
     return {};
   }
-  const std::vector<Figure> specs = figure_specs(d);
+  std::vector<std::string> notes;
+  const std::vector<Figure> specs = figure_specs(d, notes);
+  note = join(notes, " ");
   std::vector<FigureJob> jobs;
   for (const Figure& f : specs) {
     set.staged_path(dirp + f.job.stem + ".svg");  // refuses a foreign file of that name
@@ -244,17 +266,12 @@ std::vector<Figure> stage_figures(OutputSet& set, const std::string& dirp, const
     jobs.push_back(f.job);
   }
   const std::string dir = fs::path(set.staged_path(dirp + "samples.csv")).parent_path().string();
-  std::string err;
-  const std::vector<std::string> done = render_figure_batch(jobs, dir, &err);
-  std::vector<Figure> out;
+  render_figure_batch(jobs, dir);
   for (const Figure& f : specs) {
-    if (std::find(done.begin(), done.end(), f.job.stem) == done.end()) continue;
     set.add_existing(dirp + f.job.stem + ".svg");
     set.add_existing(dirp + f.job.stem + ".png");
-    out.push_back(f);
   }
-  if (!err.empty()) note = "gnuplot reported: " + err;
-  return out;
+  return specs;
 }
 
 std::string est(const Estimate& e, int digits = 4) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "auvdx/studies/gnuplot.hpp"
 #include "auvdx/studies/output.hpp"
 #include "internal.hpp"
 
@@ -14,23 +15,26 @@ namespace auvdx::studies::report_detail {
 
 namespace {
 
-// Index names as gnuplot enhanced text (RMS_e_L → RMS e_L without subscripting surprises).
+/// A text of the sweep (an index or axis name, a unit, a controller) as a gnuplot string
+/// drawn as written by the enhanced terminals.
 std::string gp_text(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '_' || c == '^' || c == '{' || c == '}' || c == '@' || c == '&') o += '\\';
-    if (c == '\'') {
-      o += "''";
-      continue;
-    }
-    o += c;
-  }
-  return o;
+  return gp_quote(gp_enhanced_literal(s));
 }
 
 std::string axis_label(const SweepTable& t, std::size_t k) {
-  return gp_text(t.axis_names[k]) + (t.axis_units[k].empty() ? "" : " [" + t.axis_units[k] + "]");
+  return gp_text(t.axis_names[k] + (t.axis_units[k].empty() ? "" : " [" + t.axis_units[k] + "]"));
 }
+
+/// The figures of one render: the gnuplot jobs, the data files they read (name, content),
+/// and the figures with their captions.
+struct Plan {
+  std::vector<FigureJob> jobs;
+  std::vector<std::pair<std::string, std::string>> files;
+  std::vector<ReportFigure> figs;
+  void file(const std::string& name, std::string content) {
+    files.emplace_back(name, std::move(content));
+  }
+};
 
 /// One 2-D slice: axes (i, j) vary, every other axis fixed at `base` coordinates.
 struct Slice {
@@ -89,8 +93,7 @@ struct HeatData {
 
 /// Writes stem.dat, stem-diverged.dat and stem-infeasible.dat; returns the value range.
 std::pair<double, double> write_heat_data(const SweepTable& t, const Slice& s, const HeatData& h,
-                                          const std::string& workdir, bool* any_div,
-                                          bool* any_inf) {
+                                          Plan& plan, bool* any_div, bool* any_inf) {
   const auto& xv = t.axis_values[s.ax_i];
   const auto& yv = t.axis_values[s.ax_j];
   std::ostringstream img, div, inf;
@@ -118,22 +121,21 @@ std::pair<double, double> write_heat_data(const SweepTable& t, const Slice& s, c
   }
   *any_div = !div.str().empty();
   *any_inf = !inf.str().empty();
-  write_file_atomic(workdir + "/" + h.stem + ".dat", img.str());
-  write_file_atomic(workdir + "/" + h.stem + "-diverged.dat", div.str() + "\n");
-  write_file_atomic(workdir + "/" + h.stem + "-infeasible.dat", inf.str() + "\n");
+  plan.file(h.stem + ".dat", img.str());
+  plan.file(h.stem + "-diverged.dat", div.str() + "\n");
+  plan.file(h.stem + "-infeasible.dat", inf.str() + "\n");
   return {lo, hi};
 }
 
-FigureJob heat_map(const SweepTable& t, const Slice& s, const HeatData& h,
-                   const std::string& workdir) {
+FigureJob heat_map(const SweepTable& t, const Slice& s, const HeatData& h, Plan& plan) {
   bool any_div = false, any_inf = false;
-  const auto [lo, hi] = write_heat_data(t, s, h, workdir, &any_div, &any_inf);
+  const auto [lo, hi] = write_heat_data(t, s, h, plan, &any_div, &any_inf);
   const auto& xv = t.axis_values[s.ax_i];
   const auto& yv = t.axis_values[s.ax_j];
   std::ostringstream gp;
-  gp << "set title '" << gp_text(h.title) << "'\n"
-     << "set xlabel '" << axis_label(t, s.ax_i) << "'\nset ylabel '" << axis_label(t, s.ax_j)
-     << "'\nset cblabel '" << gp_text(h.cb_label) << "'\n"
+  gp << "set title " << gp_text(h.title) << "\n"
+     << "set xlabel " << axis_label(t, s.ax_i) << "\nset ylabel " << axis_label(t, s.ax_j)
+     << "\nset cblabel " << gp_text(h.cb_label) << "\n"
      << "set xrange [" << xv.front() - 0.5 * step(xv) << ":" << xv.back() + 0.5 * step(xv)
      << "]\nset yrange [" << yv.front() - 0.5 * step(yv) << ":" << yv.back() + 0.5 * step(yv)
      << "]\nset key outside bottom center horizontal\n";
@@ -145,30 +147,30 @@ FigureJob heat_map(const SweepTable& t, const Slice& s, const HeatData& h,
     gp << kPalette;
     if (std::isfinite(lo) && lo > 0 && hi / lo > 20) gp << "set logscale cb\n";
   }
-  std::vector<std::string> plots{"'" + h.stem + ".dat' using 1:2:3 with image notitle"};
+  std::vector<std::string> plots{gp_quote(h.stem + ".dat") + " using 1:2:3 with image notitle"};
   const char* colours[] = {"#ff2d2d", "#ff9f1c", "#ffffff"};
   for (std::size_t k = 0; k < h.env.size(); ++k) {
     const std::string seg = boundary_segments(t, s, *h.env[k]);
     const std::string f = h.stem + "-boundary" + std::to_string(k) + ".dat";
-    write_file_atomic(workdir + "/" + f, seg.empty() ? "\n" : seg);
+    plan.file(f, seg.empty() ? "\n" : seg);
     if (seg.empty()) continue;
-    plots.push_back("'" + f + "' with lines lw 3 lc rgb '" + colours[k % 3] + "' title '" +
-                    (h.env.size() > 1 ? upper(t.controllers[k]) + " " : std::string()) +
-                    "envelope boundary'");
+    plots.push_back(gp_quote(f) + " with lines lw 3 lc rgb '" + colours[k % 3] + "' title " +
+                    gp_text((h.env.size() > 1 ? upper(t.controllers[k]) + " " : std::string()) +
+                            "envelope boundary"));
   }
   if (any_div)
-    plots.push_back("'" + h.stem +
-                    "-diverged.dat' with points pt 2 ps 1.2 lw 2 lc rgb 'black' title 'diverged'");
+    plots.push_back(gp_quote(h.stem + "-diverged.dat") +
+                    " with points pt 2 ps 1.2 lw 2 lc rgb 'black' title 'diverged'");
   if (any_inf)
-    plots.push_back("'" + h.stem +
-                    "-infeasible.dat' with points pt 4 ps 1.2 lc rgb '#777777' title 'infeasible'");
+    plots.push_back(gp_quote(h.stem + "-infeasible.dat") +
+                    " with points pt 4 ps 1.2 lc rgb '#777777' title 'infeasible'");
   gp << "plot " << join(plots, ", \\\n     ") << "\n";
   return {h.stem, gp.str(), 760, 620};
 }
 
 /// Writes one controller's line data (ok values, diverged x); returns the largest value.
 double write_line_data(const SweepTable& t, std::size_t ax, std::size_t c, std::size_t col,
-                       const std::string& workdir, bool* any_div) {
+                       Plan& plan, bool* any_div) {
   const auto& xv = t.axis_values[ax];
   std::ostringstream ok, div;
   ok.precision(17);
@@ -184,37 +186,51 @@ double write_line_data(const SweepTable& t, std::size_t ax, std::size_t c, std::
     if (t.status[c][p] == RowStatus::kDiverged) div << xv[i] << '\n';
   }
   *any_div = !div.str().empty();
-  write_file_atomic(workdir + "/lines-" + t.controllers[c] + ".dat", ok.str());
-  write_file_atomic(workdir + "/lines-" + t.controllers[c] + "-diverged.dat", div.str() + "\n");
+  plan.file("lines-" + t.controllers[c] + ".dat", ok.str());
+  plan.file("lines-" + t.controllers[c] + "-diverged.dat", div.str() + "\n");
   return ymax;
 }
 
 FigureJob line_plot(const SweepTable& t, std::size_t ax, const std::string& index, std::size_t col,
-                    std::optional<double> thr, const std::string& workdir) {
+                    std::optional<double> thr, Plan& plan) {
   std::ostringstream gp;
-  gp << "set title '" << gp_text(index) << " over " << gp_text(t.axis_names[ax]) << " ("
-     << limits_label(t.limits) << ")'\n"
-     << "set xlabel '" << axis_label(t, ax) << "'\nset ylabel '" << gp_text(index) << "'\n"
+  gp << "set title "
+     << gp_text(index + " over " + t.axis_names[ax] + " (" + limits_label(t.limits) + ")")
+     << "\nset xlabel " << axis_label(t, ax) << "\nset ylabel " << gp_text(index) << "\n"
      << "set key outside bottom center horizontal\nset grid\nset datafile missing 'NaN'\n";
   double ymax = -INFINITY;
   std::vector<std::string> plots;
   const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c"};
   for (std::size_t c = 0; c < t.controllers.size(); ++c) {
     bool any_div = false;
-    ymax = std::max(ymax, write_line_data(t, ax, c, col, workdir, &any_div));
+    ymax = std::max(ymax, write_line_data(t, ax, c, col, plan, &any_div));
     const std::string name = upper(t.controllers[c]), colour = colours[c % 3];
-    plots.push_back("'lines-" + t.controllers[c] + ".dat' using 1:2 with linespoints lw 2 pt 7 " +
-                    "lc rgb '" + colour + "' title '" + name + "'");
+    plots.push_back(gp_quote("lines-" + t.controllers[c] + ".dat") +
+                    " using 1:2 with linespoints lw 2 pt 7 lc rgb '" + colour + "' title " +
+                    gp_text(name));
     if (any_div)
-      plots.push_back("'lines-" + t.controllers[c] + "-diverged.dat' using 1:(YMARK) with " +
-                      "points pt 2 ps 1.5 lw 2 lc rgb '" + colour + "' title '" + name +
-                      " diverged'");
+      plots.push_back(gp_quote("lines-" + t.controllers[c] + "-diverged.dat") +
+                      " using 1:(YMARK) with points pt 2 ps 1.5 lw 2 lc rgb '" + colour +
+                      "' title " + gp_text(name + " diverged"));
   }
-  if (!std::isfinite(ymax)) ymax = thr.value_or(1.0);
-  gp << "YMARK = " << 1.08 * ymax << "\n";
+  const bool no_value = !std::isfinite(ymax);
+  if (no_value) {
+    // Nothing to draw but marks: fixed ranges, so gnuplot draws the empty axes, and a note.
+    const auto& xv = t.axis_values[ax];
+    const auto [x0, x1] = std::minmax_element(xv.begin(), xv.end());
+    gp << "set xrange [" << *x0 - 0.5 * step(xv) << ":" << *x1 + 0.5 * step(xv) << "]\n"
+       << "set label 1 'no run with status ok' at graph 0.5, 0.5 center\n";
+    ymax = thr.value_or(1.0);
+  }
+  // Only finite values count, but 1.08 × a value near the largest double overflows.
+  gp << "YMARK = " << (std::isfinite(1.08 * ymax) ? 1.08 * ymax : ymax) << "\n";
+  if (no_value) {
+    const double top = ymax > 0 && std::isfinite(1.2 * ymax) ? 1.2 * ymax : ymax > 0 ? ymax : 1.0;
+    gp << "set yrange [" << std::min(0.0, ymax) << ":" << top << "]\n";
+  }
   if (thr)
-    plots.push_back(fmt_exact(*thr) + " with lines dt 2 lw 2 lc rgb 'black' title 'threshold " +
-                    fmt_num(*thr) + "'");
+    plots.push_back(fmt_exact(*thr) + " with lines dt 2 lw 2 lc rgb 'black' title " +
+                    gp_text("threshold " + fmt_num(*thr)));
   gp << "plot " << join(plots, ", \\\n     ") << "\n";
   return {"lines", gp.str(), 760, 480};
 }
@@ -268,12 +284,11 @@ struct FigureContext {
   std::size_t col;
   std::optional<double> thr;
   const std::vector<Envelope>& env;
-  const std::string& workdir;
+  Plan& plan;
 };
 
 /// The heat maps of one slice: one per controller, then QV − CL when both were swept.
-void slice_figures(const FigureContext& x, const Slice& s, const std::string& suffix,
-                   std::vector<FigureJob>& jobs, std::vector<ReportFigure>& figs) {
+void slice_figures(const FigureContext& x, const Slice& s, const std::string& suffix) {
   const SweepTable& t = x.t;
   const std::string where = s.label.empty() ? "" : " (" + s.label + ")";
   const std::string lim = " (" + limits_label(t.limits) + ")";
@@ -283,15 +298,16 @@ void slice_figures(const FigureContext& x, const Slice& s, const std::string& su
     h.title = upper(t.controllers[c]) + ": " + x.index + where + lim;
     h.cb_label = x.index;
     if (x.thr) h.env.push_back(&x.env[c]);
-    jobs.push_back(heat_map(t, s, h, x.workdir));
-    figs.push_back({h.stem, upper(t.controllers[c]) + ": " + x.index + where +
-                                ". Blank cells with black crosses: diverged runs; grey squares: "
-                                "infeasible CG (M not positive definite or CG outside the hull)" +
-                                (x.thr ? "; red line: the envelope boundary (" + x.index + " = " +
-                                             fmt_num(*x.thr) +
-                                             ", the envelope is the side with the lower values)"
-                                       : std::string()) +
-                                "." + limits_caption(t.limits)});
+    x.plan.jobs.push_back(heat_map(t, s, h, x.plan));
+    x.plan.figs.push_back(
+        {h.stem,
+         upper(t.controllers[c]) + ": " + x.index + where +
+             ". Blank cells with black crosses: diverged runs; grey squares: "
+             "infeasible CG (M not positive definite or CG outside the hull)" +
+             (x.thr ? "; red line: the envelope boundary (" + x.index + " = " + fmt_num(*x.thr) +
+                          ", the envelope is the side with the lower values)"
+                    : std::string()) +
+             "." + limits_caption(t.limits)});
   }
   const auto qv = std::find(t.controllers.begin(), t.controllers.end(), "qv");
   const auto cl = std::find(t.controllers.begin(), t.controllers.end(), "cl");
@@ -302,13 +318,14 @@ void slice_figures(const FigureContext& x, const Slice& s, const std::string& su
   h.title = "QV − CL: " + x.index + where + lim;
   h.cb_label = "QV − CL " + x.index;
   if (x.thr) h.env = {&x.env[a], &x.env[b]};
-  jobs.push_back(heat_map(t, s, h, x.workdir));
-  figs.push_back({h.stem, "Difference QV − CL of " + x.index + where +
-                              ": blue where QV is lower (better for an error or effort index), "
-                              "red where CL is; crosses: either run diverged" +
-                              (x.thr ? "; lines: the QV (red) and CL (orange) envelope boundaries"
-                                     : std::string()) +
-                              "." + limits_caption(t.limits)});
+  x.plan.jobs.push_back(heat_map(t, s, h, x.plan));
+  x.plan.figs.push_back(
+      {h.stem,
+       "Difference QV − CL of " + x.index + where +
+           ": blue where QV is lower (better for an error or effort index), "
+           "red where CL is; crosses: either run diverged" +
+           (x.thr ? "; lines: the QV (red) and CL (orange) envelope boundaries" : std::string()) +
+           "." + limits_caption(t.limits)});
 }
 
 /// Slice number si of the axes after the first two varying ones (`rest`).
@@ -330,7 +347,7 @@ Slice make_slice(const SweepTable& t, std::size_t ai, std::size_t aj,
 /// Heat maps over the first two varying axes, one set per combination of the others (at
 /// most 8 slices; the notes say how many were left out).
 void heat_maps(const FigureContext& x, const std::vector<std::size_t>& varying,
-               std::vector<FigureJob>& jobs, std::vector<ReportFigure>& figs, std::string* notes) {
+               std::string* notes) {
   const std::vector<std::size_t> dims = x.t.dims();
   const std::vector<std::size_t> rest(varying.begin() + 2, varying.end());
   std::size_t n_slices = 1;
@@ -338,7 +355,7 @@ void heat_maps(const FigureContext& x, const std::vector<std::size_t>& varying,
   const std::size_t shown = std::min<std::size_t>(n_slices, 8);
   for (std::size_t si = 0; si < shown; ++si) {
     const Slice s = make_slice(x.t, varying[0], varying[1], rest, si);
-    slice_figures(x, s, n_slices > 1 ? "-s" + std::to_string(si) : "", jobs, figs);
+    slice_figures(x, s, n_slices > 1 ? "-s" + std::to_string(si) : "");
   }
   if (shown < n_slices) {
     *notes += "only the first " + std::to_string(shown) + " of " + std::to_string(n_slices) +
@@ -346,11 +363,14 @@ void heat_maps(const FigureContext& x, const std::vector<std::size_t>& varying,
   }
 }
 
-}  // namespace
+/// Writes the plan's data files into `workdir` and renders its figures there.
+void render_plan(const Plan& plan, const std::string& workdir) {
+  for (const auto& [name, content] : plan.files) write_file_atomic(workdir + "/" + name, content);
+  render_figure_batch(plan.jobs, workdir);
+}
 
-std::vector<ReportFigure> render_figures(const SweepTable& t, const std::string& index,
-                                         std::optional<double> thr, const std::string& workdir,
-                                         std::string* notes) {
+Plan plan_figures(const SweepTable& t, const std::string& index, std::optional<double> thr,
+                  std::string* notes) {
   const std::size_t col = t.column(index);
   const std::vector<std::size_t> dims = t.dims();
   std::vector<std::size_t> varying;
@@ -360,26 +380,28 @@ std::vector<ReportFigure> render_figures(const SweepTable& t, const std::string&
   if (thr)
     for (std::size_t c = 0; c < t.controllers.size(); ++c)
       env.push_back(envelope_of(t, c, col, *thr));
-  std::vector<FigureJob> jobs;
-  std::vector<ReportFigure> figs;
+  Plan plan;
   if (varying.size() == 1) {
-    jobs.push_back(line_plot(t, varying[0], index, col, thr, workdir));
-    figs.push_back({"lines", index + " against " + t.axis_names[varying[0]] +
-                                 " per controller; crosses above the curves mark diverged runs" +
-                                 (thr ? "; dashed: the threshold" : "") + "." +
-                                 limits_caption(t.limits)});
+    plan.jobs.push_back(line_plot(t, varying[0], index, col, thr, plan));
+    plan.figs.push_back({"lines", index + " against " + t.axis_names[varying[0]] +
+                                      " per controller; crosses above the curves mark diverged "
+                                      "runs" +
+                                      (thr ? "; dashed: the threshold" : "") + "." +
+                                      limits_caption(t.limits)});
   } else if (varying.size() >= 2) {
-    heat_maps({t, index, col, thr, env, workdir}, varying, jobs, figs, notes);
+    heat_maps({t, index, col, thr, env, plan}, varying, notes);
   }
-  std::string err;
-  const std::vector<std::string> done = render_figure_batch(jobs, workdir, &err);
-  if (!err.empty()) *notes += err + " ";
-  std::vector<ReportFigure> out;
-  for (const ReportFigure& f : figs)
-    if (std::find(done.begin(), done.end(), f.stem) != done.end()) out.push_back(f);
-  if (out.size() < figs.size())
-    *notes += std::to_string(figs.size() - out.size()) + " figures could not be rendered. ";
-  return out;
+  return plan;
+}
+
+}  // namespace
+
+std::vector<ReportFigure> render_figures(const SweepTable& t, const std::string& index,
+                                         std::optional<double> thr, const std::string& workdir,
+                                         std::string* notes) {
+  const Plan plan = plan_figures(t, index, thr, notes);
+  render_plan(plan, workdir);
+  return plan.figs;
 }
 
 }  // namespace auvdx::studies::report_detail
@@ -396,7 +418,7 @@ std::vector<DerivativeMap> render_derivative_maps(const SweepTable& d, const std
     return {};
   }
   const Slice s{0, 1, {0, 0}, ""};
-  std::vector<FigureJob> jobs;
+  Plan plan;
   std::vector<DerivativeMap> maps;
   for (const std::string& col : derivative_columns(d)) {
     const std::size_t k = d.column(col);
@@ -409,7 +431,7 @@ std::vector<DerivativeMap> render_derivative_maps(const SweepTable& d, const std
       h.title = upper(d.controllers[c]) + ": " + label + " (exact, " + limits_label(d.limits) + ")";
       h.cb_label = label + " [per m]";
       h.difference = true;
-      jobs.push_back(heat_map(d, s, h, workdir));
+      plan.jobs.push_back(heat_map(d, s, h, plan));
       maps.push_back({h.stem, upper(d.controllers[c]) + ": exact derivative " + label +
                                   " over the CG grid (forward-mode automatic differentiation, "
                                   "not finite differences), in " +
@@ -420,12 +442,18 @@ std::vector<DerivativeMap> render_derivative_maps(const SweepTable& d, const std
                                   limits_caption(d.limits)});
     }
   }
-  std::string err;
-  const std::vector<std::string> done = render_figure_batch(jobs, workdir, &err);
-  if (!err.empty()) *notes += err + " ";
-  std::vector<DerivativeMap> out;
-  for (const DerivativeMap& m : maps)
-    if (std::find(done.begin(), done.end(), m.stem) != done.end()) out.push_back(m);
+  render_plan(plan, workdir);
+  return maps;
+}
+
+ReportFigureScript report_figure_script(const SweepTable& t, const std::string& index,
+                                        std::optional<double> thr) {
+  using namespace report_detail;
+  ReportFigureScript out;
+  Plan plan = plan_figures(t, index, thr, &out.notes);
+  out.script = figure_batch_script(plan.jobs);
+  out.data_files = std::move(plan.files);
+  out.figures = std::move(plan.figs);
   return out;
 }
 

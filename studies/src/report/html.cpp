@@ -115,6 +115,18 @@ std::string page(const SweepTable& t, const std::string& index, std::optional<do
 }  // namespace
 
 void check_report_target(const std::string& path, const std::string& flag) {
+  // The page is an output set of its own named after the file: a plain name, never one of
+  // the hidden names (.staging-*, .auvdx.lock, …) the output sets keep beside their files.
+  const std::string name = fs::path(path).filename().string();
+  if (name.empty() || name.front() == '.') {
+    throw InputError(flag, "out",
+                     "'" + path + "' " +
+                         (name.empty() ? "names a directory, not a file"
+                                       : "is a file name starting with '.' (those are kept "
+                                         "for auvdx's staging and lock files)") +
+                         "; allowed: an HTML file whose name does not start with '.', e.g. "
+                         "report.html");
+  }
   std::error_code ec;
   const fs::file_status st = fs::symlink_status(path, ec);
   if (!fs::exists(st)) return;

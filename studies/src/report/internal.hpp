@@ -20,14 +20,10 @@ std::string pct(double fraction);
 /// The limits in a few words for figure titles: "limits enforced" / "no limits".
 std::string limits_label(const SweepLimits& l);
 
-/// A figure of the report: its file stem (stem.svg, stem.png) and caption.
-struct ReportFigure {
-  std::string stem, caption;
-};
-
 /// Writes the figures' data into `workdir` and renders them there with one gnuplot process
-/// (line plots for a 1-D sweep, heat maps otherwise). Returns the figures rendered; notes
-/// (gnuplot errors, slices not drawn) are appended to `notes`.
+/// (line plots for a 1-D sweep, heat maps otherwise). Returns the figures; notes (slices not
+/// drawn) are appended to `notes`. Throws std::runtime_error when a figure cannot be rendered
+/// (render_figure_batch).
 std::vector<ReportFigure> render_figures(const SweepTable& t, const std::string& index,
                                          std::optional<double> thr, const std::string& workdir,
                                          std::string* notes);

@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "auvdx/core/controller.hpp"
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/metrics.hpp"
 #include "auvdx/studies/store.hpp"
@@ -72,6 +73,27 @@ std::string read_regular(const std::string& path) {
   return ss.str();
 }
 
+/// The study whose results DIR holds ("montecarlo", "sweep", …): its store's study, else the
+/// command its manifest names; "" when neither says.
+std::string study_in(const std::string& dir) {
+  std::error_code ec;
+  if (fs::is_regular_file(store_path(dir), ec)) {
+    try {
+      return printable(read_store_metadata(store_path(dir)).study, 40);
+    } catch (const std::exception&) {
+      // Not a store auvdx can read: the manifest may still say.
+    }
+  }
+  try {
+    const json m = json::parse(read_regular(dir + "/manifest.json"));
+    std::string cmd = m.at("command").get<std::string>();
+    if (cmd.rfind("auvdx ", 0) == 0) cmd.erase(0, 6);
+    return cmd.find_first_of(" \n") == std::string::npos ? printable(cmd, 40) : "";
+  } catch (const std::exception&) {
+    return "";
+  }
+}
+
 std::string line_key(std::size_t lineno) {
   return "line " + std::to_string(lineno);
 }
@@ -121,6 +143,8 @@ SweepCsv parse_sweep_csv(const std::string& text, const std::string& name) {
 }
 
 namespace {
+constexpr double kMaxAxisValue = 1e300;
+
 /// summary.json of a sweep ("auvdx-sweep-1", with its threshold) or of a derivative grid
 /// ("auvdx-derivatives-1", none).
 void parse_summary(const std::string& text, const std::string& name, SweepTable& t,
@@ -133,11 +157,19 @@ void parse_summary(const std::string& text, const std::string& name, SweepTable&
       t.axis_units.push_back(a.at("unit").get<std::string>());
       t.axis_values.push_back(a.at("values").get<std::vector<double>>());
       if (t.axis_values.back().empty()) throw std::runtime_error("an axis without values");
+      // The figures draw axis values and the cells around them (v ± half a step): finite
+      // and far from overflow, as every grid auvdx writes.
+      for (double v : t.axis_values.back())
+        if (!(std::abs(v) <= kMaxAxisValue))
+          throw std::runtime_error("axis " + printable(t.axis_names.back()) +
+                                   ": a value beyond ±1e300; allowed: finite values");
     }
     if (t.axis_names.empty()) throw std::runtime_error("no axes");
     if (format == "auvdx-sweep-1") {
       t.threshold.index = sum.at("threshold").at("index").get<std::string>();
       t.threshold.value = sum.at("threshold").at("value").get<double>();
+      if (!std::isfinite(t.threshold.value))
+        throw std::runtime_error("threshold value: allowed: a finite number");
     }
     if (sum.contains("actuator_limits")) {
       const json& l = sum.at("actuator_limits");
@@ -172,8 +204,16 @@ void place_rows(SweepTable& t, SweepCsv&& csv, const std::string& path) {
   std::vector<std::size_t> c_axis;
   for (const std::string& a : t.axis_names) c_axis.push_back(csv.column(a, path));
   std::map<std::string, std::size_t> ctrl_pos;
-  for (const auto& f : csv.rows)
-    if (ctrl_pos.emplace(f[c_ctrl], ctrl_pos.size()).second) t.controllers.push_back(f[c_ctrl]);
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+    const std::string& name = csv.rows[r][c_ctrl];
+    // A controller names files and figures: only the names auvdx writes.
+    const std::vector<std::string> known = kControllerNames.names();
+    if (std::find(known.begin(), known.end(), name) == known.end())
+      throw InputError(path, "controller",
+                       line_key(r + 2) + ": '" + printable(name) +
+                           "' is not a controller; allowed: " + join(known));
+    if (ctrl_pos.emplace(name, ctrl_pos.size()).second) t.controllers.push_back(name);
+  }
   const std::size_t np = grid_size(t.dims()), nc = t.controllers.size();
   if (nc == 0 || csv.rows.size() / nc != np || csv.rows.size() % nc != 0)
     throw InputError(path, "rows",
@@ -226,11 +266,15 @@ double SweepTable::value(std::size_t c, std::size_t p, std::size_t col) const {
 }
 
 SweepTable read_sweep(const std::string& dir) {
-  SweepTable t;
-  t.dir = dir;
   const std::string sum_path = dir + "/summary.json", csv_path = dir + "/sweep.csv";
   std::error_code ec;
   if (!fs::exists(sum_path, ec) || !fs::exists(csv_path, ec)) {
+    const std::string study = study_in(dir);
+    if (!study.empty() && study != "sweep")
+      throw InputError(dir, "sweep.csv",
+                       "holds the results of a " + study + " study ('auvdx " + study +
+                           "'), not a sweep; allowed: the output directory of 'auvdx sweep "
+                           "--out DIR'");
     // A started sweep has its store (or, before the store, a checkpoint) but no outputs yet.
     const bool started =
         fs::exists(store_path(dir), ec) || fs::exists(dir + "/checkpoint.jsonl", ec);
@@ -240,8 +284,16 @@ SweepTable read_sweep(const std::string& dir) {
                              : "no sweep results here (expected summary.json and sweep.csv "
                                "written by 'auvdx sweep --out DIR')");
   }
-  parse_sweep_summary(read_regular(sum_path), sum_path, t);
-  place_rows(t, parse_sweep_csv(read_regular(csv_path), csv_path), csv_path);
+  return parse_sweep(read_regular(sum_path), read_regular(csv_path), dir);
+}
+
+SweepTable parse_sweep(const std::string& summary_text, const std::string& csv_text,
+                       const std::string& dir) {
+  SweepTable t;
+  t.dir = dir;
+  const std::string sum_path = dir + "/summary.json", csv_path = dir + "/sweep.csv";
+  parse_sweep_summary(summary_text, sum_path, t);
+  place_rows(t, parse_sweep_csv(csv_text, csv_path), csv_path);
   return t;
 }
 
@@ -254,8 +306,18 @@ SweepTable parse_derivative_grid(const std::string& summary_text, const std::str
   if (t.axis_names != std::vector<std::string>{"x_g", "z_g"})
     throw InputError(sum_path, "axes", "allowed: the axes x_g, z_g of a derivative grid");
   place_rows(t, parse_sweep_csv(csv_text, csv_path), csv_path);
-  if (derivative_columns(t).empty())
+  const std::vector<std::string> derivs = derivative_columns(t), names = Indices::names();
+  if (derivs.empty())
     throw InputError(csv_path, "header", "no derivative column (d_INDEX_d_x_g, d_INDEX_d_z_g)");
+  for (const std::string& c : derivs) {
+    // The index names figure files and labels: only the indices auvdx computes.
+    if (std::find(names.begin(), names.end(), c.substr(2, c.size() - 8)) == names.end())
+      throw InputError(csv_path, "header",
+                       "column '" + printable(c) +
+                           "': allowed: d_INDEX_d_x_g, d_INDEX_d_z_g with "
+                           "INDEX one of " +
+                           join(names));
+  }
   return t;
 }
 

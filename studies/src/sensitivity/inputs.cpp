@@ -156,18 +156,6 @@ std::string upper_name(const std::string& s) {
   return o;
 }
 
-std::string gp_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '\'') {
-      o += "''";
-      continue;
-    }
-    o += c;
-  }
-  return o;
-}
-
 std::vector<SensFigure> stage_figures(OutputSet& set, const std::vector<SensFigure>& figs,
                                       std::string* note) {
   if (figs.empty()) return {};
@@ -179,17 +167,12 @@ std::vector<SensFigure> stage_figures(OutputSet& set, const std::vector<SensFigu
   // Plain text: names such as RMS_e_L keep their underscores in titles, tics and labels.
   for (const SensFigure& f : figs)
     jobs.push_back({f.stem, "set termoption noenhanced\n" + f.body, f.width, f.height});
-  std::string err;
-  const std::vector<std::string> done = render_figure_batch(jobs, set.staging_dir(), &err);
-  std::vector<SensFigure> out;
+  render_figure_batch(jobs, set.staging_dir());
   for (const SensFigure& f : figs) {
-    if (std::find(done.begin(), done.end(), f.stem) == done.end()) continue;
     set.add_existing(f.stem + ".svg");
     set.add_existing(f.stem + ".png");
-    out.push_back(f);
   }
-  if (!err.empty()) *note = "Some figures could not be rendered: " + err;
-  return out;
+  return figs;
 }
 
 void add_figures(HtmlPage& pg, const std::vector<SensFigure>& figs, const std::string& note) {

@@ -45,17 +45,14 @@ bool run_with_store(const Study<R>& study, const std::vector<Column>& columns,
 /// "QV" for "qv".
 std::string upper_name(const std::string& s);
 
-/// A name inside a single-quoted gnuplot string (figures are drawn as plain text).
-std::string gp_escape(const std::string& s);
-
 /// A figure staged in the set: gnuplot body, stem, caption.
 struct SensFigure {
   std::string stem, caption, body;
   int width = 820, height = 560;
 };
 /// Renders the figures into the set's staging area (one gnuplot process) and registers
-/// stem.svg and stem.png of each rendered one; returns those, in order. Without gnuplot or on
-/// a rendering error, `note` says so.
+/// stem.svg and stem.png of each; returns them, in order. Without gnuplot `note` says so and
+/// none is returned; throws (render_figure_batch) when a figure cannot be rendered.
 std::vector<SensFigure> stage_figures(OutputSet& set, const std::vector<SensFigure>& figs,
                                       std::string* note);
 

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "auvdx/core/errors.hpp"
+#include "auvdx/studies/gnuplot.hpp"
 #include "auvdx/studies/output.hpp"
 #include "auvdx/studies/sweep_report.hpp"
 #include "internal.hpp"
@@ -80,7 +81,7 @@ SensFigure elasticity_chart(const SensInputs& in, const std::vector<tuning::Loca
   gp << "$d << EOD\n";
   const std::size_t ix = res.front().index_position(index);
   for (std::size_t j = 0; j < res.front().params.size(); ++j) {
-    gp << '"' << gp_escape(res.front().params[j]) << '"';
+    gp << gp_data_text(res.front().params[j]);
     for (const auto& s : res) {
       const auto e = s.elasticity(ix, j);
       gp << ' ' << (e ? *e : NAN);
@@ -90,14 +91,14 @@ SensFigure elasticity_chart(const SensInputs& in, const std::vector<tuning::Loca
   gp << "EOD\nset datafile missing 'NaN'\nset style data histograms\n"
      << "set style histogram clustered gap 1\nset style fill solid 0.85 border -1\n"
      << "set boxwidth 0.9\nset grid ytics\nset xtics rotate by -45\nset key top right\n"
-     << "set title 'Elasticity of " << gp_escape(index) << " (d ln index / d ln p)'\n"
+     << "set title " << gp_quote("Elasticity of " + index + " (d ln index / d ln p)") << "\n"
      << "set ylabel 'elasticity'\nset xzeroaxis lt -1\n";
   const char* colours[] = {"#1f77b4", "#d62728"};
   std::vector<std::string> plots;
   for (std::size_t c = 0; c < res.size(); ++c) {
     plots.push_back(std::string(c == 0 ? "$d" : "''") + " using " + std::to_string(c + 2) +
-                    (c == 0 ? ":xtic(1)" : "") + " lc rgb '" + colours[c % 2] + "' title '" +
-                    upper_name(in.controller_names[c]) + "'");
+                    (c == 0 ? ":xtic(1)" : "") + " lc rgb '" + colours[c % 2] + "' title " +
+                    gp_quote(upper_name(in.controller_names[c])));
   }
   gp << "plot " << join(plots, ", ") << "\n";
   return {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <sstream>
 
+#include "auvdx/studies/gnuplot.hpp"
 #include "auvdx/studies/output.hpp"
 #include "internal.hpp"
 
@@ -17,12 +18,12 @@ SensFigure morris_figure(const std::string& ctrl, const std::string& index,
   gp.precision(10);
   gp << "$d << EOD\n";
   for (std::size_t i = 0; i < me.size(); ++i)
-    gp << '"' << gp_escape(names[i]) << "\" " << me[i].mu_star.value << ' ' << me[i].sigma.value
-       << ' ' << me[i].mu_star.lo << ' ' << me[i].mu_star.hi << '\n';
+    gp << gp_data_text(names[i]) << ' ' << me[i].mu_star.value << ' ' << me[i].sigma.value << ' '
+       << me[i].mu_star.lo << ' ' << me[i].mu_star.hi << '\n';
   gp << "EOD\nset grid\nset key top left\nset xrange [0:*]\nset yrange [0:*]\n"
-     << "set title '" << upper_name(ctrl) << ": Morris screening of " << gp_escape(index) << "'\n"
-     << "set xlabel 'μ* (mean |elementary effect|, " << gp_escape(index)
-     << " per unit range)'\nset ylabel 'σ (spread of the effects)'\n"
+     << "set title " << gp_quote(upper_name(ctrl) + ": Morris screening of " + index) << "\n"
+     << "set xlabel " << gp_quote("μ* (mean |elementary effect|, " + index + " per unit range)")
+     << "\nset ylabel 'σ (spread of the effects)'\n"
      << "plot $d using 2:3:4:5 with xerrorbars pt 7 ps 1.2 lc rgb '#1f77b4' title 'μ* with 95 % "
         "bootstrap interval', \\\n     $d using 2:3:1 with labels offset char 1,0.7 left "
         "notitle, \\\n     x with lines dt 2 lc rgb '#888888' title 'σ = μ*'\n";
@@ -41,14 +42,16 @@ SensFigure sobol_figure(const std::string& ctrl, const std::string& index,
   gp.precision(10);
   gp << "$d << EOD\n";
   for (std::size_t i = 0; i < s.d; ++i)
-    gp << '"' << gp_escape(names[i]) << "\" " << s.first[i].value << ' ' << s.first[i].lo << ' '
+    gp << gp_data_text(names[i]) << ' ' << s.first[i].value << ' ' << s.first[i].lo << ' '
        << s.first[i].hi << ' ' << s.total[i].value << ' ' << s.total[i].lo << ' ' << s.total[i].hi
        << '\n';
   gp << "EOD\nset style data histograms\nset style histogram errorbars gap 2 lw 1\n"
      << "set style fill solid 0.85 border -1\nset boxwidth 0.9\nset grid ytics\n"
      << "set xtics rotate by -30\nset key top right\nset yrange [0:*]\n"
-     << "set title '" << upper_name(ctrl) << ": Sobol indices of " << gp_escape(index)
-     << " (N = " << s.n << ")'\nset ylabel 'share of the variance'\n"
+     << "set title "
+     << gp_quote(upper_name(ctrl) + ": Sobol indices of " + index + " (N = " + std::to_string(s.n) +
+                 ")")
+     << "\nset ylabel 'share of the variance'\n"
      << "plot $d using 2:3:4:xtic(1) lc rgb '#1f77b4' title 'first order S_i', '' using 5:6:7 "
         "lc rgb '#d62728' title 'total S_Ti'\n";
   return {"sobol-" + ctrl + "-" + index,
@@ -74,12 +77,13 @@ SensFigure convergence_figure(const std::string& ctrl, const std::string& index,
     gp << '\n';
   }
   gp << "EOD\nset logscale x 2\nset grid\nset key outside right\n"
-     << "set title '" << upper_name(ctrl) << ": total Sobol indices of " << gp_escape(index)
-     << " as N grows'\nset xlabel 'base rows N'\nset ylabel 'S_T'\n";
+     << "set title "
+     << gp_quote(upper_name(ctrl) + ": total Sobol indices of " + index + " as N grows")
+     << "\nset xlabel 'base rows N'\nset ylabel 'S_T'\n";
   std::vector<std::string> plots;
   for (std::size_t i = 0; i < names.size(); ++i)
     plots.push_back(std::string(i == 0 ? "$d" : "''") + " using 1:" + std::to_string(i + 2) +
-                    " with linespoints lw 2 title '" + gp_escape(names[i]) + "'");
+                    " with linespoints lw 2 title " + gp_quote(names[i]));
   gp << "plot " << join(plots, ", ") << "\n";
   return {"sobol-convergence-" + ctrl + "-" + index,
           upper_name(ctrl) + ": the total indices of " + index +

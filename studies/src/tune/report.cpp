@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "auvdx/core/text.hpp"
+#include "auvdx/studies/figures.hpp"
 #include "auvdx/studies/gnuplot.hpp"
 #include "auvdx/studies/html.hpp"
 #include "auvdx/studies/output.hpp"
@@ -58,7 +59,9 @@ std::vector<Figure> figure_specs(const tuning::SearchSpace& sp) {
   };
 }
 
-/// Renders the figures next to the staged data files; returns those written, fills `note`.
+/// Renders the figures next to the staged data files (one gnuplot process); returns them, or
+/// none with `note` filled without gnuplot. Throws (render_figure_batch) when a figure cannot
+/// be rendered.
 std::vector<Figure> stage_figures(OutputSet& set, const tuning::SearchSpace& sp,
                                   std::string& note) {
   if (!gnuplot_available()) {
@@ -67,18 +70,18 @@ std::vector<Figure> stage_figures(OutputSet& set, const tuning::SearchSpace& sp,
   }
   const std::string dir = fs::path(set.staged_path("history.csv")).parent_path().string();
   const std::string common = "set datafile separator ','\nset key autotitle columnhead\n";
-  std::vector<Figure> done;
-  std::string err;
-  for (const Figure& f : figure_specs(sp)) {
+  const std::vector<Figure> figs = figure_specs(sp);
+  std::vector<FigureJob> jobs;
+  for (const Figure& f : figs) {
     set.staged_path(f.stem + ".svg");  // refuses a foreign file of that name in DIR
-    const auto files = render_svg_png(common + f.body, dir, f.stem, f.width, f.height, &err);
-    if (files.size() != 2) continue;
+    jobs.push_back({f.stem, common + f.body, f.width, f.height});
+  }
+  render_figure_batch(jobs, dir);
+  for (const Figure& f : figs) {
     set.add_existing(f.stem + ".svg");
     set.add_existing(f.stem + ".png");
-    done.push_back(f);
   }
-  if (!err.empty()) note = "gnuplot reported: " + err;
-  return done;
+  return figs;
 }
 
 std::string json_number(const nlohmann::json& j) {

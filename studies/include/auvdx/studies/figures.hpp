@@ -41,23 +41,31 @@ const std::vector<std::string>& run_figure_keys();
 
 /// Writes `prefix_runN.dat` (gnuplot data, one row per drawn sample) and renders every figure
 /// of run_figure_keys() as `prefix_KEY.svg/.png` into `dir` with one gnuplot process.
-/// Returns the figures whose SVG and PNG both exist; empty (with `error` filled) when gnuplot
-/// is missing or fails. Never throws for a rendering failure; throws InputError when `dir`
-/// cannot be written.
+/// Returns the figures; empty (with `error` filled) when gnuplot is missing or there is
+/// nothing to draw. Throws InputError when `dir` cannot be written and std::runtime_error
+/// when a figure cannot be rendered (render_figure_batch).
 std::vector<FigureFile> write_run_figures(const RunFigureInput& in, const std::string& dir,
                                           const std::string& prefix, std::string* error);
 
-/// One figure to render: stem and gnuplot body (commands after `set terminal/output`).
+/// One figure to render: stem and gnuplot body (commands after `set terminal/output`). Text
+/// in the body comes from gp_quote / gp_data_text (gnuplot.hpp).
 struct FigureJob {
   std::string stem;
   std::string body;
   int width = 900, height = 600;
 };
 
+/// The one gnuplot script that renders every job to `stem.svg.tmp` and `stem.png.tmp`;
+/// `first_lines` (if given) receives the script line where each job starts.
+std::string figure_batch_script(const std::vector<FigureJob>& jobs,
+                                std::vector<int>* first_lines = nullptr);
+
 /// Renders every job to `stem.svg` and `stem.png` in `dir` with a single gnuplot process,
-/// through temporary names renamed on success, so no partial figure is left. Returns the
-/// stems whose two files were written.
-std::vector<std::string> render_figure_batch(const std::vector<FigureJob>& jobs,
-                                             const std::string& dir, std::string* error);
+/// through temporary names renamed once all are complete. Throws std::runtime_error naming
+/// the figure and the cause, after removing every temporary file, when gnuplot fails (exit
+/// status, signal, a script error) or leaves a figure incomplete (an SVG without its closing
+/// </svg>, a PNG without its end chunk: a full disk or a file-size limit), so a caller never
+/// commits a partial set of figures.
+void render_figure_batch(const std::vector<FigureJob>& jobs, const std::string& dir);
 
 }  // namespace auvdx::studies

@@ -6,6 +6,7 @@
 /// 1-D sweep; computed summary sentences; one HTML page with SVG/PNG figures from gnuplot.
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "auvdx/studies/sweep.hpp"
@@ -58,6 +59,11 @@ struct SweepTable {
 /// Parses summary.json text into the grid, threshold and limits of `t` (axes, units, values).
 void parse_sweep_summary(const std::string& text, const std::string& name, SweepTable& t);
 
+/// A finished sweep from the texts of its summary.json and sweep.csv (`dir` names them in
+/// errors): InputError when they do not describe the same grid (read_sweep's checks).
+SweepTable parse_sweep(const std::string& summary_text, const std::string& csv_text,
+                       const std::string& dir);
+
 /// Reads DIR; InputError when DIR holds no finished sweep (says to run or resume it), or
 /// when sweep.csv does not match summary.json (columns by name, one row per point and
 /// controller, axis values of each row at its point).
@@ -86,10 +92,28 @@ void check_derivatives_match(const SweepTable& sweep, const SweepTable& deriv,
 struct DerivativeMap {
   std::string stem, caption;
 };
+
+/// A figure of the report: its file stem (stem.svg, stem.png) and caption.
+struct ReportFigure {
+  std::string stem, caption;
+};
+
+/// What the report's figures hand to gnuplot, without running it: the one script, the data
+/// files it reads (name, content) and the figures it draws. Every text of the sweep in the
+/// script is a quoted gnuplot string (gnuplot.hpp).
+struct ReportFigureScript {
+  std::string script;
+  std::vector<std::pair<std::string, std::string>> data_files;
+  std::vector<ReportFigure> figures;
+  std::string notes;  ///< e.g. slices not drawn
+};
+ReportFigureScript report_figure_script(const SweepTable& t, const std::string& index,
+                                        std::optional<double> thr);
 /// Renders one heat map per controller and derivative column of `d` into `workdir` (one
 /// gnuplot process; diverging palette centred on 0; diverged points crossed, infeasible ones
 /// grey), stems "STEM_PREFIX<controller>-<column>". Needs x_g and z_g both varying; otherwise
-/// (or on a rendering error) `notes` says why and nothing is returned.
+/// `notes` says why and nothing is returned. Throws std::runtime_error when a map cannot be
+/// rendered (render_figure_batch).
 std::vector<DerivativeMap> render_derivative_maps(const SweepTable& d, const std::string& workdir,
                                                   const std::string& stem_prefix,
                                                   std::string* notes);
