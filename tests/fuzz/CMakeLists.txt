@@ -60,6 +60,7 @@ endfunction()
 auvdx_fuzz_if_declared(paper_table parse_paper_table)
 auvdx_fuzz_if_declared(checkpoint parse_checkpoint_record)
 auvdx_fuzz_if_declared(sweep_csv parse_sweep_csv)
+auvdx_fuzz_if_declared(report report_figure_script)
 
 set(AUVDX_FUZZ_BUILT)
 foreach(t ${AUVDX_FUZZ_TARGETS})

@@ -1,0 +1,162 @@
+// Fuzz target: `auvdx report`'s figures from a sweep directory's summary.json and sweep.csv
+// (auvdx::studies::parse_sweep, then report_figure_script, without running gnuplot). The
+// input is summary.json, a line "--- sweep.csv ---", then sweep.csv. Whatever the files hold,
+// the gnuplot script has only the command shapes the report writes: every text from the files
+// inside one single-quoted string that closes on its line, and outside strings only the
+// report's own gnuplot words and finite numbers (no `system`, backquote, @ macro, double
+// quote, comment or line break from the data); the data files hold only numbers (NaN, inf
+// included); the figure files have plain names.
+#include <cctype>
+#include <set>
+#include <string>
+
+#include "auvdx/studies/sweep_report.hpp"
+#include "fuzz_support.hpp"
+
+namespace {
+
+using auvdx::fuzz::finding;
+
+/// The words the report's scripts use outside strings (gnuplot commands and options).
+const std::set<std::string>& report_words() {
+  static const std::set<std::string> w{
+      "set",     "unset",       "reset",   "terminal",   "svg",     "pngcairo", "size",
+      "dynamic", "enhanced",    "font",    "background", "output",  "title",    "notitle",
+      "xlabel",  "ylabel",      "cblabel", "xrange",     "yrange",  "cbrange",  "key",
+      "outside", "bottom",      "center",  "horizontal", "palette", "defined",  "logscale",
+      "cb",      "plot",        "using",   "with",       "image",   "lines",    "lw",
+      "lc",      "rgb",         "points",  "pt",         "ps",      "grid",     "datafile",
+      "missing", "linespoints", "YMARK",   "dt",         "label",   "at",       "graph"};
+  return w;
+}
+
+/// Checks one command (continuation lines joined) of the script.
+void check_command(const std::string& cmd) {
+  std::size_t i = 0;
+  while (i < cmd.size()) {
+    const char c = cmd[i];
+    if (c == '\'') {
+      // A single-quoted string: '' is a quote inside; it must close in this command.
+      ++i;
+      for (;;) {
+        if (i >= cmd.size()) finding("a string that does not close: " + cmd);
+        if (cmd[i] == '\'' && i + 1 < cmd.size() && cmd[i + 1] == '\'') {
+          i += 2;
+          continue;
+        }
+        if (cmd[i] == '\'') break;
+        ++i;
+      }
+      ++i;
+    } else if (std::isdigit(static_cast<unsigned char>(c)) ||
+               (c == '.' && i + 1 < cmd.size() &&
+                std::isdigit(static_cast<unsigned char>(cmd[i + 1])))) {
+      // A number, as the writers format it: digits, a point, an exponent.
+      while (i < cmd.size() && (std::isdigit(static_cast<unsigned char>(cmd[i])) || cmd[i] == '.'))
+        ++i;
+      if (i < cmd.size() && (cmd[i] == 'e' || cmd[i] == 'E')) {
+        ++i;
+        if (i < cmd.size() && (cmd[i] == '+' || cmd[i] == '-')) ++i;
+        if (i >= cmd.size() || !std::isdigit(static_cast<unsigned char>(cmd[i])))
+          finding("a malformed number: " + cmd);
+        while (i < cmd.size() && std::isdigit(static_cast<unsigned char>(cmd[i]))) ++i;
+      }
+    } else if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
+      std::size_t j = i;
+      while (j < cmd.size() && (std::isalnum(static_cast<unsigned char>(cmd[j])) || cmd[j] == '_'))
+        ++j;
+      const std::string word = cmd.substr(i, j - i);
+      if (!report_words().count(word)) finding("word '" + word + "' outside a string: " + cmd);
+      i = j;
+    } else if (std::string(" :[](),-+*=").find(c) != std::string::npos) {
+      ++i;
+    } else {
+      finding(std::string("character '") + c + "' outside a string: " + cmd);
+    }
+  }
+}
+
+void check_script(const std::string& script) {
+  for (char c : script)
+    if (static_cast<unsigned char>(c) < 0x20 && c != '\n')
+      finding("a control character in the script");
+  std::size_t start = 0;
+  std::string cmd;
+  while (start < script.size()) {
+    std::size_t nl = script.find('\n', start);
+    if (nl == std::string::npos) nl = script.size();
+    std::string line = script.substr(start, nl - start);
+    start = nl + 1;
+    // The report's plot commands continue with ", \" at the end of a line.
+    if (!line.empty() && line.back() == '\\') {
+      line.pop_back();
+      cmd += line;
+      continue;
+    }
+    cmd += line;
+    check_command(cmd);
+    cmd.clear();
+  }
+  if (!cmd.empty()) finding("the script ends in a continued line");
+}
+
+void check_data(const std::string& name, const std::string& content) {
+  for (std::size_t i = 0; i < content.size(); ++i) {
+    const char c = content[i];
+    if (std::isdigit(static_cast<unsigned char>(c)) ||
+        std::string(" \n.+-eE").find(c) != std::string::npos)
+      continue;
+    // Not-a-number and infinity as the writers print them: gnuplot reads them as no point.
+    bool special = false;
+    for (const char* w : {"NaN", "nan", "inf"}) {
+      if (content.compare(i, 3, w) == 0) {
+        i += 2;
+        special = true;
+        break;
+      }
+    }
+    if (special) continue;
+    finding("data file " + name + " holds '" + std::string(1, c) + "'");
+  }
+}
+
+void check_name(const std::string& name) {
+  if (name.empty()) finding("an empty file name");
+  for (char c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.')
+      finding("file name '" + name + "' is not plain");
+  if (name.front() == '.' || name.find("..") != std::string::npos)
+    finding("file name '" + name + "' is hidden or climbs");
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  return auvdx::fuzz::run(data, size, [](const std::string& t) {
+    static const std::string sep = "\n--- sweep.csv ---\n";
+    const std::size_t at = t.find(sep);
+    const std::string summary = t.substr(0, at);
+    const std::string csv = at == std::string::npos ? std::string() : t.substr(at + sep.size());
+    const auvdx::studies::SweepTable table = auvdx::studies::parse_sweep(summary, csv, "fuzz");
+    // The index of the sweep's threshold (as `auvdx report DIR`), then another column.
+    std::vector<std::pair<std::string, std::optional<double>>> runs{
+        {table.threshold.index, table.threshold.value}};
+    for (const std::string& c : table.columns)
+      if (c != table.threshold.index && c.rfind("RMS", 0) == 0) runs.emplace_back(c, std::nullopt);
+    for (const auto& [index, thr] : runs) {
+      try {
+        table.column(index);
+      } catch (const auvdx::InputError&) {
+        continue;  // not a column: the report refuses it before drawing
+      }
+      const auvdx::studies::ReportFigureScript s =
+          auvdx::studies::report_figure_script(table, index, thr);
+      check_script(s.script);
+      for (const auto& [name, content] : s.data_files) {
+        check_name(name);
+        check_data(name, content);
+      }
+      for (const auto& f : s.figures) check_name(f.stem);
+    }
+  });
+}
