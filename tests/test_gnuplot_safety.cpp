@@ -161,6 +161,15 @@ TEST(GnuplotFigures, FailingFigureIsNamedAndLeavesNoFile) {
   EXPECT_TRUE(names_in(dir).empty()) << "left files behind";
 }
 
+TEST(GnuplotFigures, ErrorLineIsTheMessageThatStoppedGnuplot) {
+  const std::string log =
+      "\"/d/.plot.1.0.gp\" line 5: warning: Skipping data file with no valid points\n\n"
+      "plot $s0 using 1:2 title 'qv'\n         ^\n"
+      "\"/d/.plot.1.0.gp\" line 17: x range is invalid\n\n";
+  EXPECT_EQ(gnuplot_error_line(log), (std::pair<int, std::string>{17, "x range is invalid"}));
+  EXPECT_EQ(gnuplot_error_line("plot x\n ^\nno line here\n").first, 0);
+}
+
 TEST(GnuplotFigures, CutFigureIsRefused) {
   if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not installed";
   const fs::path dir = fresh("cut");
