@@ -3,8 +3,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -38,15 +40,17 @@ void write_file_atomic(const std::string& path, const std::string& content) {
     out << content;
     out.flush();
     if (!out) {
+      // A full disk or a file-size limit is a failed run (exit 1), not bad input.
+      const std::string why = errno != 0 ? std::strerror(errno) : "is the disk full?";
       std::remove(tmp.c_str());
-      throw InputError(path, "", "write failed (disk full?)");
+      throw std::runtime_error(path + ": write failed (" + why + ")");
     }
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);
   if (ec) {
     std::remove(tmp.c_str());
-    throw InputError(path, "", "cannot be renamed into place: " + ec.message());
+    throw std::runtime_error(path + ": cannot be renamed into place: " + ec.message());
   }
 }
 

@@ -52,9 +52,12 @@ if [[ ${NO_BUILD:-0} != 1 ]]; then
 command -v clang++ >/dev/null || { echo "$0: clang++ not found (Debian: apt-get install clang)" >&2; exit 1; }
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+# EIGEN_MAX_STATIC_ALIGN_BYTES=0: clang 14 refuses Eigen's alignas(16) on fixed-size matrices
+# whose scalar is a 32-byte lane register (core/src/batch.cpp: "requested alignment is less
+# than minimum alignment of 32"); g++ accepts it. The fuzzed parsers do not depend on it.
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
   "${launcher[@]}" -DAUVDX_FUZZ=ON -DAUVDX_BUILD_BENCHMARKS=OFF \
-  "-DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
+  "-DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -DEIGEN_MAX_STATIC_ALIGN_BYTES=0" \
   >"$build.configure.log" 2>&1 || { cat "$build.configure.log" >&2; exit 1; }
 fi
 
