@@ -225,8 +225,84 @@ TEST(Store, RecordEditedByHandIsDroppedAndRecomputed) {
   EXPECT_EQ(o.dropped, 1u);
   EXPECT_EQ(o.computed, 1u);
   ASSERT_EQ(notices.size(), 1u);
-  EXPECT_NE(notices[0].find("dropped 1 record"), std::string::npos);
+  EXPECT_NE(notices[0].find("dropped 1 record of " + store_path(dir)), std::string::npos)
+      << notices[0];
   expect_toy_complete(stored);
+}
+
+// A record with its checksum copied onto another point, swapped with another point's, or
+// taken from a store of another study is refused and its point computed again: the checksum
+// binds a record to its study and point.
+TEST(Store, RecordsCopiedSwappedOrFromAnotherStudyAreRecomputed) {
+  TempDir tmp;
+  const std::string dir = tmp.sub("a"), other = tmp.sub("b");
+  std::vector<std::optional<Toy>> stored;
+  EngineOptions eo;
+  eo.jobs = 1;
+  run_stored_study(toy_study(8), toy_spec(dir), stored, eo);
+  run_stored_study(toy_study(8), toy_spec(other, {{"toy", {{"a", 2}}}}), stored, eo);
+  const std::string path = store_path(dir);
+  EXPECT_EQ(query_one(path, "PRAGMA application_id"), std::to_string(Store::kApplicationId));
+  EXPECT_EQ(query_one(path, "PRAGMA user_version"), std::to_string(Store::kSchemaVersion));
+  // Point 1 onto point 0; points 4 and 5 swapped; point 6 from the other study.
+  store_test::exec_sql(path,
+                       "UPDATE runs SET (record, checksum) = (SELECT record, checksum FROM runs "
+                       "WHERE point = 1) WHERE point = 0");
+  store_test::exec_sql(path,
+                       "CREATE TEMP TABLE t AS SELECT point, record, checksum FROM runs WHERE "
+                       "point IN (4, 5); UPDATE runs SET (record, checksum) = (SELECT record, "
+                       "checksum FROM t WHERE t.point = 9 - runs.point) WHERE point IN (4, 5)");
+  store_test::exec_sql(path, "ATTACH DATABASE '" + store_path(other) +
+                                 "' AS o; UPDATE runs SET (record, checksum) = (SELECT record, "
+                                 "checksum FROM o.runs WHERE point = 6) WHERE point = 6");
+  std::atomic<int> evals{0};
+  std::vector<std::string> notices;
+  StoreSpec<Toy> sp = toy_spec(dir);
+  sp.notice = [&](const std::string& s) { notices.push_back(s); };
+  const StoredOutcome o = run_stored_study(toy_study(8, &evals), sp, stored, eo);
+  EXPECT_EQ(o.dropped, 4u);
+  EXPECT_EQ(evals.load(), 4);
+  ASSERT_EQ(notices.size(), 1u);
+  EXPECT_NE(notices[0].find("dropped 4 records"), std::string::npos) << notices[0];
+  expect_toy_complete(stored);
+  // The checksum is the one record_checksum gives (what the file comment documents).
+  const StoreMetadata md = read_store_metadata(path);
+  EXPECT_EQ(query_one(path, "SELECT checksum FROM runs WHERE point = 3"),
+            record_checksum(md, 3, query_one(path, "SELECT record FROM runs WHERE point = 3")));
+}
+
+// A store of the first schema (no header, no checksums) is refused naming both versions; a
+// SQLite file of another application is refused and left byte for byte as it was.
+TEST(Store, OlderSchemasAndForeignDatabasesAreRefusedUnchanged) {
+  TempDir tmp;
+  std::vector<std::optional<Toy>> stored;
+  EngineOptions eo;
+  eo.jobs = 1;
+  const std::string old = tmp.sub("old");
+  store_test::exec_sql(store_path(old),
+                       "CREATE TABLE metadata (key TEXT PRIMARY KEY, value TEXT); INSERT INTO "
+                       "metadata VALUES ('schema_version', '1'); CREATE TABLE runs (point "
+                       "INTEGER PRIMARY KEY, value REAL, parity TEXT, point_again INTEGER, "
+                       "record TEXT NOT NULL)");
+  const std::string msg =
+      input_error_of([&] { run_stored_study(toy_study(5), toy_spec(old), stored, eo); });
+  EXPECT_NE(msg.find("older auvdx (store schema 1)"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("reads schema 2"), std::string::npos) << msg;
+  const std::string foreign = tmp.sub("foreign");
+  store_test::exec_sql(store_path(foreign),
+                       "PRAGMA journal_mode=WAL; CREATE TABLE customers (name TEXT); INSERT INTO "
+                       "customers VALUES ('x')");
+  const std::string before = query_one(store_path(foreign), "SELECT count(*) FROM sqlite_master");
+  const std::string msg2 =
+      input_error_of([&] { run_stored_study(toy_study(5), toy_spec(foreign), stored, eo); });
+  EXPECT_NE(msg2.find(store_path(foreign) + ": is not an auvdx store"), std::string::npos) << msg2;
+  EXPECT_EQ(query_one(store_path(foreign), "SELECT count(*) FROM sqlite_master"), before);
+  EXPECT_EQ(query_one(store_path(foreign), "PRAGMA application_id"), "0");
+  // An empty file holds nothing: it becomes the store.
+  const std::string empty = tmp.sub("empty");
+  std::FILE* f = std::fopen(store_path(empty).c_str(), "wb");
+  std::fclose(f);
+  EXPECT_TRUE(run_stored_study(toy_study(5), toy_spec(empty), stored, eo).complete);
 }
 
 // The writer is killed with SIGKILL while it commits; every point it committed reads back.

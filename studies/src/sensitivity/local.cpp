@@ -319,13 +319,15 @@ SensitivityOutcome run_local_grid(const SensitivityConfig& cfg, const SensInputs
         {"s", to_string(g.status)}, {"t", g.diverged_at_s}, {"r", g.reason}, {"v", g.values}}
         .dump();
   };
-  st.decode = [](const std::string& t) {
-    const json j = json::parse(t);
+  // Every field checked (RecordReader): an infeasible point has no values, any other three
+  // per index (value, d/dx_g, d/dz_g).
+  st.decode = [ni = cfg.indices.size()](const std::string& t) {
+    const RecordReader j(t);
     GridPoint g;
-    g.status = parse_row_status(j.at("s").get<std::string>(), "engine");
-    g.diverged_at_s = j.at("t").get<double>();
-    g.reason = j.at("r").get<std::string>();
-    g.values = j.at("v").get<std::vector<double>>();
+    g.status = parse_row_status(j.text("s"), "store record");
+    g.diverged_at_s = j.number("t");
+    g.reason = j.text("r");
+    g.values = j.numbers("v", g.status == RowStatus::kInfeasible ? 0 : 3 * ni);
     return g;
   };
   std::vector<Column> cols{{"x_g", ColumnType::kReal},

@@ -183,14 +183,17 @@ SensitivityOutcome run_screening(const SensitivityConfig& cfg, const SensInputs&
                 {"v", r.indices}}
         .dump();
   };
-  st.decode = [](const std::string& t) {
-    const json j = json::parse(t);
+  // Every field checked (RecordReader): an infeasible draw may lack its factors and has no
+  // indices; any other has d factors and one value per index.
+  st.decode = [d, ni = cfg.indices.size()](const std::string& t) {
+    const RecordReader j(t);
     DrawResult r;
-    r.status = parse_row_status(j.at("s").get<std::string>(), "engine");
-    r.diverged_at_s = j.at("t").get<double>();
-    r.reason = j.at("r").get<std::string>();
-    r.factors = j.at("f").get<std::vector<double>>();
-    r.indices = j.at("v").get<std::vector<double>>();
+    r.status = parse_row_status(j.text("s"), "store record");
+    r.diverged_at_s = j.number("t");
+    r.reason = j.text("r");
+    const bool infeasible = r.status == RowStatus::kInfeasible;
+    r.factors = infeasible ? j.numbers("f", {0, d}) : j.numbers("f", d);
+    r.indices = j.numbers("v", infeasible ? 0 : ni);
     return r;
   };
   std::vector<Column> cols{{"row", ColumnType::kInteger},

@@ -12,10 +12,12 @@ struct sqlite3_stmt;
 namespace auvdx::studies::store_detail {
 
 /// One connection. Open errors are InputErrors naming the file; a file that is not SQLite is
-/// an InputError ("is not an auvdx store"); other SQLite errors are runtime errors.
+/// an InputError ("is not an auvdx store"); other SQLite errors are runtime errors. `path`
+/// names the file in messages; `filename` is what SQLite opens (a file: URI with
+/// SQLITE_OPEN_URI), `path` when empty.
 class Db {
  public:
-  Db(const std::string& path, int flags);
+  Db(const std::string& path, int flags, const std::string& filename = "");
   ~Db();
   Db(const Db&) = delete;
   Db& operator=(const Db&) = delete;
@@ -49,10 +51,20 @@ class Stmt {
 
 std::string quote_ident(const std::string& name);
 bool has_table(Db& db, const std::string& name);
-std::map<std::string, std::string> read_metadata_map(Db& db);
-StoreMetadata metadata_from_map(const std::map<std::string, std::string>& m,
-                                const std::string& path);
-void write_metadata(Db& db, const StoreMetadata& md);
+/// The file: URI that opens `path` read-only and creates nothing beside it: immutable when it
+/// has no -wal file (no writer holds it and nothing waits to be checkpointed), else mode=ro.
+std::string read_only_uri(const std::string& path);
+/// Refuses (InputError) a store path, or its -wal, -shm or -journal, that exists and is not
+/// a regular file (a symbolic link, a device, a directory).
+void check_store_files(const std::string& path);
+/// The checks of a store opened read-only (store.hpp): header, metadata, runs table. Returns
+/// the metadata; `columns` receives the study's columns of the runs table.
+StoreMetadata read_checked(Db& db, std::vector<Column>& columns);
+/// Creates the schema of a new store (header, metadata, runs) in one transaction.
+void create_store(Db& db, const StoreMetadata& md, const std::vector<Column>& columns);
+/// "a REAL, b TEXT" for messages.
+std::string describe_columns(const std::vector<Column>& columns);
+bool same_columns(const std::vector<Column>& a, const std::vector<Column>& b);
 /// The metadata entries a resume (and merge) compares, as JSON.
 nlohmann::json comparable(const StoreMetadata& md);
 void set_pragmas(Db& db);

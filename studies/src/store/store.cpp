@@ -1,11 +1,16 @@
 // The results store (store.hpp): one SQLite file per output directory, WAL mode, written by
-// one process; metadata checked on resume.
+// one process; header, metadata and runs table checked (read-only) before every open, every
+// record's checksum checked before it is decoded.
 #include "auvdx/studies/store.hpp"
 
 #include <sqlite3.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -23,8 +28,25 @@ using nlohmann::json;
 
 namespace store_detail {
 
-Db::Db(const std::string& path, int flags) : path_(path) {
-  if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
+namespace {
+
+const char* type_name(ColumnType t) {
+  switch (t) {
+    case ColumnType::kInteger:
+      return "INTEGER";
+    case ColumnType::kReal:
+      return "REAL";
+    case ColumnType::kText:
+      return "TEXT";
+  }
+  return "TEXT";
+}
+
+}  // namespace
+
+Db::Db(const std::string& path, int flags, const std::string& filename) : path_(path) {
+  const std::string& name = filename.empty() ? path : filename;
+  if (sqlite3_open_v2(name.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
@@ -127,7 +149,77 @@ bool has_table(Db& db, const std::string& name) {
   return st.step() && st.integer(0) > 0;
 }
 
+namespace {
+
+constexpr const char* kNotAStore = "is not an auvdx store";
+/// More points than any study can hold (a store's `points` is read as untrusted).
+constexpr std::size_t kMaxStorePoints = 1000000000000000ULL;
+
+std::string hex64(std::uint64_t h) {
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+long long pragma_integer(Db& db, const char* name) {
+  Stmt st(db, std::string("PRAGMA ") + name);
+  return st.step() ? st.integer(0) : 0;
+}
+
+/// Deepest nesting of arrays/objects outside strings (bounded work for any text).
+int nesting_depth(const std::string& s) {
+  int depth = 0, deepest = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
+/// Digits only, at most `max` (std::stoull would take "-1" and "2abc").
+std::size_t count_value(const std::string& text, std::size_t max) {
+  if (text.empty() || text.size() > 16 || text.find_first_not_of("0123456789") != std::string::npos)
+    throw std::invalid_argument("not a count");
+  const unsigned long long v = std::stoull(text);
+  if (v > max) throw std::out_of_range("count too large");
+  return static_cast<std::size_t>(v);
+}
+
+/// JSON of metadata (the command, the fingerprint), nested at most 64 deep.
+json metadata_json(const std::string& text) {
+  if (nesting_depth(text) > 64) throw std::invalid_argument("nested too deeply");
+  return json::parse(text);
+}
+
+[[noreturn]] void not_a_store(const std::string& path, const std::string& why) {
+  throw InputError(path, "",
+                   std::string(kNotAStore) + " (" + why +
+                       "); it is left unchanged; allowed: a store written by auvdx (use "
+                       "another --out DIR)");
+}
+
+}  // namespace
+
 std::map<std::string, std::string> read_metadata_map(Db& db) {
+  std::vector<std::string> names;
+  {
+    Stmt info(db, "PRAGMA table_info(metadata)");
+    while (info.step()) names.push_back(info.text(1));
+  }
+  if (names != std::vector<std::string>{"key", "value"})
+    not_a_store(db.path(), "its metadata table is not (key, value)");
   std::map<std::string, std::string> m;
   Stmt st(db, "SELECT key, value FROM metadata");
   while (st.step()) m[st.text(0)] = st.text(1);
@@ -144,19 +236,31 @@ StoreMetadata metadata_from_map(const std::map<std::string, std::string>& m,
     return it->second;
   };
   StoreMetadata md;
+  const char* key = "";
   try {
-    md.schema_version = std::stoi(get("schema_version"));
-    md.tool_version = get("tool_version");
-    md.study = get("study");
-    md.command = json::parse(get("command")).get<std::vector<std::string>>();
-    md.cwd = get("cwd");
-    md.fingerprint = json::parse(get("fingerprint"));
-    md.points = static_cast<std::size_t>(std::stoull(get("points")));
-    md.shard = parse_shard(get("shard"));
-  } catch (const InputError&) {
-    throw;
+    key = "schema_version";
+    md.schema_version = static_cast<int>(count_value(get(key), 1000000));
+    key = "tool_version";
+    md.tool_version = get(key);
+    key = "study";
+    md.study = get(key);
+    key = "command";
+    md.command = metadata_json(get(key)).get<std::vector<std::string>>();
+    key = "cwd";
+    md.cwd = get(key);
+    key = "fingerprint";
+    md.fingerprint = metadata_json(get(key));
+    key = "points";
+    md.points = count_value(get(key), kMaxStorePoints);
+    key = "shard";
+    md.shard = parse_shard(get(key));
+  } catch (const InputError& e) {
+    if (e.file() == path) throw;  // a key that is missing
+    throw InputError(path, std::string("metadata.") + key,
+                     "is malformed (" + e.problem() + "); allowed: a store written by auvdx");
   } catch (const std::exception&) {
-    throw InputError(path, "metadata", "is malformed; allowed: a store written by auvdx");
+    throw InputError(path, std::string("metadata.") + key,
+                     "is malformed; allowed: a store written by auvdx");
   }
   return md;
 }
@@ -192,6 +296,140 @@ void write_metadata(Db& db, const StoreMetadata& md) {
   }
 }
 
+std::string read_only_uri(const std::string& path) {
+  std::error_code ec;
+  const std::string abs = fs::absolute(path, ec).lexically_normal().string();
+  std::string uri = "file:";
+  for (unsigned char c : abs) {
+    if (std::isalnum(c) || c == '/' || c == '.' || c == '_' || c == '-' || c == '~') {
+      uri += static_cast<char>(c);
+    } else {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", c);
+      uri += buf;
+    }
+  }
+  const bool wal = fs::exists(fs::symlink_status(path + "-wal", ec));
+  return uri + (wal ? "?mode=ro" : "?immutable=1");
+}
+
+void check_store_files(const std::string& path) {
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) {
+    const std::string f = path + suffix;
+    struct stat st {};
+    if (::lstat(f.c_str(), &st) != 0) continue;  // absent
+    if (S_ISREG(st.st_mode)) continue;
+    const std::string what = S_ISLNK(st.st_mode)                          ? "a symbolic link"
+                             : S_ISDIR(st.st_mode)                        ? "a directory"
+                             : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
+                                                                          : "not a regular file";
+    throw InputError(f, "",
+                     "is " + what +
+                         "; allowed: a regular file that auvdx created (remove it, or use "
+                         "another --out DIR)");
+  }
+}
+
+StoreMetadata read_checked(Db& db, std::vector<Column>& columns) {
+  const std::string& path = db.path();
+  const long long app = pragma_integer(db, "application_id");
+  const long long version = pragma_integer(db, "user_version");
+  if (app != Store::kApplicationId) {
+    // A store of schema 1 (before the header was set) says so in its metadata.
+    if (app == 0 && has_table(db, "metadata")) {
+      const auto m = read_metadata_map(db);
+      const auto sv = m.find("schema_version");
+      const auto tv = m.find("tool_version");
+      if (sv != m.end() && sv->second == "1")
+        throw InputError(path, "schema_version",
+                         "the store was written by an older auvdx (store schema 1" +
+                             (tv != m.end() ? ", auvdx " + tv->second.substr(0, 40) : "") +
+                             "); this auvdx reads schema " + std::to_string(Store::kSchemaVersion) +
+                             " only; allowed: delete it to compute its points again, or use "
+                             "another --out DIR");
+    }
+    char id[16];
+    std::snprintf(id, sizeof id, "0x%08llx", static_cast<unsigned long long>(app & 0xffffffff));
+    not_a_store(path, std::string("its application_id is ") + id + ", auvdx's is 0x61757678");
+  }
+  if (version != Store::kSchemaVersion)
+    throw InputError(path, "user_version",
+                     "store schema " + std::to_string(version) + "; this auvdx reads schema " +
+                         std::to_string(Store::kSchemaVersion) +
+                         " only; allowed: a store of this auvdx version (delete it to compute "
+                         "its points again, or use another --out DIR)");
+  if (!has_table(db, "metadata") || !has_table(db, "runs"))
+    not_a_store(path, "no metadata or runs table");
+  // runs(point INTEGER PRIMARY KEY, <columns>, record TEXT NOT NULL, checksum TEXT NOT NULL).
+  struct Info {
+    std::string name, type;
+    long long notnull = 0, pk = 0;
+  };
+  std::vector<Info> info;
+  Stmt st(db, "PRAGMA table_info(runs)");
+  while (st.step()) info.push_back({st.text(1), st.text(2), st.integer(3), st.integer(5)});
+  const auto is = [](const Info& i, const char* name, const char* type, long long pk) {
+    return i.name == name && i.type == type && i.pk == pk;
+  };
+  if (info.size() < 3 || !is(info.front(), "point", "INTEGER", 1) ||
+      !is(info[info.size() - 2], "record", "TEXT", 0) || !is(info.back(), "checksum", "TEXT", 0) ||
+      info[info.size() - 2].notnull != 1 || info.back().notnull != 1)
+    not_a_store(path,
+                "its runs table is not (point INTEGER PRIMARY KEY, ..., record TEXT NOT "
+                "NULL, checksum TEXT NOT NULL)");
+  columns.clear();
+  for (std::size_t i = 1; i + 2 < info.size(); ++i) {
+    const Info& c = info[i];
+    Column col{c.name, ColumnType::kReal};
+    if (c.type == "INTEGER")
+      col.type = ColumnType::kInteger;
+    else if (c.type == "TEXT")
+      col.type = ColumnType::kText;
+    else if (c.type != "REAL")
+      not_a_store(path, "column " + c.name.substr(0, 40) + " of its runs table has type " +
+                            c.type.substr(0, 20) + "; allowed: INTEGER, REAL or TEXT");
+    if (c.pk != 0 || c.name == "point" || c.name == "record" || c.name == "checksum")
+      not_a_store(path, "its runs table has a second " + c.name.substr(0, 40) + " column");
+    columns.push_back(col);
+  }
+  StoreMetadata md = metadata_from_map(read_metadata_map(db), path);
+  if (md.schema_version != Store::kSchemaVersion)
+    throw InputError(path, "metadata.schema_version",
+                     std::to_string(md.schema_version) + "; allowed: " +
+                         std::to_string(Store::kSchemaVersion) + " (the header's user_version)");
+  return md;
+}
+
+std::string describe_columns(const std::vector<Column>& columns) {
+  std::vector<std::string> parts;
+  for (const Column& c : columns) parts.push_back(c.name + " " + type_name(c.type));
+  const std::string s = join(parts, ", ");
+  return s.size() > 200 ? s.substr(0, 197) + "..." : s;
+}
+
+bool same_columns(const std::vector<Column>& a, const std::vector<Column>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i].name != b[i].name || a[i].type != b[i].type) return false;
+  return true;
+}
+
+void create_store(Db& db, const StoreMetadata& md, const std::vector<Column>& columns) {
+  std::string create = "CREATE TABLE runs (point INTEGER PRIMARY KEY";
+  for (const Column& c : columns) {
+    AUVDX_ASSERT(c.name != "point" && c.name != "record" && c.name != "checksum",
+                 "store: reserved column name");
+    create += ", " + quote_ident(c.name) + " " + type_name(c.type);
+  }
+  create += ", record TEXT NOT NULL, checksum TEXT NOT NULL)";
+  db.exec("BEGIN");
+  db.exec("PRAGMA application_id = " + std::to_string(Store::kApplicationId));
+  db.exec("PRAGMA user_version = " + std::to_string(Store::kSchemaVersion));
+  write_metadata(db, md);
+  db.exec(create);
+  db.exec("COMMIT");
+}
+
 void set_pragmas(Db& db) {
   db.exec("PRAGMA journal_mode=WAL");
   db.exec("PRAGMA synchronous=NORMAL");
@@ -202,18 +440,6 @@ void set_pragmas(Db& db) {
 using namespace store_detail;
 
 namespace {
-
-const char* type_name(ColumnType t) {
-  switch (t) {
-    case ColumnType::kInteger:
-      return "INTEGER";
-    case ColumnType::kReal:
-      return "REAL";
-    case ColumnType::kText:
-      return "TEXT";
-  }
-  return "TEXT";
-}
 
 std::string short_dump(const json& j) {
   std::string s = canonical_json(j);
@@ -277,7 +503,56 @@ ShardSpec parse_shard(const std::string& text) {
 void add_shard_option(CLI::App* sub, std::string& target) {
   sub->add_option("--shard", target,
                   "K/N: evaluate only the points p with p mod N = K-1 into DIR's store and "
-                  "write no outputs; combine the N shard directories with auvdx merge");
+                  "write no outputs; combine the N shard directories with auvdx merge")
+      ->check(
+          [](const std::string& v) {
+            return v.empty() ? std::string(
+                                   "an empty value (an unset shell variable?) is not a "
+                                   "shard; allowed: K/N with integers 1 <= K <= N <= "
+                                   "1000000, or no --shard for the whole study")
+                             : std::string();
+          },
+          "K/N");
+}
+
+std::uint64_t fnv1a64(const std::string& s, std::uint64_t h) {
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+namespace {
+
+/// The hash state after the part of every record checksum of a store that is the same for all
+/// its records.
+std::uint64_t checksum_basis(const StoreMetadata& md) {
+  return fnv1a64("auvdx-record\n" + md.study + "\n" + canonical_json(md.fingerprint) + "\n");
+}
+
+std::string checksum_from(std::uint64_t basis, std::size_t point, const std::string& record) {
+  return hex64(fnv1a64(record, fnv1a64(std::to_string(point) + "\n", basis)));
+}
+
+}  // namespace
+
+std::string record_checksum(const StoreMetadata& md, std::size_t point, const std::string& record) {
+  return checksum_from(checksum_basis(md), point, record);
+}
+
+StoreMismatch::StoreMismatch(const std::string& path, const std::string& study,
+                             std::string difference)
+    : InputError(path, "metadata",
+                 "this directory holds a different " + study + " study; differs in: " + difference +
+                     ". Use another --out DIR, or delete DIR to start over"),
+      difference_(std::move(difference)) {}
+
+std::string dropped_notice(const std::string& study, const Store& store, std::size_t dropped) {
+  const bool one = dropped == 1;
+  return study + ": dropped " + std::to_string(dropped) + (one ? " record" : " records") + " of " +
+         store.path() + " (edited, copied from another point or study, or not readable): " +
+         (one ? "recomputing its point" : "recomputing their points");
 }
 
 std::vector<std::string> store_files() {
@@ -348,49 +623,46 @@ std::string shard_notice(const std::string& dir, const ShardSpec& shard, const E
 struct Store::Impl {
   Db db;
   std::unique_ptr<Stmt> put, erase;
+  std::uint64_t basis = 0;  ///< checksum_basis of the store's metadata
   explicit Impl(const std::string& path)
-      : db(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX) {}
+      : db(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX |
+                     SQLITE_OPEN_NOFOLLOW) {}
 };
 
 Store::Store(const std::string& dir, const StoreMetadata& meta,
              const std::vector<Column>& columns) {
   const std::string path = store_path(dir);
-  impl_ = std::make_unique<Impl>(path);
-  Db& db = impl_->db;
   StoreMetadata md = meta;
   md.tool_version = AUVDX_VERSION_STRING;
   md.schema_version = kSchemaVersion;
-  if (has_table(db, "metadata")) {
-    const StoreMetadata old = metadata_from_map(read_metadata_map(db), path);
+  check_store_files(path);
+  std::error_code ec;
+  // An empty file holds nothing (SQLite reads it as an empty database): it becomes the store.
+  const bool exists = fs::exists(path, ec) && fs::file_size(path, ec) > 0;
+  if (exists) {  // checked read-only first: a file that is not ours is never written
+    Db ro(path, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, read_only_uri(path));
+    std::vector<Column> have;
+    const StoreMetadata old = read_checked(ro, have);
     const json a = comparable(old), b = comparable(md);
-    if (a != b)
-      throw InputError(path, "metadata",
-                       "this directory holds a different " + old.study +
-                           " study; differs in: " + describe_difference(a, b) +
-                           ". Use another --out DIR, or delete DIR to start over");
-    if (!has_table(db, "runs"))
-      throw InputError(path, "runs", "missing; allowed: a store written by auvdx");
-    set_pragmas(db);
-  } else {
-    set_pragmas(db);
-    std::string create = "CREATE TABLE runs (point INTEGER PRIMARY KEY";
-    for (const Column& c : columns) {
-      AUVDX_ASSERT(c.name != "point" && c.name != "record", "store: reserved column name");
-      create += ", " + quote_ident(c.name) + " " + type_name(c.type);
-    }
-    create += ", record TEXT NOT NULL)";
-    db.exec("BEGIN");
-    write_metadata(db, md);
-    db.exec(create);
-    db.exec("COMMIT");
+    if (a != b) throw StoreMismatch(path, old.study, describe_difference(a, b));
+    if (!same_columns(have, columns))
+      throw InputError(path, "runs",
+                       "its columns (" + describe_columns(have) +
+                           ") are not those this study writes (" + describe_columns(columns) +
+                           "); allowed: a store written by this study (use another --out DIR)");
   }
+  impl_ = std::make_unique<Impl>(path);
+  impl_->basis = checksum_basis(md);
+  Db& db = impl_->db;
+  if (!exists) create_store(db, md, columns);
+  set_pragmas(db);
   std::string ins = "INSERT OR REPLACE INTO runs (point";
   std::string qs = "?";
   for (const Column& c : columns) {
     ins += ", " + quote_ident(c.name);
     qs += ", ?";
   }
-  ins += ", record) VALUES (" + qs + ", ?)";
+  ins += ", record, checksum) VALUES (" + qs + ", ?, ?)";
   impl_->put = std::make_unique<Stmt>(db, ins);
   impl_->erase = std::make_unique<Stmt>(db, "DELETE FROM runs WHERE point = ?");
 }
@@ -401,13 +673,15 @@ const std::string& Store::path() const {
   return impl_->db.path();
 }
 
-std::vector<std::pair<std::size_t, std::string>> Store::records() const {
-  std::vector<std::pair<std::size_t, std::string>> out;
-  Stmt st(impl_->db, "SELECT point, record FROM runs ORDER BY point");
+std::vector<StoredRecord> Store::records() const {
+  std::vector<StoredRecord> out;
+  Stmt st(impl_->db, "SELECT point, record, checksum FROM runs ORDER BY point");
   while (st.step()) {
     const long long p = st.integer(0);
     if (p < 0) continue;
-    out.emplace_back(static_cast<std::size_t>(p), st.text(1));
+    StoredRecord r{static_cast<std::size_t>(p), st.text(1), false};
+    r.intact = st.text(2) == checksum_from(impl_->basis, r.point, r.record);
+    out.push_back(std::move(r));
   }
   return out;
 }
@@ -417,7 +691,8 @@ void Store::put(std::size_t point, const std::vector<Value>& values, const std::
   st.bind(1, Value(static_cast<long long>(point)));
   int i = 2;
   for (const Value& v : values) st.bind(i++, v);
-  st.bind(i, Value(record));
+  st.bind(i++, Value(record));
+  st.bind(i, Value(checksum_from(impl_->basis, point, record)));
   try {
     st.step();
   } catch (const InputError&) {
@@ -439,13 +714,94 @@ void Store::erase(std::size_t point) {
 }
 
 StoreMetadata read_store_metadata(const std::string& path) {
+  check_store_files(path);
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
     throw InputError(path, "", "does not exist; allowed: a store written by auvdx");
-  Db db(path, SQLITE_OPEN_READONLY);
-  if (!has_table(db, "metadata") || !has_table(db, "runs"))
-    throw InputError(path, "", "is not an auvdx store (no metadata or runs table)");
-  return metadata_from_map(read_metadata_map(db), path);
+  Db db(path, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, read_only_uri(path));
+  std::vector<Column> columns;
+  return read_checked(db, columns);
+}
+
+namespace {
+
+constexpr const char* kRecordSource = "store record";
+constexpr std::size_t kMaxRecordBytes = 1 << 20;
+constexpr int kMaxRecordDepth = 4;
+
+}  // namespace
+
+RecordReader::RecordReader(const std::string& text) {
+  if (text.size() > kMaxRecordBytes)
+    throw InputError(kRecordSource, "record", "longer than 1 MiB; allowed: a record auvdx wrote");
+  if (nesting_depth(text) > kMaxRecordDepth)
+    throw InputError(kRecordSource, "record", "nested too deeply; allowed: a record auvdx wrote");
+  try {
+    j_ = json::parse(text);
+  } catch (const json::exception&) {
+    throw InputError(kRecordSource, "record", "not JSON; allowed: a record auvdx wrote");
+  }
+  if (!j_.is_object())
+    throw InputError(kRecordSource, "record", "not a JSON object; allowed: a record auvdx wrote");
+}
+
+bool RecordReader::has(const char* key) const {
+  return j_.contains(key);
+}
+
+const json& RecordReader::field(const char* key) const {
+  const auto it = j_.find(key);
+  if (it == j_.end()) throw InputError(kRecordSource, key, "missing in a record");
+  return *it;
+}
+
+std::string RecordReader::text(const char* key) const {
+  const json& v = field(key);
+  if (!v.is_string()) throw InputError(kRecordSource, key, "expected a string");
+  return v.get<std::string>();
+}
+
+double RecordReader::number(const char* key, bool null_is_nan) const {
+  const json& v = field(key);
+  if (null_is_nan && v.is_null()) return NAN;
+  if (!v.is_number())
+    throw InputError(kRecordSource, key,
+                     null_is_nan ? "expected a number or null" : "expected a number");
+  return v.get<double>();
+}
+
+long long RecordReader::integer(const char* key) const {
+  const json& v = field(key);
+  if (!v.is_number_integer()) throw InputError(kRecordSource, key, "expected an integer");
+  return v.get<long long>();
+}
+
+std::vector<double> RecordReader::numbers(const char* key,
+                                          std::initializer_list<std::size_t> counts) const {
+  const json& v = field(key);
+  if (!v.is_array()) throw InputError(kRecordSource, key, "expected an array of numbers");
+  if (std::find(counts.begin(), counts.end(), v.size()) == counts.end()) {
+    std::vector<std::string> allowed;
+    for (std::size_t c : counts) allowed.push_back(std::to_string(c));
+    throw InputError(kRecordSource, key,
+                     std::to_string(v.size()) + " values; allowed: " + join(allowed, " or "));
+  }
+  std::vector<double> out;
+  out.reserve(v.size());
+  for (const json& x : v) {
+    if (x.is_null()) {
+      out.push_back(NAN);
+    } else if (x.is_number()) {
+      out.push_back(x.get<double>());
+    } else {
+      throw InputError(kRecordSource, key, "expected an array of numbers");
+    }
+  }
+  return out;
+}
+
+std::vector<double> RecordReader::numbers(const char* key, std::size_t count) const {
+  return numbers(key, {count});
 }
 
 }  // namespace auvdx::studies

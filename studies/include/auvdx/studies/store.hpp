@@ -6,9 +6,26 @@
 /// the process loses at most the points in flight; a power loss may also lose the last
 /// transactions, never corrupt the file). Resume reads what is there.
 ///
-/// Schema (schema_version 1):
+/// A store is data auvdx did not necessarily write (directories travel: shards come back from
+/// a cluster, a store is copied between machines), so nothing in it is trusted:
+///   - It is auvdx's only when its header says so: PRAGMA application_id = 0x61757678
+///     ("auvx", Store::kApplicationId) and PRAGMA user_version = the schema version, both set
+///     at creation. Every open (resume, merge) first opens the file read-only and checks the
+///     header, the metadata and the runs table's columns; a file that is not an auvdx store
+///     (another application's SQLite database, another schema) is refused with an InputError
+///     "… is not an auvdx store …" and never modified; a store of an older schema is refused
+///     naming both versions. DIR/store.sqlite (and its -wal, -shm, -journal) must be regular
+///     files: a symbolic link, a device or a directory there is refused.
+///   - Every record carries a checksum bound to its study and point (see runs below): a record
+///     edited, copied from another point or from another study is refused, never decoded, and
+///     its point computed again (the run says how many). The checksum is FNV-1a, not a
+///     signature: it catches copies and edits, not someone who recomputes it.
+///   - Decoders (Study::decode) read records through RecordReader, which bounds their size and
+///     nesting and checks every field's type and count, so no record can crash a reader.
+///
+/// Schema (schema_version 2; application_id 0x61757678, user_version 2):
 ///   metadata(key TEXT PRIMARY KEY, value TEXT) with the keys
-///     schema_version  "1"
+///     schema_version  "2"
 ///     tool_version    AUVDX_VERSION_STRING of the writer
 ///     study           the command's name, e.g. "sweep"
 ///     command         the command line after the executable, a JSON array of strings
@@ -16,25 +33,32 @@
 ///     fingerprint     canonical JSON (keys sorted, no spaces) of the study's RESOLVED inputs
 ///     points          number of points of the whole study (all shards)
 ///     shard           "K/N" for a --shard run, "" otherwise
-///   runs(point INTEGER PRIMARY KEY, <the study's columns, typed>, record TEXT NOT NULL)
+///   runs(point INTEGER PRIMARY KEY, <the study's columns, typed>, record TEXT NOT NULL,
+///        checksum TEXT NOT NULL)
 ///     one row per committed point; the columns are for queries (sqlite3 DIR/store.sqlite …),
-///     `record` is the study's encoding of the result (Study::encode), what resume decodes.
+///     `record` is the study's encoding of the result (Study::encode), what resume decodes;
+///     `checksum` the 16 hex digits of fnv1a64 of "auvdx-record\n" study "\n" fingerprint "\n"
+///     point "\n" record (record_checksum).
 ///
 /// Resume: a store whose schema_version, tool_version, study, fingerprint, points or shard
-/// differ from the command's is refused with an InputError naming DIR/store.sqlite and each
-/// differing entry, "a.b (was X, now Y)". The command line and cwd are recorded, not compared
-/// (--jobs and the spelling of a path do not change results; the fingerprint covers what does).
+/// differ from the command's is refused with a StoreMismatch (an InputError) naming
+/// DIR/store.sqlite and each differing entry, "a.b (was X, now Y)". The command line and cwd
+/// are recorded, not compared (--jobs and the spelling of a path do not change results; the
+/// fingerprint covers what does).
 ///
 /// Shards: `--shard K/N` (1 ≤ K ≤ N) evaluates the points p with p mod N = K − 1 into its own
 /// DIR; such a run writes no outputs (it is incomplete by design) and says so. `auvdx merge
-/// --out DIR SHARD_DIR…` checks that the shards agree (fingerprint, study, version, N), do not
-/// overlap and hold every point exactly once, builds DIR/store.sqlite from them and runs the
-/// recorded command with --out DIR and without --shard: every point is already stored, so it
-/// only writes the outputs — the same bytes as an unsharded run.
+/// --out DIR SHARD_DIR…` (merge.hpp) opens the shards read-only, checks that they agree
+/// (fingerprint, study, version, N, runs columns), do not overlap and hold every point exactly
+/// once, builds DIR/store.sqlite from them and runs the study in its own process on it: every
+/// point is already stored, so it only writes the outputs — the same bytes as an unsharded
+/// run. merge never runs a recorded command: the recorded arguments are data, checked against
+/// an allow-list of the study's inputs (merge.hpp).
 ///
 /// How a study adopts it (the contract):
 ///   1. Give the Study<R> an `encode`/`decode` pair (decode(encode(r)) == r, bit for bit for
-///      every number; decode throws on text it did not write, e.g. a record edited by hand).
+///      every number; decode throws on text it did not write, e.g. a record edited by hand,
+///      and reads through RecordReader so that no text can crash it).
 ///   2. Fill a StoreSpec<R>: the DIR, the study's name, the fingerprint JSON of the RESOLVED
 ///      inputs (values, not file names), the shard (parse_shard of --shard), the query
 ///      columns and `values`, which maps a point and its result to one Value per column
@@ -47,7 +71,9 @@
 ///      `stored` (writer only). A sharded run writes nothing and says so (shard_notice).
 #include <CLI/CLI.hpp>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
+#include <initializer_list>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -58,6 +84,7 @@
 #include <vector>
 
 #include "auvdx/core/engine.hpp"
+#include "auvdx/core/errors.hpp"
 
 namespace auvdx::studies {
 
@@ -81,10 +108,16 @@ struct ShardSpec {
   /// "K/N", or "" when not sharded.
   std::string text() const;
 };
-/// Parses "K/N" (1 ≤ K ≤ N ≤ 1000000); "" gives an inactive spec. InputError("--shard", …).
+/// Parses "K/N" (1 ≤ K ≤ N ≤ 1000000); "" (the option not given, or a store's "unsharded")
+/// gives an inactive spec. InputError("--shard", …).
 ShardSpec parse_shard(const std::string& text);
-/// Registers `--shard K/N` on a study's subcommand (the text is parsed by parse_shard).
+/// Registers `--shard K/N` on a study's subcommand (the text is parsed by parse_shard). An
+/// empty value (`--shard ''`, an unset shell variable) is refused at parse time, naming
+/// --shard and the form K/N: only leaving the option out means "not sharded".
 void add_shard_option(CLI::App* sub, std::string& target);
+
+/// FNV-1a, 64 bit, of `text`, continuing from `h` (the FNV offset basis by default).
+std::uint64_t fnv1a64(const std::string& text, std::uint64_t h = 1469598103934665603ULL);
 
 /// The file names the store may leave in DIR (for OutputSet's `kept` list).
 std::vector<std::string> store_files();
@@ -106,26 +139,50 @@ struct StoreMetadata {
   std::size_t points = 0;
   ShardSpec shard;
   std::string tool_version;  ///< set by the Store (the running version) when written
-  int schema_version = 1;
+  int schema_version = 2;
+};
+
+/// The checksum of the record of `point` in a store of `md`'s study and fingerprint (16 hex
+/// digits; see the file comment).
+std::string record_checksum(const StoreMetadata& md, std::size_t point, const std::string& record);
+
+/// A committed record, and whether its checksum binds it to this store's study and point.
+struct StoredRecord {
+  std::size_t point = 0;
+  std::string record;
+  bool intact = false;
+};
+
+/// A store whose metadata differ from the command's (resume of another study in DIR).
+/// `difference` is the describe_difference text of the compared metadata.
+class StoreMismatch : public InputError {
+ public:
+  StoreMismatch(const std::string& path, const std::string& study, std::string difference);
+  const std::string& difference() const { return difference_; }
+
+ private:
+  std::string difference_;
 };
 
 /// A store opened by its writer. Not thread-safe: the engine serialises commits.
 class Store {
  public:
-  static constexpr int kSchemaVersion = 1;
-  /// Opens DIR/store.sqlite, creating it with `meta` and `columns` when absent; refuses
-  /// (InputError naming the file) a store whose metadata differ (see the file comment) or a
-  /// file that is not a store.
+  static constexpr int kSchemaVersion = 2;
+  static constexpr std::uint32_t kApplicationId = 0x61757678;  // "auvx"
+  /// Opens DIR/store.sqlite, creating it with `meta` and `columns` when absent (or an empty
+  /// file); refuses a store whose metadata differ (StoreMismatch, see the file comment), whose
+  /// runs table has other columns, or a file that is not an auvdx store (InputError naming the
+  /// file; such a file is only ever opened read-only).
   Store(const std::string& dir, const StoreMetadata& meta, const std::vector<Column>& columns);
   ~Store();
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;
 
-  /// Every committed (point, record), by point.
-  std::vector<std::pair<std::size_t, std::string>> records() const;
-  /// Commits one point (one transaction; replaces a row of the same point).
+  /// Every committed record, by point, each with whether its checksum holds.
+  std::vector<StoredRecord> records() const;
+  /// Commits one point with its checksum (one transaction; replaces a row of the same point).
   void put(std::size_t point, const std::vector<Value>& values, const std::string& record);
-  /// Removes a point (its record could not be decoded; it is computed again).
+  /// Removes a point (its record was refused or could not be decoded; it is computed again).
   void erase(std::size_t point);
   const std::string& path() const;
 
@@ -134,14 +191,43 @@ class Store {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Reads the metadata of an existing store read-only (InputError when it is not a store).
+/// Reads the metadata of an existing store read-only, after the checks of the file comment
+/// (InputError when it is not an auvdx store of this schema). Creates no file beside it.
 StoreMetadata read_store_metadata(const std::string& path);
 
-/// Builds out_dir/store.sqlite from the stores of `shard_dirs` (see the file comment) and
-/// returns the merged metadata (shard inactive, command without --shard and with --out
-/// out_dir). Refusals are InputErrors naming the shard dir and what differs, the overlapping
-/// point, or the count and first few missing points. Writes nothing on refusal.
+/// The metadata of the shards' stores, read read-only, once they are checked to be the shards
+/// of one study of this auvdx version with the same runs columns, not overlapping and holding
+/// every point exactly once. Refusals are InputErrors naming the shard dir and what differs,
+/// the overlapping point, or the count and first few missing points. Writes nothing.
+std::vector<StoreMetadata> read_shards(const std::vector<std::string>& shard_dirs);
+
+/// Builds out_dir/store.sqlite from the stores of `shard_dirs` (checked by read_shards; read
+/// only) and returns the merged metadata (shard inactive; its command, recorded as data, the
+/// first shard's without --shard and with --out out_dir). Refuses an out_dir that holds a
+/// store. Writes nothing on refusal and nothing but out_dir/store.sqlite otherwise.
 StoreMetadata merge_stores(const std::string& out_dir, const std::vector<std::string>& shard_dirs);
+
+/// Reading a JSON record (Study::decode) that anyone may have edited: at most 1 MiB, nesting
+/// at most 4 deep, an object; every accessor checks the field's presence, type and count and
+/// throws InputError("store record", key, …) otherwise. Never crashes or hangs on any text.
+class RecordReader {
+ public:
+  explicit RecordReader(const std::string& text);
+  const nlohmann::json& object() const { return j_; }
+  bool has(const char* key) const;
+  std::string text(const char* key) const;
+  /// A number; null (how a NaN is written) reads as NaN when `null_is_nan`.
+  double number(const char* key, bool null_is_nan = false) const;
+  long long integer(const char* key) const;
+  /// An array of exactly `count` numbers (null elements read as NaN).
+  std::vector<double> numbers(const char* key, std::size_t count) const;
+  /// An array of numbers whose size is one of `counts`.
+  std::vector<double> numbers(const char* key, std::initializer_list<std::size_t> counts) const;
+
+ private:
+  const nlohmann::json& field(const char* key) const;
+  nlohmann::json j_;
+};
 
 /// What a study needs from the store (see the contract in the file comment).
 template <class R>
@@ -163,7 +249,9 @@ struct StoreSpec {
 };
 
 struct StoredOutcome : EngineOutcome {
-  std::size_t dropped = 0;  ///< stored records that did not decode (computed again)
+  /// Stored records refused (checksum of another point or study, edited, not decodable) and
+  /// computed again.
+  std::size_t dropped = 0;
 };
 
 /// Step 2 of the contract for a study whose run options carry the store's `command`, `shard`
@@ -190,6 +278,9 @@ StoreMetadata make_metadata(const std::string& study, const std::vector<std::str
                             const nlohmann::json& fingerprint, std::size_t points,
                             const ShardSpec& shard);
 
+/// The sentence a run prints when it refused `dropped` stored records of `store`.
+std::string dropped_notice(const std::string& study, const Store& store, std::size_t dropped);
+
 /// The sentence a sharded run prints instead of writing outputs.
 std::string shard_notice(const std::string& dir, const ShardSpec& shard, const EngineOutcome& o);
 
@@ -211,24 +302,22 @@ StoredOutcome run_stored_study(const Study<R>& study, const StoreSpec<R>& spec,
         make_metadata(spec.study, spec.command.empty() ? command_line() : spec.command,
                       spec.fingerprint, study.size, spec.shard),
         spec.columns);
-    for (auto& [p, rec] : store->records()) {
-      bool ok = p < study.size && spec.shard.owns(p);
+    for (const StoredRecord& r : store->records()) {
+      bool ok = r.intact && r.point < study.size && spec.shard.owns(r.point);
       if (ok) {
         try {
-          stored[p] = study.decode(rec);
+          stored[r.point] = study.decode(r.record);
         } catch (const std::exception&) {
           ok = false;
         }
       }
       if (!ok) {
-        store->erase(p);
+        store->erase(r.point);
         ++out.dropped;
       }
     }
     if (out.dropped > 0 && spec.notice)
-      spec.notice(spec.study + ": dropped " + std::to_string(out.dropped) + " record" +
-                  (out.dropped == 1 ? "" : "s") + " of " + store->path() +
-                  " that did not decode (edited?); their points are computed again");
+      spec.notice(dropped_notice(spec.study, *store, out.dropped));
   }
   if (writer && spec.on_start) {
     std::size_t selected = 0, have = 0;

@@ -13,8 +13,9 @@
 ///
 /// Row record (the `record` column of the store's runs table, and the bytes an MPI worker
 /// sends for a row). A JSON object with the row, its result and "checksum": the FNV-1a
-/// 64-bit hash (16 hex digits) of the canonical JSON of the record without the checksum
-/// (nlohmann::json::dump(), keys sorted, no spaces). SQLite keeps committed transactions
+/// 64-bit hash (fnv1a64 of store.hpp, 16 hex digits) of the canonical JSON of the record
+/// without the checksum (nlohmann::json::dump(), keys sorted, no spaces); the store binds the
+/// record to its point and study with a checksum of its own. SQLite keeps committed transactions
 /// whole, so torn writes cannot happen; the checksum catches a record edited by hand (sqlite3
 /// UPDATE): such a record is dropped and its row computed again. (The names keep the word
 /// "checkpoint" of earlier versions, whose DIR/checkpoint.jsonl held these records one per
@@ -22,12 +23,10 @@
 #include <cstdint>
 #include <string>
 
+#include "auvdx/studies/store.hpp"
 #include "auvdx/studies/sweep.hpp"
 
 namespace auvdx::studies {
-
-/// FNV-1a, 64 bit, of `text`.
-std::uint64_t fnv1a64(const std::string& text);
 
 /// One row record: the row and its result.
 struct CheckpointRecord {
@@ -43,7 +42,7 @@ std::string format_checkpoint_record(std::size_t row, const RowResult& r);
 /// run that is not infeasible carries (Indices::names().size()). Throws InputError
 /// ("store record", key, problem) on anything that is not a record this version wrote:
 /// not JSON, a missing or ill-typed field, a wrong number of indices, a checksum mismatch.
-/// Never crashes or hangs on any input.
+/// Never crashes or hangs on any input (it reads through RecordReader).
 CheckpointRecord parse_checkpoint_record(const std::string& line, std::size_t n_indices);
 
 }  // namespace auvdx::studies
