@@ -26,55 +26,16 @@
 namespace {
 
 namespace fs = std::filesystem;
+using store_test::cat;
 using store_test::committed_rows;
+using store_test::Proc;
+using store_test::run_shell;
+using store_test::TempDir;
 
 using auvdx::test::data;
 
 std::string slurp(const std::string& path) {
   return auvdx::test::read_all(path);
-}
-
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "auvdx-test-mpi-XXXXXX").string();
-    if (::mkdtemp(tmpl.data()) == nullptr) std::abort();
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
-
-struct Proc {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-Proc run_shell(const std::vector<std::string>& args) {
-  std::string cmd;
-  for (const std::string& a : args) cmd += quote(a) + " ";
-  cmd += "2>&1";
-  Proc r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  const int st = ::pclose(p);
-  r.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-  return r;
 }
 
 // The command line that starts `np` ranks. In the ASan build the ranks unwind the stacks of
@@ -112,11 +73,6 @@ std::vector<std::string> sweep_args(const std::string& out, int zn = 4,
           "--threshold", "RMS_e_L=1.0",
           "--jobs",      "1",
           "--out",       out};
-}
-
-std::vector<std::string> cat(std::vector<std::string> a, const std::vector<std::string>& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  return a;
 }
 
 const char* const kOutputs[] = {"sweep.csv", "summary.json", "envelope-qv.csv", "envelope-cl.csv"};
@@ -276,6 +232,26 @@ TEST(MpiShards, MergedShardsWriteTheUnshardedBytes) {
   }
   const Proc m = run_shell(merge);
   ASSERT_EQ(m.exit_code, 0) << m.output;
+  EXPECT_NE(m.output.find("0 computed"), std::string::npos) << m.output;
+  expect_same_outputs(ref, tmp / "merged");
+}
+
+// merge does not distribute: under mpirun rank 0 merges in its own process (no child of it
+// starts MPI again) and the other ranks exit cleanly; the outputs are those of one run.
+TEST(MpiShards, MergeUnderMpirunWritesOnRankZeroOnly) {
+  TempDir tmp;
+  const std::string ref = tmp / "plain";
+  ASSERT_EQ(run_shell(sweep_args(ref)).exit_code, 0);
+  std::vector<std::string> merge = cat(mpirun(2), {AUVDX_BIN, "merge", "--out", tmp / "merged"});
+  for (int k = 1; k <= 2; ++k) {
+    const std::string d = tmp / ("shard" + std::to_string(k));
+    ASSERT_EQ(run_shell(cat(sweep_args(d), {"--shard", std::to_string(k) + "/2"})).exit_code, 0);
+    merge.push_back(d);
+  }
+  const Proc m = run_shell(merge);
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  EXPECT_EQ(m.output.find("MPI_Init"), std::string::npos) << m.output;
+  EXPECT_EQ(m.output.find("error"), std::string::npos) << m.output;
   EXPECT_NE(m.output.find("0 computed"), std::string::npos) << m.output;
   expect_same_outputs(ref, tmp / "merged");
 }
