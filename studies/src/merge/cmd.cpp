@@ -74,6 +74,14 @@ class RecordedCwd {
   bool changed_ = false;
 };
 
+/// An app that parses and checks its arguments, then stops before any callback: the
+/// subcommand's callback (which holds the options' storage) stays in place and never runs.
+class ParseOnly : public CLI::App {
+ public:
+  struct Parsed {};
+  void pre_callback() override { throw Parsed{}; }
+};
+
 using Options = std::vector<std::pair<std::string, std::vector<std::string>>>;
 
 std::string shown(const std::string& s) {
@@ -97,15 +105,15 @@ Options recorded_options(const StoreMetadata& md, const std::string& shard_dir) 
                          (md.command.empty() ? std::string("nothing") : shown(md.command.front())) +
                          ", not the store's study " + shown(md.study) +
                          "; allowed: a command of the study the store holds");
-  CLI::App app;
+  ParseOnly app;
   CliContext ctx;
   m->register_study(app, ctx);
   CLI::App* sub = app.get_subcommand(md.study);
-  sub->callback([] {});  // parse only
   std::vector<std::string> reversed(md.command.rbegin(), md.command.rend());
   try {
     const RecordedCwd cwd(md.cwd);  // relative input files are checked where they ran
     app.parse(reversed);
+  } catch (const ParseOnly::Parsed&) {  // every option parsed and checked; the study not run
   } catch (const CLI::ParseError& e) {
     throw InputError(where, "metadata.command",
                      std::string("the recorded arguments are not those of a ") + md.study +

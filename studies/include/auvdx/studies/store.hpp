@@ -29,7 +29,10 @@
 ///     tool_version    AUVDX_VERSION_STRING of the writer
 ///     study           the command's name, e.g. "sweep"
 ///     command         the command line after the executable, a JSON array of strings
-///     cwd             the working directory the command ran in (paths in it are relative to it)
+///     cwd             the working directory the command ran in (paths in it are relative to
+///                     it: merge parses the recorded command and reads its input files there
+///                     when that directory exists, else in its own; it writes only under its
+///                     --out, given to the study as an absolute path)
 ///     fingerprint     canonical JSON (keys sorted, no spaces) of the study's RESOLVED inputs
 ///     points          number of points of the whole study (all shards)
 ///     shard           "K/N" for a --shard run, "" otherwise
