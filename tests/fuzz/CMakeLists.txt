@@ -1,4 +1,4 @@
-# Fuzzing of every input loader (issue 9): one libFuzzer target per loader, and with any
+# Fuzzing of every input loader: one libFuzzer target per loader, and with any
 # compiler one corpus-replay test per target (fuzz_replay_<target>) that runs the same
 # LLVMFuzzerTestOneInput over the seed corpus (corpus/<target>/) and every saved finding
 # (findings/<target>/), so a finding, once fixed, stays fixed.
@@ -61,6 +61,8 @@ auvdx_fuzz_if_declared(paper_table parse_paper_table)
 auvdx_fuzz_if_declared(checkpoint parse_checkpoint_record)
 auvdx_fuzz_if_declared(sweep_csv parse_sweep_csv)
 auvdx_fuzz_if_declared(report report_figure_script)
+auvdx_fuzz_if_declared(store_record RecordReader)
+auvdx_fuzz_if_declared(store_merge merge_arguments)
 
 set(AUVDX_FUZZ_BUILT)
 foreach(t ${AUVDX_FUZZ_TARGETS})
@@ -80,6 +82,14 @@ foreach(t ${AUVDX_FUZZ_TARGETS})
     list(APPEND AUVDX_FUZZ_BUILT fuzz_${t})
   endif()
 endforeach()
+# The store's metadata target writes its synthetic shard store with SQLite itself.
+if(TARGET fuzz_replay_store_merge)
+  find_package(SQLite3 REQUIRED)
+  target_link_libraries(fuzz_replay_store_merge PRIVATE SQLite::SQLite3)
+  if(AUVDX_FUZZ)
+    target_link_libraries(fuzz_store_merge PRIVATE SQLite::SQLite3)
+  endif()
+endif()
 if(AUVDX_FUZZ)
   add_custom_target(fuzz_all DEPENDS ${AUVDX_FUZZ_BUILT})
 endif()
