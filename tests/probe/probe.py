@@ -75,6 +75,17 @@ def snapshot(root, skip):
     return out
 
 
+def hashes_of(paths):
+    """Hashes of the given files, and of every file below the given directories."""
+    out = {}
+    for w in paths:
+        if os.path.isdir(w):
+            out.update(snapshot(w, set()))
+        elif os.path.isfile(w):
+            out[w] = sha(w)
+    return out
+
+
 def figure_complete(path):
     with open(path, "rb") as f:
         data = f.read()
@@ -197,12 +208,7 @@ class Probe:
         out_abs = os.path.join(d, out) if out else None
         out_existed = out_abs is not None and os.path.exists(out_abs)
         watched = {os.path.join(d, "outside")} | {os.path.join(d, v) for v in victims}
-        before = {}
-        for w in watched:
-            if os.path.isdir(w):
-                before.update(snapshot(w, set()))
-            elif os.path.isfile(w):
-                before[w] = sha(w)
+        before = hashes_of(watched)
         whole_before = snapshot(d, set())
         problems_before = set(set_problems(d))  # what a case planted on purpose
         setup = None
@@ -237,12 +243,7 @@ class Probe:
                 return "uncaught", f"stderr matches {pat!r}"
         if gnuplot_children(d):
             return "mixed or lost", "a gnuplot child is still running"
-        after = {}
-        for w in watched:
-            if os.path.isdir(w):
-                after.update(snapshot(w, set()))
-            elif os.path.isfile(w):
-                after[w] = sha(w)
+        after = hashes_of(watched)
         if after != before:
             changed = sorted(set(before) ^ set(after) |
                              {k for k in before if k in after and before[k] != after[k]})
