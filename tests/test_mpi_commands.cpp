@@ -87,7 +87,7 @@ TEST_F(MpiCommands, ReportRunsOnRankZeroAloneAndWritesTheBytesOfOneProcess) {
     EXPECT_TRUE(by_two.count(name) && by_two.at(name) == bytes) << name << " differs";
 }
 
-TEST_F(MpiCommands, MergeRunsOnRankZeroAloneAndItsRecordedCommandTooWithoutMpi) {
+TEST_F(MpiCommands, MergeRunsOnRankZeroAloneAndItsStudyWithoutMpi) {
   ASSERT_EQ(run(sweep(path("whole"))).code, 0);
   for (const char* k : {"1/2", "2/2"})
     ASSERT_EQ(run(sweep(path(std::string("s") + k[0]), k)).code, 0);
