@@ -112,6 +112,9 @@ def add_cases(p, only=None):
     # --- reproduce --------------------------------------------------------------------------
     case("reproduce one case", "reproduce",
          ["reproduce", "--cases", "qv-linear", "--no-figures", "--out", "O"], 0)
+    case("reproduce planted journal", "reproduce",
+         ["reproduce", "--cases", "qv-linear", "--no-figures", "--out", "O"], (0, 2),
+         prepare=plant_journal, victims=["victim.txt"])
     case("reproduce unknown case", "reproduce", ["reproduce", "--cases", "qv-lin", "--out", "O"],
          2, names=["--cases", "qv-lin"], out="O")
 
@@ -124,6 +127,10 @@ def add_cases(p, only=None):
     # --- tune -------------------------------------------------------------------------------
     case("tune tiny", "tune", ["tune", "--scenario", LINEAR, "--space", SPACE, "--method",
                                "heuristic", "--budget", "6", "--duration", "20", "--out", "O"], 0)
+    case("tune over a montecarlo set", "tune",
+         ["tune", "--scenario", LINEAR, "--space", SPACE, "--method", "heuristic", "--budget", "6",
+          "--duration", "20", "--out", "S"], 2, names=["montecarlo", "--replace"],
+         prepare=copy(mc))
     case("tune unknown method", "tune", ["tune", "--scenario", LINEAR, "--space", SPACE,
                                          "--method", "magic", "--out", "O"], 2,
          names=["--method", "magic"], out="O")
@@ -217,6 +224,26 @@ def add_cases(p, only=None):
     case("report file size limit", "report", ["report", "S"], 1, prepare=copy(sweep2d),
          rlimit=8192, check=no_file("S/report.html"))
 
+    dmaps = p.fixture("dmaps", [d(a) for a in [
+        "sensitivity", "--method", "local", "--scenario", LINEAR, "--grid", "x_g=-0.1:0.1:3",
+        "--grid", "z_g=0:0.2:3", "--jobs", "2", "--out", "{OUT}"]])
+
+    def inject_derivative_unit(dd):
+        p.copy_of(sweep2d, os.path.join(dd, "S"))
+        p.copy_of(dmaps, os.path.join(dd, "G"))
+        edit_json(os.path.join(dd, "G", "summary.json"),
+                  lambda j: j["axes"][1].__setitem__("unit", INJECT.replace("{D}", dd)))
+    case("report --derivatives with an injected unit", "report",
+         ["report", "S", "--derivatives", "G"], (0, 2), prepare=inject_derivative_unit,
+         check=no_file("outside/PWNED"))
+
+    def interrupted_commit(dd):
+        p.copy_of(sweep2d, os.path.join(dd, "S"))
+        os.makedirs(os.path.join(dd, "S", ".previous-4242"))
+        write(os.path.join(dd, "S", ".previous-4242", "summary.json"), "{}")
+    case("report of a sweep with an interrupted commit", "report", ["report", "S"], 2,
+         names=["auvdx sweep"], prepare=interrupted_commit)
+
     # --- montecarlo -------------------------------------------------------------------------
     case("montecarlo ok", "montecarlo", mc_args + ["--out", "O"], 0)
     for n in ["1e9", "2147483648", "1e20"]:
@@ -282,6 +309,11 @@ def add_cases(p, only=None):
          [d(a) for a in ["sensitivity", "--method", "morris", "--scenario", LINEAR,
                          "--controllers", "qv", "--uncertainty", GROUPS, "--trajectories", "4",
                          "--jobs", "2", "--out", "O"]], 0)
+    case("sensitivity morris over a foreign sqlite file", "sensitivity",
+         [d(a) for a in ["sensitivity", "--method", "morris", "--scenario", LINEAR,
+                         "--controllers", "qv", "--uncertainty", GROUPS, "--trajectories", "4",
+                         "--out", "O"]], 2, names=["not an auvdx store"], prepare=foreign_store,
+         check=store_untouched)
     case("sensitivity morris 2e9 trajectories", "sensitivity",
          [d(a) for a in ["sensitivity", "--method", "morris", "--scenario", LINEAR,
                          "--uncertainty", GROUPS, "--trajectories", "2000000000", "--out", "O"]],
@@ -350,6 +382,13 @@ def add_cases(p, only=None):
          prepare=recorded_command(f'["simulate","--scenario","{d(LINEAR)}","--out","X"]',
                                   "montecarlo"),
          check=no_file("X"))
+
+    case("merge of one shard of two", "merge", ["merge", "--out", "M", "s1"], 2,
+         names=["in no shard"], prepare=shards(shard1), out="M")
+    case("merge of a shard given twice", "merge", ["merge", "--out", "M", "s1", "s1"], 2,
+         names=["s1"], prepare=shards(shard1), out="M")
+    case("merge into a directory holding a store", "merge", ["merge", "--out", "s2", "s1", "s2"],
+         2, names=["store.sqlite"], prepare=shards(shard1, shard2))
 
     def read_only_shards(dd):
         shards(shard1, shard2)(dd)
