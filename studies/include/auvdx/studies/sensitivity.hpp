@@ -75,7 +75,7 @@ struct SensitivityRunOptions {
   bool writer = true;  ///< false: compute only (MPI ranks other than 0)
   bool show_progress = true;
   std::size_t memory_limit = 0;  ///< the design's memory limit in bytes (0: a quarter of RAM)
-  bool replace = false;  ///< --replace: another command's set in out_dir may be replaced
+  bool replace = false;          ///< --replace: another command's set in out_dir may be replaced
 };
 
 struct SensitivityOutcome {
