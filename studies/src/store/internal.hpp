@@ -51,6 +51,8 @@ class Stmt {
 
 std::string quote_ident(const std::string& name);
 bool has_table(Db& db, const std::string& name);
+/// Deepest nesting of JSON arrays/objects outside strings (bounded work for any text).
+int nesting_depth(const std::string& s);
 /// The file: URI that opens `path` read-only and creates nothing beside it: immutable when it
 /// has no -wal file (no writer holds it and nothing waits to be checkpointed), else mode=ro.
 std::string read_only_uri(const std::string& path);

@@ -166,28 +166,6 @@ long long pragma_integer(Db& db, const char* name) {
   return st.step() ? st.integer(0) : 0;
 }
 
-/// Deepest nesting of arrays/objects outside strings (bounded work for any text).
-int nesting_depth(const std::string& s) {
-  int depth = 0, deepest = 0;
-  bool in_string = false;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const char c = s[i];
-    if (in_string) {
-      if (c == '\\')
-        ++i;
-      else if (c == '"')
-        in_string = false;
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      deepest = std::max(deepest, ++depth);
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
-  }
-  return deepest;
-}
-
 /// Digits only, at most `max` (std::stoull would take "-1" and "2abc").
 std::size_t count_value(const std::string& text, std::size_t max) {
   if (text.empty() || text.size() > 16 || text.find_first_not_of("0123456789") != std::string::npos)
@@ -211,6 +189,27 @@ json metadata_json(const std::string& text) {
 }
 
 }  // namespace
+
+int nesting_depth(const std::string& s) {
+  int depth = 0, deepest = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return deepest;
+}
 
 std::map<std::string, std::string> read_metadata_map(Db& db) {
   std::vector<std::string> names;
@@ -721,87 +720,6 @@ StoreMetadata read_store_metadata(const std::string& path) {
   Db db(path, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, read_only_uri(path));
   std::vector<Column> columns;
   return read_checked(db, columns);
-}
-
-namespace {
-
-constexpr const char* kRecordSource = "store record";
-constexpr std::size_t kMaxRecordBytes = 1 << 20;
-constexpr int kMaxRecordDepth = 4;
-
-}  // namespace
-
-RecordReader::RecordReader(const std::string& text) {
-  if (text.size() > kMaxRecordBytes)
-    throw InputError(kRecordSource, "record", "longer than 1 MiB; allowed: a record auvdx wrote");
-  if (nesting_depth(text) > kMaxRecordDepth)
-    throw InputError(kRecordSource, "record", "nested too deeply; allowed: a record auvdx wrote");
-  try {
-    j_ = json::parse(text);
-  } catch (const json::exception&) {
-    throw InputError(kRecordSource, "record", "not JSON; allowed: a record auvdx wrote");
-  }
-  if (!j_.is_object())
-    throw InputError(kRecordSource, "record", "not a JSON object; allowed: a record auvdx wrote");
-}
-
-bool RecordReader::has(const char* key) const {
-  return j_.contains(key);
-}
-
-const json& RecordReader::field(const char* key) const {
-  const auto it = j_.find(key);
-  if (it == j_.end()) throw InputError(kRecordSource, key, "missing in a record");
-  return *it;
-}
-
-std::string RecordReader::text(const char* key) const {
-  const json& v = field(key);
-  if (!v.is_string()) throw InputError(kRecordSource, key, "expected a string");
-  return v.get<std::string>();
-}
-
-double RecordReader::number(const char* key, bool null_is_nan) const {
-  const json& v = field(key);
-  if (null_is_nan && v.is_null()) return NAN;
-  if (!v.is_number())
-    throw InputError(kRecordSource, key,
-                     null_is_nan ? "expected a number or null" : "expected a number");
-  return v.get<double>();
-}
-
-long long RecordReader::integer(const char* key) const {
-  const json& v = field(key);
-  if (!v.is_number_integer()) throw InputError(kRecordSource, key, "expected an integer");
-  return v.get<long long>();
-}
-
-std::vector<double> RecordReader::numbers(const char* key,
-                                          std::initializer_list<std::size_t> counts) const {
-  const json& v = field(key);
-  if (!v.is_array()) throw InputError(kRecordSource, key, "expected an array of numbers");
-  if (std::find(counts.begin(), counts.end(), v.size()) == counts.end()) {
-    std::vector<std::string> allowed;
-    for (std::size_t c : counts) allowed.push_back(std::to_string(c));
-    throw InputError(kRecordSource, key,
-                     std::to_string(v.size()) + " values; allowed: " + join(allowed, " or "));
-  }
-  std::vector<double> out;
-  out.reserve(v.size());
-  for (const json& x : v) {
-    if (x.is_null()) {
-      out.push_back(NAN);
-    } else if (x.is_number()) {
-      out.push_back(x.get<double>());
-    } else {
-      throw InputError(kRecordSource, key, "expected an array of numbers");
-    }
-  }
-  return out;
-}
-
-std::vector<double> RecordReader::numbers(const char* key, std::size_t count) const {
-  return numbers(key, {count});
 }
 
 }  // namespace auvdx::studies
