@@ -70,24 +70,10 @@ ShardStore open_shard(const std::string& dir) {
   return s;
 }
 
-std::vector<ShardStore> checked_shards(const std::vector<std::string>& shard_dirs) {
-  if (shard_dirs.empty())
-    throw InputError("merge", "SHARD_DIR", "no shard directory given; allowed: one or more");
-  std::vector<ShardStore> shards;
-  for (const std::string& d : shard_dirs) {
-    ShardStore s = open_shard(d);
-    if (!s.md.shard.active())
-      throw InputError(d, "shard",
-                       "this store is not a shard (it was written without --shard); allowed: "
-                       "directories of --shard K/N runs");
-    if (s.md.tool_version != AUVDX_VERSION_STRING)
-      throw InputError(d, "tool_version",
-                       "the shard was written by auvdx " + s.md.tool_version.substr(0, 60) +
-                           ", this is auvdx " + AUVDX_VERSION_STRING +
-                           "; allowed: shards of this version (run them again with it)");
-    shards.push_back(std::move(s));
-  }
-  // Every shard must be the same study: compare what a resume compares, with K left out.
+/// Every shard is the same study (what a resume compares, with K left out) and has the same
+/// runs columns.
+void check_same_study(const std::vector<ShardStore>& shards,
+                      const std::vector<std::string>& shard_dirs) {
   auto same_study = [](const StoreMetadata& m) {
     json c = comparable(m);
     c["shard"] = "K/" + std::to_string(m.shard.count);
@@ -108,9 +94,14 @@ std::vector<ShardStore> checked_shards(const std::vector<std::string>& shard_dir
                            describe_columns(shards[0].columns) +
                            "); allowed: shards of one command");
   }
-  // Every point exactly once: shard K holds the points p < n with p mod N = K - 1, so two
-  // shards overlap when they have the same K, and a point is missing when its K is absent or
-  // its shard lacks it. Work and memory follow the stored rows, not the recorded `points`.
+}
+
+/// Every point of the study in exactly one shard.
+void check_every_point_once(const std::vector<ShardStore>& shards,
+                            const std::vector<std::string>& shard_dirs) {
+  // Shard K holds the points p < n with p mod N = K - 1, so two shards overlap when they have
+  // the same K, and a point is missing when its K is absent or its shard lacks it. Work and
+  // memory follow the stored rows, not the recorded `points`.
   const std::size_t n = shards[0].md.points, count = shards[0].md.shard.count;
   std::size_t stored = 0;
   std::vector<std::pair<std::size_t, std::size_t>> by_residue;  // (K - 1, shard index)
@@ -171,6 +162,27 @@ std::vector<ShardStore> checked_shards(const std::vector<std::string>& shard_dir
                          "); allowed: every shard K = 1.." + std::to_string(count) +
                          " given and complete (run the missing or unfinished shards again)");
   }
+}
+
+std::vector<ShardStore> checked_shards(const std::vector<std::string>& shard_dirs) {
+  if (shard_dirs.empty())
+    throw InputError("merge", "SHARD_DIR", "no shard directory given; allowed: one or more");
+  std::vector<ShardStore> shards;
+  for (const std::string& d : shard_dirs) {
+    ShardStore s = open_shard(d);
+    if (!s.md.shard.active())
+      throw InputError(d, "shard",
+                       "this store is not a shard (it was written without --shard); allowed: "
+                       "directories of --shard K/N runs");
+    if (s.md.tool_version != AUVDX_VERSION_STRING)
+      throw InputError(d, "tool_version",
+                       "the shard was written by auvdx " + s.md.tool_version.substr(0, 60) +
+                           ", this is auvdx " + AUVDX_VERSION_STRING +
+                           "; allowed: shards of this version (run them again with it)");
+    shards.push_back(std::move(s));
+  }
+  check_same_study(shards, shard_dirs);
+  check_every_point_once(shards, shard_dirs);
   return shards;
 }
 
