@@ -21,7 +21,6 @@
 #include "auvdx/studies/output_set.hpp"
 #include "auvdx/studies/store.hpp"
 #include "auvdx/studies/sweep.hpp"
-#include "auvdx/studies/sweep/checkpoint.hpp"
 #include "auvdx/studies/sweep_report.hpp"
 #include "store_test_support.hpp"
 

@@ -71,7 +71,7 @@ MonteCarloRunOptions quiet(int jobs) {
   return o;
 }
 
-const RowResult& row(const MonteCarloResult& r, std::size_t sample, std::size_t c, std::size_t nc) {
+const RunOutcome& row(const MonteCarloResult& r, std::size_t sample, std::size_t c, std::size_t nc) {
   return *r.rows[montecarlo_point(sample, c, nc)];
 }
 
@@ -88,8 +88,8 @@ TEST(MonteCarlo, ZeroVarianceFileRepeatsTheNominalRun) {
     std::vector<double> expected;
     for (const auto& kv : nominal.indices.named()) expected.push_back(kv.second);
     for (std::size_t k = 0; k < s.samples; ++k) {
-      const RowResult& got = row(r, k, c, 2);
-      EXPECT_EQ(got.status, nominal.status.diverged ? RowStatus::kDiverged : RowStatus::kOk);
+      const RunOutcome& got = row(r, k, c, 2);
+      EXPECT_EQ(got.status, nominal.status.diverged ? RunStatus::kDiverged : RunStatus::kOk);
       EXPECT_EQ(got.indices, expected) << "case " << c << " sample " << k;  // bit for bit
     }
   }
@@ -225,8 +225,8 @@ TEST(MonteCarlo, InfeasibleDrawIsCountedApartNotAsFailure) {
   EXPECT_EQ(c.failed, 0u);
   EXPECT_EQ(c.ok + c.diverged, s.samples - outside);
   for (std::size_t k = 0; k < s.samples; ++k) {
-    const RowResult& rr = row(r, k, 0, 1);
-    if (rr.status != RowStatus::kInfeasible) continue;
+    const RunOutcome& rr = row(r, k, 0, 1);
+    if (rr.status != RunStatus::kInfeasible) continue;
     EXPECT_NE(rr.reason.find("not positive definite"), std::string::npos) << rr.reason;
     EXPECT_TRUE(rr.indices.empty());
   }

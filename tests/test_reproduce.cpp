@@ -35,7 +35,7 @@ const Reproduction& all_cases() {
   static const Reproduction r = [] {
     ReproduceOptions o;
     o.data_dir = AUVDX_DATA_DIR;
-    o.show_progress = false;
+    o.exec.show_progress = false;
     return run_reproduction(o);
   }();
   return r;
@@ -188,7 +188,7 @@ TEST(Reproduce, HtmlReferencesEveryRenderedFigureByNameAndOnlyThose) {
 TEST(Reproduce, ReportAndMarkdownStateTheLimitsOfTheRunsNotTheRoposDefaults) {
   ReproduceOptions o;
   o.data_dir = AUVDX_DATA_DIR;
-  o.show_progress = false;
+  o.exec.show_progress = false;
   o.keep_series = false;
   o.case_ids = {"qv-linear"};
   o.reading.limits = std::array<double, 3>{1500.0, 1800.0, 400.0};
@@ -208,12 +208,12 @@ TEST(Reproduce, ReportAndMarkdownStateTheLimitsOfTheRunsNotTheRoposDefaults) {
 TEST(Reproduce, SameNumbersForOneAndTwoThreads) {
   ReproduceOptions o;
   o.data_dir = AUVDX_DATA_DIR;
-  o.show_progress = false;
+  o.exec.show_progress = false;
   o.keep_series = false;
   o.case_ids = {"cl-linear", "qv-complex-2"};
-  o.jobs = 1;
+  o.exec.jobs = 1;
   const Reproduction a = run_reproduction(o);
-  o.jobs = 2;
+  o.exec.jobs = 2;
   const Reproduction b = run_reproduction(o);
   ASSERT_EQ(a.cases.size(), 2u);
   EXPECT_EQ(a.cases[0].id, "cl-linear");  // the order asked for, not completion order
@@ -223,7 +223,7 @@ TEST(Reproduce, SameNumbersForOneAndTwoThreads) {
 TEST(Reproduce, ReadingSwitchesReachTheRuns) {
   ReproduceOptions o;
   o.data_dir = AUVDX_DATA_DIR;
-  o.show_progress = false;
+  o.exec.show_progress = false;
   o.keep_series = false;
   o.case_ids = {"qv-complex-1"};
   // Limits too large to bind: the limits-on run is the limits-off run, sample for sample.
@@ -271,7 +271,7 @@ TEST(Reproduce, ReadingSwitchesReachTheRuns) {
 TEST(Reproduce, UnknownCaseIdIsAnInputErrorNamingTheAllowedIds) {
   ReproduceOptions o;
   o.data_dir = AUVDX_DATA_DIR;
-  o.show_progress = false;
+  o.exec.show_progress = false;
   o.case_ids = {"qv-linear", "qv-helix"};
   try {
     run_reproduction(o);

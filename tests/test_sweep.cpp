@@ -116,11 +116,11 @@ TEST(SweepEnvelope, HandCheckedGrid) {
 TEST(SweepEnvelope, OneDimensionalAndThreshold) {
   const Envelope e = compute_envelope({5}, {1, 1, 0, 1, 1});
   EXPECT_EQ(e.boundary, (std::vector<char>{0, 1, 0, 1, 0}));
-  RowResult ok;
+  RunOutcome ok;
   ok.indices = {0.5};
   EXPECT_TRUE(meets_threshold(ok, 0, Threshold{"x", 0.5}));
   EXPECT_FALSE(meets_threshold(ok, 0, Threshold{"x", 0.49}));
-  ok.status = RowStatus::kDiverged;  // a diverged run never meets it, whatever its index
+  ok.status = RunStatus::kDiverged;  // a diverged run never meets it, whatever its index
   EXPECT_FALSE(meets_threshold(ok, 0, Threshold{"x", 10.0}));
 }
 
@@ -311,10 +311,10 @@ TEST(SweepRun, CgOutsideTheHullIsAnInfeasiblePoint) {
   cfg.axes[0] = make_cg_axis("x_g", "0:" + fmt_exact(outside) + ":2");
   const SweepInputs in = load_inputs(cfg);
   // Rows: point 0 = (x_g 0, z_g 0) …; point 3 = (x_g outside, z_g 0).
-  const RowResult inside = run_row(cfg, in, 0);
-  const RowResult out = run_row(cfg, in, 3 * 2);
-  EXPECT_NE(inside.status, RowStatus::kInfeasible);
-  EXPECT_EQ(out.status, RowStatus::kInfeasible);
+  const RunOutcome inside = run_row(cfg, in, 0);
+  const RunOutcome out = run_row(cfg, in, 3 * 2);
+  EXPECT_NE(inside.status, RunStatus::kInfeasible);
+  EXPECT_EQ(out.status, RunStatus::kInfeasible);
   EXPECT_TRUE(out.indices.empty());
   EXPECT_NE(out.reason.find("x_g"), std::string::npos) << out.reason;
   EXPECT_FALSE(meets_threshold(out, 0, Threshold{"RMS_e_L", 1e9}));
@@ -378,10 +378,10 @@ TEST(SweepRetune, TunesEachPointAndRefusesAFreeCg) {
   cfg.retune->space_file = data("spaces/gains-qv.yaml");
   const SweepInputs in = load_inputs(cfg);
   const std::size_t row = 4 * 2;  // point 4 = (x_g 0, z_g 0.15), QV
-  const RowResult tuned = run_row(cfg, in, row);
+  const RunOutcome tuned = run_row(cfg, in, row);
   SweepConfig plain = cfg;
   plain.retune.reset();
-  const RowResult untuned = run_row(plain, load_inputs(plain), row);
+  const RunOutcome untuned = run_row(plain, load_inputs(plain), row);
   ASSERT_TRUE(tuned.tuned);
   EXPECT_FALSE(untuned.tuned);
   EXPECT_EQ(tuned.tuned_gains.size(), kGainInfo.size());

@@ -143,7 +143,7 @@ TEST(SweepCheckpoint, DirectoryOfAnEarlierCheckpointIsRefused) {
 }
 
 TEST(SweepCheckpoint, RecordRoundTripAndMalformedRecordsThrow) {
-  RowResult r;
+  RunOutcome r;
   r.indices.assign(Indices::names().size(), 0.25);
   r.reason = "x";
   const std::string line = format_checkpoint_record(7, r);

@@ -11,7 +11,6 @@
 
 #include "auvdx/core/metrics.hpp"
 #include "auvdx/studies/store.hpp"
-#include "auvdx/studies/sweep/checkpoint.hpp"
 #include "fuzz_support.hpp"
 
 namespace {
@@ -49,7 +48,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auvdx::fuzz::run(data, size, [&](const std::string&) { read_as_decoders_do(record, d, ni); });
   auvdx::fuzz::run(data, size, [&](const std::string&) {
     const st::CheckpointRecord r = st::parse_checkpoint_record(record, n_indices);
-    if (r.result.status != auvdx::studies::RowStatus::kInfeasible)
+    if (r.result.status != auvdx::studies::RunStatus::kInfeasible)
       expect_size(r.result.indices, n_indices, "indices");
   });
   return 0;

@@ -64,15 +64,10 @@ int run_montecarlo_cmd(const MonteCarloCmdOptions& o, CliContext& ctx) {
       memory_limit_bytes(o.max_memory_mb, "--max-memory-mb"));
   std::optional<OutputSet> set;  // the lock first: a second writer fails before any run
   if (ctx.writer()) set.emplace(o.out, "auvdx montecarlo", store_files(), "", o.replace);
-  MonteCarloRunOptions ro;
-  ro.jobs = o.jobs;
-  ro.stop = ctx.stop;
-  ro.backend = ctx.backend;
+  ExecutionOptions ro = ctx.execution(o.jobs, o.out);
   ro.max_points = o.max_points;
   ro.show_progress = ctx.writer();
-  ro.store_dir = o.out;
   ro.shard = shard;
-  ro.notice = [](const std::string& n) { std::cerr << n << "\n"; };
   const MonteCarloResult r = run_montecarlo(in, cfg.settings, ro);
   if (shard.active()) {
     if (ctx.writer()) std::cerr << shard_notice(o.out, shard, r.outcome) << "\n";

@@ -53,7 +53,7 @@ struct ReportData {
   const MonteCarloSummary& sum;
   std::vector<std::vector<std::vector<double>>> values;  ///< [case][sample][parameter]
 
-  const RowResult& row(std::size_t sample, std::size_t c) const {
+  const RunOutcome& row(std::size_t sample, std::size_t c) const {
     return *r.rows[montecarlo_point(sample, c, in.cases.size())];
   }
   /// "$c<case>_<tag> << EOD … EOD" with one line per ok run of case c: the columns `cols`
@@ -62,8 +62,8 @@ struct ReportData {
                         const std::vector<long>& cols) const {
     std::string out = "$c" + std::to_string(c) + "_" + tag + " << EOD\n";
     for (std::size_t k = 0; k < r.unit.rows(); ++k) {
-      const RowResult& rr = row(k, c);
-      if (rr.status != RowStatus::kOk) continue;
+      const RunOutcome& rr = row(k, c);
+      if (rr.status != RunStatus::kOk) continue;
       for (std::size_t i = 0; i < cols.size(); ++i) {
         if (i > 0) out += ' ';
         const long col = cols[i];
@@ -114,7 +114,7 @@ Figure histogram_figure(const ReportData& d, const std::string& index) {
   double lo = INFINITY, hi = -INFINITY;
   for (std::size_t c : d.drawable())
     for (std::size_t k = 0; k < d.r.unit.rows(); ++k)
-      if (d.row(k, c).status == RowStatus::kOk && std::isfinite(d.row(k, c).indices[pos])) {
+      if (d.row(k, c).status == RunStatus::kOk && std::isfinite(d.row(k, c).indices[pos])) {
         lo = std::min(lo, d.row(k, c).indices[pos]);
         hi = std::max(hi, d.row(k, c).indices[pos]);
       }

@@ -15,7 +15,6 @@
 #include "auvdx/studies/montecarlo.hpp"
 #include "auvdx/studies/progress.hpp"
 #include "auvdx/studies/store.hpp"
-#include "auvdx/studies/sweep/checkpoint.hpp"
 
 namespace auvdx::studies {
 
@@ -81,7 +80,7 @@ StudySize montecarlo_size(std::size_t samples, std::size_t cases, std::size_t di
   z.unit = "draws";
   z.records_per_unit = static_cast<double>(cases);
   // The result (with its indices), the draw's unit point and the CSV row of ~24 bytes a cell.
-  z.bytes_per_record = sizeof(std::optional<RowResult>) + 8 * (n_indices + dimension) +
+  z.bytes_per_record = sizeof(std::optional<RunOutcome>) + 8 * (n_indices + dimension) +
                        24 * (n_indices + dimension + 6);
   z.record = "a run's result, unit point and samples.csv row, for each case";
   return z;
@@ -103,43 +102,6 @@ tuning::PointSet montecarlo_unit_points(const MonteCarloSettings& s,
 namespace {
 
 using nlohmann::json;
-
-/// The draw of a point, or the reason its vehicle cannot exist.
-std::optional<RunSpec> draw_point(const MonteCarloInputs& in, const tuning::PointSet& unit,
-                                  std::size_t point, RowResult& r) {
-  const std::size_t nc = in.cases.size();
-  try {
-    return in.uncertainty.draw(in.cases[point % nc].nominal, unit.row(point / nc));
-  } catch (const InputError& e) {
-    r.status = RowStatus::kInfeasible;
-    r.reason = e.key() + ": " + e.problem();
-    return std::nullopt;
-  }
-}
-
-void fill(RowResult& r, const RunResult& rr) {
-  r.status = rr.status.diverged ? RowStatus::kDiverged : RowStatus::kOk;
-  r.diverged_at_s = rr.status.diverged ? rr.status.diverged_at_s : 0.0;
-  r.reason = rr.status.diverged ? rr.status.reason : "";
-  for (const auto& kv : rr.indices.named()) r.indices.push_back(kv.second);
-}
-
-/// Several points at once: the feasible draws through run_batch (BatchMath::kExact: each
-/// result is bit for bit its run(), so batching changes no number).
-void run_points(const MonteCarloInputs& in, const tuning::PointSet& unit,
-                std::span<const std::size_t> points, std::span<RowResult> out) {
-  std::vector<RunSpec> specs;
-  std::vector<std::size_t> slot;
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    out[k] = RowResult{};
-    if (std::optional<RunSpec> s = draw_point(in, unit, points[k], out[k])) {
-      specs.push_back(std::move(*s));
-      slot.push_back(k);
-    }
-  }
-  const std::vector<RunResult> rr = run_batch(specs, BatchMath::kExact);
-  for (std::size_t j = 0; j < slot.size(); ++j) fill(out[slot[j]], rr[j]);
-}
 
 /// What a case's runs depend on: its label and controller, then the run as every study
 /// describes it (scenario, vehicle, controller settings; common/run_json.hpp).
@@ -166,13 +128,13 @@ std::vector<Column> store_columns(const MonteCarloInputs& in) {
 }
 
 std::vector<Value> store_values(const MonteCarloInputs& in, const tuning::PointSet& unit,
-                                std::size_t point, const RowResult& r) {
+                                std::size_t point, const RunOutcome& r) {
   const std::size_t nc = in.cases.size();
   std::vector<Value> v{static_cast<long long>(point / nc), in.cases[point % nc].label};
   for (double x : in.uncertainty.values(in.cases[point % nc].nominal, unit.row(point / nc)))
     v.emplace_back(x);
   v.emplace_back(std::string(to_string(r.status)));
-  v.emplace_back(r.status == RowStatus::kDiverged ? Value(r.diverged_at_s) : Value());
+  v.emplace_back(r.status == RunStatus::kDiverged ? Value(r.diverged_at_s) : Value());
   for (std::size_t i = 0; i < Indices::names().size(); ++i)
     v.emplace_back(i < r.indices.size() ? Value(r.indices[i]) : Value());
   v.emplace_back(r.reason);
@@ -200,25 +162,12 @@ json montecarlo_fingerprint(const MonteCarloInputs& in, const MonteCarloSettings
           {"seed", s.seed}};
 }
 
-Study<RowResult> montecarlo_study(const MonteCarloInputs& in, const tuning::PointSet& unit) {
+Study<RunOutcome> montecarlo_study(const MonteCarloInputs& in, const tuning::PointSet& unit) {
   AUVDX_ASSERT(unit.cols() == in.uncertainty.dimension(), "one unit coordinate per parameter");
-  Study<RowResult> study;
-  study.size = unit.rows() * in.cases.size();
-  study.evaluate = [&in, &unit](std::size_t point) {
-    RowResult r;
-    if (std::optional<RunSpec> s = draw_point(in, unit, point, r)) fill(r, run(*s, false));
-    return r;
-  };
-  study.evaluate_batch = [&in, &unit](std::span<const std::size_t> points,
-                                      std::span<RowResult> out) {
-    run_points(in, unit, points, out);
-  };
-  const std::size_t n_indices = Indices::names().size();
-  study.encode = [](const RowResult& r) { return format_checkpoint_record(0, r); };
-  study.decode = [n_indices](const std::string& t) {
-    return parse_checkpoint_record(t, n_indices).result;
-  };
-  return study;
+  const std::size_t nc = in.cases.size();
+  return point_study(unit.rows() * nc, [&in, &unit, nc](std::size_t point) {
+    return in.uncertainty.draw(in.cases[point % nc].nominal, unit.row(point / nc));
+  });
 }
 
 std::size_t montecarlo_batch(const MonteCarloInputs& in) {
@@ -226,47 +175,31 @@ std::size_t montecarlo_batch(const MonteCarloInputs& in) {
 }
 
 MonteCarloResult run_montecarlo(const MonteCarloInputs& in, const MonteCarloSettings& s,
-                                const MonteCarloRunOptions& opt,
-                                std::vector<std::optional<RowResult>> resumed) {
+                                const ExecutionOptions& exec,
+                                std::vector<std::optional<RunOutcome>> resumed) {
   const auto t0 = std::chrono::steady_clock::now();
   check_montecarlo_settings(s, in.uncertainty);
   MonteCarloResult out;
   out.unit = montecarlo_unit_points(s, in.uncertainty);
-  Study<RowResult> study = montecarlo_study(in, out.unit);
-  std::optional<Progress> progress;
-  const auto start = [&](std::size_t resumed_n, std::size_t pending) {
-    if (!opt.show_progress || pending == 0) return;
-    progress.emplace("montecarlo", static_cast<long>(pending));
-    std::fprintf(stderr, "montecarlo: %zu draws x %zu cases = %zu runs; %zu stored, %zu to run\n",
-                 s.samples, in.cases.size(), study.size, resumed_n, pending);
+  StudyPlan<RunOutcome> plan;
+  plan.study = montecarlo_study(in, out.unit);
+  plan.name = "montecarlo";
+  plan.fingerprint = montecarlo_fingerprint(in, s);
+  plan.columns = store_columns(in);
+  plan.values = [&](std::size_t p, const RunOutcome& r) {
+    return store_values(in, out.unit, p, r);
   };
-  study.on_result = [&](std::size_t, const RowResult&) {
-    if (progress) progress->advance();
+  plan.batch = montecarlo_batch(in);
+  const std::size_t nc = in.cases.size(), total = plan.study.size;
+  plan.banner = [&s, nc, total](std::size_t stored, std::size_t pending) {
+    return "montecarlo: " + std::to_string(s.samples) + " draws x " + std::to_string(nc) +
+           " cases = " + std::to_string(total) + " runs; " + std::to_string(stored) +
+           " stored, " + std::to_string(pending) + " to run";
   };
-  EngineOptions eo;
-  eo.jobs = opt.jobs;
-  eo.stop = opt.stop;
-  eo.max_points = opt.max_points;
-  eo.backend = opt.backend;
-  // --max-points counts single runs: no batches then (a batch is evaluated whole).
-  eo.batch = opt.max_points >= 0 ? 1 : opt.batch > 0 ? opt.batch : montecarlo_batch(in);
-  if (opt.store_dir.empty()) {
-    out.rows = std::move(resumed);
-    out.rows.resize(study.size);
-    const std::size_t pending = static_cast<std::size_t>(
-        std::count_if(out.rows.begin(), out.rows.end(), [](const auto& r) { return !r; }));
-    start(study.size - pending, pending);
-    out.outcome = run_study(study, out.rows, eo);
-  } else {
-    StoreSpec<RowResult> spec = store_spec<RowResult>(
-        opt, opt.store_dir, "montecarlo", montecarlo_fingerprint(in, s), store_columns(in),
-        [&](std::size_t p, const RowResult& r) { return store_values(in, out.unit, p, r); });
-    spec.on_start = start;
-    const StoredOutcome so = run_stored_study(study, spec, out.rows, eo);
-    out.outcome = so;
-    out.dropped = so.dropped;
-  }
-  if (progress) progress->finish();
+  out.rows = std::move(resumed);
+  const StoredOutcome so = run_plan(plan, exec, out.rows);
+  out.outcome = so;
+  out.dropped = so.dropped;
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

@@ -28,8 +28,8 @@ std::size_t index_pos(const std::string& name) {
 }
 
 /// The rows of case c, in sample order.
-std::vector<const RowResult*> case_rows(const MonteCarloResult& r, std::size_t c, std::size_t nc) {
-  std::vector<const RowResult*> out;
+std::vector<const RunOutcome*> case_rows(const MonteCarloResult& r, std::size_t c, std::size_t nc) {
+  std::vector<const RunOutcome*> out;
   for (std::size_t s = 0; s < r.unit.rows(); ++s) {
     const auto& row = r.rows[montecarlo_point(s, c, nc)];
     AUVDX_ASSERT(row.has_value(), "a Monte Carlo summary needs every result");
@@ -39,7 +39,7 @@ std::vector<const RowResult*> case_rows(const MonteCarloResult& r, std::size_t c
 }
 
 IndexSummary summarize_index(const std::string& name, std::size_t pos,
-                             const std::vector<const RowResult*>& rows,
+                             const std::vector<const RunOutcome*>& rows,
                              const std::vector<std::vector<double>>& values,
                              const MonteCarloSettings& s) {
   IndexSummary out;
@@ -47,7 +47,7 @@ IndexSummary summarize_index(const std::string& name, std::size_t pos,
   std::vector<double> x;
   std::vector<std::size_t> ok;
   for (std::size_t k = 0; k < rows.size(); ++k) {
-    if (rows[k]->status != RowStatus::kOk) continue;
+    if (rows[k]->status != RunStatus::kOk) continue;
     x.push_back(rows[k]->indices[pos]);
     ok.push_back(k);
   }
@@ -74,16 +74,16 @@ IndexSummary summarize_index(const std::string& name, std::size_t pos,
 
 CaseSummary summarize_case(const MonteCarloInputs& in, const MonteCarloSettings& s,
                            const MonteCarloResult& r, std::size_t c) {
-  const std::vector<const RowResult*> rows = case_rows(r, c, in.cases.size());
+  const std::vector<const RunOutcome*> rows = case_rows(r, c, in.cases.size());
   CaseSummary out;
   out.label = in.cases[c].label;
-  for (const RowResult* row : rows) {
-    out.ok += row->status == RowStatus::kOk ? 1 : 0;
-    out.diverged += row->status == RowStatus::kDiverged ? 1 : 0;
-    out.infeasible += row->status == RowStatus::kInfeasible ? 1 : 0;
+  for (const RunOutcome* row : rows) {
+    out.ok += row->status == RunStatus::kOk ? 1 : 0;
+    out.diverged += row->status == RunStatus::kDiverged ? 1 : 0;
+    out.infeasible += row->status == RunStatus::kInfeasible ? 1 : 0;
     const bool failed = montecarlo_failed(*row, s.thresholds);
     out.failed += failed ? 1 : 0;
-    out.exceeded += failed && row->status == RowStatus::kOk ? 1 : 0;
+    out.exceeded += failed && row->status == RunStatus::kOk ? 1 : 0;
   }
   const std::size_t feasible = out.ok + out.diverged;
   out.p_failure =
@@ -102,19 +102,19 @@ CaseSummary summarize_case(const MonteCarloInputs& in, const MonteCarloSettings&
 PairedSummary summarize_pair(const MonteCarloInputs& in, const MonteCarloSettings& s,
                              const MonteCarloResult& r, std::size_t b) {
   const std::size_t nc = in.cases.size();
-  const std::vector<const RowResult*> ra = case_rows(r, 0, nc), rb = case_rows(r, b, nc);
+  const std::vector<const RunOutcome*> ra = case_rows(r, 0, nc), rb = case_rows(r, b, nc);
   PairedSummary out;
   out.a = in.cases[0].label;
   out.b = in.cases[b].label;
   std::vector<std::size_t> both;
   for (std::size_t k = 0; k < ra.size(); ++k) {
-    if (ra[k]->status == RowStatus::kInfeasible || rb[k]->status == RowStatus::kInfeasible)
+    if (ra[k]->status == RunStatus::kInfeasible || rb[k]->status == RunStatus::kInfeasible)
       continue;
     const bool fa = montecarlo_failed(*ra[k], s.thresholds);
     const bool fb = montecarlo_failed(*rb[k], s.thresholds);
     out.only_a_failed += fa && !fb ? 1 : 0;
     out.only_b_failed += fb && !fa ? 1 : 0;
-    if (ra[k]->status == RowStatus::kOk && rb[k]->status == RowStatus::kOk) both.push_back(k);
+    if (ra[k]->status == RunStatus::kOk && rb[k]->status == RunStatus::kOk) both.push_back(k);
   }
   if (both.size() < 2) return out;
   const std::size_t ni = Indices::names().size();
@@ -142,7 +142,7 @@ std::vector<PrefixEstimate> settling(const MonteCarloInputs& in, const MonteCarl
   const std::size_t nc = in.cases.size();
   std::vector<std::size_t> key_pos;
   for (const std::string& k : montecarlo_key_indices()) key_pos.push_back(index_pos(k));
-  std::vector<std::vector<const RowResult*>> rows;
+  std::vector<std::vector<const RunOutcome*>> rows;
   for (std::size_t c = 0; c < nc; ++c) rows.push_back(case_rows(r, c, nc));
   std::vector<PrefixEstimate> out;
   for (std::size_t n : prefix_sizes(r.unit.rows())) {
@@ -152,11 +152,11 @@ std::vector<PrefixEstimate> settling(const MonteCarloInputs& in, const MonteCarl
       std::size_t failed = 0, feasible = 0;
       std::vector<std::vector<double>> ok(key_pos.size());
       for (std::size_t k = 0; k < n; ++k) {
-        const RowResult& row = *rows[c][k];
-        if (row.status == RowStatus::kInfeasible) continue;
+        const RunOutcome& row = *rows[c][k];
+        if (row.status == RunStatus::kInfeasible) continue;
         ++feasible;
         failed += montecarlo_failed(row, s.thresholds) ? 1 : 0;
-        if (row.status != RowStatus::kOk) continue;
+        if (row.status != RunStatus::kOk) continue;
         for (std::size_t i = 0; i < key_pos.size(); ++i) ok[i].push_back(row.indices[key_pos[i]]);
       }
       p.p_failure.push_back(feasible > 0 ? tuning::wilson(failed, feasible, s.level)
@@ -250,9 +250,9 @@ const std::vector<std::string>& montecarlo_key_indices() {
   return k;
 }
 
-bool montecarlo_failed(const RowResult& r, const std::vector<Threshold>& thresholds) {
-  if (r.status == RowStatus::kInfeasible) return false;
-  if (r.status == RowStatus::kDiverged) return true;
+bool montecarlo_failed(const RunOutcome& r, const std::vector<Threshold>& thresholds) {
+  if (r.status == RunStatus::kInfeasible) return false;
+  if (r.status == RunStatus::kDiverged) return true;
   for (const Threshold& t : thresholds)
     if (!(r.indices[index_pos(t.index)] <= t.value)) return true;
   return false;
@@ -304,11 +304,11 @@ std::string montecarlo_samples_csv(const MonteCarloInputs& in, const MonteCarloS
     values.push_back(montecarlo_detail::parameter_values(in, r, c));
   for (std::size_t smp = 0; smp < r.unit.rows(); ++smp) {
     for (std::size_t c = 0; c < nc; ++c) {
-      const RowResult& row = *r.rows[montecarlo_point(smp, c, nc)];
+      const RunOutcome& row = *r.rows[montecarlo_point(smp, c, nc)];
       (((out += std::to_string(smp)) += ',') += in.cases[c].label);
       for (double v : values[c][smp]) (out += ',') += fmt_exact(v);
       ((out += ',') += to_string(row.status)) += ',';
-      if (row.status == RowStatus::kDiverged) out += fmt_exact(row.diverged_at_s);
+      if (row.status == RunStatus::kDiverged) out += fmt_exact(row.diverged_at_s);
       out += montecarlo_failed(row, s.thresholds) ? ",1" : ",0";
       for (std::size_t i = 0; i < ni; ++i) {
         out += ',';

@@ -181,9 +181,9 @@ double write_line_data(const SweepTable& t, std::size_t ax, std::size_t c, std::
     co[ax] = i;
     const std::size_t p = point_index(t.dims(), co);
     const double v = t.value(c, p, col);
-    ok << xv[i] << ' ' << (t.status[c][p] == RowStatus::kOk ? v : NAN) << '\n';
-    if (t.status[c][p] == RowStatus::kOk && std::isfinite(v)) ymax = std::max(ymax, v);
-    if (t.status[c][p] == RowStatus::kDiverged) div << xv[i] << '\n';
+    ok << xv[i] << ' ' << (t.status[c][p] == RunStatus::kOk ? v : NAN) << '\n';
+    if (t.status[c][p] == RunStatus::kOk && std::isfinite(v)) ymax = std::max(ymax, v);
+    if (t.status[c][p] == RunStatus::kDiverged) div << xv[i] << '\n';
   }
   *any_div = !div.str().empty();
   plan.file("lines-" + t.controllers[c] + ".dat", ok.str());
@@ -255,9 +255,9 @@ HeatData controller_heat(const SweepTable& t, std::size_t c, std::size_t col) {
   const std::size_t np = grid_size(t.dims());
   HeatData h = empty_heat(np);
   for (std::size_t p = 0; p < np; ++p) {
-    if (t.status[c][p] == RowStatus::kOk) h.value[p] = t.value(c, p, col);
-    h.diverged[p] = t.status[c][p] == RowStatus::kDiverged;
-    h.infeasible[p] = t.status[c][p] == RowStatus::kInfeasible;
+    if (t.status[c][p] == RunStatus::kOk) h.value[p] = t.value(c, p, col);
+    h.diverged[p] = t.status[c][p] == RunStatus::kDiverged;
+    h.infeasible[p] = t.status[c][p] == RunStatus::kInfeasible;
   }
   return h;
 }
@@ -267,11 +267,11 @@ HeatData difference_heat(const SweepTable& t, std::size_t a, std::size_t b, std:
   const std::size_t np = grid_size(t.dims());
   HeatData h = empty_heat(np);
   for (std::size_t p = 0; p < np; ++p) {
-    const bool oa = t.status[a][p] == RowStatus::kOk, ob = t.status[b][p] == RowStatus::kOk;
+    const bool oa = t.status[a][p] == RunStatus::kOk, ob = t.status[b][p] == RunStatus::kOk;
     if (oa && ob) h.value[p] = t.value(a, p, col) - t.value(b, p, col);
     h.diverged[p] =
-        t.status[a][p] == RowStatus::kDiverged || t.status[b][p] == RowStatus::kDiverged;
-    h.infeasible[p] = t.status[a][p] == RowStatus::kInfeasible;
+        t.status[a][p] == RunStatus::kDiverged || t.status[b][p] == RunStatus::kDiverged;
+    h.infeasible[p] = t.status[a][p] == RunStatus::kInfeasible;
   }
   h.difference = true;
   return h;

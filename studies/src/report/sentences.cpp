@@ -16,7 +16,7 @@ Envelope envelope_of(const SweepTable& t, std::size_t c, std::size_t col, double
   const std::size_t np = grid_size(t.dims());
   std::vector<char> meets(np);
   for (std::size_t p = 0; p < np; ++p)
-    meets[p] = t.status[c][p] == RowStatus::kOk && t.value(c, p, col) <= thr;
+    meets[p] = t.status[c][p] == RunStatus::kOk && t.value(c, p, col) <= thr;
   return compute_envelope(t.dims(), meets);
 }
 
@@ -63,7 +63,7 @@ std::string status_sentence(const SweepTable& t, std::size_t c, std::size_t col,
   for (std::size_t p = 0; p < t.status[c].size(); ++p) {
     ++n[static_cast<int>(t.status[c][p])];
     const double v = t.value(c, p, col);
-    if (t.status[c][p] == RowStatus::kOk && v < best) {
+    if (t.status[c][p] == RunStatus::kOk && v < best) {
       best = v;
       best_p = p;
     }
@@ -91,10 +91,10 @@ std::vector<std::string> comparison(const SweepTable& t, std::size_t col,
   std::vector<double> d;
   long qv_only = 0, cl_only = 0;
   for (std::size_t p = 0; p < t.status[a].size(); ++p) {
-    const bool oa = t.status[a][p] == RowStatus::kOk, ob = t.status[b][p] == RowStatus::kOk;
+    const bool oa = t.status[a][p] == RunStatus::kOk, ob = t.status[b][p] == RunStatus::kOk;
     if (oa && ob) d.push_back(t.value(a, p, col) - t.value(b, p, col));
-    if (oa && !ob && t.status[b][p] == RowStatus::kDiverged) ++qv_only;
-    if (ob && !oa && t.status[a][p] == RowStatus::kDiverged) ++cl_only;
+    if (oa && !ob && t.status[b][p] == RunStatus::kDiverged) ++qv_only;
+    if (ob && !oa && t.status[a][p] == RunStatus::kDiverged) ++cl_only;
   }
   std::vector<std::string> out;
   if (!d.empty()) {

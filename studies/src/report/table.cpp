@@ -138,7 +138,7 @@ SweepCsv parse_sweep_csv(const std::string& text, const std::string& name) {
   for (std::size_t r = 0; r < csv.rows.size(); ++r) {
     if (!parse_index(csv.rows[r][c_point]))
       throw InputError(name, line_key(r + 2), "point is not an integer ≥ 0");
-    parse_row_status(csv.rows[r][c_status], name);
+    parse_run_status(csv.rows[r][c_status], name);
   }
   return csv;
 }
@@ -220,7 +220,7 @@ void place_rows(SweepTable& t, SweepCsv&& csv, const std::string& path) {
     throw InputError(path, "rows",
                      std::to_string(csv.rows.size()) + " rows; allowed: one per " +
                          "point of summary.json and controller");
-  t.status.assign(nc, std::vector<RowStatus>(np, RowStatus::kInfeasible));
+  t.status.assign(nc, std::vector<RunStatus>(np, RunStatus::kInfeasible));
   t.cells.assign(nc, std::vector<std::vector<std::string>>(np));
   for (std::size_t r = 0; r < csv.rows.size(); ++r) {
     std::vector<std::string>& f = csv.rows[r];
@@ -234,7 +234,7 @@ void place_rows(SweepTable& t, SweepCsv&& csv, const std::string& path) {
         throw InputError(path, t.axis_names[k],
                          "line " + std::to_string(r + 2) + ": value does not match summary.json");
     }
-    t.status[c][p] = parse_row_status(f[c_status], path);
+    t.status[c][p] = parse_run_status(f[c_status], path);
     t.cells[c][p] = std::move(f);
   }
   t.columns = std::move(csv.columns);

@@ -51,8 +51,8 @@ ReproduceOptions to_options(const ReproduceCliOptions& o, const StopToken& stop)
   ReproduceOptions ro;
   ro.data_dir = o.data.empty() ? data_dir() : o.data;
   ro.case_ids = case_ids(o.cases);
-  ro.jobs = o.jobs;
-  ro.stop = stop;
+  ro.exec.jobs = o.jobs;
+  ro.exec.stop = stop;
   ro.reading.nominal_error_W = o.nominal_error;
   ro.reading.nominal_sign = o.nominal_sign;
   ro.reading.bound_W = o.bound_W;
@@ -108,8 +108,8 @@ void run_reproduce_cmd(const ReproduceCliOptions& o, const CliContext& ctx) {
         "'" + o.readme_assets + "' is the --out directory; allowed: another directory");
   }
   ReproduceOptions ro = to_options(o, ctx.stop);
-  ro.backend = ctx.backend;
-  ro.show_progress = ctx.writer();
+  ro.exec.backend = ctx.backend;
+  ro.exec.show_progress = ctx.writer();
   ReproductionPlan plan;
   plan_reproduction(ro, plan);
   std::optional<OutputSet> assets, set;

@@ -124,23 +124,16 @@ std::vector<RunSpec> build_runs(const std::vector<const PaperCase*>& selected,
 
 /// Every run as one point of a study on the engine (results by index).
 std::vector<RunResult> run_all(const std::vector<RunSpec>& runs, const ReproduceOptions& o) {
-  std::optional<Progress> progress;
-  if (o.show_progress) progress.emplace("reproduce: runs", static_cast<long>(runs.size()));
-  Study<RunResult> study;
-  study.size = runs.size();
-  study.evaluate = [&](std::size_t i) { return run(runs[i], o.keep_series); };
-  study.encode = encode_run_result;
-  study.decode = decode_run_result;
-  study.on_result = [&](std::size_t, const RunResult&) {
-    if (progress) progress->advance();
-  };
-  EngineOptions eo;
-  eo.jobs = o.jobs;
-  eo.stop = o.stop;
-  eo.backend = o.backend;
+  StudyPlan<RunResult> plan;
+  plan.study.size = runs.size();
+  plan.study.evaluate = [&](std::size_t i) { return run(runs[i], o.keep_series); };
+  plan.study.encode = encode_run_result;
+  plan.study.decode = decode_run_result;
+  plan.name = "reproduce";
+  plan.label = "reproduce: runs";
   std::vector<std::optional<RunResult>> stored;
-  const EngineOutcome eout = run_study(study, stored, eo);
-  if (progress) progress->finish();
+  AUVDX_ASSERT(o.exec.store_dir.empty(), "run_all: a reproduction has no store");
+  const StoredOutcome eout = run_plan(plan, o.exec, stored);
   if (!eout.complete) throw std::runtime_error("reproduce interrupted; nothing was written");
   return take_results(std::move(stored));
 }

@@ -66,32 +66,23 @@ SensitivityConfig make_config(const SensCmdOptions& o) {
 }
 
 int run_cmd(const SensCmdOptions& o, const CliContext& ctx) {
-  const SensitivityConfig cfg = make_config(o);
-  SensitivityRunOptions ro;
-  ro.out_dir = o.out;
-  ro.replace = o.replace;
-  ro.jobs = o.jobs;
-  ro.stop = ctx.stop;
-  ro.backend = ctx.backend;
-  ro.writer = ctx.writer();
+  SensitivityConfig cfg = make_config(o);
+  cfg.memory_limit = memory_limit_bytes(o.max_memory_mb, "--max-memory-mb");
+  ExecutionOptions ro = ctx.execution(o.jobs, o.out);
   ro.shard = parse_shard(o.shard);
-  ro.memory_limit = memory_limit_bytes(o.max_memory_mb, "--max-memory-mb");
   if (ro.shard.active() && cfg.method == SensMethod::kLocal && cfg.grid.empty())
     throw InputError("--shard", "shard",
                      "--method local without --grid is one exact run per controller, which is "
                      "not split into shards; allowed: --shard with --method morris, sobol or "
                      "local --grid, or no --shard");
-  const SensitivityOutcome r = run_sensitivity(cfg, ro);
+  const SensitivityResult r = run_sensitivity(cfg, ro, o.replace);
   if (r.sharded) {
     if (ctx.writer()) std::cout << "sensitivity " << r.notice << "\n";
     return 0;
   }
   if (!r.complete) {
     std::cerr << "auvdx sensitivity: stopped after " << r.runs << " new runs ("
-              << (cfg.method == SensMethod::kLocal && cfg.grid.empty()
-                      ? "nothing stored; run the command again"
-                      : "stored in " + store_path(o.out) + "; run the same command to resume")
-              << ")\n";
+              << "stored in " << store_path(o.out) << "; run the same command to resume)\n";
     return 1;
   }
   if (!ctx.writer()) return 0;

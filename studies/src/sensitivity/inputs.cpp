@@ -106,9 +106,9 @@ SensInputs load_sens_inputs(const SensitivityConfig& cfg) {
   return in;
 }
 
-void check_design_size(const SensitivityConfig& cfg, std::size_t factors, std::size_t controllers,
-                       const SensitivityRunOptions& opt) {
-  const std::size_t limit = opt.memory_limit > 0 ? opt.memory_limit : default_memory_limit_bytes();
+void check_design_size(const SensitivityConfig& cfg, std::size_t factors,
+                       std::size_t controllers) {
+  const std::size_t limit = cfg.memory_limit > 0 ? cfg.memory_limit : default_memory_limit_bytes();
   const double d = static_cast<double>(factors), ni = static_cast<double>(cfg.indices.size());
   StudySize z;
   z.records_per_unit = static_cast<double>(controllers);
@@ -200,10 +200,10 @@ json fingerprint_base(const SensitivityConfig& cfg, const SensInputs& in) {
   return j;
 }
 
-std::unique_ptr<OutputSet> open_output_set(const SensitivityRunOptions& opt) {
-  if (!opt.writer) return nullptr;
-  return std::make_unique<OutputSet>(opt.out_dir, "auvdx sensitivity", store_files(), "",
-                                     opt.replace);
+std::unique_ptr<OutputSet> open_output_set(const ExecutionOptions& exec, bool replace) {
+  if (!exec.writer() || exec.store_dir.empty()) return nullptr;
+  return std::make_unique<OutputSet>(exec.store_dir, "auvdx sensitivity", store_files(), "",
+                                     replace);
 }
 
 std::string upper_name(const std::string& s) {
@@ -240,36 +240,22 @@ void add_figures(HtmlPage& pg, const std::vector<SensFigure>& figs, const std::s
   }
 }
 
-EngineRun engine_options(const SensitivityRunOptions& opt, const std::string& label,
-                         std::size_t total) {
-  EngineRun r;
-  r.eo.jobs = opt.jobs;
-  r.eo.stop = opt.stop;
-  r.eo.backend = opt.backend;
-  if (opt.show_progress) {
-    auto p = std::make_shared<Progress>(label, static_cast<long>(total));
-    r.eo.progress = [p, last = std::make_shared<std::size_t>(0)](std::size_t done, std::size_t) {
-      p->advance(static_cast<long>(done - *last));
-      *last = done;
-    };
-    r.progress = p;
-  }
-  return r;
-}
-
 }  // namespace sens_detail
 
-SensitivityOutcome run_sensitivity(const SensitivityConfig& cfg, const SensitivityRunOptions& opt) {
+SensitivityResult run_sensitivity(const SensitivityConfig& cfg, const ExecutionOptions& exec,
+                                  bool replace) {
   using namespace sens_detail;
   const auto t0 = std::chrono::steady_clock::now();
   const SensInputs in = load_sens_inputs(cfg);
-  SensitivityOutcome out;
+  SensitivityResult out;
   if (cfg.method == SensMethod::kLocal) {
-    check_design_size(cfg, 0, in.base.size(), opt);
-    out = cfg.grid.empty() ? run_local(cfg, in, opt) : run_local_grid(cfg, in, opt);
+    check_design_size(cfg, 0, in.base.size());
+    out = cfg.grid.empty() ? run_local(cfg, in, exec, replace)
+                           : run_local_grid(cfg, in, exec, replace);
   } else {
-    out = run_screening(cfg, in, opt);
+    out = run_screening(cfg, in, exec, replace);
   }
+  out.controllers = in.controller_names;
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

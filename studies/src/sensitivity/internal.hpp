@@ -26,9 +26,9 @@ SensInputs load_sens_inputs(const SensitivityConfig& cfg);
 
 /// Refuses, before anything is created, a design whose results (Morris trajectories, Sobol
 /// base rows, CG grid points, each run by `controllers` controllers with `factors` factors)
-/// or bootstrap resamples would need more memory than opt.memory_limit (check_study_size).
-void check_design_size(const SensitivityConfig& cfg, std::size_t factors, std::size_t controllers,
-                       const SensitivityRunOptions& opt);
+/// or bootstrap resamples would need more memory than cfg.memory_limit (check_study_size).
+void check_design_size(const SensitivityConfig& cfg, std::size_t factors,
+                       std::size_t controllers);
 
 /// The common part of summary.json: command, scenario, controllers, limits, indices.
 nlohmann::json summary_base(const SensitivityConfig& cfg, const SensInputs& in);
@@ -37,16 +37,6 @@ nlohmann::json summary_base(const SensitivityConfig& cfg, const SensInputs& in);
 /// vehicle and gains as a sweep fingerprints them, the vehicle file's text when --vehicle
 /// overrides it, and every setting that changes a result.
 nlohmann::json fingerprint_base(const SensitivityConfig& cfg, const SensInputs& in);
-
-/// Runs `study` through the store of opt.out_dir (resume, shards), holding the writer's
-/// output set; fills out.runs/resumed/sharded/notice. Returns true when every point is there
-/// and the run is not sharded (the caller then writes its outputs into `set`).
-template <class R>
-bool run_with_store(const Study<R>& study, const std::vector<Column>& columns,
-                    std::function<std::vector<Value>(std::size_t, const R&)> values,
-                    const nlohmann::json& fingerprint, const SensitivityRunOptions& opt,
-                    const std::string& label, std::vector<std::optional<R>>& stored,
-                    SensitivityOutcome& out, std::size_t batch = 1);
 
 /// "QV" for "qv".
 std::string upper_name(const std::string& s);
@@ -81,56 +71,31 @@ std::string sobol_reading(const std::string& ctrl, const std::string& index,
 /// The page's figure section: each figure with its caption and a link to its PNG.
 void add_figures(HtmlPage& pg, const std::vector<SensFigure>& figs, const std::string& note);
 
-/// The engine options of a run (jobs, stop, backend, progress on stderr under `label`).
-/// run_with_store evaluates `batch` points per call of the study's evaluate_batch (1: one by
-/// one).
-struct EngineRun {
-  EngineOptions eo;
-  std::shared_ptr<void> progress;  ///< keeps the Progress alive
-};
-EngineRun engine_options(const SensitivityRunOptions& opt, const std::string& label,
-                         std::size_t total);
+/// The one output set of a writer with a store directory, created before a stored study (it
+/// holds DIR's lock); null otherwise.
+std::unique_ptr<OutputSet> open_output_set(const ExecutionOptions& exec, bool replace);
 
-/// The one output set of a writer, created before a stored study (it holds DIR's lock).
-std::unique_ptr<OutputSet> open_output_set(const SensitivityRunOptions& opt);
-
-SensitivityOutcome run_screening(const SensitivityConfig& cfg, const SensInputs& in,
-                                 const SensitivityRunOptions& opt);
-SensitivityOutcome run_local(const SensitivityConfig& cfg, const SensInputs& in,
-                             const SensitivityRunOptions& opt);
-SensitivityOutcome run_local_grid(const SensitivityConfig& cfg, const SensInputs& in,
-                                  const SensitivityRunOptions& opt);
-
+/// Runs a plan through the runner and fills out.runs/resumed/sharded/notice. Returns true
+/// when every point is there and the run is not sharded (the caller then analyses and writes).
 template <class R>
-bool run_with_store(const Study<R>& study, const std::vector<Column>& columns,
-                    std::function<std::vector<Value>(std::size_t, const R&)> values,
-                    const nlohmann::json& fingerprint, const SensitivityRunOptions& opt,
-                    const std::string& label, std::vector<std::optional<R>>& stored,
-                    SensitivityOutcome& out, std::size_t batch) {
-  EngineRun er = engine_options(opt, label, study.size);
-  er.eo.batch = batch;
-  if (opt.out_dir.empty()) {  // no directory (a library caller computing only): no store
-    const EngineOutcome eo = run_study(study, stored, er.eo);
-    out.runs = eo.computed;
-    return eo.complete;
-  }
-  StoreSpec<R> spec;
-  spec.dir = opt.out_dir;
-  spec.study = "sensitivity";
-  spec.fingerprint = fingerprint;
-  spec.shard = opt.shard;
-  spec.columns = columns;
-  spec.values = std::move(values);
-  spec.notice = [](const std::string& s) { std::cerr << s << "\n"; };
-  const StoredOutcome so = run_stored_study(study, spec, stored, er.eo);
+bool run_sens_plan(const StudyPlan<R>& plan, const ExecutionOptions& exec,
+                   std::vector<std::optional<R>>& stored, SensitivityResult& out) {
+  const StoredOutcome so = run_plan(plan, exec, stored);
   out.runs = so.computed;
   out.resumed = so.resumed;
-  if (opt.shard.active()) {
+  if (exec.shard.active()) {
     out.sharded = true;
-    out.notice = shard_notice(opt.out_dir, opt.shard, so);
+    out.notice = shard_notice(exec.store_dir, exec.shard, so);
     return false;
   }
   return so.complete;
 }
+
+SensitivityResult run_screening(const SensitivityConfig& cfg, const SensInputs& in,
+                                const ExecutionOptions& exec, bool replace);
+SensitivityResult run_local(const SensitivityConfig& cfg, const SensInputs& in,
+                            const ExecutionOptions& exec, bool replace);
+SensitivityResult run_local_grid(const SensitivityConfig& cfg, const SensInputs& in,
+                                 const ExecutionOptions& exec, bool replace);
 
 }  // namespace auvdx::studies::sens_detail

@@ -28,27 +28,32 @@ Binding local_binding(const SensitivityConfig& cfg) {
   return b;
 }
 
-json encode_local(const tuning::LocalSensitivity& s) {
-  return {{"point", s.point},
-          {"value", s.value},
-          {"gradient", s.gradient},
-          {"diverged", s.status.diverged},
-          {"diverged_at_s", s.status.diverged_at_s},
-          {"reason", s.status.reason},
-          {"saturated", s.saturated}};
+std::string encode_local(const tuning::LocalSensitivity& s) {
+  return RecordWriter()
+      .numbers("point", s.point)
+      .numbers("value", s.value)
+      .numbers("gradient", s.gradient)
+      .integer("diverged", s.status.diverged ? 1 : 0)
+      .number("diverged_at_s", s.status.diverged_at_s)
+      .text("reason", s.status.reason)
+      .integer("saturated", s.saturated ? 1 : 0)
+      .str();
 }
 
-tuning::LocalSensitivity decode_local(const json& j, const Binding& b) {
+/// Every field checked (RecordReader): one point value per parameter, one value per smooth
+/// index and one derivative per index and parameter.
+tuning::LocalSensitivity decode_local(const std::string& text, const Binding& b) {
+  const RecordReader j(text);
   tuning::LocalSensitivity s;
   s.params = b.names();
   s.indices = tuning::smooth_index_names();
-  s.point = j.at("point").get<std::vector<double>>();
-  s.value = j.at("value").get<std::vector<double>>();
-  s.gradient = j.at("gradient").get<std::vector<double>>();
-  s.status.diverged = j.at("diverged").get<bool>();
-  s.status.diverged_at_s = j.at("diverged_at_s").get<double>();
-  s.status.reason = j.at("reason").get<std::string>();
-  s.saturated = j.at("saturated").get<bool>();
+  s.point = j.numbers("point", b.size());
+  s.value = j.numbers("value", s.indices.size());
+  s.gradient = j.numbers("gradient", s.indices.size() * b.size());
+  s.status.diverged = j.integer("diverged") != 0;
+  s.status.diverged_at_s = j.number("diverged_at_s");
+  s.status.reason = j.text("reason");
+  s.saturated = j.integer("saturated") != 0;
   return s;
 }
 
@@ -143,29 +148,13 @@ std::string local_reading(const std::string& ctrl, const tuning::LocalSensitivit
 
 }  // namespace
 
-SensitivityOutcome run_local(const SensitivityConfig& cfg, const SensInputs& in,
-                             const SensitivityRunOptions& opt) {
-  const Binding b = local_binding(cfg);
+namespace {
+
+/// Writes local.csv, summary.json, the elasticity charts and report.html (the caller commits).
+void write_local(OutputSet& set, const SensitivityConfig& cfg, const SensInputs& in,
+                 const Binding& b, const SensitivityResult& r) {
+  const std::vector<tuning::LocalSensitivity>& res = r.local;
   const std::size_t nc = in.base.size();
-  Study<tuning::LocalSensitivity> st;
-  st.size = nc;
-  st.evaluate = [&](std::size_t c) { return tuning::local_sensitivity(in.base[c], b, "--params"); };
-  st.encode = [](const tuning::LocalSensitivity& s) { return encode_local(s).dump(); };
-  st.decode = [&](const std::string& t) { return decode_local(json::parse(t), b); };
-  std::vector<std::optional<tuning::LocalSensitivity>> stored;
-  EngineRun er = engine_options(opt, "sensitivity local", nc);
-  const EngineOutcome eo = run_study(st, stored, er.eo);
-  SensitivityOutcome out;
-  out.runs = eo.computed;
-  if (!eo.complete) return out;
-  out.complete = true;
-  const std::vector<tuning::LocalSensitivity> res = take_results(std::move(stored));
-  for (std::size_t c = 0; c < nc; ++c) {
-    out.diverged += res[c].status.diverged ? 1 : 0;
-    for (const std::string& ix : cfg.indices)
-      out.reading.push_back(local_reading(in.controller_names[c], res[c], ix));
-  }
-  if (!opt.writer) return out;
   json sum = summary_base(cfg, in);
   sum["format"] = "auvdx-sensitivity-local-1";
   sum["parameters"] = b.names();
@@ -176,7 +165,6 @@ SensitivityOutcome run_local(const SensitivityConfig& cfg, const SensInputs& in,
                                    {"point", res[c].point}};
   }
   sum["runs"] = per;
-  OutputSet set(opt.out_dir, "auvdx sensitivity", {}, "", opt.replace);
   set.write("local.csv", local_csv(in, res));
   set.write("summary.json", json_text(sum, "summary.json"));
   std::vector<SensFigure> figs;
@@ -190,7 +178,7 @@ SensitivityOutcome run_local(const SensitivityConfig& cfg, const SensInputs& in,
                "forward-mode automatic differentiation (ceres::Jet) seeded in the parameters, "
                "not by finite differences. Elasticity = (p / index)·∂index/∂p: the % change of "
                "the index per % change of the parameter.");
-  pg.heading(2, "Reading").list(out.reading);
+  pg.heading(2, "Reading").list(r.reading);
   for (const std::string& ix : cfg.indices) {
     HtmlPage::Table t;
     t.numeric = true;
@@ -220,8 +208,46 @@ SensitivityOutcome run_local(const SensitivityConfig& cfg, const SensInputs& in,
       "Data: <a href=\"local.csv\">local.csv</a> (every smooth index and parameter), "
       "<a href=\"summary.json\">summary.json</a>.");
   set.write("report.html", pg.str());
-  set.commit();
-  out.files = set.files();
+}
+
+
+}  // namespace
+
+SensitivityResult run_local(const SensitivityConfig& cfg, const SensInputs& in,
+                            const ExecutionOptions& exec, bool replace) {
+  const Binding b = local_binding(cfg);
+  const std::size_t nc = in.base.size();
+  StudyPlan<tuning::LocalSensitivity> plan;
+  plan.study.size = nc;
+  plan.study.evaluate = [&](std::size_t c) {
+    return tuning::local_sensitivity(in.base[c], b, "--params");
+  };
+  plan.study.encode = encode_local;
+  plan.study.decode = [&b](const std::string& t) { return decode_local(t, b); };
+  plan.name = "sensitivity";
+  plan.label = "sensitivity local";
+  plan.fingerprint = fingerprint_base(cfg, in);
+  plan.fingerprint["parameters"] = b.names();
+  plan.columns = {{"controller", ColumnType::kText}, {"status", ColumnType::kText}};
+  plan.values = [&in](std::size_t c, const tuning::LocalSensitivity& s) {
+    return std::vector<Value>{in.controller_names[c], std::string(s.status.diverged ? "diverged" : "ok")};
+  };
+  std::unique_ptr<OutputSet> set = open_output_set(exec, replace);
+  std::vector<std::optional<tuning::LocalSensitivity>> stored;
+  SensitivityResult out;
+  if (!run_sens_plan(plan, exec, stored, out)) return out;
+  out.complete = true;
+  out.local = take_results(std::move(stored));
+  const std::vector<tuning::LocalSensitivity>& res = out.local;
+  for (std::size_t c = 0; c < nc; ++c) {
+    out.diverged += res[c].status.diverged ? 1 : 0;
+    for (const std::string& ix : cfg.indices)
+      out.reading.push_back(local_reading(in.controller_names[c], res[c], ix));
+  }
+  if (!set) return out;
+  write_local(*set, cfg, in, b, out);
+  set->commit();
+  out.files = set->files();
   return out;
 }
 
@@ -230,7 +256,7 @@ SensitivityOutcome run_local(const SensitivityConfig& cfg, const SensInputs& in,
 namespace {
 
 struct GridPoint {
-  RowStatus status = RowStatus::kOk;
+  RunStatus status = RunStatus::kOk;
   double diverged_at_s = 0;
   std::string reason;
   std::vector<double> values;  ///< per index: value, ∂/∂x_g, ∂/∂z_g
@@ -268,7 +294,7 @@ std::string grid_csv(const SensitivityConfig& cfg, const SensInputs& in,
     out += std::to_string(p) + "," + fmt_exact(axes[0].values[co[0]]) + "," +
            fmt_exact(axes[1].values[co[1]]) + "," + in.controller_names[row % nc] + "," +
            to_string(g.status) + ",";
-    if (g.status == RowStatus::kDiverged) out += fmt_exact(g.diverged_at_s);
+    if (g.status == RunStatus::kDiverged) out += fmt_exact(g.diverged_at_s);
     for (std::size_t k = 0; k < 3 * cfg.indices.size(); ++k)
       (out += ',') += (k < g.values.size() ? fmt_exact(g.values[k]) : std::string());
     std::string reason = g.reason;
@@ -281,8 +307,8 @@ std::string grid_csv(const SensitivityConfig& cfg, const SensInputs& in,
 
 }  // namespace
 
-SensitivityOutcome run_local_grid(const SensitivityConfig& cfg, const SensInputs& in,
-                                  const SensitivityRunOptions& opt) {
+SensitivityResult run_local_grid(const SensitivityConfig& cfg, const SensInputs& in,
+                                 const ExecutionOptions& exec, bool replace) {
   if (!cfg.params.empty())
     throw InputError("--params", "params",
                      "with --grid the derivatives are those in x_g and z_g; allowed: --params "
@@ -301,12 +327,12 @@ SensitivityOutcome run_local_grid(const SensitivityConfig& cfg, const SensInputs
     try {
       r = b.apply(in.base[row % nc], xz, "grid point");
     } catch (const InputError& e) {
-      g.status = RowStatus::kInfeasible;
+      g.status = RunStatus::kInfeasible;
       g.reason = e.key() + ": " + e.problem();
       return g;
     }
     const tuning::LocalSensitivity s = tuning::local_sensitivity(*r, b, "--grid");
-    g.status = s.status.diverged ? RowStatus::kDiverged : RowStatus::kOk;
+    g.status = s.status.diverged ? RunStatus::kDiverged : RunStatus::kOk;
     g.diverged_at_s = s.status.diverged_at_s;
     g.reason = s.status.reason;
     for (const std::string& ix : cfg.indices) {
@@ -316,19 +342,22 @@ SensitivityOutcome run_local_grid(const SensitivityConfig& cfg, const SensInputs
     return g;
   };
   st.encode = [](const GridPoint& g) {
-    return json{
-        {"s", to_string(g.status)}, {"t", g.diverged_at_s}, {"r", g.reason}, {"v", g.values}}
-        .dump();
+    return RecordWriter()
+        .text("s", to_string(g.status))
+        .number("t", g.diverged_at_s)
+        .text("r", g.reason)
+        .numbers("v", g.values)
+        .str();
   };
   // Every field checked (RecordReader): an infeasible point has no values, any other three
   // per index (value, d/dx_g, d/dz_g).
   st.decode = [ni = cfg.indices.size()](const std::string& t) {
     const RecordReader j(t);
     GridPoint g;
-    g.status = parse_row_status(j.text("s"), "store record");
+    g.status = parse_run_status(j.text("s"), "store record");
     g.diverged_at_s = j.number("t");
     g.reason = j.text("r");
-    g.values = j.numbers("v", g.status == RowStatus::kInfeasible ? 0 : 3 * ni);
+    g.values = j.numbers("v", g.status == RunStatus::kInfeasible ? 0 : 3 * ni);
     return g;
   };
   std::vector<Column> cols{{"x_g", ColumnType::kReal},
@@ -352,14 +381,21 @@ SensitivityOutcome run_local_grid(const SensitivityConfig& cfg, const SensInputs
   json ja = json::array();
   for (const Axis& a : axes) ja.push_back({{"name", a.param.name}, {"values", a.values}});
   fp["grid"] = ja;
-  std::unique_ptr<OutputSet> set = open_output_set(opt);
+  std::unique_ptr<OutputSet> set = open_output_set(exec, replace);
   std::vector<std::optional<GridPoint>> stored;
-  SensitivityOutcome out;
-  if (!run_with_store<GridPoint>(st, cols, values, fp, opt, "sensitivity grid", stored, out))
-    return out;
+  SensitivityResult out;
+  const StudyPlan<GridPoint> plan{.study = st,
+                                  .name = "sensitivity",
+                                  .label = "sensitivity grid",
+                                  .fingerprint = fp,
+                                  .columns = cols,
+                                  .values = values,
+                                  .batch = 1,
+                                  .banner = {}};
+  if (!run_sens_plan(plan, exec, stored, out)) return out;
   out.complete = true;
   const std::vector<GridPoint> res = take_results(std::move(stored));
-  for (const GridPoint& g : res) out.diverged += g.status == RowStatus::kDiverged ? 1 : 0;
+  for (const GridPoint& g : res) out.diverged += g.status == RunStatus::kDiverged ? 1 : 0;
   json sum = summary_base(cfg, in);
   sum["format"] = "auvdx-derivatives-1";
   json jaxes = json::array();
@@ -368,7 +404,7 @@ SensitivityOutcome run_local_grid(const SensitivityConfig& cfg, const SensInputs
   sum["axes"] = jaxes;
   const std::string sum_text = json_text(sum, "summary.json");
   const std::string csv = grid_csv(cfg, in, axes, res);
-  const SweepTable t = parse_derivative_grid(sum_text, csv, opt.out_dir);
+  const SweepTable t = parse_derivative_grid(sum_text, csv, exec.store_dir);
   // Reading: the range of each derivative per controller.
   for (std::size_t c = 0; c < t.controllers.size(); ++c) {
     for (const std::string& col : derivative_columns(t)) {
@@ -376,7 +412,7 @@ SensitivityOutcome run_local_grid(const SensitivityConfig& cfg, const SensInputs
       double lo = INFINITY, hi = -INFINITY;
       for (std::size_t p = 0; p < np; ++p) {
         const double v = t.value(c, p, k);
-        if (t.status[c][p] != RowStatus::kOk || !std::isfinite(v)) continue;
+        if (t.status[c][p] != RunStatus::kOk || !std::isfinite(v)) continue;
         lo = std::min(lo, v);
         hi = std::max(hi, v);
       }
@@ -385,7 +421,7 @@ SensitivityOutcome run_local_grid(const SensitivityConfig& cfg, const SensInputs
                               fmt_num(lo) + " to " + fmt_num(hi) + " over the grid.");
     }
   }
-  if (!opt.writer) return out;
+  if (!set) return out;
   set->write("derivatives.csv", csv);
   set->write("summary.json", sum_text);
   std::string notes;
@@ -413,7 +449,7 @@ SensitivityOutcome run_local_grid(const SensitivityConfig& cfg, const SensInputs
       "Data: <a href=\"derivatives.csv\">derivatives.csv</a>, <a "
       "href=\"summary.json\">summary.json</a>. Show these maps beside a sweep's heat maps with "
       "<code>auvdx report SWEEP_DIR --derivatives " +
-      html_escape(opt.out_dir) + "</code>.");
+      html_escape(exec.store_dir) + "</code>.");
   set->write("report.html", pg.str());
   set->commit();
   out.files = set->files();

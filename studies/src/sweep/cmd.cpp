@@ -67,7 +67,7 @@ StudySize sweep_size(const SweepConfig& cfg) {
   z.records_per_unit = static_cast<double>(cfg.controllers.size());
   // The result (indices, and the gains a retune finds), its sweep.csv row (~24 bytes a cell)
   // and its envelope entries.
-  z.bytes_per_record = sizeof(std::optional<RowResult>) + 8 * (n_indices + kGainInfo.size()) +
+  z.bytes_per_record = sizeof(std::optional<RunOutcome>) + 8 * (n_indices + kGainInfo.size()) +
                        24 * (n_axes + n_indices + 5) + 2;
   z.record = "a run's result and sweep.csv row, for each controller";
   return z;
@@ -98,37 +98,26 @@ SweepConfig make_config(const SweepCmdOptions& o) {
 }
 
 int run_sweep_cmd(const SweepCmdOptions& o, const CliContext& ctx) {
-  const SweepConfig cfg = make_config(o);
-  SweepRunOptions ro;
+  SweepConfig cfg = make_config(o);
+  cfg.max_runs = static_cast<std::size_t>(o.max_runs);
+  ExecutionOptions ro = ctx.execution(o.jobs, o.out);
   ro.shard = parse_shard(o.shard);
-  ro.backend = ctx.backend;
-  ro.out_dir = o.out;
-  ro.replace = o.replace;
-  ro.jobs = o.jobs;
   ro.max_points = o.max_points;
-  ro.max_runs = static_cast<std::size_t>(o.max_runs);
-  ro.stop = ctx.stop;
-  ro.notice = [](const std::string& s) { std::cerr << s << "\n"; };
-  const SweepOutcome r = run_sweep(cfg, ro);
+  const SweepResult res = run_sweep(cfg, ro, o.replace);
+  const StoredOutcome& r = res.outcome;
   if (!r.complete) {
-    std::cerr << "auvdx sweep: stopped "
-              << (r.interrupted_by_signal ? "by a signal" : "after --max-points") << " with "
-              << (r.rows_resumed + r.rows_computed) << " of " << r.rows_total
+    std::cerr << "auvdx sweep: stopped " << (r.stopped ? "by a signal" : "after --max-points")
+              << " with " << (r.resumed + r.computed) << " of " << r.total
               << " runs done (stored in " << store_path(o.out)
               << "); run the same command again to resume\n";
     return 1;
   }
-  if (r.sharded) {
-    EngineOutcome eo;
-    eo.total = r.rows_total;
-    eo.resumed = r.rows_resumed;
-    eo.computed = r.rows_computed;
-    eo.complete = r.complete;
-    std::cout << "sweep " << shard_notice(o.out, ro.shard, eo) << "\n";
+  if (res.sharded) {
+    std::cout << "sweep " << shard_notice(o.out, ro.shard, r) << "\n";
     return 0;
   }
-  std::cout << "sweep: " << r.rows_total << " runs (" << r.rows_resumed << " resumed, "
-            << r.rows_computed << " computed) in " << fmt_num(r.wall_s, 3) << " s\n";
+  std::cout << "sweep: " << r.total << " runs (" << r.resumed << " resumed, " << r.computed
+            << " computed) in " << fmt_num(res.wall_s, 3) << " s\n";
   std::cout << "wrote " << o.out << "/sweep.csv, " << o.out << "/summary.json, " << o.out
             << "/envelope-*.csv; render with: auvdx report " << o.out << "\n";
   return 0;

@@ -88,6 +88,14 @@ json fingerprint(const SweepConfig& cfg, const SweepInputs& in) {
 
 }  // namespace sweep_detail
 
+namespace sweep_detail {
+
+std::string safe_dump(const json& j, int indent) {
+  return j.dump(indent, ' ', false, json::error_handler_t::replace);
+}
+
+}  // namespace sweep_detail
+
 std::string sweep_fingerprint_json(const SweepConfig& cfg) {
   return sweep_detail::safe_dump(sweep_detail::fingerprint(cfg, load_inputs(cfg)), 2);
 }

@@ -184,10 +184,6 @@ std::size_t point_index(const std::vector<std::size_t>& dims,
   return p;
 }
 
-RowStatus parse_row_status(const std::string& s, const std::string& file) {
-  return kRowStatusNames.parse(s, file, "status");
-}
-
 namespace {
 
 /// True when point p (coordinates c) has an in-grid 4-neighbour that does not meet.
@@ -226,8 +222,8 @@ Envelope compute_envelope(const std::vector<std::size_t>& dims, const std::vecto
   return e;
 }
 
-bool meets_threshold(const RowResult& r, std::size_t index_pos, const Threshold& t) {
-  return r.status == RowStatus::kOk && index_pos < r.indices.size() &&
+bool meets_threshold(const RunOutcome& r, std::size_t index_pos, const Threshold& t) {
+  return r.status == RunStatus::kOk && index_pos < r.indices.size() &&
          r.indices[index_pos] <= t.value;
 }
 
@@ -242,7 +238,7 @@ std::size_t threshold_index_pos(const Threshold& t) {
   return static_cast<std::size_t>(it - names.begin());
 }
 
-std::vector<Envelope> sweep_envelopes(const SweepConfig& cfg, const std::vector<RowResult>& rows,
+std::vector<Envelope> sweep_envelopes(const SweepConfig& cfg, const std::vector<RunOutcome>& rows,
                                       std::size_t index_pos) {
   const std::vector<std::size_t> dims = grid_dims(cfg.axes);
   const std::size_t np = grid_size(dims), nc = cfg.controllers.size();

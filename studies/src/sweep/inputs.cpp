@@ -67,24 +67,11 @@ SweepInputs load_inputs(const SweepConfig& cfg) {
 
 namespace {
 
-RowResult row_of(const RunResult& rr) {
-  RowResult r;
-  r.status = rr.status.diverged ? RowStatus::kDiverged : RowStatus::kOk;
-  r.diverged_at_s = rr.status.diverged ? rr.status.diverged_at_s : 0.0;
-  r.reason = rr.status.diverged ? rr.status.reason : "";
-  for (const auto& kv : rr.indices.named()) r.indices.push_back(kv.second);
-  return r;
-}
-
-RowResult score(const RunSpec& s) {
-  return row_of(run(s, false));
-}
-
 #if AUVDX_SWEEP_HAS_TUNING
 /// Tunes the point's gains (one case: this point's setup, started from the base gains), then
 /// scores the tuned gains with the same run as an untuned point.
-RowResult retune_and_score(const RunSpec& s, const tuning::SearchSpace& space,
-                           const RetuneSettings& rs) {
+RunOutcome retune_and_score(const RunSpec& s, const tuning::SearchSpace& space,
+                            const RetuneSettings& rs) {
   tuning::TuneOptions opt;
   opt.method = rs.method;
   opt.budget = rs.budget;
@@ -92,25 +79,18 @@ RowResult retune_and_score(const RunSpec& s, const tuning::SearchSpace& space,
   opt.jobs = 1;
   opt.show_progress = false;
   const tuning::TuneResult tr = tuning::tune({s}, space, opt);
-  RowResult r = score(*tr.tuned);
-  r.tuned = true;
+  RunOutcome r = outcome_of(run(*tr.tuned, false));
+  RetuneOutcome t;
   for (std::size_t i = 0; i < kGainInfo.size(); ++i)
-    r.tuned_gains.push_back(gain_ref(tr.gains.gains, static_cast<int>(i)));
-  r.tune_start_cost = tr.start_cost;
-  r.tune_final_cost = tr.final_cost;
-  r.tune_evaluations = tr.evaluations;
-  r.tune_termination = tr.termination;
+    t.gains.push_back(gain_ref(tr.gains.gains, static_cast<int>(i)));
+  t.start_cost = tr.start_cost;
+  t.final_cost = tr.final_cost;
+  t.evaluations = tr.evaluations;
+  t.termination = tr.termination;
+  r.retune = std::move(t);
   return r;
 }
 #endif
-
-/// The axis values of grid point `point`.
-std::vector<double> point_values(const SweepConfig& cfg, std::size_t point) {
-  const std::vector<std::size_t> c = point_coords(grid_dims(cfg.axes), point);
-  std::vector<double> values(cfg.axes.size());
-  for (std::size_t k = 0; k < cfg.axes.size(); ++k) values[k] = cfg.axes[k].values[c[k]];
-  return values;
-}
 
 }  // namespace
 
@@ -118,49 +98,34 @@ std::size_t batch_size(const SweepConfig& cfg) {
   return cfg.retune ? 1 : study_batch_size(cfg.controllers.size());
 }
 
-void run_rows(const SweepConfig& cfg, const SweepInputs& in, std::span<const std::size_t> rows,
-              std::span<RowResult> out) {
-  AUVDX_ASSERT(rows.size() == out.size(), "run_rows: one result per row");
+RunSpec sweep_row_setup(const SweepConfig& cfg, const SweepInputs& in, std::size_t row) {
   const std::size_t nc = cfg.controllers.size();
-  std::vector<RunSpec> specs;
-  std::vector<std::size_t> slot;
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    if (cfg.retune) {
-      out[k] = run_row(cfg, in, rows[k]);
-      continue;
-    }
-    try {
-      specs.push_back(
-          in.binding.apply(in.base[rows[k] % nc], point_values(cfg, rows[k] / nc), "grid point"));
-      slot.push_back(k);
-    } catch (const InputError&) {
-      out[k] = run_row(cfg, in, rows[k]);  // infeasible: run_row records why
-    }
-  }
-  const std::vector<RunResult> rr = run_batch(specs, BatchMath::kExact);
-  for (std::size_t j = 0; j < slot.size(); ++j) out[slot[j]] = row_of(rr[j]);
+  const std::vector<std::size_t> c = point_coords(grid_dims(cfg.axes), row / nc);
+  std::vector<double> values(cfg.axes.size());
+  for (std::size_t k = 0; k < cfg.axes.size(); ++k) values[k] = cfg.axes[k].values[c[k]];
+  return in.binding.apply(in.base[row % nc], values, "grid point");
 }
 
-RowResult run_row(const SweepConfig& cfg, const SweepInputs& in, std::size_t row) {
-  const std::size_t nc = cfg.controllers.size();
-  const std::vector<double> values = point_values(cfg, row / nc);
-  std::optional<RunSpec> s;
-  try {
-    s = in.binding.apply(in.base[row % nc], values, "grid point");
-  } catch (const InputError& e) {
-    RowResult r;
-    r.status = RowStatus::kInfeasible;
-    r.reason = e.key() + ": " + e.problem();
-    return r;
-  }
-  if (cfg.retune) {
+Study<RunOutcome> sweep_study(const SweepConfig& cfg, const SweepInputs& in) {
+  const std::size_t rows = grid_size(grid_dims(cfg.axes)) * cfg.controllers.size();
+  Study<RunOutcome> st =
+      point_study(rows, [&cfg, &in](std::size_t row) { return sweep_row_setup(cfg, in, row); });
+  if (!cfg.retune) return st;
 #if AUVDX_SWEEP_HAS_TUNING
+  st.evaluate_batch = nullptr;
+  st.evaluate = [&cfg, &in](std::size_t row) {
+    std::optional<RunSpec> s;
+    try {
+      s = sweep_row_setup(cfg, in, row);
+    } catch (const InputError& e) {
+      return infeasible_outcome(e);
+    }
     return retune_and_score(*s, *in.space, *cfg.retune);
+  };
+  return st;
 #else
-    no_tuning_library();
+  no_tuning_library();
 #endif
-  }
-  return score(*s);
 }
 
 }  // namespace auvdx::studies

@@ -31,19 +31,20 @@ std::string csv_header(const SweepConfig& cfg) {
 }
 
 /// ",start,final,evaluations,termination,gain…" of a retuned row.
-void append_tuning(std::string& out, const RowResult& r) {
+void append_tuning(std::string& out, const RunOutcome& r) {
   out += ",";
-  if (r.tuned) {
-    out += fmt_exact(r.tune_start_cost);
-    (out += ',') += fmt_exact(r.tune_final_cost);
-    (out += ',') += std::to_string(r.tune_evaluations);
-    (out += ',') += csv_quote(r.tune_termination);
+  const RetuneOutcome* t = r.retune ? &*r.retune : nullptr;
+  if (t) {
+    out += fmt_exact(t->start_cost);
+    (out += ',') += fmt_exact(t->final_cost);
+    (out += ',') += std::to_string(t->evaluations);
+    (out += ',') += csv_quote(t->termination);
   } else {
     out += ",,";
   }
   for (std::size_t i = 0; i < kGainInfo.size(); ++i) {
     out += ",";
-    if (i < r.tuned_gains.size()) out += fmt_exact(r.tuned_gains[i]);
+    if (t && i < t->gains.size()) out += fmt_exact(t->gains[i]);
   }
 }
 
@@ -57,7 +58,7 @@ std::string point_prefix(const SweepConfig& cfg, const std::vector<std::size_t>&
   return out;
 }
 
-json status_counts(const SweepConfig& cfg, const std::vector<RowResult>& rows, std::size_t c) {
+json status_counts(const SweepConfig& cfg, const std::vector<RunOutcome>& rows, std::size_t c) {
   const std::size_t nc = cfg.controllers.size();
   long n[3] = {0, 0, 0};
   for (std::size_t row = c; row < rows.size(); row += nc) ++n[static_cast<int>(rows[row].status)];
@@ -82,17 +83,17 @@ json limits_json(const SweepConfig& cfg, const SweepInputs& in) {
 
 }  // namespace
 
-std::string sweep_csv(const SweepConfig& cfg, const std::vector<RowResult>& rows) {
+std::string sweep_csv(const SweepConfig& cfg, const std::vector<RunOutcome>& rows) {
   const std::vector<std::size_t> dims = grid_dims(cfg.axes);
   const std::size_t nc = cfg.controllers.size();
   const std::size_t n_indices = Indices::names().size();
   std::string out = csv_header(cfg);
   for (std::size_t row = 0; row < rows.size(); ++row) {
-    const RowResult& r = rows[row];
+    const RunOutcome& r = rows[row];
     out += point_prefix(cfg, dims, row / nc);
     (((out += ',') += to_string(cfg.controllers[row % nc])) += ',') += to_string(r.status);
     out += ',';
-    if (r.status == RowStatus::kDiverged) out += fmt_exact(r.diverged_at_s);
+    if (r.status == RunStatus::kDiverged) out += fmt_exact(r.diverged_at_s);
     for (std::size_t i = 0; i < n_indices; ++i) {
       out += ",";
       if (i < r.indices.size()) out += fmt_exact(r.indices[i]);
@@ -106,7 +107,7 @@ std::string sweep_csv(const SweepConfig& cfg, const std::vector<RowResult>& rows
 namespace sweep_detail {
 
 json sweep_summary(const SweepConfig& cfg, const SweepInputs& in,
-                   const std::vector<RowResult>& rows, const std::vector<Envelope>& env) {
+                   const std::vector<RunOutcome>& rows, const std::vector<Envelope>& env) {
   const std::size_t np = grid_size(grid_dims(cfg.axes));
   json j;
   j["format"] = "auvdx-sweep-1";
@@ -157,8 +158,7 @@ std::string envelope_csv(const SweepConfig& cfg, const Envelope& e) {
 }
 
 void stage_sweep_outputs(OutputSet& set, const SweepConfig& cfg, const SweepInputs& in,
-                         const std::vector<RowResult>& rows) {
-  const std::vector<Envelope> env = sweep_envelopes(cfg, rows, threshold_index_pos(cfg.threshold));
+                         const std::vector<RunOutcome>& rows, const std::vector<Envelope>& env) {
   set.write("sweep.csv", sweep_csv(cfg, rows));
   for (std::size_t c = 0; c < cfg.controllers.size(); ++c)
     set.write(std::string("envelope-") + to_string(cfg.controllers[c]) + ".csv",

@@ -200,7 +200,7 @@ TuneOutcome run_tune(const TuneInputs& in) {
     // The Monte Carlo report of the tuned gains, through the one Monte Carlo study.
     MonteCarloInputs mi =
         make_montecarlo_inputs(tune_montecarlo_cases(in, r), sp.draws->spec, sp.file);
-    MonteCarloRunOptions mo;
+    ExecutionOptions mo;
     mo.jobs = in.options.jobs;
     mo.stop = in.options.stop;
     mo.backend = in.options.backend;

@@ -6,7 +6,7 @@
 /// the same unit points, so the same draws of everything that is not its own.
 ///
 /// Study. Points are (sample, case): point = sample · cases + case, evaluated through the one
-/// study engine (Study<RowResult>), so the results are identical for any thread or rank count.
+/// study engine (Study<RunOutcome>), so the results are identical for any thread or rank count.
 /// A point's run is the case's nominal run with UncertaintySpec::draw(nominal, unit row of the
 /// sample) applied. A diverged run is a result (status "diverged" with its time); a draw whose
 /// vehicle cannot exist (M not positive definite, CG outside the hull) is status "infeasible".
@@ -41,6 +41,7 @@
 #include "auvdx/studies/output_set.hpp"
 #include "auvdx/studies/simulate/memory.hpp"
 #include "auvdx/studies/store.hpp"
+#include "auvdx/studies/study.hpp"
 #include "auvdx/studies/sweep.hpp"
 #include "auvdx/tuning/estimators.hpp"
 #include "auvdx/tuning/sampling.hpp"
@@ -107,7 +108,7 @@ inline std::size_t montecarlo_point(std::size_t sample, std::size_t c, std::size
 /// The engine study of (sample, case) points over `unit` (its rows are the samples). The
 /// returned study refers to `in` and `unit`, which must outlive it. `encode`/`decode` are set
 /// (one line of text per result), so process backends can move results.
-Study<RowResult> montecarlo_study(const MonteCarloInputs& in, const tuning::PointSet& unit);
+Study<RunOutcome> montecarlo_study(const MonteCarloInputs& in, const tuning::PointSet& unit);
 
 /// The fingerprint of what the stored results depend on (the store refuses a resume whose
 /// fingerprint differs, naming the entry): per case its label, controller kind, the value of
@@ -123,40 +124,21 @@ nlohmann::json montecarlo_fingerprint(const MonteCarloInputs& in, const MonteCar
 /// (sample, case) points fill whole lane batches of each case, several per call.
 std::size_t montecarlo_batch(const MonteCarloInputs& in);
 
-/// How to run (does not change the results).
-struct MonteCarloRunOptions {
-  int jobs = 0;  ///< threads; 0: all cores
-  StopToken stop;
-  Backend* backend = nullptr;  ///< EngineOptions::backend (the CLI's CliContext::backend)
-  long max_points = -1;        ///< stop after this many newly computed points (tests)
-  bool show_progress = true;   ///< Progress on stderr (on a terminal)
-  std::size_t batch = 0;       ///< points per batch; 0: montecarlo_batch(in)
-  /// Resume and shards through the results store (store.hpp): "" runs without a store;
-  /// otherwise the directory whose store.sqlite holds the results (the writer holds that
-  /// directory's OutputSet, with store_files() kept). `shard` selects the points of a
-  /// --shard K/N run; `command` is recorded (empty: this process's command line); `notice`
-  /// receives the store's one-line notices.
-  std::string store_dir;
-  ShardSpec shard;
-  std::vector<std::string> command;
-  std::function<void(const std::string&)> notice;
-};
-
 struct MonteCarloResult {
   tuning::PointSet unit;                       ///< samples × dimension unit points
-  std::vector<std::optional<RowResult>> rows;  ///< by point; all set when outcome.complete
+  std::vector<std::optional<RunOutcome>> rows;  ///< by point; all set when outcome.complete
   EngineOutcome outcome;
   std::size_t dropped = 0;  ///< stored records that did not decode (computed again)
   double wall_s = 0;
 };
 
-/// Runs the study: with opt.store_dir through run_stored_study (resume from and commit into
-/// the store; collective under MPI), otherwise plain run_study (`resumed` may then hold
-/// results of an earlier run by point). Writes no output file. Every process of a multi-process
-/// backend ends with every result.
+/// Runs the study through the runner (study.hpp): with exec.store_dir it resumes from and
+/// commits into that directory's store (collective under MPI), otherwise it only computes
+/// (`resumed` may then hold results of an earlier run by point). Writes no output file. Every
+/// process of a multi-process backend ends with every result.
 MonteCarloResult run_montecarlo(const MonteCarloInputs& in, const MonteCarloSettings& s,
-                                const MonteCarloRunOptions& opt,
-                                std::vector<std::optional<RowResult>> resumed = {});
+                                const ExecutionOptions& exec,
+                                std::vector<std::optional<RunOutcome>> resumed = {});
 
 /// The statistics of one index of one case.
 struct IndexSummary {
@@ -204,7 +186,7 @@ struct MonteCarloSummary {
 const std::vector<std::string>& montecarlo_key_indices();
 
 /// Whether a run fails (diverged, or an index above a threshold); infeasible: never.
-bool montecarlo_failed(const RowResult& r, const std::vector<Threshold>& thresholds);
+bool montecarlo_failed(const RunOutcome& r, const std::vector<Threshold>& thresholds);
 
 /// The statistics of a complete result (every row set).
 MonteCarloSummary summarize_montecarlo(const MonteCarloInputs& in, const MonteCarloSettings& s,

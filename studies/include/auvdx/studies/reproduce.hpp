@@ -17,6 +17,7 @@
 #include "auvdx/core/simulate.hpp"
 #include "auvdx/studies/figures.hpp"
 #include "auvdx/studies/output_set.hpp"
+#include "auvdx/studies/study.hpp"
 
 namespace auvdx::studies {
 
@@ -193,14 +194,12 @@ struct ReproduceOptions {
   ReadingOverrides reading;
   std::string data_dir;               ///< contains paper/table2.yaml
   std::vector<std::string> case_ids;  ///< empty: every case of the table
-  int jobs = 0;                       ///< worker threads, 0 = all cores
   bool keep_series = true;            ///< keep time series (for figures)
-  bool show_progress = true;
-  StopToken stop;  ///< a requested stop ends the reproduction before anything is written
-  /// Where the runs are evaluated (null: threads in this process). With a backend over several
-  /// processes (MPI) run_reproduction is collective and every process gets every result; only
-  /// the writer process (Backend::writer()) may write them.
-  Backend* backend = nullptr;
+  /// How the runs are evaluated (no store: a reproduction is ten runs; a requested stop ends
+  /// it before anything is written). With a backend over several processes (MPI)
+  /// run_reproduction is collective and every process gets every result; only the writer
+  /// process may write them.
+  ExecutionOptions exec;
 };
 
 /// A run's result as bytes (every double by its bit pattern, the time series included) and

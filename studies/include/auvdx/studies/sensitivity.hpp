@@ -23,13 +23,17 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "auvdx/core/controller.hpp"
 #include "auvdx/core/engine.hpp"
 #include "auvdx/core/text.hpp"
 #include "auvdx/studies/store.hpp"
+#include "auvdx/studies/study.hpp"
 #include "auvdx/studies/sweep.hpp"
+#include "auvdx/tuning/estimators.hpp"
+#include "auvdx/tuning/local.hpp"
 #include "auvdx/tuning/sampling.hpp"
 
 namespace auvdx::studies {
@@ -61,24 +65,27 @@ struct SensitivityConfig {
   // local
   std::vector<std::string> params;  ///< empty: the 15 gains (grid mode: x_g, z_g)
   std::vector<Axis> grid;           ///< x_g and/or z_g axes (grid mode when non-empty)
+  /// The design's memory limit in bytes (0: a quarter of RAM); a larger design is refused.
+  std::size_t memory_limit = 0;
 };
 
-/// How to run (does not change the results). Morris, Sobol and grid studies commit every run
-/// into DIR/store.sqlite (store.hpp): an interrupted study resumes, `shard` evaluates a share
-/// of the runs into its own DIR (no outputs) for `auvdx merge`.
-struct SensitivityRunOptions {
-  std::string out_dir;  ///< empty: no store and no outputs (a library caller computing only)
-  ShardSpec shard;
-  int jobs = 0;
-  StopToken stop;
-  Backend* backend = nullptr;
-  bool writer = true;  ///< false: compute only (MPI ranks other than 0)
-  bool show_progress = true;
-  std::size_t memory_limit = 0;  ///< the design's memory limit in bytes (0: a quarter of RAM)
-  bool replace = false;          ///< --replace: another command's set in out_dir may be replaced
+/// The Morris elementary effects of one controller and index, per factor.
+struct MorrisResult {
+  std::string controller, index;
+  std::vector<tuning::MorrisEffects> effects;
 };
 
-struct SensitivityOutcome {
+/// The Sobol indices of one controller and index, and the same estimates on the prefixes
+/// N/8, N/4, N/2, N of the design (each a valid design) with their number of base rows.
+struct SobolResult {
+  std::string controller, index;
+  tuning::SobolIndices indices;
+  std::vector<std::pair<std::size_t, tuning::SobolIndices>> convergence;
+};
+
+/// What a sensitivity study computed: how the run went and, when complete, every estimate the
+/// study's files hold.
+struct SensitivityResult {
   bool complete = false;
   bool sharded = false;     ///< a --shard run: its share is stored, nothing else written
   std::string notice;       ///< the shard notice of a sharded run
@@ -88,13 +95,29 @@ struct SensitivityOutcome {
   double wall_s = 0;
   std::vector<std::string> files;    ///< written (empty when not the writer or stopped)
   std::vector<std::string> reading;  ///< the plain-language reading of the report
+  std::vector<std::string> controllers;  ///< "qv", "cl" (cfg.controllers order)
+  // morris and sobol
+  std::vector<std::string> factors;  ///< the uncertainty file's factors
+  /// The design's runs, point = design row · controllers + controller.
+  std::vector<RunOutcome> points;
+  double morris_delta = 0;            ///< the Morris step (unit cube)
+  std::vector<MorrisResult> morris;   ///< per controller, then index (cfg.indices order)
+  std::vector<SobolResult> sobol;     ///< idem
+  // local without a grid
+  std::vector<tuning::LocalSensitivity> local;  ///< per controller
 };
 
 /// Parses --grid NAME=a:b:n for x_g or z_g (each once).
 Axis parse_grid_axis(const std::string& arg, const std::vector<Axis>& earlier);
 
-/// Checks the configuration (every refusal an InputError naming the flag or file and key),
-/// runs the study and writes its output set into opt.out_dir when opt.writer.
-SensitivityOutcome run_sensitivity(const SensitivityConfig& cfg, const SensitivityRunOptions& opt);
+/// Checks the configuration (every refusal an InputError naming the flag or file and key) and
+/// runs the study. Morris, Sobol, local and grid studies commit every run into
+/// exec.store_dir's store.sqlite (store.hpp): an interrupted study resumes, exec.shard
+/// evaluates a share of the runs into its own DIR (no outputs) for `auvdx merge`. The writer
+/// writes the output set into that directory (`replace`: another command's set there may be
+/// replaced); with no store directory nothing is read or written and the result holds every
+/// estimate.
+SensitivityResult run_sensitivity(const SensitivityConfig& cfg, const ExecutionOptions& exec,
+                                  bool replace = false);
 
 }  // namespace auvdx::studies

@@ -210,19 +210,38 @@ std::vector<StoreMetadata> read_shards(const std::vector<std::string>& shard_dir
 /// store. Writes nothing on refusal and nothing but out_dir/store.sqlite otherwise.
 StoreMetadata merge_stores(const std::string& out_dir, const std::vector<std::string>& shard_dirs);
 
-/// Reading a JSON record (Study::decode) that anyone may have edited: at most 1 MiB, nesting
-/// at most 4 deep, an object; every accessor checks the field's presence, type and count and
-/// throws InputError("store record", key, …) otherwise. Never crashes or hangs on any text.
+/// The one codec of a stored record (Study::encode / Study::decode of every study): one JSON
+/// object on one line, versioned ("v": kVersion) and checksummed ("checksum": the 16 hex digits
+/// of fnv1a64 of the object's text without it), so a record edited by hand, truncated or
+/// written by another version is refused, never decoded. Every number round-trips bit for bit:
+/// a finite number as JSON's shortest exact form, NaN as null, ±infinity as "inf" / "-inf".
+class RecordWriter {
+ public:
+  static constexpr int kVersion = 1;
+  RecordWriter& text(const char* key, const std::string& v);
+  RecordWriter& number(const char* key, double v);
+  RecordWriter& integer(const char* key, long long v);
+  RecordWriter& numbers(const char* key, const std::vector<double>& v);
+  /// The record's text (the fields, "v" and "checksum").
+  std::string str() const;
+
+ private:
+  nlohmann::json j_ = nlohmann::json::object();
+};
+
+/// Reading a record that anyone may have edited: at most 1 MiB, nesting at most 4 deep, an
+/// object of RecordWriter's version whose checksum holds; every accessor checks the field's
+/// presence, type and count and throws InputError("store record", key, …) otherwise. Never
+/// crashes or hangs on any text.
 class RecordReader {
  public:
   explicit RecordReader(const std::string& text);
-  const nlohmann::json& object() const { return j_; }
   bool has(const char* key) const;
   std::string text(const char* key) const;
-  /// A number; null (how a NaN is written) reads as NaN when `null_is_nan`.
-  double number(const char* key, bool null_is_nan = false) const;
+  /// A number (null: NaN; "inf" / "-inf": ±infinity).
+  double number(const char* key) const;
   long long integer(const char* key) const;
-  /// An array of exactly `count` numbers (null elements read as NaN).
+  /// An array of exactly `count` numbers (elements as number()).
   std::vector<double> numbers(const char* key, std::size_t count) const;
   /// An array of numbers whose size is one of `counts`.
   std::vector<double> numbers(const char* key, std::initializer_list<std::size_t> counts) const;

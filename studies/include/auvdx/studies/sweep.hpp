@@ -31,6 +31,7 @@
 #include "auvdx/core/loader.hpp"
 #include "auvdx/core/text.hpp"
 #include "auvdx/studies/store.hpp"
+#include "auvdx/studies/study.hpp"
 
 namespace auvdx::tuning {
 struct SearchSpace;
@@ -81,31 +82,6 @@ std::vector<std::size_t> point_coords(const std::vector<std::size_t>& dims, std:
 std::size_t point_index(const std::vector<std::size_t>& dims,
                         const std::vector<std::size_t>& coords);
 
-enum class RowStatus { kOk, kDiverged, kInfeasible };
-inline constexpr EnumNames<RowStatus, 3> kRowStatusNames{
-    {{{RowStatus::kOk, "ok"},
-      {RowStatus::kDiverged, "diverged"},
-      {RowStatus::kInfeasible, "infeasible"}}}};
-inline const char* to_string(RowStatus s) {
-  return kRowStatusNames.name(s);
-}
-/// Parses "ok" | "diverged" | "infeasible"; InputError(file, "status", …) otherwise.
-RowStatus parse_row_status(const std::string& s, const std::string& file);
-
-/// The result of one (point, controller) run.
-struct RowResult {
-  RowStatus status = RowStatus::kOk;
-  double diverged_at_s = 0;
-  std::string reason;           ///< divergence or infeasibility reason
-  std::vector<double> indices;  ///< Indices::names() order; empty when infeasible
-  // With --retune: the tuned gains (kGainInfo order) and the tuner's summary.
-  bool tuned = false;
-  std::vector<double> tuned_gains;
-  double tune_start_cost = 0, tune_final_cost = 0;
-  long tune_evaluations = 0;
-  std::string tune_termination;
-};
-
 /// Envelope of one controller (see the file comment).
 struct Envelope {
   std::vector<char> inside;    ///< per grid point
@@ -118,7 +94,7 @@ struct Envelope {
 Envelope compute_envelope(const std::vector<std::size_t>& dims, const std::vector<char>& meets);
 
 /// True when a row meets the threshold (status ok and index ≤ value).
-bool meets_threshold(const RowResult& r, std::size_t index_pos, const Threshold& t);
+bool meets_threshold(const RunOutcome& r, std::size_t index_pos, const Threshold& t);
 
 /// Settings of --retune (used only when the tuning library is built in).
 struct RetuneSettings {
@@ -131,6 +107,9 @@ struct RetuneSettings {
 /// True when this build can retune (the auvdx::tuning library was found at configure time).
 bool retune_available();
 
+/// Largest grid (runs = points × controllers) a sweep runs without an explicit --max-runs.
+inline constexpr std::size_t kDefaultMaxRuns = 1000000;
+
 /// Everything that defines a sweep's results (the checkpoint fingerprint covers all of it).
 struct SweepConfig {
   std::string scenario_file;
@@ -140,44 +119,19 @@ struct SweepConfig {
   Threshold threshold;
   bool no_limits = false;
   std::optional<RetuneSettings> retune;
+  /// A grid of more runs is refused (InputError naming --max-runs); not part of the results.
+  std::size_t max_runs = kDefaultMaxRuns;
 };
 
-/// Largest grid (runs = points × controllers) a sweep runs without an explicit --max-runs.
-inline constexpr std::size_t kDefaultMaxRuns = 1000000;
-
-/// How to run (does not change the results).
-struct SweepRunOptions {
-  std::string out_dir;
-  std::size_t max_runs = kDefaultMaxRuns;  ///< a larger grid is refused (InputError, --max-runs)
-  int jobs = 0;                            ///< 0: all cores
-  long max_points = -1;  ///< stop after this many newly computed rows (−1: no limit)
-  /// Rows per engine batch (0: batch_size(cfg)); a stop request takes effect between batches.
-  std::size_t batch = 0;
-  bool show_progress = true;  ///< Progress on stderr (on a TTY)
-  StopToken stop;             ///< a requested stop ends scheduling; finished rows are kept
-  /// Called after each newly finished row (from a worker thread), e.g. by tests.
-  std::function<void(std::size_t row)> on_row_done;
-  /// Receives one-line notices for the user (e.g. store records dropped); the CLI
-  /// prints them on stderr. Not set: no notice.
-  std::function<void(const std::string&)> notice;
-  /// Where the rows are evaluated (null: threads of this process); see engine.hpp.
-  Backend* backend = nullptr;
-  /// --shard K/N: only the rows r with r mod N = K − 1; no outputs are written.
-  ShardSpec shard;
-  /// The command line recorded in the store (empty: this process's arguments).
-  std::vector<std::string> command;
-  bool replace = false;  ///< --replace: another command's set in out_dir may be replaced
-};
-
-struct SweepOutcome {
-  bool complete = false;               ///< every row (of the shard) is stored
-  bool sharded = false;                ///< a --shard run: complete or not, no outputs written
-  bool interrupted_by_signal = false;  ///< ended by the stop token
-  std::size_t rows_total = 0, rows_resumed = 0, rows_computed = 0;  ///< of the shard
-  /// Store records dropped on resume (edited: malformed or failed checksum); their rows are
-  /// computed again.
-  std::size_t rows_dropped = 0;
+/// What a sweep computed: how the run went, and when every row is there the rows (grid
+/// order) and each controller's envelope.
+struct SweepResult {
+  StoredOutcome outcome;  ///< of the shard (counts are runs)
+  bool sharded = false;   ///< a --shard run: complete or not, no outputs written
+  std::vector<RunOutcome> rows;    ///< every row, in row order (empty unless complete)
+  std::vector<Envelope> envelopes;  ///< per controller, cfg.controllers order (idem)
   double wall_s = 0;
+  bool complete() const { return outcome.complete; }
 };
 
 /// The loaded inputs of a sweep: one base setup per controller (scenario, vehicle and gains
@@ -191,38 +145,50 @@ struct SweepInputs {
 };
 SweepInputs load_inputs(const SweepConfig& cfg);
 
-/// Runs row `row` of the grid from the base setups: applies the axis values, sets the CG,
-/// marks an infeasible vehicle (M not positive definite, CG outside the hull), retunes when
-/// asked, and runs.
-RowResult run_row(const SweepConfig& cfg, const SweepInputs& in, std::size_t row);
+/// The run of row `row` before any retuning: its controller's base run with the grid point's
+/// values bound (InputError: the point's vehicle cannot exist).
+RunSpec sweep_row_setup(const SweepConfig& cfg, const SweepInputs& in, std::size_t row);
 
-/// Runs several rows at once: the feasible untuned runs advance together through run_batch
-/// (BatchMath::kExact, so every row is bit for bit what run_row gives), the others row by row.
-void run_rows(const SweepConfig& cfg, const SweepInputs& in, std::span<const std::size_t> rows,
-              std::span<RowResult> out);
+/// The engine study of the sweep's rows (row = point · controllers + controller): the shared
+/// point evaluator (study.hpp) or, with --retune, each row tuned from the base gains and then
+/// scored by the same run. Refers to `cfg` and `in`, which must outlive it.
+Study<RunOutcome> sweep_study(const SweepConfig& cfg, const SweepInputs& in);
 
 /// Rows per engine batch: study_batch_size(controllers) (core/batch.hpp), whole lane batches
 /// of each controller, several per call (1 with --retune).
 std::size_t batch_size(const SweepConfig& cfg);
 
-/// Runs (or resumes) a sweep into `opt.out_dir`: locks DIR (a second process on it fails at
-/// once, naming the holder's pid), commits every finished row into DIR/store.sqlite (its
-/// metadata hold the fingerprint of the resolved inputs; the runs table has the columns
-/// grid_point, controller, each axis, status, diverged_at_s, reason, every index and with
-/// --retune tune_start_cost, tune_final_cost, tune_evaluations, tune_termination, tuned_<gain>),
-/// and when every row is done writes DIR/sweep.csv, DIR/summary.json and
-/// DIR/envelope-<controller>.csv, exported from the store, as one output set (output_set.hpp).
-/// Collective under MPI (opt.backend): only the writer opens DIR. Throws InputError when DIR
-/// holds a different sweep (naming what differs) or the grid has more than opt.max_runs runs.
-SweepOutcome run_sweep(const SweepConfig& cfg, const SweepRunOptions& opt);
+/// Runs (or resumes) a sweep. With exec.store_dir = DIR it commits every finished row into
+/// DIR/store.sqlite (its metadata hold the fingerprint of the resolved inputs; the runs table
+/// has the columns grid_point, controller, each axis, status, diverged_at_s, reason, every
+/// index and with --retune tune_start_cost, tune_final_cost, tune_evaluations,
+/// tune_termination, tuned_<gain>); with no store directory it only computes. Returns the rows
+/// and envelopes when every row is there. Writes no output file. Collective under MPI.
+/// Throws InputError when DIR holds a different sweep (naming what differs) or the grid has
+/// more than cfg.max_runs runs.
+SweepResult evaluate_sweep(const SweepConfig& cfg, const ExecutionOptions& exec);
+
+/// evaluate_sweep holding DIR = exec.store_dir's output set (a second process on DIR fails at
+/// once, naming the holder's pid), and when every row is done writing DIR/sweep.csv,
+/// DIR/summary.json and DIR/envelope-<controller>.csv as one output set (output_set.hpp;
+/// `replace`: another command's set in DIR may be replaced). No store directory: as
+/// evaluate_sweep.
+SweepResult run_sweep(const SweepConfig& cfg, const ExecutionOptions& exec, bool replace = false);
 
 /// sweep.csv text for complete results (rows in grid order, numbers as %.17g).
-std::string sweep_csv(const SweepConfig& cfg, const std::vector<RowResult>& rows);
+std::string sweep_csv(const SweepConfig& cfg, const std::vector<RunOutcome>& rows);
 
 /// Number formatted with round-trip precision (%.17g).
 std::string fmt_exact(double x);
 
-/// The canonical fingerprint of a config: the resolved inputs (see sweep/checkpoint.hpp).
+/// The canonical fingerprint of a config (the `fingerprint` entry of DIR/store.sqlite's
+/// metadata): the RESOLVED inputs of the sweep, not the flags that named them — per controller
+/// its kind, the value of every gain, the nominal-model settings and anti-windup; the vehicle
+/// (every parameter, CG, actuator limits and whether they are enforced); the scenario
+/// (trajectory, disturbance, initial state, duration, step, divergence bounds, open-loop
+/// table); every axis with its values; the threshold; the retune settings and the resolved
+/// search space. A resume whose fingerprint differs is refused, naming each differing entry
+/// (e.g. "fingerprint.controllers.cl.gains.k_x (was 0.2, now 0.3)").
 std::string sweep_fingerprint_json(const SweepConfig& cfg);
 
 }  // namespace auvdx::studies

@@ -46,7 +46,7 @@ struct SweepTable {
   SweepLimits limits;                    ///< the actuator limits its runs used
   std::vector<std::string> columns;      ///< sweep.csv header
   /// Per controller, per grid point: status and the row's cells (by column).
-  std::vector<std::vector<RowStatus>> status;
+  std::vector<std::vector<RunStatus>> status;
   std::vector<std::vector<std::vector<std::string>>> cells;
 
   std::vector<std::size_t> dims() const;

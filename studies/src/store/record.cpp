@@ -1,6 +1,10 @@
-// RecordReader (store.hpp): a record read back from a store is untrusted text, so every
-// field is bounded in size, nesting, type and count before a study's decoder sees it.
+// The one codec of a stored record (store.hpp: RecordWriter, RecordReader). A record read back
+// from a store, or sent by another process, is untrusted text: it is bounded in size and
+// nesting, its version and checksum are checked, and every field is checked in type and count
+// before a study's decoder sees it.
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -21,7 +25,63 @@ constexpr const char* kRecordSource = "store record";
 constexpr std::size_t kMaxRecordBytes = 1 << 20;
 constexpr int kMaxRecordDepth = 4;
 
+std::string dump(const json& j) {
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+std::string checksum_of(const json& j) {
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a64(dump(j))));
+  return buf;
+}
+
+json number_json(double x) {
+  if (std::isnan(x)) return nullptr;
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  return x;
+}
+
+double number_of(const json& v, const char* key) {
+  if (v.is_null()) return NAN;
+  if (v.is_number()) return v.get<double>();
+  if (v.is_string()) {
+    const std::string& s = v.get_ref<const std::string&>();
+    if (s == "inf") return INFINITY;
+    if (s == "-inf") return -INFINITY;
+  }
+  throw InputError(kRecordSource, key, "expected a number, null, \"inf\" or \"-inf\"");
+}
+
 }  // namespace
+
+RecordWriter& RecordWriter::text(const char* key, const std::string& v) {
+  j_[key] = v;
+  return *this;
+}
+
+RecordWriter& RecordWriter::number(const char* key, double v) {
+  j_[key] = number_json(v);
+  return *this;
+}
+
+RecordWriter& RecordWriter::integer(const char* key, long long v) {
+  j_[key] = v;
+  return *this;
+}
+
+RecordWriter& RecordWriter::numbers(const char* key, const std::vector<double>& v) {
+  json a = json::array();
+  for (double x : v) a.push_back(number_json(x));
+  j_[key] = std::move(a);
+  return *this;
+}
+
+std::string RecordWriter::str() const {
+  json j = j_;
+  j["v"] = kVersion;
+  j["checksum"] = checksum_of(j);
+  return dump(j);
+}
 
 RecordReader::RecordReader(const std::string& text) {
   if (text.size() > kMaxRecordBytes)
@@ -35,6 +95,16 @@ RecordReader::RecordReader(const std::string& text) {
   }
   if (!j_.is_object())
     throw InputError(kRecordSource, "record", "not a JSON object; allowed: a record auvdx wrote");
+  const std::string sum = this->text("checksum");
+  j_.erase("checksum");
+  if (sum != checksum_of(j_))
+    throw InputError(kRecordSource, "checksum",
+                     "does not match the record (edited or corrupted); allowed: records as "
+                     "auvdx wrote them");
+  if (integer("v") != RecordWriter::kVersion)
+    throw InputError(kRecordSource, "v",
+                     "record version " + std::to_string(integer("v")) + "; allowed: " +
+                         std::to_string(RecordWriter::kVersion));
 }
 
 bool RecordReader::has(const char* key) const {
@@ -53,13 +123,8 @@ std::string RecordReader::text(const char* key) const {
   return v.get<std::string>();
 }
 
-double RecordReader::number(const char* key, bool null_is_nan) const {
-  const json& v = field(key);
-  if (null_is_nan && v.is_null()) return NAN;
-  if (!v.is_number())
-    throw InputError(kRecordSource, key,
-                     null_is_nan ? "expected a number or null" : "expected a number");
-  return v.get<double>();
+double RecordReader::number(const char* key) const {
+  return number_of(field(key), key);
 }
 
 long long RecordReader::integer(const char* key) const {
@@ -80,15 +145,7 @@ std::vector<double> RecordReader::numbers(const char* key,
   }
   std::vector<double> out;
   out.reserve(v.size());
-  for (const json& x : v) {
-    if (x.is_null()) {
-      out.push_back(NAN);
-    } else if (x.is_number()) {
-      out.push_back(x.get<double>());
-    } else {
-      throw InputError(kRecordSource, key, "expected an array of numbers");
-    }
-  }
+  for (const json& x : v) out.push_back(number_of(x, key));
   return out;
 }
 
