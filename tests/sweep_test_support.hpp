@@ -99,9 +99,9 @@ inline SweepConfig small_config() {
   return cfg;
 }
 
-inline SweepRunOptions quiet(const std::string& dir, int jobs) {
-  SweepRunOptions o;
-  o.out_dir = dir;
+inline ExecutionOptions quiet(const std::string& dir, int jobs) {
+  ExecutionOptions o;
+  o.store_dir = dir;
   o.jobs = jobs;
   o.show_progress = false;
   return o;

@@ -64,14 +64,15 @@ std::vector<MonteCarloCase> qv_cl(double duration_s) {
           {"cl", short_run("qv-complex-1.yaml", ControllerKind::kCL, duration_s, "eq28-cl.yaml")}};
 }
 
-MonteCarloRunOptions quiet(int jobs) {
-  MonteCarloRunOptions o;
+ExecutionOptions quiet(int jobs) {
+  ExecutionOptions o;
   o.jobs = jobs;
   o.show_progress = false;
   return o;
 }
 
-const RunOutcome& row(const MonteCarloResult& r, std::size_t sample, std::size_t c, std::size_t nc) {
+const RunOutcome& row(const MonteCarloResult& r, std::size_t sample, std::size_t c,
+                      std::size_t nc) {
   return *r.rows[montecarlo_point(sample, c, nc)];
 }
 
@@ -153,7 +154,7 @@ TEST(MonteCarlo, SameBytesForOneAndTwoThreadsAndWithoutBatches) {
   s.resamples = 200;
   const MonteCarloResult r1 = run_montecarlo(in, s, quiet(1));
   const MonteCarloResult r2 = run_montecarlo(in, s, quiet(2));
-  MonteCarloRunOptions single = quiet(2);
+  ExecutionOptions single = quiet(2);
   single.batch = 1;  // one run per call instead of lane batches: the same numbers
   const MonteCarloResult r3 = run_montecarlo(in, s, single);
   EXPECT_EQ(montecarlo_samples_csv(in, s, r1), montecarlo_samples_csv(in, s, r2));

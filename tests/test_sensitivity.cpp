@@ -85,9 +85,9 @@ std::vector<std::map<std::string, std::string>> read_csv(const std::string& path
   return rows;
 }
 
-SensitivityRunOptions quiet(const std::string& out, int jobs = 1) {
-  SensitivityRunOptions o;
-  o.out_dir = out;
+ExecutionOptions quiet(const std::string& out, int jobs = 1) {
+  ExecutionOptions o;
+  o.store_dir = out;
   o.jobs = jobs;
   o.show_progress = false;
   return o;
@@ -135,7 +135,7 @@ parameters:
   cfg.trajectories = 6;
   cfg.indices = {"RMS_e_L", "saturated_s_tau_q"};
   const std::string out = fresh("morris");
-  const SensitivityOutcome r = run_sensitivity(cfg, quiet(out, 2));
+  const SensitivityResult r = run_sensitivity(cfg, quiet(out, 2));
   ASSERT_TRUE(r.complete);
   EXPECT_EQ(r.diverged, 0u);
   EXPECT_EQ(r.runs, 6u * 4u);
@@ -182,9 +182,9 @@ TEST(Sensitivity, ShardsMergedAndResumedGiveTheUnshardedOutputs) {
   std::vector<std::string> shards;
   for (int k = 1; k <= 2; ++k) {
     shards.push_back(fresh("shard-" + std::to_string(k)));
-    SensitivityRunOptions o = quiet(shards.back());
+    ExecutionOptions o = quiet(shards.back());
     o.shard = parse_shard(std::to_string(k) + "/2");
-    const SensitivityOutcome r = run_sensitivity(cfg, o);
+    const SensitivityResult r = run_sensitivity(cfg, o);
     EXPECT_TRUE(r.sharded);
     EXPECT_EQ(r.runs, 64u);
     EXPECT_FALSE(fs::exists(shards.back() + "/sobol.csv"));
@@ -192,7 +192,7 @@ TEST(Sensitivity, ShardsMergedAndResumedGiveTheUnshardedOutputs) {
   const std::string merged = fresh("shard-merged");
   merge_stores(merged, shards);
   // Every run is in the merged store: nothing is computed, the outputs are the same bytes.
-  const SensitivityOutcome r = run_sensitivity(cfg, quiet(merged));
+  const SensitivityResult r = run_sensitivity(cfg, quiet(merged));
   ASSERT_TRUE(r.complete);
   EXPECT_EQ(r.runs, 0u);
   EXPECT_EQ(r.resumed, 128u);
@@ -265,19 +265,19 @@ TEST(Sensitivity, GridDerivativesAreTheLibrarysAndTheReportShowsThem) {
   sc.scenario_file = scen;
   sc.axes = {make_cg_axis("x_g", "-0.1:0.1:3"), make_cg_axis("z_g", "0.05:0.15:3"),
              parse_param_axis("duration_s=10")};
-  SweepRunOptions so;
-  so.out_dir = fresh("sweep");
+  ExecutionOptions so;
+  so.store_dir = fresh("sweep");
   so.jobs = 2;
   so.show_progress = false;
-  ASSERT_TRUE(run_sweep(sc, so).complete);
+  ASSERT_TRUE(run_sweep(sc, so).complete());
   ReportOptions ro;
   ro.derivatives_dir = sens;
-  const std::string html = slurp(write_report(read_sweep(so.out_dir), ro));
+  const std::string html = slurp(write_report(read_sweep(so.store_dir), ro));
   EXPECT_NE(html.find("Exact derivative maps"), std::string::npos);
   ASSERT_TRUE(gnuplot_available()) << "the report's figures need gnuplot (gnuplot-nox)";
   for (const char* stem : {"dmap-qv-d_RMS_e_L_d_x_g", "dmap-cl-d_RMS_e_L_d_z_g"}) {
     EXPECT_NE(html.find(std::string(stem) + ".svg"), std::string::npos) << stem;
-    EXPECT_TRUE(fs::exists(so.out_dir + "/" + stem + ".png")) << stem;
+    EXPECT_TRUE(fs::exists(so.store_dir + "/" + stem + ".png")) << stem;
   }
 
   // Another grid, or other controllers: refused, naming the axis or the controllers.
@@ -285,7 +285,7 @@ TEST(Sensitivity, GridDerivativesAreTheLibrarysAndTheReportShowsThem) {
   run_cli({"--method", "local", "--scenario", scen, "--duration", "5", "--controllers", "qv",
            "--grid", "x_g=-0.1:0.1:3", "--grid", "z_g=0.05:0.25:3", "--out", other});
   ro.derivatives_dir = other;
-  const auto e = input_error([&] { write_report(read_sweep(so.out_dir), ro); });
+  const auto e = input_error([&] { write_report(read_sweep(so.store_dir), ro); });
   EXPECT_EQ(e[0], "--derivatives");
   EXPECT_EQ(e[1], "z_g");
   EXPECT_NE(e[2].find("z_g=0.05:0.15:3"), std::string::npos) << e[2];
@@ -293,9 +293,9 @@ TEST(Sensitivity, GridDerivativesAreTheLibrarysAndTheReportShowsThem) {
   run_cli({"--method", "local", "--scenario", scen, "--duration", "5", "--controllers", "qv",
            "--grid", "x_g=-0.1:0.1:3", "--grid", "z_g=0.05:0.15:3", "--out", ctrl});
   ro.derivatives_dir = ctrl;
-  EXPECT_EQ(input_error([&] { write_report(read_sweep(so.out_dir), ro); })[1], "controllers");
-  ro.derivatives_dir = so.out_dir;  // a sweep is not a derivative grid
-  EXPECT_EQ(input_error([&] { write_report(read_sweep(so.out_dir), ro); })[0], so.out_dir);
+  EXPECT_EQ(input_error([&] { write_report(read_sweep(so.store_dir), ro); })[1], "controllers");
+  ro.derivatives_dir = so.store_dir;  // a sweep is not a derivative grid
+  EXPECT_EQ(input_error([&] { write_report(read_sweep(so.store_dir), ro); })[0], so.store_dir);
 }
 
 TEST(Sensitivity, BadInputNamesTheFlagAndWhatIsAllowed) {

@@ -350,10 +350,10 @@ TEST(StoreTrust, EditedSensitivityRecordsAreRecomputedNeverUsed) {
                        "' WHERE point = " + std::to_string(point));
   };
   json edited = json::parse(record_of(1));
-  edited["v"][0] = 123.0;
+  edited["indices"][0] = 123.0;
   put(1, edited.dump(), column_of(1, "checksum"));  // a value edited by hand
   json emptied = json::parse(record_of(2));
-  emptied["v"] = json::array();
+  emptied["indices"] = json::array();
   put(2, emptied.dump(), auvdx::studies::record_checksum(md, 2, emptied.dump()));  // checksum too
   put(0, record_of(3), column_of(3, "checksum"));  // point 3's record and checksum on point 0
   const Proc p = run(args);

@@ -127,10 +127,10 @@ TEST(SweepEnvelope, OneDimensionalAndThreshold) {
 TEST(SweepRun, OneAndTwoThreadsBitIdenticalAndEnvelopeMatchesCsv) {
   const SweepConfig cfg = small_config();
   const std::string d1 = fresh_dir("j1"), d2 = fresh_dir("j2");
-  const SweepOutcome r1 = run_sweep(cfg, quiet(d1, 1));
-  const SweepOutcome r2 = run_sweep(cfg, quiet(d2, 2));
-  ASSERT_TRUE(r1.complete && r2.complete);
-  EXPECT_EQ(r1.rows_computed, 18u);
+  const SweepResult r1 = run_sweep(cfg, quiet(d1, 1));
+  const SweepResult r2 = run_sweep(cfg, quiet(d2, 2));
+  ASSERT_TRUE(r1.complete() && r2.complete());
+  EXPECT_EQ(r1.outcome.computed, 18u);
   const std::string csv = slurp(d1 + "/sweep.csv");
   EXPECT_EQ(csv, slurp(d2 + "/sweep.csv"));
   EXPECT_EQ(slurp(d1 + "/summary.json"), slurp(d2 + "/summary.json"));
@@ -171,14 +171,14 @@ TEST(SweepRun, OneAndTwoThreadsBitIdenticalAndEnvelopeMatchesCsv) {
 TEST(SweepRun, InterruptedByBudgetAndSignalResumesIdentically) {
   const SweepConfig cfg = small_config();
   const std::string ref = fresh_dir("ref"), d = fresh_dir("resume");
-  ASSERT_TRUE(run_sweep(cfg, quiet(ref, 2)).complete);
+  ASSERT_TRUE(run_sweep(cfg, quiet(ref, 2)).complete());
 
   // 1) a point budget: 5 new rows, no final outputs yet.
-  SweepRunOptions o = quiet(d, 2);
+  ExecutionOptions o = quiet(d, 2);
   o.max_points = 5;
-  SweepOutcome r = run_sweep(cfg, o);
-  EXPECT_FALSE(r.complete);
-  EXPECT_EQ(r.rows_computed, 5u);
+  SweepResult r = run_sweep(cfg, o);
+  EXPECT_FALSE(r.complete());
+  EXPECT_EQ(r.outcome.computed, 5u);
   EXPECT_FALSE(fs::exists(d + "/sweep.csv"));
 
   EXPECT_TRUE(fs::exists(store_path(d)));
@@ -190,30 +190,30 @@ TEST(SweepRun, InterruptedByBudgetAndSignalResumesIdentically) {
   long seen = 0;
   std::atomic<bool> stop{false};
   o.stop = StopToken(&stop);
-  o.on_row_done = [&](std::size_t) {
+  o.on_point = [&](std::size_t) {
     if (++seen == 3) stop.store(true);
   };
   r = run_sweep(cfg, o);
-  EXPECT_FALSE(r.complete);
-  EXPECT_TRUE(r.interrupted_by_signal);
-  EXPECT_EQ(r.rows_resumed, 5u);
-  EXPECT_GE(r.rows_computed, 3u);
-  const std::size_t after_signal = r.rows_resumed + r.rows_computed;
+  EXPECT_FALSE(r.complete());
+  EXPECT_TRUE(r.outcome.stopped);
+  EXPECT_EQ(r.outcome.resumed, 5u);
+  EXPECT_GE(r.outcome.computed, 3u);
+  const std::size_t after_signal = r.outcome.resumed + r.outcome.computed;
 
   // 3) resume to the end: nothing finished is recomputed; result identical.
-  o.on_row_done = nullptr;
+  o.on_point = nullptr;
   stop.store(false);
   r = run_sweep(cfg, o);
-  ASSERT_TRUE(r.complete);
-  EXPECT_EQ(r.rows_resumed, after_signal);
-  EXPECT_EQ(r.rows_resumed + r.rows_computed, 18u);
+  ASSERT_TRUE(r.complete());
+  EXPECT_EQ(r.outcome.resumed, after_signal);
+  EXPECT_EQ(r.outcome.resumed + r.outcome.computed, 18u);
   EXPECT_EQ(slurp(d + "/sweep.csv"), slurp(ref + "/sweep.csv"));
   EXPECT_EQ(slurp(d + "/summary.json"), slurp(ref + "/summary.json"));
 
   // 4) running again computes nothing.
   r = run_sweep(cfg, o);
-  EXPECT_EQ(r.rows_computed, 0u);
-  EXPECT_EQ(r.rows_resumed, 18u);
+  EXPECT_EQ(r.outcome.computed, 0u);
+  EXPECT_EQ(r.outcome.resumed, 18u);
 }
 
 // The sweep process is killed with SIGKILL while it commits rows: every row it committed is
@@ -222,12 +222,12 @@ TEST(SweepRun, KilledProcessResumesWithoutLosingCommittedRows) {
   SweepConfig cfg = small_config();
   cfg.axes[1] = make_cg_axis("z_g", "0:0.3:12");  // 72 rows
   const std::string ref = fresh_dir("kill-ref"), d = fresh_dir("kill");
-  ASSERT_TRUE(run_sweep(cfg, quiet(ref, 2)).complete);
+  ASSERT_TRUE(run_sweep(cfg, quiet(ref, 2)).complete());
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
-    SweepRunOptions o = quiet(d, 1);  // serial: no threads after fork
-    o.on_row_done = [](std::size_t) { ::usleep(20000); };
+    ExecutionOptions o = quiet(d, 1);  // serial: no threads after fork
+    o.on_point = [](std::size_t) { ::usleep(20000); };
     run_sweep(cfg, o);
     ::_exit(0);
   }
@@ -243,12 +243,12 @@ TEST(SweepRun, KilledProcessResumesWithoutLosingCommittedRows) {
   ASSERT_TRUE(WIFSIGNALED(status));
   ASSERT_GE(seen, 10);
   EXPECT_FALSE(fs::exists(d + "/sweep.csv"));
-  const SweepOutcome r = run_sweep(cfg, quiet(d, 2));
-  ASSERT_TRUE(r.complete);
-  EXPECT_GE(r.rows_resumed, static_cast<std::size_t>(seen));
-  EXPECT_LT(r.rows_resumed, 72u);
-  EXPECT_EQ(r.rows_dropped, 0u);
-  EXPECT_EQ(r.rows_resumed + r.rows_computed, 72u);
+  const SweepResult r = run_sweep(cfg, quiet(d, 2));
+  ASSERT_TRUE(r.complete());
+  EXPECT_GE(r.outcome.resumed, static_cast<std::size_t>(seen));
+  EXPECT_LT(r.outcome.resumed, 72u);
+  EXPECT_EQ(r.outcome.dropped, 0u);
+  EXPECT_EQ(r.outcome.resumed + r.outcome.computed, 72u);
   for (const char* f : {"sweep.csv", "summary.json", "envelope-qv.csv", "envelope-cl.csv"})
     EXPECT_EQ(slurp(d + "/" + f), slurp(ref + "/" + f)) << f;
 }
@@ -258,26 +258,26 @@ TEST(SweepRun, KilledProcessResumesWithoutLosingCommittedRows) {
 TEST(SweepRun, ShardsMergedGiveTheUnshardedOutputs) {
   const SweepConfig cfg = small_config();
   const std::string ref = fresh_dir("shard-ref");
-  ASSERT_TRUE(run_sweep(cfg, quiet(ref, 2)).complete);
+  ASSERT_TRUE(run_sweep(cfg, quiet(ref, 2)).complete());
   std::vector<std::string> dirs;
   for (int k = 1; k <= 4; ++k) {
     const std::string d = fresh_dir("shard-" + std::to_string(k));
-    SweepRunOptions o = quiet(d, 1);
+    ExecutionOptions o = quiet(d, 1);
     o.shard = parse_shard(std::to_string(k) + "/4");
-    const SweepOutcome r = run_sweep(cfg, o);
-    EXPECT_TRUE(r.complete && r.sharded);
-    EXPECT_EQ(r.rows_total, k <= 2 ? 5u : 4u);  // 18 rows: 0,4,8,12,16 | 1,…,17 | …
+    const SweepResult r = run_sweep(cfg, o);
+    EXPECT_TRUE(r.complete() && r.sharded);
+    EXPECT_EQ(r.outcome.total, k <= 2 ? 5u : 4u);  // 18 rows: 0,4,8,12,16 | 1,…,17 | …
     EXPECT_FALSE(fs::exists(d + "/sweep.csv"));
     dirs.push_back(d);
   }
   // merge_stores builds the unsharded store; the sweep on it computes nothing.
   const std::string merged = fresh_dir("shard-merged");
   merge_stores(merged, dirs);
-  SweepRunOptions o = quiet(merged, 2);
-  o.on_row_done = [](std::size_t) { ADD_FAILURE() << "a merged row was computed again"; };
-  const SweepOutcome r = run_sweep(cfg, o);
-  ASSERT_TRUE(r.complete);
-  EXPECT_EQ(r.rows_resumed, 18u);
+  ExecutionOptions o = quiet(merged, 2);
+  o.on_point = [](std::size_t) { ADD_FAILURE() << "a merged row was computed again"; };
+  const SweepResult r = run_sweep(cfg, o);
+  ASSERT_TRUE(r.complete());
+  EXPECT_EQ(r.outcome.resumed, 18u);
   for (const char* f : {"sweep.csv", "summary.json", "envelope-qv.csv", "envelope-cl.csv"})
     EXPECT_EQ(slurp(merged + "/" + f), slurp(ref + "/" + f)) << f;
 }
@@ -285,7 +285,7 @@ TEST(SweepRun, ShardsMergedGiveTheUnshardedOutputs) {
 TEST(SweepRun, DifferentCommandOnSameDirRefused) {
   const std::string d = fresh_dir("refuse");
   SweepConfig cfg = small_config();
-  SweepRunOptions o = quiet(d, 1);
+  ExecutionOptions o = quiet(d, 1);
   o.max_points = 2;
   run_sweep(cfg, o);
   SweepConfig other = cfg;
@@ -301,7 +301,7 @@ TEST(SweepRun, DifferentCommandOnSameDirRefused) {
   // --jobs and --max-points are not part of the command: the same sweep resumes.
   o.jobs = 2;
   o.max_points = -1;
-  EXPECT_TRUE(run_sweep(cfg, o).complete);
+  EXPECT_TRUE(run_sweep(cfg, o).complete());
 }
 
 TEST(SweepRun, CgOutsideTheHullIsAnInfeasiblePoint) {
@@ -311,8 +311,8 @@ TEST(SweepRun, CgOutsideTheHullIsAnInfeasiblePoint) {
   cfg.axes[0] = make_cg_axis("x_g", "0:" + fmt_exact(outside) + ":2");
   const SweepInputs in = load_inputs(cfg);
   // Rows: point 0 = (x_g 0, z_g 0) …; point 3 = (x_g outside, z_g 0).
-  const RunOutcome inside = run_row(cfg, in, 0);
-  const RunOutcome out = run_row(cfg, in, 3 * 2);
+  const RunOutcome inside = sweep_study(cfg, in).evaluate(0);
+  const RunOutcome out = sweep_study(cfg, in).evaluate(3 * 2);
   EXPECT_NE(inside.status, RunStatus::kInfeasible);
   EXPECT_EQ(out.status, RunStatus::kInfeasible);
   EXPECT_TRUE(out.indices.empty());
@@ -323,7 +323,7 @@ TEST(SweepRun, CgOutsideTheHullIsAnInfeasiblePoint) {
 TEST(SweepReport, SentencesFiguresAndUnfinishedDir) {
   const SweepConfig cfg = small_config();
   const std::string d = fresh_dir("report");
-  ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete);
+  ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete());
   const SweepTable t = read_sweep(d);
   ASSERT_EQ(t.controllers, (std::vector<std::string>{"qv", "cl"}));
   EXPECT_EQ(t.threshold.index, "RMS_e_L");
@@ -354,7 +354,7 @@ TEST(SweepReport, SentencesFiguresAndUnfinishedDir) {
   SweepConfig one = cfg;
   one.axes[0] = make_cg_axis("x_g", "0.05");
   const std::string d1 = fresh_dir("report-1d");
-  ASSERT_TRUE(run_sweep(one, quiet(d1, 2)).complete);
+  ASSERT_TRUE(run_sweep(one, quiet(d1, 2)).complete());
   write_report(read_sweep(d1), ro);
   if (gnuplot_available()) {
     EXPECT_TRUE(fs::exists(d1 + "/lines.svg"));
@@ -363,7 +363,7 @@ TEST(SweepReport, SentencesFiguresAndUnfinishedDir) {
 
   // An unfinished sweep is not reported; the message says how to finish it.
   const std::string du = fresh_dir("report-unfinished");
-  SweepRunOptions o = quiet(du, 1);
+  ExecutionOptions o = quiet(du, 1);
   o.max_points = 3;
   run_sweep(cfg, o);
   EXPECT_NE(input_error([&] { read_sweep(du); }).find("resume"), std::string::npos);
@@ -378,24 +378,24 @@ TEST(SweepRetune, TunesEachPointAndRefusesAFreeCg) {
   cfg.retune->space_file = data("spaces/gains-qv.yaml");
   const SweepInputs in = load_inputs(cfg);
   const std::size_t row = 4 * 2;  // point 4 = (x_g 0, z_g 0.15), QV
-  const RunOutcome tuned = run_row(cfg, in, row);
+  const RunOutcome tuned = sweep_study(cfg, in).evaluate(row);
   SweepConfig plain = cfg;
   plain.retune.reset();
-  const RunOutcome untuned = run_row(plain, load_inputs(plain), row);
-  ASSERT_TRUE(tuned.tuned);
-  EXPECT_FALSE(untuned.tuned);
-  EXPECT_EQ(tuned.tuned_gains.size(), kGainInfo.size());
-  EXPECT_LE(tuned.tune_evaluations, 10);
-  EXPECT_LE(tuned.tune_final_cost, tuned.tune_start_cost);
+  const RunOutcome untuned = sweep_study(plain, load_inputs(plain)).evaluate(row);
+  ASSERT_TRUE(tuned.retune.has_value());
+  EXPECT_FALSE(untuned.retune.has_value());
+  EXPECT_EQ(tuned.retune->gains.size(), kGainInfo.size());
+  EXPECT_LE(tuned.retune->evaluations, 10);
+  EXPECT_LE(tuned.retune->final_cost, tuned.retune->start_cost);
   // The tuner starts from the base gains and reports the gains it scored, which moved.
   std::vector<double> start;
   for (std::size_t i = 0; i < kGainInfo.size(); ++i)
     start.push_back(gain_ref(in.base[0].controller().gains.gains, static_cast<int>(i)));
-  EXPECT_NE(tuned.tuned_gains, start);
-  if (tuned.tune_final_cost < tuned.tune_start_cost) {
+  EXPECT_NE(tuned.retune->gains, start);
+  if (tuned.retune->final_cost < tuned.retune->start_cost) {
     EXPECT_NE(tuned.indices, untuned.indices);
   }
-  EXPECT_EQ(run_row(cfg, in, row).indices, tuned.indices);  // deterministic
+  EXPECT_EQ(sweep_study(cfg, in).evaluate(row).indices, tuned.indices);  // deterministic
 }
 
 // ---------------------------------------------------------------------------------------

@@ -64,7 +64,7 @@ TEST(SweepFingerprint, EditingScenarioGainsBetweenRunAndResumeIsRefused) {
   SweepConfig cfg = small_config();
   cfg.scenario_file = scenario_copy(in);
   cfg.gains_files = {data("gains/eq26-qv-linear.yaml"), ""};  // qv=FILE; cl: the scenario's
-  SweepRunOptions o = quiet(d, 1);
+  ExecutionOptions o = quiet(d, 1);
   o.max_points = 2;
   run_sweep(cfg, o);
   edit_file(in + "/gains.yaml", "k_x_per_s: 0.2", "k_x_per_s: 0.3");
@@ -77,7 +77,7 @@ TEST(SweepFingerprint, EditingScenarioGainsBetweenRunAndResumeIsRefused) {
   fs::copy_file(data("gains/eq26-qv-linear.yaml"), in + "/same-qv.yaml");
   cfg.gains_files[0] = in + "/same-qv.yaml";
   o.max_points = -1;
-  EXPECT_TRUE(run_sweep(cfg, o).complete);
+  EXPECT_TRUE(run_sweep(cfg, o).complete());
 }
 
 TEST(SweepFingerprint, CoversVehicleScenarioAxesThresholdAndNotFlags) {
@@ -105,8 +105,8 @@ TEST(SweepFingerprint, CoversVehicleScenarioAxesThresholdAndNotFlags) {
 TEST(SweepCheckpoint, EditedRecordIsDroppedAndRecomputed) {
   const SweepConfig cfg = small_config();
   const std::string ref = fresh_dir("ck-ref"), d = fresh_dir("ck-edit");
-  ASSERT_TRUE(run_sweep(cfg, quiet(ref, 2)).complete);
-  SweepRunOptions o = quiet(d, 1);
+  ASSERT_TRUE(run_sweep(cfg, quiet(ref, 2)).complete());
+  ExecutionOptions o = quiet(d, 1);
   o.max_points = 5;
   run_sweep(cfg, o);
   // Change the first record's first index without breaking the JSON.
@@ -121,10 +121,10 @@ TEST(SweepCheckpoint, EditedRecordIsDroppedAndRecomputed) {
   std::vector<std::string> notices;
   o.max_points = -1;
   o.notice = [&](const std::string& s) { notices.push_back(s); };
-  const SweepOutcome r = run_sweep(cfg, o);
-  ASSERT_TRUE(r.complete);
-  EXPECT_EQ(r.rows_dropped, 1u);
-  EXPECT_EQ(r.rows_resumed, 4u);
+  const SweepResult r = run_sweep(cfg, o);
+  ASSERT_TRUE(r.complete());
+  EXPECT_EQ(r.outcome.dropped, 1u);
+  EXPECT_EQ(r.outcome.resumed, 4u);
   ASSERT_EQ(notices.size(), 1u);
   EXPECT_NE(notices[0].find("dropped 1 record"), std::string::npos) << notices[0];
   EXPECT_EQ(slurp(d + "/sweep.csv"), slurp(ref + "/sweep.csv"));
@@ -142,30 +142,6 @@ TEST(SweepCheckpoint, DirectoryOfAnEarlierCheckpointIsRefused) {
   EXPECT_FALSE(fs::exists(store_path(d)));
 }
 
-TEST(SweepCheckpoint, RecordRoundTripAndMalformedRecordsThrow) {
-  RunOutcome r;
-  r.indices.assign(Indices::names().size(), 0.25);
-  r.reason = "x";
-  const std::string line = format_checkpoint_record(7, r);
-  const CheckpointRecord back = parse_checkpoint_record(line, r.indices.size());
-  EXPECT_EQ(back.row, 7u);
-  EXPECT_EQ(back.result.indices, r.indices);
-  std::string edited = line;
-  edited.replace(edited.find("\"row\":7"), 7, "\"row\":8");
-  EXPECT_NE(
-      input_error([&] { parse_checkpoint_record(edited, r.indices.size()); }).find("checksum"),
-      std::string::npos);
-  const std::string deep(100000, '[');
-  for (const std::string& bad :
-       {std::string(), std::string("{"), std::string("null"), std::string("[1,2]"), deep,
-        std::string("{\"row\":-1,\"checksum\":\"0\"}"), std::string("\xff\xfe"),
-        line.substr(0, line.size() / 2)}) {
-    EXPECT_THROW(parse_checkpoint_record(bad, r.indices.size()), InputError) << bad.substr(0, 40);
-  }
-  // Wrong number of indices for an ok run.
-  EXPECT_THROW(parse_checkpoint_record(line, r.indices.size() + 1), InputError);
-}
-
 // Finding: two sweeps on one --out ran at once.
 TEST(SweepOutputs, SecondWriterFailsNamingThePidAndOutputsAreOneSet) {
   const SweepConfig cfg = small_config();
@@ -176,7 +152,7 @@ TEST(SweepOutputs, SecondWriterFailsNamingThePidAndOutputsAreOneSet) {
     EXPECT_NE(msg.find("pid " + std::to_string(::getpid())), std::string::npos) << msg;
     EXPECT_FALSE(fs::exists(store_path(d)));
   }
-  ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete);
+  ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete());
   std::vector<std::string> set = manifest_files(d);
   std::sort(set.begin(), set.end());
   EXPECT_EQ(set, (std::vector<std::string>{"envelope-cl.csv", "envelope-qv.csv", "summary.json",
@@ -193,11 +169,11 @@ TEST(SweepOutputs, GridAboveTheRunLimitNeedsMaxRuns) {
   EXPECT_NE(msg.find("--max-runs"), std::string::npos) << msg;
   EXPECT_NE(msg.find("2004002"), std::string::npos) << msg;
   EXPECT_FALSE(fs::exists(d));  // refused before anything is written
-  SweepRunOptions o = quiet(d, 1);
-  o.max_runs = 17;  // the small grid has 18 runs
-  EXPECT_NE(input_error([&] { run_sweep(small_config(), o); }).find("18"), std::string::npos);
-  o.max_runs = 18;
-  EXPECT_TRUE(run_sweep(small_config(), o).complete);
+  SweepConfig small = small_config();
+  small.max_runs = 17;  // the small grid has 18 runs
+  EXPECT_NE(input_error([&] { run_sweep(small, quiet(d, 1)); }).find("18"), std::string::npos);
+  small.max_runs = 18;
+  EXPECT_TRUE(run_sweep(small, quiet(d, 1)).complete());
 }
 
 // Findings: --gains qv=A --gains qv=B kept the last; NaN passed --threshold of report.
@@ -218,7 +194,7 @@ TEST(SweepCli, RepeatedGainsAndNonFiniteNumbersRefused) {
             std::string::npos);
   EXPECT_FALSE(fs::exists(d));
   SweepConfig cfg = small_config();
-  ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete);
+  ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete());
   for (const char* bad : {"nan", "inf", "-inf"}) {
     const std::string m = cli_error({"report", d, std::string("--threshold=") + bad});
     EXPECT_NE(m.find("--threshold"), std::string::npos) << bad << ": " << m;
@@ -229,7 +205,7 @@ TEST(SweepCli, RepeatedGainsAndNonFiniteNumbersRefused) {
 TEST(SweepReportTarget, RefusesFilesThatAreNotItsReports) {
   const SweepConfig cfg = small_config();
   const std::string d = fresh_dir("target");
-  ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete);
+  ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete());
   const SweepTable t = read_sweep(d);
   const std::string csv = slurp(d + "/sweep.csv");
   ReportOptions ro;
@@ -266,7 +242,7 @@ TEST(SweepReport, StatesTheActuatorLimitsTheSweepUsed) {
   SweepConfig cfg = small_config();
   cfg.scenario_file = scenario_copy(in, in + "/vehicle.yaml");
   const std::string d = fresh_dir("limits"), dn = fresh_dir("limits-off");
-  ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete);
+  ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete());
   const SweepTable t = read_sweep(d);
   EXPECT_TRUE(t.limits.known && t.limits.enforced);
   EXPECT_EQ(t.limits.tau_u_N, 900.0);
@@ -274,14 +250,14 @@ TEST(SweepReport, StatesTheActuatorLimitsTheSweepUsed) {
   EXPECT_NE(html.find("|τ_u| ≤ 900 N"), std::string::npos);
   EXPECT_EQ(html.find("1400"), std::string::npos);
   cfg.no_limits = true;
-  ASSERT_TRUE(run_sweep(cfg, quiet(dn, 2)).complete);
+  ASSERT_TRUE(run_sweep(cfg, quiet(dn, 2)).complete());
   const std::string off = slurp(write_report(read_sweep(dn), ReportOptions{}));
   EXPECT_NE(off.find("not enforced"), std::string::npos);
 }
 
 TEST(SweepReport, ColumnsAreReadByName) {
   const std::string d = fresh_dir("by-name");
-  ASSERT_TRUE(run_sweep(small_config(), quiet(d, 2)).complete);
+  ASSERT_TRUE(run_sweep(small_config(), quiet(d, 2)).complete());
   const std::vector<std::string> before = summary_sentences(read_sweep(d), "MIAE_y_e", 0.5);
   // Reverse the column order of every line.
   const SweepCsv csv = parse_sweep_csv(slurp(d + "/sweep.csv"), "sweep.csv");

@@ -36,7 +36,7 @@ void run(benchmark::State& state, std::size_t batch) {
   const MonteCarloInputs in = complex_inputs();
   MonteCarloSettings s;
   s.samples = 1000;
-  MonteCarloRunOptions o;
+  ExecutionOptions o;
   o.jobs = static_cast<int>(state.range(0));
   o.show_progress = false;
   o.batch = batch;
@@ -68,7 +68,7 @@ void BM_MonteCarloSummary(benchmark::State& state) {
   const MonteCarloInputs in = complex_inputs();
   MonteCarloSettings s;
   s.samples = 1000;
-  MonteCarloRunOptions o;
+  ExecutionOptions o;
   o.show_progress = false;
   const MonteCarloResult r = run_montecarlo(in, s, o);
   for (auto _ : state) {

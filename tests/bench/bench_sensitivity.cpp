@@ -25,9 +25,8 @@ void BM_SobolN1024(benchmark::State& state) {
   cfg.controllers = {auvdx::ControllerKind::kQV};
   cfg.uncertainty_file = kData + "/uncertainty/groups-6.yaml";
   cfg.samples = 1024;
-  auvdx::studies::SensitivityRunOptions opt;
+  auvdx::studies::ExecutionOptions opt;  // no store directory: computes only
   opt.jobs = 2;
-  opt.writer = false;
   opt.show_progress = false;
   for (auto _ : state) {
     const auto r = auvdx::studies::run_sensitivity(cfg, opt);

@@ -41,17 +41,17 @@ void run(benchmark::State& state, bool no_limits) {
     state.PauseTiming();
     fs::remove_all(dir);  // a fresh DIR: nothing to resume
     state.ResumeTiming();
-    SweepRunOptions o;
-    o.out_dir = dir;
+    ExecutionOptions o;
+    o.store_dir = dir;
     o.jobs = static_cast<int>(state.range(0));
     o.show_progress = false;
     const double cpu0 = process_cpu_s();
-    const SweepOutcome r = run_sweep(cfg, o);
+    const SweepResult r = run_sweep(cfg, o);
     const double cpu = process_cpu_s() - cpu0;
-    benchmark::DoNotOptimize(r.rows_computed);
-    state.counters["runs"] = static_cast<double>(r.rows_computed);
+    benchmark::DoNotOptimize(r.outcome.computed);
+    state.counters["runs"] = static_cast<double>(r.outcome.computed);
     state.counters["process_cpu_s"] = cpu;
-    state.counters["cpu_ms_per_run"] = 1e3 * cpu / static_cast<double>(r.rows_computed);
+    state.counters["cpu_ms_per_run"] = 1e3 * cpu / static_cast<double>(r.outcome.computed);
   }
   fs::remove_all(dir);
 }

@@ -1,16 +1,17 @@
 // Fuzz target: a study's record as the results store's `record` column holds it, read the
-// way every decoder reads it (auvdx::studies::RecordReader, store.hpp): the sensitivity
-// decoders (morris/sobol draws: s, t, r, f of d factors — none when infeasible — and v of one
-// value per index; CG-grid points: v of three values per index) and the sweep/montecarlo row
-// record (parse_checkpoint_record). The first input byte picks d and the number of indices;
-// the rest is the record. Only InputError may leave a reader, and what a reader accepts has
-// the sizes it asked for.
+// way every decoder reads it (auvdx::studies::RecordReader, store.hpp): every accessor with
+// the counts the decoders ask for (the CG-grid points: s, t, r and v of three values per
+// index; the local derivatives: arrays of d and d·ni values) and the result record of every
+// other study (decode_outcome). The first input byte picks d and the number of indices; the
+// rest is the record. Only InputError may leave a reader, and what a reader accepts has the
+// sizes it asked for.
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "auvdx/core/metrics.hpp"
 #include "auvdx/studies/store.hpp"
+#include "auvdx/studies/study.hpp"
 #include "fuzz_support.hpp"
 
 namespace {
@@ -26,7 +27,6 @@ void read_as_decoders_do(const std::string& record, std::size_t d, std::size_t n
   const st::RecordReader j(record);
   (void)j.text("s");
   (void)j.number("t");
-  (void)j.number("t", true);
   (void)j.text("r");
   if (j.has("f")) {
     expect_size(j.numbers("f", d), d, "f");
@@ -47,9 +47,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const std::size_t n_indices = auvdx::Indices::names().size();
   auvdx::fuzz::run(data, size, [&](const std::string&) { read_as_decoders_do(record, d, ni); });
   auvdx::fuzz::run(data, size, [&](const std::string&) {
-    const st::CheckpointRecord r = st::parse_checkpoint_record(record, n_indices);
-    if (r.result.status != auvdx::studies::RunStatus::kInfeasible)
-      expect_size(r.result.indices, n_indices, "indices");
+    const st::RunOutcome r = st::decode_outcome(record);
+    if (r.status != st::RunStatus::kInfeasible) expect_size(r.indices, n_indices, "indices");
   });
   return 0;
 }

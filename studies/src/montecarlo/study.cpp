@@ -193,8 +193,8 @@ MonteCarloResult run_montecarlo(const MonteCarloInputs& in, const MonteCarloSett
   const std::size_t nc = in.cases.size(), total = plan.study.size;
   plan.banner = [&s, nc, total](std::size_t stored, std::size_t pending) {
     return "montecarlo: " + std::to_string(s.samples) + " draws x " + std::to_string(nc) +
-           " cases = " + std::to_string(total) + " runs; " + std::to_string(stored) +
-           " stored, " + std::to_string(pending) + " to run";
+           " cases = " + std::to_string(total) + " runs; " + std::to_string(stored) + " stored, " +
+           std::to_string(pending) + " to run";
   };
   out.rows = std::move(resumed);
   const StoredOutcome so = run_plan(plan, exec, out.rows);

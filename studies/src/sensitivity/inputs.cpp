@@ -106,8 +106,7 @@ SensInputs load_sens_inputs(const SensitivityConfig& cfg) {
   return in;
 }
 
-void check_design_size(const SensitivityConfig& cfg, std::size_t factors,
-                       std::size_t controllers) {
+void check_design_size(const SensitivityConfig& cfg, std::size_t factors, std::size_t controllers) {
   const std::size_t limit = cfg.memory_limit > 0 ? cfg.memory_limit : default_memory_limit_bytes();
   const double d = static_cast<double>(factors), ni = static_cast<double>(cfg.indices.size());
   StudySize z;

@@ -210,7 +210,6 @@ void write_local(OutputSet& set, const SensitivityConfig& cfg, const SensInputs&
   set.write("report.html", pg.str());
 }
 
-
 }  // namespace
 
 SensitivityResult run_local(const SensitivityConfig& cfg, const SensInputs& in,
@@ -230,7 +229,8 @@ SensitivityResult run_local(const SensitivityConfig& cfg, const SensInputs& in,
   plan.fingerprint["parameters"] = b.names();
   plan.columns = {{"controller", ColumnType::kText}, {"status", ColumnType::kText}};
   plan.values = [&in](std::size_t c, const tuning::LocalSensitivity& s) {
-    return std::vector<Value>{in.controller_names[c], std::string(s.status.diverged ? "diverged" : "ok")};
+    return std::vector<Value>{in.controller_names[c],
+                              std::string(s.status.diverged ? "diverged" : "ok")};
   };
   std::unique_ptr<OutputSet> set = open_output_set(exec, replace);
   std::vector<std::optional<tuning::LocalSensitivity>> stored;

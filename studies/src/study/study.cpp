@@ -109,7 +109,9 @@ EngineOptions engine_options(const ExecutionOptions& opt, std::size_t plan_batch
   eo.stop = opt.stop;
   eo.max_points = opt.max_points;
   eo.backend = opt.backend;
-  eo.batch = opt.max_points >= 0 ? 1 : opt.batch > 0 ? opt.batch : std::max<std::size_t>(plan_batch, 1);
+  eo.batch = opt.max_points >= 0 ? 1
+             : opt.batch > 0     ? opt.batch
+                                 : std::max<std::size_t>(plan_batch, 1);
   return eo;
 }
 

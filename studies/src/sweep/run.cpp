@@ -120,13 +120,13 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// Runs the plan; when every row is there, the rows and their envelopes.
+/// Runs the plan; when every row is there (not a shard), the rows and their envelopes.
 SweepResult evaluate(const SweepConfig& cfg, const SweepInputs& in, const ExecutionOptions& exec) {
   SweepResult out;
   out.sharded = exec.shard.active();
   std::vector<std::optional<RunOutcome>> stored;
   out.outcome = run_plan(sweep_plan(cfg, in, exec), exec, stored);
-  if (!out.complete()) return out;
+  if (!out.complete() || out.sharded) return out;  // a shard holds only its share
   out.rows = take_results(std::move(stored));
   out.envelopes = sweep_envelopes(cfg, out.rows, threshold_index_pos(cfg.threshold));
   return out;

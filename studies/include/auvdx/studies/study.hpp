@@ -118,9 +118,9 @@ struct ExecutionOptions {
 template <class R>
 struct StudyPlan {
   Study<R> study;
-  std::string name;   ///< the store's study name (the command), e.g. "sweep"
-  std::string label;  ///< the progress label; empty: `name`
-  nlohmann::json fingerprint;  ///< what the results depend on (store.hpp)
+  std::string name;             ///< the store's study name (the command), e.g. "sweep"
+  std::string label;            ///< the progress label; empty: `name`
+  nlohmann::json fingerprint;   ///< what the results depend on (store.hpp)
   std::vector<Column> columns;  ///< the store's query columns
   std::function<std::vector<Value>(std::size_t point, const R& result)> values;
   std::size_t batch = 1;  ///< points per batch when ExecutionOptions::batch is 0
