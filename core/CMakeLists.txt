@@ -20,7 +20,6 @@ add_library(auvdx::core ALIAS auvdx_core)
 # AVX-512 (functions with a target attribute) and picks one at run time. -ffp-contract=off:
 # nothing is fused into a multiply-add, so every lane rounds like the scalar path;
 # -fno-math-errno: √ of a register is one instruction (errno is never read here).
-# libmvec (glibc's vector math library) gives BatchMath::kVector's sin, cos and tanh.
 set_source_files_properties(src/batch.cpp PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
 target_compile_features(auvdx_core PUBLIC cxx_std_20)
@@ -33,5 +32,5 @@ target_include_directories(auvdx_core PUBLIC
 # link time: CMake exports them as $<LINK_ONLY:...>, and auvdxConfig.cmake finds them.
 target_link_libraries(auvdx_core
   PUBLIC Eigen3::Eigen
-  PRIVATE yaml-cpp TBB::tbb mvec $<BUILD_INTERFACE:auvdx_warnings>)
+  PRIVATE yaml-cpp TBB::tbb $<BUILD_INTERFACE:auvdx_warnings>)
 set_target_properties(auvdx_core PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME core)

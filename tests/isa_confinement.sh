@@ -1,9 +1,9 @@
 #!/bin/sh
 # usage: isa_confinement.sh OBJDUMP LIBRARY [wide]
 # The default build must run on any x86-64 (SSE2): only the per-instruction-set code may use
-# AVX (VEX/EVEX-encoded) instructions — in libauvdx_core.a the batch kernels batch_avx2_*,
-# batch_avx512_*, functions of the AVX2/AVX-512 lane types (LaneIsa 1 and 2: right-hand sides,
-# libmvec's wrappers) and the intrinsic helpers lanes_detail::avx2_* and lanes_detail::avx512_*
+# AVX (VEX/EVEX-encoded) instructions — in libauvdx_core.a the batch kernels batch_avx2,
+# batch_avx512, functions of the AVX2/AVX-512 lane types (LaneIsa 1 and 2: right-hand sides)
+# and the intrinsic helpers lanes_detail::avx2_* and lanes_detail::avx512_*
 # (compare, blend, ceil); in libauvdx_tuning.a the gradient kernels vdual_kernel<N, LaneIsa 1
 # or 2> — since they are called only on processors that have the set. Fails naming every
 # other function that does. With "wide", also checks that some AVX2 and some AVX-512 function
@@ -26,7 +26,7 @@ trap 'rm -f "$out"' EXIT
     for (n in ymm) print "ymm\t" n
     for (n in zmm) print "zmm\t" n
   }' > "$out"
-allowed='batch_avx(2|512)_(libm|vector)\(|\(auvdx::LaneIsa\)[12]|lanes_detail::avx(2|512)_'
+allowed='batch_avx(2|512)\(|\(auvdx::LaneIsa\)[12]|lanes_detail::avx(2|512)_'
 bad=$(grep '^avx' "$out" | cut -f2 | grep -Ev "$allowed" || true)
 if [ -n "$bad" ]; then
   echo "AVX instructions outside the per-instruction-set batch functions of $library:"

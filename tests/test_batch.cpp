@@ -3,7 +3,6 @@
 // its own status, and runs of different structure are grouped or run alone.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <cstdio>
 
 #include "auvdx/core/batch.hpp"
@@ -11,10 +10,6 @@
 
 namespace auvdx {
 namespace {
-
-// The agreement asked of batched runs with vector math off the actuator limits (batch.hpp,
-// BatchMath::kVector, libmvec); observed: ≤ 3.2e-14 on these 300-s runs.
-constexpr double kVectorMathTolerance = 1e-12;
 
 RunSpec with_gain(const RunSpec& r, double k_x_factor, double gamma1) {
   ControllerConfig c = r.controller();
@@ -107,7 +102,7 @@ TEST(Batch, EveryLaneEqualsItsScalarRun) {
     for (const RunSpec& r : runs) single.push_back(run(r));
     // On every instruction set of this processor (SSE2 always): the same bits.
     for (BatchIsa isa : batch_isas()) {
-      const std::vector<RunResult> batched = run_batch(runs, BatchMath::kExact, isa);
+      const std::vector<RunResult> batched = run_batch(runs, isa);
       ASSERT_EQ(batched.size(), runs.size());
       for (std::size_t i = 0; i < runs.size(); ++i) {
         const std::string what = base.name() + " run " + std::to_string(i) + " " + to_string(isa);
@@ -128,7 +123,7 @@ TEST(Batch, RunsLongerThanTheSharedInputsEqualTheirScalarRuns) {
   ASSERT_GT(base.scenario().sample_count(), 36'200);
   const std::vector<RunSpec> runs = varied(base);
   ASSERT_GT(runs.size(), static_cast<std::size_t>(batch_lanes()));  // two batches
-  const std::vector<RunResult> batched = run_batch(runs, BatchMath::kExact);
+  const std::vector<RunResult> batched = run_batch(runs);
   for (std::size_t i = 0; i < runs.size(); ++i) {
     EXPECT_GT(batched[i].status.steps, 36'200) << i;
     expect_same(batched[i], run(runs[i]), "2000-s run " + std::to_string(i));
@@ -210,37 +205,6 @@ TEST(Batch, ConsecutiveBatchesOfOneCallAreIndependent) {
     diverged += batched[i].status.diverged ? 1 : 0;
   }
   EXPECT_GE(diverged, batch_lanes() / 2);
-}
-
-TEST(Batch, VectorMathLanesAreIndependentAndCloseToScalar) {
-  // libmvec's sin, cos, tanh: not libm's bits, but a lane still depends on its own run only,
-  // and the indices of a run off the limits stay close to the scalar run's, on every
-  // instruction set.
-  const RunSpec base = shortened(test::without_limits(test::setup("qv-complex-1.yaml")), 300.0);
-  const std::vector<RunSpec> runs = varied(base);
-  std::vector<RunResult> single;
-  for (const RunSpec& r : runs) single.push_back(run(r));
-  for (BatchIsa isa : batch_isas()) {
-    const std::vector<RunResult> batched = run_batch(runs, BatchMath::kVector, isa);
-    double worst = 0.0;
-    for (std::size_t i = 0; i < runs.size(); ++i) {
-      ASSERT_FALSE(batched[i].status.diverged) << to_string(isa);
-      EXPECT_EQ(batched[i].status.steps, single[i].status.steps);
-      const auto a = batched[i].indices.named(), b = single[i].indices.named();
-      for (std::size_t k = 0; k < a.size(); ++k) {
-        if (a[k].first.rfind("saturated_s_", 0) == 0) continue;  // counts of a threshold
-        worst = std::max(
-            worst, std::abs(a[k].second - b[k].second) / std::max(1e-3, std::abs(b[k].second)));
-      }
-    }
-    EXPECT_LT(worst, kVectorMathTolerance) << to_string(isa);
-    std::printf("worst relative index difference, vector math (%s) vs scalar: %.3g\n",
-                to_string(isa), worst);
-    // The same lane alone (padded) and among the others.
-    const RunResult alone = run_batch(std::vector<RunSpec>{runs[3]}, BatchMath::kVector, isa)[0];
-    expect_same(batched[3], alone,
-                std::string("vector math, alone vs in a batch, ") + to_string(isa));
-  }
 }
 
 TEST(Batch, RunsOfDifferentStructureAreGroupedOrRunAlone) {

@@ -2,13 +2,10 @@
 
 #include <algorithm>
 #include <array>
-#include <cstring>
-#include <initializer_list>
-#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
-#include <type_traits>
+#include <vector>
 
 #include "input_tape.hpp"
 #include "lane_batch.hpp"
@@ -198,109 +195,33 @@ void simulate_lanes(const std::array<const RunSpec*, kLanes>& runs, int live, In
   }
 }
 
-/// A batch for one instruction set and one source of sin, cos and tanh: simulate_lanes
-/// compiled for that set (everything but the right-hand side, IsaRhs, inlined into it).
+/// A batch for one instruction set: simulate_lanes compiled for that set (everything but the
+/// right-hand side, IsaRhs, inlined into it).
 using BatchKernel = void (*)(const std::array<const RunSpec*, kLanes>&, int, InputTape&,
                              std::unique_ptr<SeriesBuffer>&, RunResult*);
-#define AUVDX_BATCH_KERNEL(NAME, MATH, ISA, TARGET)                                        \
+#define AUVDX_BATCH_KERNEL(NAME, ISA, TARGET)                                              \
   TARGET AUVDX_FLATTEN void NAME(const std::array<const RunSpec*, kLanes>& runs, int live, \
                                  InputTape& tape, std::unique_ptr<SeriesBuffer>& buffer,   \
                                  RunResult* out) {                                         \
-    simulate_lanes<LanesT<MATH, ISA>>(runs, live, tape, buffer, out);                      \
+    simulate_lanes<LanesT<ISA>>(runs, live, tape, buffer, out);                            \
   }
-AUVDX_BATCH_KERNEL(batch_sse2_libm, LaneMath::kLibm, LaneIsa::kSse2, )
-AUVDX_BATCH_KERNEL(batch_sse2_vector, LaneMath::kVector, LaneIsa::kSse2, )
-AUVDX_BATCH_KERNEL(batch_avx2_libm, LaneMath::kLibm, LaneIsa::kAvx2, AUVDX_TARGET_AVX2)
-AUVDX_BATCH_KERNEL(batch_avx2_vector, LaneMath::kVector, LaneIsa::kAvx2, AUVDX_TARGET_AVX2)
-AUVDX_BATCH_KERNEL(batch_avx512_libm, LaneMath::kLibm, LaneIsa::kAvx512, AUVDX_TARGET_AVX512)
-AUVDX_BATCH_KERNEL(batch_avx512_vector, LaneMath::kVector, LaneIsa::kAvx512, AUVDX_TARGET_AVX512)
+AUVDX_BATCH_KERNEL(batch_sse2, LaneIsa::kSse2, )
+AUVDX_BATCH_KERNEL(batch_avx2, LaneIsa::kAvx2, AUVDX_TARGET_AVX2)
+AUVDX_BATCH_KERNEL(batch_avx512, LaneIsa::kAvx512, AUVDX_TARGET_AVX512)
 #undef AUVDX_BATCH_KERNEL
 
-BatchKernel kernel(BatchIsa isa, BatchMath math) {
-  const bool libm = math == BatchMath::kExact;
+BatchKernel kernel(BatchIsa isa) {
   switch (isa) {
     case BatchIsa::kAvx512:
-      return libm ? batch_avx512_libm : batch_avx512_vector;
+      return batch_avx512;
     case BatchIsa::kAvx2:
-      return libm ? batch_avx2_libm : batch_avx2_vector;
+      return batch_avx2;
     default:
-      return libm ? batch_sse2_libm : batch_sse2_vector;
+      return batch_sse2;
   }
 }
 
 }  // namespace
-
-// ---- libmvec's sin, cos and expm1 (for tanh) per instruction set (lanes.hpp, LaneMath::kVector)
-// ----
-
-namespace {
-using V2 = double __attribute__((vector_size(16)));
-using V4 = double __attribute__((vector_size(32)));
-using V8 = double __attribute__((vector_size(64)));
-using B2 = long __attribute__((vector_size(16)));
-using B4 = long __attribute__((vector_size(32)));
-using B8 = long __attribute__((vector_size(64)));
-}  // namespace
-
-// glibc's vector math library: its names are the vector-function ABI's (b: SSE2, 2 doubles;
-// d: AVX2, 4; e: AVX-512, 8; "v": one vector argument).
-extern "C" {
-V2 _ZGVbN2v_sin(V2);
-V2 _ZGVbN2v_cos(V2);
-AUVDX_TARGET_AVX2 V4 _ZGVdN4v_sin(V4);
-AUVDX_TARGET_AVX2 V4 _ZGVdN4v_cos(V4);
-AUVDX_TARGET_AVX512 V8 _ZGVeN8v_sin(V8);
-AUVDX_TARGET_AVX512 V8 _ZGVeN8v_cos(V8);
-V2 _ZGVbN2v_expm1(V2);
-AUVDX_TARGET_AVX2 V4 _ZGVdN4v_expm1(V4);
-AUVDX_TARGET_AVX512 V8 _ZGVeN8v_expm1(V8);
-}
-
-namespace lanes_detail {
-/// kLanes doubles through f, `sizeof(V) / 8` at a time.
-#define AUVDX_VECTOR_MATH(NAME, ISA, TARGET, V, F)                         \
-  template <>                                                              \
-  TARGET void NAME<ISA>(const double* in, double* out) {                   \
-    for (std::size_t k = 0; k < kLanes * sizeof(double); k += sizeof(V)) { \
-      V x;                                                                 \
-      std::memcpy(&x, reinterpret_cast<const char*>(in) + k, sizeof x);    \
-      x = F(x);                                                            \
-      std::memcpy(reinterpret_cast<char*>(out) + k, &x, sizeof x);         \
-    }                                                                      \
-  }
-AUVDX_VECTOR_MATH(vector_sin, LaneIsa::kSse2, , V2, _ZGVbN2v_sin)
-AUVDX_VECTOR_MATH(vector_cos, LaneIsa::kSse2, , V2, _ZGVbN2v_cos)
-AUVDX_VECTOR_MATH(vector_sin, LaneIsa::kAvx2, AUVDX_TARGET_AVX2, V4, _ZGVdN4v_sin)
-AUVDX_VECTOR_MATH(vector_cos, LaneIsa::kAvx2, AUVDX_TARGET_AVX2, V4, _ZGVdN4v_cos)
-AUVDX_VECTOR_MATH(vector_sin, LaneIsa::kAvx512, AUVDX_TARGET_AVX512, V8, _ZGVeN8v_sin)
-AUVDX_VECTOR_MATH(vector_cos, LaneIsa::kAvx512, AUVDX_TARGET_AVX512, V8, _ZGVeN8v_cos)
-#undef AUVDX_VECTOR_MATH
-
-/// tanh x = sgn x · e/(e + 2) with e = expm1(2|x|): libmvec's expm1 is about 1.5× faster than
-/// its tanh (6 against 13 ns per 8 doubles on AVX-512) and accurate in relative terms near 0,
-/// so the quotient is within a few ulp of libm's tanh everywhere (test_batch bounds the
-/// indices). |x| is capped at 20, where tanh is 1 in double; a NaN passes through. B is the
-/// integer vector of V's size: a cast between the two reinterprets the bits.
-#define AUVDX_VECTOR_TANH(ISA, TARGET, V, B, EXPM1)                        \
-  template <>                                                              \
-  TARGET void vector_tanh<ISA>(const double* in, double* out) {            \
-    const B sign_bit = B{} + std::numeric_limits<long>::min();             \
-    for (std::size_t k = 0; k < kLanes * sizeof(double); k += sizeof(V)) { \
-      V x;                                                                 \
-      std::memcpy(&x, reinterpret_cast<const char*>(in) + k, sizeof x);    \
-      const B sign = (B)x & sign_bit;                                      \
-      V a = (V)((B)x & ~sign_bit);                                         \
-      a = a > 20.0 ? V{} + 20.0 : a;                                       \
-      const V e = EXPM1(a + a);                                            \
-      x = (V)((B)(e / (e + 2.0)) | sign);                                  \
-      std::memcpy(reinterpret_cast<char*>(out) + k, &x, sizeof x);         \
-    }                                                                      \
-  }
-AUVDX_VECTOR_TANH(LaneIsa::kSse2, , V2, B2, _ZGVbN2v_expm1)
-AUVDX_VECTOR_TANH(LaneIsa::kAvx2, AUVDX_TARGET_AVX2, V4, B4, _ZGVdN4v_expm1)
-AUVDX_VECTOR_TANH(LaneIsa::kAvx512, AUVDX_TARGET_AVX512, V8, B8, _ZGVeN8v_expm1)
-#undef AUVDX_VECTOR_TANH
-}  // namespace lanes_detail
 
 int batch_lanes() {
   return kLanes;
@@ -360,13 +281,13 @@ bool batch_compatible(const RunSpec& a, const RunSpec& b) {
   return true;
 }
 
-std::vector<RunResult> run_batch(std::span<const RunSpec> runs, BatchMath math, BatchIsa isa) {
+std::vector<RunResult> run_batch(std::span<const RunSpec> runs, BatchIsa isa) {
   if (isa == BatchIsa::kBest) isa = best_batch_isa();
   const std::vector<BatchIsa> have = batch_isas();
   if (std::find(have.begin(), have.end(), isa) == have.end()) {
     throw std::invalid_argument(std::string("run_batch: this processor has no ") + to_string(isa));
   }
-  const BatchKernel simulate = kernel(isa, math);
+  const BatchKernel simulate = kernel(isa);
   std::vector<RunResult> out(runs.size());
   // Groups of runs with the same structure, in order of first appearance.
   std::vector<std::vector<std::size_t>> groups;
@@ -391,7 +312,7 @@ std::vector<RunResult> run_batch(std::span<const RunSpec> runs, BatchMath math, 
     InputTape tape(unscaled(sc), sc.sample_count());
     for (std::size_t b = 0; b < gr.size(); b += kLanes) {
       const int live = static_cast<int>(std::min<std::size_t>(kLanes, gr.size() - b));
-      if (live == 1 && math == BatchMath::kExact) {  // the same bits, without the padding
+      if (live == 1) {  // the same bits, without the padding
         out[gr[b]] = run(runs[gr[b]]);
         continue;
       }

@@ -25,9 +25,9 @@ namespace auvdx {
 /// 1 are one packet, (p0 + p1) + p2, and row 2 its scalar tail, p0 + (p1 + p2), which the lanes
 /// repeat; in a build whose scalar path has FMA (e.g. -march=native on an AVX-512 machine) each
 /// lane calls the double product itself. test_batch checks the outcome bit for bit.
-template <LaneMath M, LaneIsa I>
-Vec5<LanesT<M, I>> plant_acceleration(const Model<LanesT<M, I>>& md, const Vec5<LanesT<M, I>>& g) {
-  using L = LanesT<M, I>;
+template <LaneIsa I>
+Vec5<LanesT<I>> plant_acceleration(const Model<LanesT<I>>& md, const Vec5<LanesT<I>>& g) {
+  using L = LanesT<I>;
   Vec5<L> nu_dot;
 #if defined(__FMA__) || defined(__AVX512F__)
   Model<double> lane;
@@ -239,9 +239,9 @@ class SeriesBuffer {
 template <class L>
 struct IsaRhs;
 #define AUVDX_ISA_RHS(ISA, TARGET)                                                         \
-  template <LaneMath M>                                                                    \
-  struct IsaRhs<LanesT<M, ISA>> {                                                          \
-    using L = LanesT<M, ISA>;                                                              \
+  template <>                                                                              \
+  struct IsaRhs<LanesT<ISA>> {                                                             \
+    using L = LanesT<ISA>;                                                                 \
     detail::Rhs<L, L, InputCursor> f;                                                      \
     TARGET [[gnu::noinline]] AUVDX_FLATTEN void operator()(double t, const SimState<L>& y, \
                                                            SimState<L>& dy) {              \

@@ -10,11 +10,8 @@
 ///
 /// Every arithmetic operation is the same IEEE operation per lane as in `double`
 /// (+ − × ÷ √ |·|; batch.cpp is compiled with -ffp-contract=off, so nothing is fused into a
-/// multiply-add), whatever the instruction set. With LaneMath::kLibm sin, cos and tanh are
-/// libm's, called per lane, so a lane computes exactly the bits the scalar path computes for
-/// the same run. With LaneMath::kVector they are glibc's vector math library's (libmvec, within
-/// 4 ulp), one call per register: a lane still depends only on its own inputs, but its last bits
-/// differ from libm's and between instruction sets (libmvec has one algorithm per set).
+/// multiply-add), whatever the instruction set, and sin, cos and tanh are libm's, called per
+/// lane, so a lane computes exactly the bits the scalar path computes for the same run.
 /// Branches of the law are masked selects (`select`, scalar.hpp); `LaneMaskT` is the per-lane
 /// truth value.
 #include <Eigen/Core>
@@ -29,17 +26,6 @@
 #include "lane_registers.hpp"
 
 namespace auvdx {
-
-namespace lanes_detail {
-/// libmvec's sin, cos, tanh of kLanes doubles, with the instruction set's variant of each
-/// (batch.cpp; the AVX ones run only where the processor has the set).
-template <LaneIsa I>
-void vector_sin(const double* in, double* out);
-template <LaneIsa I>
-void vector_cos(const double* in, double* out);
-template <LaneIsa I>
-void vector_tanh(const double* in, double* out);
-}  // namespace lanes_detail
 
 /// The per-lane truth value of a lane-parallel comparison.
 template <LaneIsa I>
@@ -115,13 +101,8 @@ LaneMaskT<I> operator&&(bool a, const LaneMaskT<I>& b) {
   return a ? b : LaneMaskT<I>(false);
 }
 
-/// Where sin, cos and tanh come from: libm lane by lane (kLibm: the scalar path's bits) or
-/// libmvec register by register (kVector: faster, different in the last bits).
-enum class LaneMath { kLibm, kVector };
-
-template <LaneMath M, LaneIsa I>
+template <LaneIsa I>
 struct LanesT {
-  static constexpr LaneMath kMath = M;
   static constexpr LaneIsa kIsa = I;
   static constexpr int kWidth = lanes_detail::width(I);
   static constexpr int kRegs = lanes_detail::kRegs<I>;
@@ -160,215 +141,189 @@ struct LanesT {
   }
 };
 
-template <LaneMath M, LaneIsa I>
-struct ScalarTraits<LanesT<M, I>> {
+template <LaneIsa I>
+struct ScalarTraits<LanesT<I>> {
   using Mask = LaneMaskT<I>;
   static constexpr int lanes = kLanes;
 };
 
 namespace lanes_detail {
 /// A libm function applied lane by lane (the same bits as the scalar path).
-template <LaneMath M, LaneIsa I, class F>
-LanesT<M, I> per_lane(const LanesT<M, I>& a, F f) {
+template <LaneIsa I, class F>
+LanesT<I> per_lane(const LanesT<I>& a, F f) {
   alignas(64) double v[kLanes];
   a.store(v);
   for (double& x : v) x = f(x);
-  return LanesT<M, I>::load(v);
-}
-/// One of libmvec's functions.
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> vector_call(const LanesT<M, I>& a, void (*f)(const double*, double*)) {
-  alignas(64) double in[kLanes], out[kLanes];
-  a.store(in);
-  f(in, out);
-  return LanesT<M, I>::load(out);
+  return LanesT<I>::load(v);
 }
 }  // namespace lanes_detail
 
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> operator+(const LanesT<M, I>& a, const LanesT<M, I>& b) {
-  LanesT<M, I> x;
+template <LaneIsa I>
+LanesT<I> operator+(const LanesT<I>& a, const LanesT<I>& b) {
+  LanesT<I> x;
   for (int k = 0; k < lanes_detail::kRegs<I>; ++k) x.r[k] = a.r[k] + b.r[k];
   return x;
 }
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> operator-(const LanesT<M, I>& a, const LanesT<M, I>& b) {
-  LanesT<M, I> x;
+template <LaneIsa I>
+LanesT<I> operator-(const LanesT<I>& a, const LanesT<I>& b) {
+  LanesT<I> x;
   for (int k = 0; k < lanes_detail::kRegs<I>; ++k) x.r[k] = a.r[k] - b.r[k];
   return x;
 }
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> operator*(const LanesT<M, I>& a, const LanesT<M, I>& b) {
-  LanesT<M, I> x;
+template <LaneIsa I>
+LanesT<I> operator*(const LanesT<I>& a, const LanesT<I>& b) {
+  LanesT<I> x;
   for (int k = 0; k < lanes_detail::kRegs<I>; ++k) x.r[k] = a.r[k] * b.r[k];
   return x;
 }
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> operator/(const LanesT<M, I>& a, const LanesT<M, I>& b) {
-  LanesT<M, I> x;
+template <LaneIsa I>
+LanesT<I> operator/(const LanesT<I>& a, const LanesT<I>& b) {
+  LanesT<I> x;
   for (int k = 0; k < lanes_detail::kRegs<I>; ++k) x.r[k] = a.r[k] / b.r[k];
   return x;
 }
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> operator-(const LanesT<M, I>& a) {
-  LanesT<M, I> x;
+template <LaneIsa I>
+LanesT<I> operator-(const LanesT<I>& a) {
+  LanesT<I> x;
   for (int k = 0; k < lanes_detail::kRegs<I>; ++k) x.r[k] = -a.r[k];
   return x;
 }
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> operator+(const LanesT<M, I>& a) {
+template <LaneIsa I>
+LanesT<I> operator+(const LanesT<I>& a) {
   return a;
 }
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> operator*(double s, const LanesT<M, I>& a) {
-  return LanesT<M, I>(s) * a;
+template <LaneIsa I>
+LanesT<I> operator*(double s, const LanesT<I>& a) {
+  return LanesT<I>(s) * a;
 }
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> operator*(const LanesT<M, I>& a, double s) {
-  return a * LanesT<M, I>(s);
+template <LaneIsa I>
+LanesT<I> operator*(const LanesT<I>& a, double s) {
+  return a * LanesT<I>(s);
 }
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> operator+(double s, const LanesT<M, I>& a) {
-  return LanesT<M, I>(s) + a;
+template <LaneIsa I>
+LanesT<I> operator+(double s, const LanesT<I>& a) {
+  return LanesT<I>(s) + a;
 }
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> operator+(const LanesT<M, I>& a, double s) {
-  return a + LanesT<M, I>(s);
+template <LaneIsa I>
+LanesT<I> operator+(const LanesT<I>& a, double s) {
+  return a + LanesT<I>(s);
 }
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> operator-(double s, const LanesT<M, I>& a) {
-  return LanesT<M, I>(s) - a;
+template <LaneIsa I>
+LanesT<I> operator-(double s, const LanesT<I>& a) {
+  return LanesT<I>(s) - a;
 }
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> operator-(const LanesT<M, I>& a, double s) {
-  return a - LanesT<M, I>(s);
+template <LaneIsa I>
+LanesT<I> operator-(const LanesT<I>& a, double s) {
+  return a - LanesT<I>(s);
 }
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> operator/(const LanesT<M, I>& a, double s) {
-  return a / LanesT<M, I>(s);
+template <LaneIsa I>
+LanesT<I> operator/(const LanesT<I>& a, double s) {
+  return a / LanesT<I>(s);
 }
-template <LaneMath M, LaneIsa I>
-LaneMaskT<I> operator>(const LanesT<M, I>& a, const LanesT<M, I>& b) {
+template <LaneIsa I>
+LaneMaskT<I> operator>(const LanesT<I>& a, const LanesT<I>& b) {
   LaneMaskT<I> m;
   for (int k = 0; k < lanes_detail::kRegs<I>; ++k) m.r[k] = a.r[k] > b.r[k];
   return m;
 }
-template <LaneMath M, LaneIsa I>
-LaneMaskT<I> operator<(const LanesT<M, I>& a, const LanesT<M, I>& b) {
+template <LaneIsa I>
+LaneMaskT<I> operator<(const LanesT<I>& a, const LanesT<I>& b) {
   LaneMaskT<I> m;
   for (int k = 0; k < lanes_detail::kRegs<I>; ++k) m.r[k] = a.r[k] < b.r[k];
   return m;
 }
-template <LaneMath M, LaneIsa I>
-LaneMaskT<I> operator<=(const LanesT<M, I>& a, const LanesT<M, I>& b) {
+template <LaneIsa I>
+LaneMaskT<I> operator<=(const LanesT<I>& a, const LanesT<I>& b) {
   LaneMaskT<I> m;
   for (int k = 0; k < lanes_detail::kRegs<I>; ++k) m.r[k] = a.r[k] <= b.r[k];
   return m;
 }
 /// |x|: the sign bit cleared (what std::abs does to a double).
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> abs(const LanesT<M, I>& a) {
+template <LaneIsa I>
+LanesT<I> abs(const LanesT<I>& a) {
   using Bits = lanes_detail::RegMask<I>;
-  LanesT<M, I> x;
+  LanesT<I> x;
   for (int k = 0; k < lanes_detail::kRegs<I>; ++k) {
-    x.r[k] = (typename LanesT<M, I>::Reg)((Bits)a.r[k] & (Bits{} + 0x7fffffffffffffff));
+    x.r[k] = (typename LanesT<I>::Reg)((Bits)a.r[k] & (Bits{} + 0x7fffffffffffffff));
   }
   return x;
 }
 /// √x per lane (correctly rounded, as std::sqrt; the compiler emits the register's sqrt).
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> sqrt(const LanesT<M, I>& a) {
-  LanesT<M, I> x;
+template <LaneIsa I>
+LanesT<I> sqrt(const LanesT<I>& a) {
+  LanesT<I> x;
   for (int k = 0; k < lanes_detail::kRegs<I>; ++k) {
     for (int i = 0; i < lanes_detail::width(I); ++i) x.r[k][i] = __builtin_sqrt(a.r[k][i]);
   }
   return x;
 }
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> sin(const LanesT<M, I>& a) {
-  if constexpr (M == LaneMath::kLibm) {
-    return lanes_detail::per_lane(a, [](double x) { return std::sin(x); });
-  } else {
-    return lanes_detail::vector_call(a, &lanes_detail::vector_sin<I>);
-  }
+/// sin, cos and tanh: libm's, lane by lane (the scalar path's bits).
+template <LaneIsa I>
+LanesT<I> sin(const LanesT<I>& a) {
+  return lanes_detail::per_lane(a, [](double x) { return std::sin(x); });
 }
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> cos(const LanesT<M, I>& a) {
-  if constexpr (M == LaneMath::kLibm) {
-    return lanes_detail::per_lane(a, [](double x) { return std::cos(x); });
-  } else {
-    return lanes_detail::vector_call(a, &lanes_detail::vector_cos<I>);
-  }
+template <LaneIsa I>
+LanesT<I> cos(const LanesT<I>& a) {
+  return lanes_detail::per_lane(a, [](double x) { return std::cos(x); });
 }
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> tanh(const LanesT<M, I>& a) {
-  if constexpr (M == LaneMath::kLibm) {
-    return lanes_detail::per_lane(a, [](double x) { return std::tanh(x); });
-  } else {
-    return lanes_detail::vector_call(a, &lanes_detail::vector_tanh<I>);
-  }
+template <LaneIsa I>
+LanesT<I> tanh(const LanesT<I>& a) {
+  return lanes_detail::per_lane(a, [](double x) { return std::tanh(x); });
 }
 /// Both sin and cos of every lane.
-template <LaneMath M, LaneIsa I>
-void sincos(const LanesT<M, I>& a, LanesT<M, I>& s, LanesT<M, I>& c) {
-  if constexpr (M == LaneMath::kLibm) {
-    alignas(64) double v[kLanes], sv[kLanes], cv[kLanes];
-    a.store(v);
-    for (int i = 0; i < kLanes; ++i) {
-      sv[i] = std::sin(v[i]);
-      cv[i] = std::cos(v[i]);
-    }
-    s = LanesT<M, I>::load(sv);
-    c = LanesT<M, I>::load(cv);
-  } else {
-    s = sin(a);
-    c = cos(a);
+template <LaneIsa I>
+void sincos(const LanesT<I>& a, LanesT<I>& s, LanesT<I>& c) {
+  alignas(64) double v[kLanes], sv[kLanes], cv[kLanes];
+  a.store(v);
+  for (int i = 0; i < kLanes; ++i) {
+    sv[i] = std::sin(v[i]);
+    cv[i] = std::cos(v[i]);
   }
+  s = LanesT<I>::load(sv);
+  c = LanesT<I>::load(cv);
 }
 /// a where the mask is set, b elsewhere.
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> select(const LaneMaskT<I>& m, const LanesT<M, I>& a, const LanesT<M, I>& b) {
-  LanesT<M, I> x;
+template <LaneIsa I>
+LanesT<I> select(const LaneMaskT<I>& m, const LanesT<I>& a, const LanesT<I>& b) {
+  LanesT<I> x;
   for (int k = 0; k < lanes_detail::kRegs<I>; ++k) x.r[k] = m.r[k] ? a.r[k] : b.r[k];
   return x;
 }
 /// The AVX-512 comparisons and select, on its bit masks (lane_registers.hpp's helpers).
-#define AUVDX_AVX512_OPERATOR(OP, NAME)                                           \
-  template <LaneMath M>                                                           \
-  LaneMaskT<LaneIsa::kAvx512> operator OP(const LanesT<M, LaneIsa::kAvx512>& a,   \
-                                          const LanesT<M, LaneIsa::kAvx512>& b) { \
-    LaneMaskT<LaneIsa::kAvx512> m;                                                \
-    m.bits = lanes_detail::NAME(a.r, b.r);                                        \
-    return m;                                                                     \
+#define AUVDX_AVX512_OPERATOR(OP, NAME)                                               \
+  inline LaneMaskT<LaneIsa::kAvx512> operator OP(const LanesT<LaneIsa::kAvx512>& a,   \
+                                                 const LanesT<LaneIsa::kAvx512>& b) { \
+    LaneMaskT<LaneIsa::kAvx512> m;                                                    \
+    m.bits = lanes_detail::NAME(a.r, b.r);                                            \
+    return m;                                                                         \
   }
 AUVDX_AVX512_OPERATOR(<, avx512_lt)
 AUVDX_AVX512_OPERATOR(<=, avx512_le)
 AUVDX_AVX512_OPERATOR(>, avx512_gt)
 #undef AUVDX_AVX512_OPERATOR
-template <LaneMath M>
-LanesT<M, LaneIsa::kAvx512> select(const LaneMaskT<LaneIsa::kAvx512>& m,
-                                   const LanesT<M, LaneIsa::kAvx512>& a,
-                                   const LanesT<M, LaneIsa::kAvx512>& b) {
-  LanesT<M, LaneIsa::kAvx512> x;
+inline LanesT<LaneIsa::kAvx512> select(const LaneMaskT<LaneIsa::kAvx512>& m,
+                                       const LanesT<LaneIsa::kAvx512>& a,
+                                       const LanesT<LaneIsa::kAvx512>& b) {
+  LanesT<LaneIsa::kAvx512> x;
   lanes_detail::avx512_blend(m.bits, a.r, b.r, x.r);
   return x;
 }
 
 /// `f(double) -> double` applied to each lane's value (per-lane bookkeeping such as angle
 /// wrapping that the scalar path does on value_of()).
-template <LaneMath M, LaneIsa I, class F>
-LanesT<M, I> map_value(const LanesT<M, I>& x, F&& f) {
+template <LaneIsa I, class F>
+LanesT<I> map_value(const LanesT<I>& x, F&& f) {
   return lanes_detail::per_lane(x, f);
 }
 
 /// ⌈a⌉ per lane. Rounding is exact, so the AVX2/AVX-512 rounding instructions give std::ceil's
 /// bits (SSE2 has none: lane by lane there).
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> ceil(const LanesT<M, I>& a) {
+template <LaneIsa I>
+LanesT<I> ceil(const LanesT<I>& a) {
   if constexpr (I == LaneIsa::kSse2) {
     return lanes_detail::per_lane(a, [](double x) { return std::ceil(x); });
   } else {
-    LanesT<M, I> x;
+    LanesT<I> x;
     if constexpr (I == LaneIsa::kAvx2) {
       lanes_detail::avx2_ceil(a.r, x.r);
     } else {
@@ -379,31 +334,31 @@ LanesT<M, I> ceil(const LanesT<M, I>& a) {
 }
 /// wrap_offset of simulate.hpp per lane, by wrap_angle's operations in its order:
 /// (a − 2π⌈(a − π)/2π⌉) − a.
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> wrap_offset(const LanesT<M, I>& a) {
-  using L = LanesT<M, I>;
+template <LaneIsa I>
+LanesT<I> wrap_offset(const LanesT<I>& a) {
+  using L = LanesT<I>;
   const L w = a - L(kTwoPi) * ceil((a - L(kPi)) / L(kTwoPi));
   return w - a;
 }
 
 /// Actuator saturation per lane (the scalar saturate() of controller.hpp, lane by lane).
-template <LaneMath M, LaneIsa I>
-LanesT<M, I> saturate(const LanesT<M, I>& x, double lim, bool apply, LaneMaskT<I>& flag) {
-  const LanesT<M, I> l(lim), ml(-lim);
+template <LaneIsa I>
+LanesT<I> saturate(const LanesT<I>& x, double lim, bool apply, LaneMaskT<I>& flag) {
+  const LanesT<I> l(lim), ml(-lim);
   flag = (x > l) | (x < ml);
   if (!apply) return x;
-  return select(flag, select(x > LanesT<M, I>(0.0), l, ml), x);
+  return select(flag, select(x > LanesT<I>(0.0), l, ml), x);
 }
 
 }  // namespace auvdx
 
 namespace Eigen {
-template <auvdx::LaneMath M, auvdx::LaneIsa I>
-struct NumTraits<auvdx::LanesT<M, I>> : GenericNumTraits<double> {
-  using Real = auvdx::LanesT<M, I>;
-  using NonInteger = auvdx::LanesT<M, I>;
-  using Nested = auvdx::LanesT<M, I>;
-  using Literal = auvdx::LanesT<M, I>;
+template <auvdx::LaneIsa I>
+struct NumTraits<auvdx::LanesT<I>> : GenericNumTraits<double> {
+  using Real = auvdx::LanesT<I>;
+  using NonInteger = auvdx::LanesT<I>;
+  using Nested = auvdx::LanesT<I>;
+  using Literal = auvdx::LanesT<I>;
   enum {
     IsComplex = 0,
     IsInteger = 0,
@@ -414,12 +369,12 @@ struct NumTraits<auvdx::LanesT<M, I>> : GenericNumTraits<double> {
     MulCost = 1
   };
 };
-template <auvdx::LaneMath M, auvdx::LaneIsa I, typename BinaryOp>
-struct ScalarBinaryOpTraits<auvdx::LanesT<M, I>, double, BinaryOp> {
-  using ReturnType = auvdx::LanesT<M, I>;
+template <auvdx::LaneIsa I, typename BinaryOp>
+struct ScalarBinaryOpTraits<auvdx::LanesT<I>, double, BinaryOp> {
+  using ReturnType = auvdx::LanesT<I>;
 };
-template <auvdx::LaneMath M, auvdx::LaneIsa I, typename BinaryOp>
-struct ScalarBinaryOpTraits<double, auvdx::LanesT<M, I>, BinaryOp> {
-  using ReturnType = auvdx::LanesT<M, I>;
+template <auvdx::LaneIsa I, typename BinaryOp>
+struct ScalarBinaryOpTraits<double, auvdx::LanesT<I>, BinaryOp> {
+  using ReturnType = auvdx::LanesT<I>;
 };
 }  // namespace Eigen

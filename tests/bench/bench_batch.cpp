@@ -57,11 +57,10 @@ void BM_QvComplex300s_Scalar(benchmark::State& state) {
 }
 BENCHMARK(BM_QvComplex300s_Scalar)->Unit(benchmark::kMillisecond);
 
-// run_batch on instruction set range(0) (BatchIsa: 1 sse2, 2 avx2, 3 avx512) with math
-// range(1) (0 exact, 1 vector): the kernels of every set this processor has, in one binary.
+// run_batch on instruction set range(0) (BatchIsa: 1 sse2, 2 avx2, 3 avx512): the kernels of
+// every set this processor has, in one binary.
 void BM_QvComplex300s_Batched(benchmark::State& state) {
   const auto isa = static_cast<auvdx::BatchIsa>(state.range(0));
-  const auto math = state.range(1) == 0 ? auvdx::BatchMath::kExact : auvdx::BatchMath::kVector;
   const std::vector<auvdx::BatchIsa> have = auvdx::batch_isas();
   if (std::find(have.begin(), have.end(), isa) == have.end()) {
     state.SkipWithError("this processor has no such instruction set");
@@ -69,17 +68,17 @@ void BM_QvComplex300s_Batched(benchmark::State& state) {
   }
   const std::vector<RunSpec> runs = qv_set();
   for (auto _ : state) {
-    std::vector<RunResult> res = auvdx::run_batch(runs, math, isa);
+    std::vector<RunResult> res = auvdx::run_batch(runs, isa);
     benchmark::DoNotOptimize(res.data());
   }
   per_run_counters(state, runs.size());
   state.SetLabel("64 runs, run_batch(), " + std::to_string(auvdx::batch_lanes()) + " lanes, " +
                  auvdx::to_string(isa) + " (" + std::to_string(auvdx::batch_register_width(isa)) +
-                 "-double registers), " + (state.range(1) == 0 ? "libm" : "libmvec"));
+                 "-double registers)");
 }
 BENCHMARK(BM_QvComplex300s_Batched)
-    ->ArgNames({"isa", "vector_math"})
-    ->ArgsProduct({{1, 2, 3}, {0, 1}})
+    ->ArgName("isa")
+    ->DenseRange(1, 3)
     ->Unit(benchmark::kMillisecond);
 
 // The complex sweep of bench_sweep as a study, its points ordered as `auvdx sweep` orders its
@@ -109,8 +108,8 @@ double process_cpu_s() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-// batched: evaluate_batch = run_batch with `math`; otherwise run() point by point.
-void sweep(benchmark::State& state, bool batched, auvdx::BatchMath math) {
+// batched: evaluate_batch = run_batch; otherwise run() point by point.
+void sweep(benchmark::State& state, bool batched) {
   const Sweep sw;
   auvdx::Study<RunResult> study;
   study.size = Sweep::kPoints;
@@ -120,7 +119,7 @@ void sweep(benchmark::State& state, bool batched, auvdx::BatchMath math) {
       std::vector<RunSpec> specs;
       specs.reserve(pts.size());
       for (std::size_t p : pts) specs.push_back(sw.spec(p));
-      std::vector<RunResult> r = auvdx::run_batch(specs, math);
+      std::vector<RunResult> r = auvdx::run_batch(specs);
       std::move(r.begin(), r.end(), out.begin());
     };
   }
@@ -145,7 +144,7 @@ void sweep(benchmark::State& state, bool batched, auvdx::BatchMath math) {
 }
 
 void BM_Sweep41x41x2Complex_Scalar(benchmark::State& state) {
-  sweep(state, false, auvdx::BatchMath::kExact);
+  sweep(state, false);
 }
 BENCHMARK(BM_Sweep41x41x2Complex_Scalar)
     ->Arg(2)
@@ -155,19 +154,9 @@ BENCHMARK(BM_Sweep41x41x2Complex_Scalar)
     ->UseRealTime();
 
 void BM_Sweep41x41x2Complex_Batched(benchmark::State& state) {
-  sweep(state, true, auvdx::BatchMath::kExact);
+  sweep(state, true);
 }
 BENCHMARK(BM_Sweep41x41x2Complex_Batched)
-    ->Arg(2)
-    ->ArgName("threads")
-    ->Iterations(1)
-    ->Unit(benchmark::kSecond)
-    ->UseRealTime();
-
-void BM_Sweep41x41x2Complex_BatchedVectorMath(benchmark::State& state) {
-  sweep(state, true, auvdx::BatchMath::kVector);
-}
-BENCHMARK(BM_Sweep41x41x2Complex_BatchedVectorMath)
     ->Arg(2)
     ->ArgName("threads")
     ->Iterations(1)

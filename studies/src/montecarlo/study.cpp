@@ -124,7 +124,7 @@ void fill(RowResult& r, const RunResult& rr) {
   for (const auto& kv : rr.indices.named()) r.indices.push_back(kv.second);
 }
 
-/// Several points at once: the feasible draws through run_batch (BatchMath::kExact: each
+/// Several points at once: the feasible draws through run_batch (each
 /// result is bit for bit its run(), so batching changes no number).
 void run_points(const MonteCarloInputs& in, const tuning::PointSet& unit,
                 std::span<const std::size_t> points, std::span<RowResult> out) {
@@ -137,7 +137,7 @@ void run_points(const MonteCarloInputs& in, const tuning::PointSet& unit,
       slot.push_back(k);
     }
   }
-  const std::vector<RunResult> rr = run_batch(specs, BatchMath::kExact);
+  const std::vector<RunResult> rr = run_batch(specs);
   for (std::size_t j = 0; j < slot.size(); ++j) fill(out[slot[j]], rr[j]);
 }
 

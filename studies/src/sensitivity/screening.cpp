@@ -161,7 +161,7 @@ SensitivityOutcome run_screening(const SensitivityConfig& cfg, const SensInputs&
     if (std::optional<RunSpec> s = prepare(p, r)) fill(r, run(*s));
     return r;
   };
-  // Several points at once: the feasible ones through run_batch (BatchMath::kExact: each
+  // Several points at once: the feasible ones through run_batch (each
   // result is bit for bit its run(), so batching changes no number).
   st.evaluate_batch = [&](std::span<const std::size_t> points, std::span<DrawResult> res) {
     std::vector<RunSpec> specs;
@@ -173,7 +173,7 @@ SensitivityOutcome run_screening(const SensitivityConfig& cfg, const SensInputs&
         slot.push_back(k);
       }
     }
-    const std::vector<RunResult> rr = run_batch(specs, BatchMath::kExact);
+    const std::vector<RunResult> rr = run_batch(specs);
     for (std::size_t j = 0; j < slot.size(); ++j) fill(res[slot[j]], rr[j]);
   };
   st.encode = [](const DrawResult& r) {

@@ -137,7 +137,7 @@ void run_rows(const SweepConfig& cfg, const SweepInputs& in, std::span<const std
       out[k] = run_row(cfg, in, rows[k]);  // infeasible: run_row records why
     }
   }
-  const std::vector<RunResult> rr = run_batch(specs, BatchMath::kExact);
+  const std::vector<RunResult> rr = run_batch(specs);
   for (std::size_t j = 0; j < slot.size(); ++j) out[slot[j]] = row_of(rr[j]);
 }
 

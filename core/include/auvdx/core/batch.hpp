@@ -25,11 +25,12 @@
 /// x86-64), AVX2 (4) and AVX-512 (8) in every build, and run_batch picks at run time the widest
 /// one the processor and the operating system support (BatchIsa::kBest), or the one asked for.
 ///
-/// With BatchMath::kExact a lane computes exactly what `run()` computes for its run, bit for
-/// bit, on every instruction set: the lanes' arithmetic is the same IEEE operations in the same
-/// order (nothing fused into a multiply-add), sin, cos and tanh are libm's per lane, and no
-/// operation mixes lanes. So a run's result does not depend on the batch it is in, nor on the
-/// thread or process count, nor on the processor.
+/// A lane computes exactly what `run()` computes for its run, bit for bit, on every instruction
+/// set: the lanes' arithmetic is the same IEEE operations in the same order (nothing fused into
+/// a multiply-add), sin, cos and tanh are libm's per lane, and no operation mixes lanes. So a
+/// run's result does not depend on the batch it is in, nor on the thread or process count, nor
+/// on the processor. (A vector math library would be faster, but its last bits differ from
+/// libm's and from one instruction set to the next, so results would depend on the machine.)
 #include <cstddef>
 #include <span>
 #include <vector>
@@ -72,21 +73,9 @@ int batch_register_width(BatchIsa isa = BatchIsa::kBest);
 /// Whether two runs have the same structure and can share a batch (see the file comment).
 bool batch_compatible(const RunSpec& a, const RunSpec& b);
 
-/// Where a batch's sin, cos and tanh come from.
-///  - kExact: libm's, lane by lane. Every lane is bit for bit the run() of its spec.
-///  - kVector: glibc's vector math library (libmvec, within 4 ulp of the exact value), one call
-///    per register. A lane still depends only on its own inputs (the same numbers in any
-///    batch, for any thread count), but it differs from run() in the last bits, which the
-///    closed loop carries on, and the bits depend on the instruction set (libmvec has one
-///    algorithm per set): on 300-s QV complex runs off the limits the indices differ from
-///    run()'s by ≈ 1e-14 relative (test_batch asserts < 1e-12 on every set). Runs that
-///    saturate can differ more (a command at the limit switches one step earlier or later).
-enum class BatchMath { kExact, kVector };
-
-/// The results of `runs`, in order: for each run its status and indices (no time series);
-/// with BatchMath::kExact exactly run(spec)'s. Throws std::invalid_argument when `isa` is an
-/// instruction set this processor does not have (batch_isas()).
-std::vector<RunResult> run_batch(std::span<const RunSpec> runs, BatchMath math = BatchMath::kExact,
-                                 BatchIsa isa = BatchIsa::kBest);
+/// The results of `runs`, in order: for each run its status and indices (no time series),
+/// exactly run(spec)'s. Throws std::invalid_argument when `isa` is an instruction set this
+/// processor does not have (batch_isas()).
+std::vector<RunResult> run_batch(std::span<const RunSpec> runs, BatchIsa isa = BatchIsa::kBest);
 
 }  // namespace auvdx

@@ -197,7 +197,7 @@ SweepInputs load_inputs(const SweepConfig& cfg);
 RowResult run_row(const SweepConfig& cfg, const SweepInputs& in, std::size_t row);
 
 /// Runs several rows at once: the feasible untuned runs advance together through run_batch
-/// (BatchMath::kExact, so every row is bit for bit what run_row gives), the others row by row.
+/// (so every row is bit for bit what run_row gives), the others row by row.
 void run_rows(const SweepConfig& cfg, const SweepInputs& in, std::span<const std::size_t> rows,
               std::span<RowResult> out);
 
