@@ -26,13 +26,13 @@ target_include_directories(auvdx_tuning PUBLIC
 target_link_libraries(auvdx_tuning
   PUBLIC auvdx::core
   PRIVATE NLopt::nlopt Ceres::ceres TBB::tbb yaml-cpp $<BUILD_INTERFACE:Boost::headers>
-          $<BUILD_INTERFACE:auvdx_warnings>)
+          $<BUILD_INTERFACE:auvdx::lanes> $<BUILD_INTERFACE:auvdx_warnings>)
 set_target_properties(auvdx_tuning PROPERTIES EXPORT_NAME tuning)
 # The exact gradients' kernels (gradient_kernels.cpp, vdual.hpp) are compiled for SSE2, AVX2 and
-# AVX-512 (functions with a target attribute, picked at run time) with core's register types
-# and target attributes (core/src/lane_registers.hpp, private to core: one definition of both, included
-# by this one file). -ffp-contract=off: nothing is fused into a multiply-add, so a value part
-# rounds like the double run on every instruction set; -fno-math-errno as for core's batches.
+# AVX-512 (functions with a target attribute, picked at run time) with the register types and
+# target attributes of auvdx::lanes (auvdx/lanes/registers.hpp, the one definition of both that
+# core's batches use too). -ffp-contract=off: nothing is fused into a multiply-add, so a value
+# part rounds like the double run on every instruction set; -fno-math-errno as for core's
+# batches.
 set_source_files_properties(src/gradient_kernels.cpp PROPERTIES
-  INCLUDE_DIRECTORIES ${PROJECT_SOURCE_DIR}/core/src
   COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")

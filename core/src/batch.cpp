@@ -7,9 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "auvdx/lanes/lanes.hpp"
+#include "auvdx/lanes/registers.hpp"
 #include "input_tape.hpp"
 #include "lane_batch.hpp"
-#include "lanes.hpp"
 
 namespace auvdx {
 

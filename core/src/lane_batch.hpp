@@ -1,9 +1,11 @@
 #pragma once
 /// \file lane_batch.hpp
-/// The lane-parallel pieces of one batch (private to batch.cpp, which runs the batch loop):
-/// packing per-run double structures into lanes, the indices' sums kept lane by lane, the
-/// all-lanes divergence filter, the error-series buffer, and the right-hand side compiled for
-/// the batch's instruction set.
+/// The lane-parallel pieces of one batch (private to batch.cpp, which runs the batch loop): the
+/// closed loop's view of the lane-parallel scalar of auvdx/lanes/lanes.hpp (its lane count and
+/// mask, the angle wrap, the saturation and the plant's acceleration lane by lane), packing
+/// per-run double structures into lanes, the indices' sums kept lane by lane, the all-lanes
+/// divergence filter, the error-series buffer, and the right-hand side compiled for the batch's
+/// instruction set.
 #include <array>
 #include <cstddef>
 #include <initializer_list>
@@ -12,12 +14,39 @@
 #include <type_traits>
 #include <vector>
 
+#include "auvdx/core/constants.hpp"
 #include "auvdx/core/metrics.hpp"
+#include "auvdx/core/scalar.hpp"
 #include "auvdx/core/simulate.hpp"
+#include "auvdx/lanes/lanes.hpp"
 #include "input_tape.hpp"
-#include "lanes.hpp"
 
 namespace auvdx {
+
+/// A batch carries kLanes closed loops, and its truth values are per lane (scalar.hpp).
+template <LaneIsa I>
+struct ScalarTraits<LanesT<I>> {
+  using Mask = LaneMaskT<I>;
+  static constexpr int lanes = kLanes;
+};
+
+/// wrap_offset of simulate.hpp per lane, by wrap_angle's operations in its order:
+/// (a − 2π⌈(a − π)/2π⌉) − a.
+template <LaneIsa I>
+LanesT<I> wrap_offset(const LanesT<I>& a) {
+  using L = LanesT<I>;
+  const L w = a - L(kTwoPi) * ceil((a - L(kPi)) / L(kTwoPi));
+  return w - a;
+}
+
+/// Actuator saturation per lane (the scalar saturate() of controller.hpp, lane by lane).
+template <LaneIsa I>
+LanesT<I> saturate(const LanesT<I>& x, double lim, bool apply, LaneMaskT<I>& flag) {
+  const LanesT<I> l(lim), ml(-lim);
+  flag = (x > l) | (x < ml);
+  if (!apply) return x;
+  return select(flag, select(x > LanesT<I>(0.0), l, ml), x);
+}
 
 /// ν̇ = M⁻¹(F + τ + f) of vehicle.hpp's plant_acceleration, rounded in each lane exactly as
 /// the scalar path rounds it. The scalar path's 3×3 product is Eigen's, whose summation order

@@ -3,8 +3,8 @@
 /// Private to tuning (gradient_kernels.cpp): `VDual<N, I>`, a forward-mode dual number for
 /// the exact gradients of the tuner, the scalar the closed loop runs in instead of
 /// ceres::Jet<double, N>. The value `a` is one double; the N derivatives sit in
-/// ceil(N / width(I)) registers of instruction set I (core/src/lane_registers.hpp's Reg<I>: a GCC
-/// vector of 2, 4 or 8 doubles that the compiler keeps in xmm, ymm or zmm registers inside a
+/// ceil(N / width(I)) registers of instruction set I (auvdx/lanes/registers.hpp's Reg<I>: a
+/// GCC vector of 2, 4 or 8 doubles that the compiler keeps in xmm, ymm or zmm registers inside a
 /// function compiled for I). ceres::Jet keeps its derivatives in an Eigen vector whose packets
 /// Eigen fixes when the file is compiled, SSE2 in the default build; here the derivative arithmetic
 /// is as wide as the kernel that runs it (gradient_kernels.cpp compiles one per instruction set
@@ -26,13 +26,13 @@
 #include <limits>
 
 #include "auvdx/core/simulate.hpp"
-#include "lane_registers.hpp"
+#include "auvdx/lanes/registers.hpp"
 
 namespace auvdx {
 
 namespace vdual_detail {
 /// The alignment of a VDual: its register's size (16, 32 or 64 bytes), at most 32 in
-/// AddressSanitizer builds, as lane_registers.hpp aligns the AVX-512 register there. Said
+/// AddressSanitizer builds, as registers.hpp aligns the AVX-512 register there. Said
 /// explicitly: GCC lays a 32- or 64-byte vector out on its size but reports alignof 16 outside a
 /// function compiled for AVX, so std::allocator would hand out 16-byte aligned storage for it.
 template <LaneIsa I>

@@ -1,8 +1,9 @@
 #pragma once
 /// \file batch.hpp
 /// Many runs at once: closed loops that share their control flow advance in lockstep, one per
-/// lane of a lane-parallel scalar (a GCC vector of 8 doubles; core/src/lanes.hpp), through the
-/// same templated core as a single run (controller.hpp, simulate.hpp, integrator.hpp).
+/// lane of a lane-parallel scalar (a GCC vector of 8 doubles; core/lanes, the build's internal
+/// SIMD layer), through the same templated core as a single run (controller.hpp, simulate.hpp,
+/// integrator.hpp).
 ///
 /// What lanes may differ in (data): every vehicle coefficient except the actuator limits, the
 /// CG, the gains, the nominal-model settings (W, sign, rule, seed, bound_W, cl_model), the

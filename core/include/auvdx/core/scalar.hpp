@@ -29,7 +29,7 @@ bool is_finite_value(const T& x) {
 }
 
 /// How many closed loops a scalar carries and what its truth values are: one loop and `bool`
-/// for double and Jets; a lane-parallel scalar (the batched runs, core/src/lanes.hpp)
+/// for double and Jets; a lane-parallel scalar (the batched runs, core/src/lane_batch.hpp)
 /// specialises this with its lane count and a per-lane mask.
 template <class T>
 struct ScalarTraits {

@@ -107,7 +107,7 @@ ClosedLoop<T> make_closed_loop(const RunSpec& r) {
 
 /// wrap_angle(a) − a for the value of a, as a T: the multiple of 2π that wraps it into
 /// (−π, π] (bookkeeping on the value: a Jet's derivatives are those of a; a lane-parallel T
-/// has its own, lanes.hpp).
+/// has its own, core/src/lane_batch.hpp).
 template <class T>
 T wrap_offset(const T& a) {
   return map_value(a, [](double x) { return wrap_angle(x) - x; });

@@ -1,8 +1,9 @@
 #pragma once
 /// \file lanes.hpp
-/// The lane-parallel scalar of the batched runs (private to auvdx_core): `LanesT` holds kLanes
-/// doubles, one per closed loop, as one GCC vector (`vector_size`, a generic SIMD type that the
-/// compiler lowers to the instruction set of the function it is compiled in). batch.cpp
+/// The lane-parallel scalar of the batched runs (internal to auvdx: core's batch.cpp, and its
+/// lane_batch.hpp, which adapts it to the closed loop): `LanesT` holds kLanes doubles, one per
+/// closed loop, as one GCC vector (`vector_size`, a generic SIMD type that the compiler lowers
+/// to the instruction set of the function it is compiled in). batch.cpp
 /// compiles the whole batched simulation three times — for SSE2 (2 doubles per register, any
 /// x86-64), AVX2 (4) and AVX-512 (8), as functions with a `target` attribute that inline
 /// everything below them — and picks at run time the widest the processor has; a call that is
@@ -20,10 +21,7 @@
 #include <cstddef>
 #include <cstring>
 
-#include "auvdx/core/constants.hpp"
-#include "auvdx/core/scalar.hpp"
-#include "auvdx/core/vehicle.hpp"
-#include "lane_registers.hpp"
+#include "auvdx/lanes/registers.hpp"
 
 namespace auvdx {
 
@@ -139,12 +137,6 @@ struct LanesT {
     for (int k = 0; k < kRegs; ++k) r[k] /= b.r[k];
     return *this;
   }
-};
-
-template <LaneIsa I>
-struct ScalarTraits<LanesT<I>> {
-  using Mask = LaneMaskT<I>;
-  static constexpr int lanes = kLanes;
 };
 
 namespace lanes_detail {
@@ -289,7 +281,7 @@ LanesT<I> select(const LaneMaskT<I>& m, const LanesT<I>& a, const LanesT<I>& b) 
   for (int k = 0; k < lanes_detail::kRegs<I>; ++k) x.r[k] = m.r[k] ? a.r[k] : b.r[k];
   return x;
 }
-/// The AVX-512 comparisons and select, on its bit masks (lane_registers.hpp's helpers).
+/// The AVX-512 comparisons and select, on its bit masks (registers.hpp's helpers).
 #define AUVDX_AVX512_OPERATOR(OP, NAME)                                               \
   inline LaneMaskT<LaneIsa::kAvx512> operator OP(const LanesT<LaneIsa::kAvx512>& a,   \
                                                  const LanesT<LaneIsa::kAvx512>& b) { \
@@ -332,24 +324,6 @@ LanesT<I> ceil(const LanesT<I>& a) {
     return x;
   }
 }
-/// wrap_offset of simulate.hpp per lane, by wrap_angle's operations in its order:
-/// (a − 2π⌈(a − π)/2π⌉) − a.
-template <LaneIsa I>
-LanesT<I> wrap_offset(const LanesT<I>& a) {
-  using L = LanesT<I>;
-  const L w = a - L(kTwoPi) * ceil((a - L(kPi)) / L(kTwoPi));
-  return w - a;
-}
-
-/// Actuator saturation per lane (the scalar saturate() of controller.hpp, lane by lane).
-template <LaneIsa I>
-LanesT<I> saturate(const LanesT<I>& x, double lim, bool apply, LaneMaskT<I>& flag) {
-  const LanesT<I> l(lim), ml(-lim);
-  flag = (x > l) | (x < ml);
-  if (!apply) return x;
-  return select(flag, select(x > LanesT<I>(0.0), l, ml), x);
-}
-
 }  // namespace auvdx
 
 namespace Eigen {

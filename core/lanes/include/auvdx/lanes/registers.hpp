@@ -1,7 +1,7 @@
 #pragma once
-/// \file lane_registers.hpp
-/// The instruction sets of the per-set kernels (private to auvdx; the batched runs of
-/// lanes.hpp and batch.cpp, the gradient kernels of tuning/src/vdual.hpp): their `target`
+/// \file registers.hpp
+/// The instruction sets of the per-set kernels (internal to auvdx: the batched runs of lanes.hpp
+/// and core's batch.cpp, the gradient kernels of tuning/src/vdual.hpp): their `target`
 /// attributes, one register of each as a GCC vector type, and the few intrinsics GCC's generic
 /// vectors do not reach. A kernel compiled for a set inlines everything below it; code that is
 /// not inlined runs the default (SSE2) instructions, correct everywhere.
