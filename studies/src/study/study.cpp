@@ -80,8 +80,8 @@ Study<RunOutcome> point_study(std::size_t size, PointSetup setup) {
     }
     return outcome_of(run(*s, false));
   };
-  // The feasible points of a batch advance together (BatchMath::kExact: each result is bit for
-  // bit its run(), so batching changes no number).
+  // The feasible points of a batch advance together (run_batch: each result is bit for bit its
+  // run(), so batching changes no number).
   st.evaluate_batch = [setup](std::span<const std::size_t> points, std::span<RunOutcome> out) {
     std::vector<RunSpec> specs;
     std::vector<std::size_t> slot;
@@ -93,7 +93,7 @@ Study<RunOutcome> point_study(std::size_t size, PointSetup setup) {
         out[k] = infeasible_outcome(e);
       }
     }
-    const std::vector<RunResult> rr = run_batch(specs, BatchMath::kExact);
+    const std::vector<RunResult> rr = run_batch(specs);
     for (std::size_t j = 0; j < slot.size(); ++j) out[slot[j]] = outcome_of(rr[j]);
   };
   st.encode = encode_outcome;
