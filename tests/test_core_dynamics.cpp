@@ -1,11 +1,15 @@
 // Integrator order, trajectory and attitude references, exact μ̇, QV/CL equivalence without a
-// CG offset, divergence as a result, metrics on hand-made series, stage-time exogenous inputs.
+// CG offset, divergence as a result, metrics on hand-made series and the one table of the
+// indices, stage-time exogenous inputs.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "auvdx/core/binding.hpp"
 #include "auvdx/core/controller.hpp"
+#include "auvdx/core/errors.hpp"
 #include "auvdx/core/exogenous.hpp"
 #include "auvdx/core/integrator.hpp"
 #include "test_support.hpp"
@@ -245,6 +249,99 @@ TEST(Metrics, IndicesOnHandMadeSeries) {
   EXPECT_DOUBLE_EQ(ix.mean_K, 5.0);
   EXPECT_DOUBLE_EQ(ix.get("MIAC_tau_u"), 20.0);
   EXPECT_THROW(ix.get("MIAC_tau_v"), std::out_of_range);
+}
+
+/// The 21 rows of the paper's Table 2, in its row order.
+const std::vector<std::string> kTable2Rows{
+    "MIAE_x_e", "MIAE_y_e",    "MIAE_z_e",     "MIAE_theta_e", "MIAE_psi_e", "mean_x_e",
+    "mean_y_e", "mean_z_e",    "mean_theta_e", "mean_psi_e",   "std_x_e",    "std_y_e",
+    "std_z_e",  "std_theta_e", "std_psi_e",    "MIAC_tau_u",   "MIAC_tau_q", "MIAC_tau_r",
+    "RMS_e_L",  "RMS_e_A",     "mean_K"};
+
+/// Every index in the order of summary.json, sweep.csv and samples.csv.
+std::vector<std::string> all_index_names() {
+  std::vector<std::string> v = kTable2Rows;
+  v.insert(v.end(), {"saturated_s_tau_u", "saturated_s_tau_q", "saturated_s_tau_r", "peak_x_e",
+                     "peak_y_e", "peak_z_e", "peak_theta_e", "peak_psi_e"});
+  return v;
+}
+
+std::vector<std::string> names_of(const std::vector<IndexId>& ids) {
+  std::vector<std::string> v;
+  for (IndexId id : ids) v.emplace_back(index_info(id).name);
+  return v;
+}
+
+TEST(Metrics, IndexTableHoldsEveryIndexOnceInTheOutputOrder) {
+  EXPECT_EQ(Indices::names(), all_index_names());
+  ASSERT_EQ(kIndexInfo.size(), all_index_names().size());
+  for (std::size_t i = 0; i < kIndexCount; ++i) {
+    EXPECT_EQ(static_cast<std::size_t>(kIndexInfo[i].id), i) << kIndexInfo[i].name;
+  }
+  // The smooth indices and the rows of Table 2 are the same 21, in the paper's row order.
+  EXPECT_EQ(names_of(smooth_indices()), kTable2Rows);
+  EXPECT_EQ(names_of(table2_indices()), kTable2Rows);
+  EXPECT_FALSE(index_info(IndexId::kPeakX).smooth);
+  EXPECT_FALSE(index_info(IndexId::kSaturatedU).table2);
+  EXPECT_STREQ(index_info(IndexId::kMiacQ).unit, "N·m");
+  EXPECT_STREQ(index_info(IndexId::kMeanTheta).label, "mean θ_e");
+  EXPECT_STREQ(index_info(IndexId::kSaturatedR).unit, "s");
+}
+
+TEST(Metrics, EveryIndexIsReadFromItsOwnField) {
+  // Each field a different value, so reading a neighbour's field shows.
+  Indices ix;
+  double v = 1.0;
+  std::vector<double> expected;
+  auto set = [&](double& f) {
+    f = v;
+    v += 1.0;
+  };
+  std::vector<double*> order;
+  for (auto* a : {&ix.miae, &ix.mean, &ix.std})
+    for (double& f : *a) order.push_back(&f);
+  for (double& f : ix.miac) order.push_back(&f);
+  order.insert(order.end(), {&ix.rms_e_L, &ix.rms_e_A, &ix.mean_K});
+  for (double& f : ix.saturated_s) order.push_back(&f);
+  for (double& f : ix.peak) order.push_back(&f);
+  ASSERT_EQ(order.size(), kIndexCount);
+  for (double* f : order) {
+    set(*f);
+    expected.push_back(*f);
+  }
+  const auto values = ix.values();
+  const auto named = ix.named();
+  const std::vector<std::string> names = all_index_names();
+  for (std::size_t i = 0; i < kIndexCount; ++i) {
+    const auto id = static_cast<IndexId>(i);
+    EXPECT_EQ(ix.at(id), expected[i]) << names[i];
+    EXPECT_EQ(values[i], expected[i]) << names[i];
+    EXPECT_EQ(named[i].first, names[i]);
+    EXPECT_EQ(named[i].second, expected[i]) << names[i];
+    EXPECT_EQ(ix.get(names[i]), expected[i]) << names[i];
+  }
+  EXPECT_EQ(ix.at(IndexId::kRmsEA), ix.rms_e_A);
+  EXPECT_EQ(ix.at(IndexId::kSaturatedQ), ix.saturated_s[1]);
+  EXPECT_EQ(ix.at(IndexId::kPeakPsi), ix.peak[4]);
+}
+
+TEST(Metrics, ResolveIndexFindsEachNameAndRefusesOthersListingTheAllowed) {
+  const std::vector<std::string> names = all_index_names();
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    EXPECT_EQ(resolve_index(names[i]), static_cast<IndexId>(i)) << names[i];
+  }
+  for (const std::string bad : {"MIAC_tau_v", "", "rms_e_L", "settling_x_e"}) {
+    try {
+      resolve_index(bad, "--threshold");
+      FAIL() << "resolved '" << bad << "'";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), "--threshold");
+      EXPECT_EQ(e.key(), bad);
+      std::string allowed;
+      for (const std::string& n : names) allowed += (allowed.empty() ? "" : ", ") + n;
+      EXPECT_EQ(e.problem(), "unknown index; allowed: " + allowed);
+    }
+  }
 }
 
 TEST(Metrics, SettlingTimeOnHandMadeSeries) {

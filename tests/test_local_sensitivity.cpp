@@ -4,6 +4,7 @@
 // of the parameters); the values against run(); the elasticity convention; bad bindings.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -154,6 +155,22 @@ TEST(LocalSensitivity, RefusesWhatItCannotDifferentiate) {
   EXPECT_FALSE(is_smooth_index("peak_psi_e"));
   EXPECT_TRUE(is_smooth_index("MIAC_tau_r"));
   EXPECT_EQ(smooth_index_names().size(), 21u);
+}
+
+TEST(LocalSensitivity, SmoothIndicesAreTableTwosRowsInOrder) {
+  const std::vector<std::string> rows{
+      "MIAE_x_e", "MIAE_y_e",    "MIAE_z_e",     "MIAE_theta_e", "MIAE_psi_e", "mean_x_e",
+      "mean_y_e", "mean_z_e",    "mean_theta_e", "mean_psi_e",   "std_x_e",    "std_y_e",
+      "std_z_e",  "std_theta_e", "std_psi_e",    "MIAC_tau_u",   "MIAC_tau_q", "MIAC_tau_r",
+      "RMS_e_L",  "RMS_e_A",     "mean_K"};
+  EXPECT_EQ(smooth_index_names(), rows);
+  for (const std::string& n : Indices::names()) {
+    const bool listed = std::find(rows.begin(), rows.end(), n) != rows.end();
+    EXPECT_EQ(is_smooth_index(n), listed) << n;
+    EXPECT_EQ(non_smooth_reason(n).empty(), listed) << n;
+  }
+  EXPECT_FALSE(is_smooth_index("settling_x_e"));
+  EXPECT_EQ(non_smooth_reason("no_such"), "not an index");
 }
 
 }  // namespace

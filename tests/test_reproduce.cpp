@@ -52,6 +52,24 @@ double rel_err(double a, double b) {
   return std::abs(a - b) / std::abs(b);
 }
 
+TEST(Reproduce, TableTwoListsItsRowsInThePaperOrderWithTheirUnits) {
+  const std::vector<std::string> rows{
+      "MIAE_x_e", "MIAE_y_e",    "MIAE_z_e",     "MIAE_theta_e", "MIAE_psi_e", "mean_x_e",
+      "mean_y_e", "mean_z_e",    "mean_theta_e", "mean_psi_e",   "std_x_e",    "std_y_e",
+      "std_z_e",  "std_theta_e", "std_psi_e",    "MIAC_tau_u",   "MIAC_tau_q", "MIAC_tau_r",
+      "RMS_e_L",  "RMS_e_A",     "mean_K"};
+  EXPECT_EQ(table2_index_names(), rows);
+  EXPECT_EQ(table2_index_label("MIAE_y_e"), "MIAE y_e [m]");
+  EXPECT_EQ(table2_index_label("std_theta_e"), "std θ_e [rad]");
+  EXPECT_EQ(table2_index_label("mean_psi_e"), "mean ψ_e [rad]");
+  EXPECT_EQ(table2_index_label("MIAC_tau_u"), "MIAC τ_u [N]");
+  EXPECT_EQ(table2_index_label("MIAC_tau_r"), "MIAC τ_r [N·m]");
+  EXPECT_EQ(table2_index_label("RMS_e_L"), "RMS ‖e_L‖ [m]");
+  EXPECT_EQ(table2_index_label("RMS_e_A"), "RMS ‖e_A‖ [rad]");
+  EXPECT_EQ(table2_index_label("mean_K"), "mean K [J]");
+  EXPECT_EQ(table2_index_label("no_such"), "no_such");
+}
+
 // --- Real cases ---------------------------------------------------------------------------
 
 TEST(Reproduce, LinearCasesMatchThePaperOnSteadyStateIndices) {

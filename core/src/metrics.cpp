@@ -5,6 +5,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "auvdx/core/errors.hpp"
+#include "auvdx/core/text.hpp"
+
 namespace auvdx {
 
 MetricsAccumulator::MetricsAccumulator(double dt, long expected_samples, SettlingRule rule)
@@ -108,33 +111,86 @@ Indices finish_indices(const MetricsSums& sums, double dt, const SettlingRule& r
   return ix;
 }
 
+namespace {
+
+/// kIndexInfo lists the indices in IndexId order (so index_info(id) is a plain lookup).
+constexpr bool table_in_id_order() {
+  for (std::size_t i = 0; i < kIndexCount; ++i) {
+    if (index_position(kIndexInfo[i].id) != i) return false;
+  }
+  return true;
+}
+static_assert(table_in_id_order(), "kIndexInfo is in IndexId order");
+
+}  // namespace
+
+IndexId resolve_index(const std::string& name, const std::string& source) {
+  for (const IndexInfo& i : kIndexInfo) {
+    if (name == i.name) return i.id;
+  }
+  throw InputError(source, name, "unknown index; allowed: " + join(Indices::names()));
+}
+
+namespace {
+
+std::vector<IndexId> indices_where(bool IndexInfo::*flag) {
+  std::vector<IndexId> v;
+  for (const IndexInfo& i : kIndexInfo) {
+    if (i.*flag) v.push_back(i.id);
+  }
+  return v;
+}
+
+}  // namespace
+
+const std::vector<IndexId>& smooth_indices() {
+  static const std::vector<IndexId> ids = indices_where(&IndexInfo::smooth);
+  return ids;
+}
+
+const std::vector<IndexId>& table2_indices() {
+  static const std::vector<IndexId> ids = indices_where(&IndexInfo::table2);
+  return ids;
+}
+
+double Indices::at(IndexId id) const {
+  // The blocks of IndexId, each in the order of its field's array.
+  const std::size_t k = index_position(id);
+  if (id <= IndexId::kMiaePsi) return miae[k - index_position(IndexId::kMiaeX)];
+  if (id <= IndexId::kMeanPsi) return mean[k - index_position(IndexId::kMeanX)];
+  if (id <= IndexId::kStdPsi) return std[k - index_position(IndexId::kStdX)];
+  if (id <= IndexId::kMiacR) return miac[k - index_position(IndexId::kMiacU)];
+  if (id == IndexId::kRmsEL) return rms_e_L;
+  if (id == IndexId::kRmsEA) return rms_e_A;
+  if (id == IndexId::kMeanK) return mean_K;
+  if (id <= IndexId::kSaturatedR) return saturated_s[k - index_position(IndexId::kSaturatedU)];
+  return peak[k - index_position(IndexId::kPeakX)];
+}
+
+std::array<double, kIndexCount> Indices::values() const {
+  std::array<double, kIndexCount> v;
+  for (std::size_t k = 0; k < kIndexCount; ++k) v[k] = at(static_cast<IndexId>(k));
+  return v;
+}
+
 std::vector<std::pair<std::string, double>> Indices::named() const {
   std::vector<std::pair<std::string, double>> v;
-  v.reserve(40);
-  for (int i = 0; i < 5; ++i) v.emplace_back(std::string("MIAE_") + kErrorNames[i], miae[i]);
-  for (int i = 0; i < 5; ++i) v.emplace_back(std::string("mean_") + kErrorNames[i], mean[i]);
-  for (int i = 0; i < 5; ++i) v.emplace_back(std::string("std_") + kErrorNames[i], std[i]);
-  for (int i = 0; i < 3; ++i) v.emplace_back(std::string("MIAC_") + kTauNames[i], miac[i]);
-  v.emplace_back("RMS_e_L", rms_e_L);
-  v.emplace_back("RMS_e_A", rms_e_A);
-  v.emplace_back("mean_K", mean_K);
-  for (int i = 0; i < 3; ++i) {
-    v.emplace_back(std::string("saturated_s_") + kTauNames[i], saturated_s[i]);
-  }
-  for (int i = 0; i < 5; ++i) v.emplace_back(std::string("peak_") + kErrorNames[i], peak[i]);
+  v.reserve(kIndexCount);
+  for (const IndexInfo& i : kIndexInfo) v.emplace_back(i.name, at(i.id));
   return v;
 }
 
 double Indices::get(const std::string& name) const {
-  for (const auto& [k, v] : named()) {
-    if (k == name) return v;
+  for (const IndexInfo& i : kIndexInfo) {
+    if (name == i.name) return at(i.id);
   }
   throw std::out_of_range("unknown index '" + name + "'");
 }
 
 std::vector<std::string> Indices::names() {
   std::vector<std::string> out;
-  for (const auto& kv : Indices{}.named()) out.push_back(kv.first);
+  out.reserve(kIndexCount);
+  for (const IndexInfo& i : kIndexInfo) out.emplace_back(i.name);
   return out;
 }
 

@@ -37,27 +37,35 @@ class JetIndices {
     sum_K_ += s.kinetic_energy;
   }
 
-  /// The smooth indices in smooth_index_names() order.
+  /// The smooth indices in smooth_indices() order.
   std::vector<T> finish() const {
+    const std::vector<IndexId>& ids = smooth_indices();
+    if (n_ == 0) return std::vector<T>(ids.size(), T(0.0));
     std::vector<T> out;
-    if (n_ == 0) return std::vector<T>(smooth_index_names().size(), T(0.0));
-    const T n(static_cast<double>(n_));
-    std::array<T, 5> mean;
-    for (int i = 0; i < 5; ++i) out.push_back(sum_abs_[i] / n);
-    for (int i = 0; i < 5; ++i) {
-      mean[i] = sum_[i] / n;
-      out.push_back(mean[i]);
-    }
-    for (int i = 0; i < 5; ++i) out.push_back(safe_sqrt(sum_sq_[i] / n - mean[i] * mean[i]));
-    for (int i = 0; i < 3; ++i) out.push_back(sum_abs_tau_[i] / n);
-    out.push_back(safe_sqrt(sum_eL2_ / n));
-    out.push_back(safe_sqrt(sum_eA2_ / n));
-    out.push_back(sum_K_ / n);
+    out.reserve(ids.size());
+    for (IndexId id : ids) out.push_back(value(id, T(static_cast<double>(n_))));
     return out;
   }
   bool saturated() const { return saturated_; }
 
  private:
+  /// One smooth index over n samples, formed as finish_indices forms it (core/metrics.cpp).
+  T value(IndexId id, const T& n) const {
+    const std::size_t k = index_position(id);
+    if (id <= IndexId::kMiaePsi) return sum_abs_[k - index_position(IndexId::kMiaeX)] / n;
+    if (id <= IndexId::kMeanPsi) return sum_[k - index_position(IndexId::kMeanX)] / n;
+    if (id <= IndexId::kStdPsi) {
+      const std::size_t i = k - index_position(IndexId::kStdX);
+      const T mean = sum_[i] / n;
+      return safe_sqrt(sum_sq_[i] / n - mean * mean);
+    }
+    if (id <= IndexId::kMiacR) return sum_abs_tau_[k - index_position(IndexId::kMiacU)] / n;
+    if (id == IndexId::kRmsEL) return safe_sqrt(sum_eL2_ / n);
+    if (id == IndexId::kRmsEA) return safe_sqrt(sum_eA2_ / n);
+    AUVDX_ASSERT(id == IndexId::kMeanK, "a smooth index");
+    return sum_K_ / n;
+  }
+
   /// √x with x ≤ 0 mapped to 0 and a zero derivative there (core clamps the variance at 0 the
   /// same way; √ has no finite derivative at 0).
   static T safe_sqrt(const T& x) {
@@ -104,18 +112,17 @@ void run_jet(const RunSpec& run, const Binding& b, LocalSensitivity& out) {
 const std::vector<std::string>& smooth_index_names() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> v;
-    for (const char* p : {"MIAE_", "mean_", "std_"})
-      for (const char* e : kErrorNames) v.push_back(std::string(p) + e);
-    for (const char* t : kTauNames) v.push_back(std::string("MIAC_") + t);
-    v.insert(v.end(), {"RMS_e_L", "RMS_e_A", "mean_K"});
+    for (IndexId id : smooth_indices()) v.emplace_back(index_info(id).name);
     return v;
   }();
   return names;
 }
 
 bool is_smooth_index(const std::string& name) {
-  const auto& v = smooth_index_names();
-  return std::find(v.begin(), v.end(), name) != v.end();
+  for (const IndexInfo& i : kIndexInfo) {
+    if (name == i.name) return i.smooth;
+  }
+  return false;
 }
 
 std::string non_smooth_reason(const std::string& name) {

@@ -32,8 +32,7 @@ const char* colour(std::size_t c) {
 }
 
 std::size_t index_pos(const std::string& name) {
-  const std::vector<std::string> names = Indices::names();
-  return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+  return index_position(resolve_index(name));
 }
 
 /// A number of the figures' data (NaN, which gnuplot skips, for a non-finite one).

@@ -72,7 +72,7 @@ void check_montecarlo_settings(const MonteCarloSettings& s, const tuning::Uncert
 }
 
 StudySize montecarlo_size(std::size_t samples, std::size_t cases, std::size_t dimension) {
-  const std::size_t n_indices = Indices::names().size();
+  const std::size_t n_indices = kIndexCount;
   StudySize z;
   z.flag = "--samples";
   z.key = "samples";
@@ -121,7 +121,8 @@ void fill(RowResult& r, const RunResult& rr) {
   r.status = rr.status.diverged ? RowStatus::kDiverged : RowStatus::kOk;
   r.diverged_at_s = rr.status.diverged ? rr.status.diverged_at_s : 0.0;
   r.reason = rr.status.diverged ? rr.status.reason : "";
-  for (const auto& kv : rr.indices.named()) r.indices.push_back(kv.second);
+  const auto values = rr.indices.values();
+  r.indices.assign(values.begin(), values.end());
 }
 
 /// Several points at once: the feasible draws through run_batch (BatchMath::kExact: each
@@ -213,7 +214,7 @@ Study<RowResult> montecarlo_study(const MonteCarloInputs& in, const tuning::Poin
                                       std::span<RowResult> out) {
     run_points(in, unit, points, out);
   };
-  const std::size_t n_indices = Indices::names().size();
+  const std::size_t n_indices = kIndexCount;
   study.encode = [](const RowResult& r) { return format_checkpoint_record(0, r); };
   study.decode = [n_indices](const std::string& t) {
     return parse_checkpoint_record(t, n_indices).result;

@@ -21,10 +21,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::size_t index_pos(const std::string& name) {
-  const std::vector<std::string> names = Indices::names();
-  const auto it = std::find(names.begin(), names.end(), name);
-  AUVDX_ASSERT(it != names.end(), "a Monte Carlo index is one of Indices::names()");
-  return static_cast<std::size_t>(it - names.begin());
+  return index_position(resolve_index(name));
 }
 
 /// The rows of case c, in sample order.
@@ -117,7 +114,7 @@ PairedSummary summarize_pair(const MonteCarloInputs& in, const MonteCarloSetting
     if (ra[k]->status == RowStatus::kOk && rb[k]->status == RowStatus::kOk) both.push_back(k);
   }
   if (both.size() < 2) return out;
-  const std::size_t ni = Indices::names().size();
+  const std::size_t ni = kIndexCount;
   for (std::size_t i = 0; i < ni; ++i) {
     std::vector<double> a, bb;
     for (std::size_t k : both) {
@@ -298,7 +295,7 @@ std::string montecarlo_samples_csv(const MonteCarloInputs& in, const MonteCarloS
   out += ",status,diverged_at_s,failed";
   for (const std::string& n : Indices::names()) (out += ',') += n;
   out += ",reason\n";
-  const std::size_t ni = Indices::names().size();
+  const std::size_t ni = kIndexCount;
   std::vector<std::vector<std::vector<double>>> values;
   for (std::size_t c = 0; c < nc; ++c)
     values.push_back(montecarlo_detail::parameter_values(in, r, c));

@@ -19,30 +19,15 @@ namespace fs = std::filesystem;
 const std::vector<std::string>& table2_index_names() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> v;
-    for (const char* stat : {"MIAE_", "mean_", "std_"}) {
-      for (const char* e : kErrorNames) v.push_back(std::string(stat) + e);
-    }
-    for (const char* t : kTauNames) v.push_back(std::string("MIAC_") + t);
-    v.insert(v.end(), {"RMS_e_L", "RMS_e_A", "mean_K"});
+    for (IndexId id : table2_indices()) v.emplace_back(index_info(id).name);
     return v;
   }();
   return names;
 }
 
 std::string table2_index_label(const std::string& index) {
-  static const std::map<std::string, std::pair<std::string, std::string>> sym{
-      {"x_e", {"x_e", "m"}},       {"y_e", {"y_e", "m"}},     {"z_e", {"z_e", "m"}},
-      {"theta_e", {"θ_e", "rad"}}, {"psi_e", {"ψ_e", "rad"}}, {"tau_u", {"τ_u", "N"}},
-      {"tau_q", {"τ_q", "N·m"}},   {"tau_r", {"τ_r", "N·m"}}};
-  if (index == "RMS_e_L") return "RMS ‖e_L‖ [m]";
-  if (index == "RMS_e_A") return "RMS ‖e_A‖ [rad]";
-  if (index == "mean_K") return "mean K [J]";
-  const auto us = index.find('_');
-  if (us != std::string::npos) {
-    const auto it = sym.find(index.substr(us + 1));
-    if (it != sym.end()) {
-      return index.substr(0, us) + " " + it->second.first + " [" + it->second.second + "]";
-    }
+  for (const IndexInfo& i : kIndexInfo) {
+    if (index == i.name) return std::string(i.label) + " [" + i.unit + "]";
   }
   return index;
 }

@@ -48,10 +48,8 @@ std::string read_text(const std::string& path) {
 void check_indices(const SensitivityConfig& cfg) {
   if (cfg.indices.empty())
     throw InputError("--index", "index", "no index given; allowed: " + join(Indices::names()));
-  const std::vector<std::string> all = Indices::names();
   for (const std::string& ix : cfg.indices) {
-    if (std::find(all.begin(), all.end(), ix) == all.end())
-      throw InputError("--index", ix, "unknown index; allowed: " + join(all));
+    resolve_index(ix, "--index");
     if (cfg.method == SensMethod::kLocal && !tuning::is_smooth_index(ix))
       throw InputError("--index", ix,
                        "has no derivative (it is " + tuning::non_smooth_reason(ix) +

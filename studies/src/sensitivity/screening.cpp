@@ -130,10 +130,8 @@ SensitivityOutcome run_screening(const SensitivityConfig& cfg, const SensInputs&
   check_design_size(cfg, spec.dimension(), in.base.size(), opt);
   const std::size_t d = spec.dimension(), nc = in.base.size();
   const Design de = make_design(cfg, d);
-  std::vector<std::size_t> pos;
-  const std::vector<std::string> all = Indices::names();
-  for (const std::string& ix : cfg.indices)
-    pos.push_back(static_cast<std::size_t>(std::find(all.begin(), all.end(), ix) - all.begin()));
+  std::vector<IndexId> ids;
+  for (const std::string& ix : cfg.indices) ids.push_back(resolve_index(ix, "--index"));
   Study<DrawResult> st;
   st.size = de.points.rows() * nc;
   // Point p's run, or nullopt with r marked infeasible; then r from the run's result.
@@ -153,8 +151,7 @@ SensitivityOutcome run_screening(const SensitivityConfig& cfg, const SensInputs&
     r.status = rr.status.diverged ? RowStatus::kDiverged : RowStatus::kOk;
     r.diverged_at_s = rr.status.diverged_at_s;
     r.reason = rr.status.reason;
-    const auto named = rr.indices.named();
-    for (std::size_t k : pos) r.indices.push_back(named[k].second);
+    for (IndexId id : ids) r.indices.push_back(rr.indices.at(id));
   };
   st.evaluate = [&](std::size_t p) {
     DrawResult r;

@@ -58,7 +58,7 @@ std::vector<Axis> make_axes(const SweepCmdOptions& o) {
 
 /// The rows a sweep holds while it runs and writes: one per grid point and controller.
 StudySize sweep_size(const SweepConfig& cfg) {
-  const std::size_t n_indices = Indices::names().size(), n_axes = cfg.axes.size();
+  const std::size_t n_indices = kIndexCount, n_axes = cfg.axes.size();
   StudySize z;
   z.flag = "--xg/--zg/--param";
   z.key = "grid";

@@ -138,10 +138,7 @@ Threshold parse_threshold(const std::string& arg) {
   }
   Threshold t;
   t.index = arg.substr(0, eq);
-  const std::vector<std::string> names = Indices::names();
-  if (std::find(names.begin(), names.end(), t.index) == names.end()) {
-    throw InputError("--threshold", t.index, "unknown index; allowed: " + join(names, ", "));
-  }
+  resolve_index(t.index, "--threshold");
   const std::string value = arg.substr(eq + 1);
   const std::optional<double> v = parse_finite(value);
   if (!v) {
@@ -234,12 +231,7 @@ bool meets_threshold(const RowResult& r, std::size_t index_pos, const Threshold&
 namespace sweep_detail {
 
 std::size_t threshold_index_pos(const Threshold& t) {
-  const std::vector<std::string> names = Indices::names();
-  const auto it = std::find(names.begin(), names.end(), t.index);
-  if (it == names.end()) {
-    throw InputError("--threshold", t.index, "unknown index; allowed: " + join(names, ", "));
-  }
-  return static_cast<std::size_t>(it - names.begin());
+  return index_position(resolve_index(t.index, "--threshold"));
 }
 
 std::vector<Envelope> sweep_envelopes(const SweepConfig& cfg, const std::vector<RowResult>& rows,

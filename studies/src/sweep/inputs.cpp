@@ -72,7 +72,8 @@ RowResult row_of(const RunResult& rr) {
   r.status = rr.status.diverged ? RowStatus::kDiverged : RowStatus::kOk;
   r.diverged_at_s = rr.status.diverged ? rr.status.diverged_at_s : 0.0;
   r.reason = rr.status.diverged ? rr.status.reason : "";
-  for (const auto& kv : rr.indices.named()) r.indices.push_back(kv.second);
+  const auto values = rr.indices.values();
+  r.indices.assign(values.begin(), values.end());
   return r;
 }
 

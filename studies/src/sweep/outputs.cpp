@@ -85,7 +85,7 @@ json limits_json(const SweepConfig& cfg, const SweepInputs& in) {
 std::string sweep_csv(const SweepConfig& cfg, const std::vector<RowResult>& rows) {
   const std::vector<std::size_t> dims = grid_dims(cfg.axes);
   const std::size_t nc = cfg.controllers.size();
-  const std::size_t n_indices = Indices::names().size();
+  const std::size_t n_indices = kIndexCount;
   std::string out = csv_header(cfg);
   for (std::size_t row = 0; row < rows.size(); ++row) {
     const RowResult& r = rows[row];

@@ -99,7 +99,7 @@ void evaluate_missing(const SweepConfig& cfg, const SweepInputs& in, const Sweep
   const std::size_t nrows = grid_size(grid_dims(cfg.axes)) * cfg.controllers.size();
   const std::vector<std::size_t> dims = grid_dims(cfg.axes);
   std::optional<Progress> progress;  // stderr, with the time left (on a terminal)
-  const std::size_t n_indices = Indices::names().size();
+  const std::size_t n_indices = kIndexCount;
   Study<RowResult> study;
   study.size = nrows;
   study.evaluate = [&](std::size_t row) { return run_row(cfg, in, row); };

@@ -39,7 +39,7 @@ struct CheckpointRecord {
 std::string format_checkpoint_record(std::size_t row, const RowResult& r);
 
 /// Parses one row record (a `record` column value). `n_indices` is the number of indices a
-/// run that is not infeasible carries (Indices::names().size()). Throws InputError
+/// run that is not infeasible carries (kIndexCount). Throws InputError
 /// ("store record", key, problem) on anything that is not a record this version wrote:
 /// not JSON, a missing or ill-typed field, a wrong number of indices, a checksum mismatch.
 /// Never crashes or hangs on any input (it reads through RecordReader).
