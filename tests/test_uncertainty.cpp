@@ -129,6 +129,47 @@ TEST(Uncertainty, RelativeDrawsScaleTheNominalAndAbsoluteOnesDoNot) {
   }
 }
 
+TEST(Uncertainty, TheEntriesAreTheOneListBoundInOrder) {
+  const UncertaintySpec s = parse_uncertainty(
+      "parameters:\n"
+      "  - {name: added_mass.X_udot_kg, relative: true, uniform: {lo: 0.8, hi: 1.2}}\n"
+      "  - {name: z_g, normal: {mean: 0.1, std: 0.01}}\n",
+      "u.yaml");
+  ASSERT_EQ(s.dimension(), 2u);
+  ASSERT_EQ(s.params.size(), 2u);
+  ASSERT_EQ(s.binding.size(), 2u);
+  EXPECT_EQ(s.params[0].name, "added_mass.X_udot_kg");
+  EXPECT_TRUE(s.params[0].relative);
+  EXPECT_EQ(s.params[0].dist.kind(), DistKind::kUniform);
+  EXPECT_EQ(s.params[0].key, "parameters[0]");
+  EXPECT_EQ(s.params[1].name, "z_g");
+  EXPECT_FALSE(s.params[1].relative);
+  EXPECT_EQ(s.params[1].dist.parameters(), (std::vector<double>{0.1, 0.01}));
+  EXPECT_EQ(s.params[1].key, "parameters[1]");
+  EXPECT_EQ(s.binding[1].name, "z_g");
+  // Entries built in code without a key are named by their parameter in messages.
+  const UncertaintySpec c =
+      make_uncertainty({{"x_g", Distribution::uniform(-0.01, 0.01), false, ""},
+                        {"W", Distribution::uniform(0.5, 1.5), true, ""}},
+                       "code");
+  EXPECT_EQ(c.params[0].key, "x_g");
+  EXPECT_EQ(c.params[1].key, "W");
+  try {
+    make_uncertainty({{"x_g", Distribution::fixed(0.0), false, "first"},
+                      {"x_g", Distribution::fixed(0.01), false, ""}},
+                     "code");
+    FAIL() << "x_g twice accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "x_g.name");
+    EXPECT_NE(e.problem().find("already uncertain in first"), std::string::npos) << e.problem();
+  }
+  const RunSpec nominal = test::setup("qv-complex-1.yaml");  // W = 0.2
+  c.check_nominal(nominal);
+  const std::vector<double> u{0.5, 1.0};
+  EXPECT_DOUBLE_EQ(c.values(nominal, u)[1], 1.5 * c.binding.values(nominal)[1]);
+  EXPECT_NEAR(c.values(nominal, u)[0], 0.0, 1e-15);
+}
+
 TEST(Uncertainty, ExampleFilesLoadAndFitTheRopos) {
   const RunSpec nominal = test::setup("qv-complex-1.yaml");
   std::size_t files = 0;

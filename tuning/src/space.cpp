@@ -238,8 +238,8 @@ void set_draws(SearchSpace& space, UncertaintySpec spec, std::size_t count, Samp
       if (same_parameter(space.binding[i], spec.binding[j])) {
         throw InputError(space.file, "uncertainty",
                          "'" + space.free[i].name + "' is free (free[" + std::to_string(i) +
-                             "]) and uncertain ('" + spec.binding[j].name + "', " + spec.keys[j] +
-                             " of '" + spec.file +
+                             "]) and uncertain ('" + spec.binding[j].name + "', " +
+                             spec.params[j].key + " of '" + spec.file +
                              "'); allowed: a parameter either tuned or drawn, not both");
       }
     }

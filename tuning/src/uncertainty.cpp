@@ -261,7 +261,8 @@ UncertaintySpec make_uncertainty(std::vector<UncertainParam> params, const std::
   std::vector<Parameter> bound;
   for (std::size_t i = 0; i < params.size(); ++i) {
     UncertainParam& u = params[i];
-    const std::string key = u.key.empty() ? u.name : u.key;
+    if (u.key.empty()) u.key = u.name;
+    const std::string& key = u.key;
     Parameter p;
     try {
       p = resolve_parameter(u.name, source);
@@ -271,7 +272,7 @@ UncertaintySpec make_uncertainty(std::vector<UncertainParam> params, const std::
     for (std::size_t k = 0; k < bound.size(); ++k) {
       if (bound[k].kind == p.kind && bound[k].index == p.index && bound[k].field == p.field) {
         throw InputError(source, key + ".name",
-                         "parameter '" + u.name + "' is already uncertain in " + s.keys[k] +
+                         "parameter '" + u.name + "' is already uncertain in " + params[k].key +
                              "; allowed: each parameter once");
       }
     }
@@ -288,10 +289,8 @@ UncertaintySpec make_uncertainty(std::vector<UncertainParam> params, const std::
                    "the distribution " + u.dist.describe(), range_hint(u.dist));
     }
     bound.push_back(std::move(p));
-    s.dists.push_back(std::move(u.dist));
-    s.relative.push_back(u.relative);
-    s.keys.push_back(key);
   }
+  s.params = std::move(params);
   s.binding = Binding(std::move(bound));
   return s;
 }
@@ -299,19 +298,20 @@ UncertaintySpec make_uncertainty(std::vector<UncertainParam> params, const std::
 void UncertaintySpec::check_nominal(const RunSpec& nominal) const {
   const std::vector<double> nom = binding.values(nominal);
   for (std::size_t i = 0; i < dimension(); ++i) {
-    if (!relative[i]) continue;
-    if (nom[i] == 0 && dists[i].kind() != DistKind::kFixed) {
-      throw InputError(file, keys[i] + ".relative",
+    const UncertainParam& u = params[i];
+    if (!u.relative) continue;
+    if (nom[i] == 0 && u.dist.kind() != DistKind::kFixed) {
+      throw InputError(file, u.key + ".relative",
                        "the nominal value of '" + binding[i].name +
                            "' is 0, so a relative draw would always be 0; allowed: relative: "
                            "false with absolute values");
     }
-    const auto [a, b] = dists[i].sampled_range();
+    const auto [a, b] = u.dist.sampled_range();
     const double x = nom[i] * a, y = nom[i] * b;
     check_inside(binding[i], std::min(x, y), std::max(x, y), file,
-                 keys[i] + "." + kDistNames.name(dists[i].kind()),
-                 "the nominal " + fmt_value(nom[i]) + " times " + dists[i].describe(),
-                 range_hint(dists[i]));
+                 u.key + "." + kDistNames.name(u.dist.kind()),
+                 "the nominal " + fmt_value(nom[i]) + " times " + u.dist.describe(),
+                 range_hint(u.dist));
   }
 }
 
@@ -319,13 +319,14 @@ std::vector<double> UncertaintySpec::values(const RunSpec& nominal,
                                             std::span<const double> unit_point) const {
   AUVDX_ASSERT(unit_point.size() == dimension(), "one unit coordinate per uncertain parameter");
   std::vector<double> nom;
-  if (std::find(relative.begin(), relative.end(), true) != relative.end()) {
+  if (std::any_of(params.begin(), params.end(),
+                  [](const UncertainParam& u) { return u.relative; })) {
     nom = binding.values(nominal);
   }
   std::vector<double> out(dimension());
   for (std::size_t i = 0; i < dimension(); ++i) {
-    const double q = dists[i].quantile(unit_point[i]);
-    out[i] = relative[i] ? nom[i] * q : q;
+    const double q = params[i].dist.quantile(unit_point[i]);
+    out[i] = params[i].relative ? nom[i] * q : q;
     binding.check_value(i, out[i], file);
   }
   return out;

@@ -356,8 +356,8 @@ HtmlPage::Table parameter_table(const ReportData& d) {
   t.header = {"parameter", "distribution", "relative to nominal"};
   for (const CaseSummary& c : d.sum.cases) t.header.push_back("rho with RMS_e_L, " + c.label);
   for (std::size_t i = 0; i < u.dimension(); ++i) {
-    std::vector<std::string> row{u.binding[i].name, u.dists[i].describe(),
-                                 u.relative[i] ? "yes" : "no"};
+    std::vector<std::string> row{u.binding[i].name, u.params[i].dist.describe(),
+                                 u.params[i].relative ? "yes" : "no"};
     for (const CaseSummary& c : d.sum.cases) {
       const double rho = c.indices[pos].rank_correlation[i];
       row.push_back(std::isfinite(rho) ? fmt_num(rho, 3) : "—");

@@ -189,10 +189,10 @@ json montecarlo_fingerprint(const MonteCarloInputs& in, const MonteCarloSettings
   const tuning::UncertaintySpec& u = in.uncertainty;
   for (std::size_t i = 0; i < u.dimension(); ++i)
     unc.push_back({{"name", u.binding[i].name},
-                   {"relative", static_cast<bool>(u.relative[i])},
-                   {"distribution", tuning::kDistNames.name(u.dists[i].kind())},
-                   {"parameters", u.dists[i].parameters()},
-                   {"probabilities", u.dists[i].probabilities()}});
+                   {"relative", u.params[i].relative},
+                   {"distribution", tuning::kDistNames.name(u.params[i].dist.kind())},
+                   {"parameters", u.params[i].dist.parameters()},
+                   {"probabilities", u.params[i].dist.probabilities()}});
   return {{"format", "auvdx-montecarlo-1"},
           {"cases", cases},
           {"uncertainty", unc},

@@ -330,8 +330,8 @@ json montecarlo_summary_json(const MonteCarloInputs& in, const MonteCarloSetting
   for (std::size_t i = 0; i < u.dimension(); ++i)
     params.push_back({{"name", u.binding[i].name},
                       {"unit", u.binding[i].unit},
-                      {"distribution", u.dists[i].describe()},
-                      {"relative", static_cast<bool>(u.relative[i])}});
+                      {"distribution", u.params[i].dist.describe()},
+                      {"relative", u.params[i].relative}});
   j["uncertainty"] = {
       {"file", u.file}, {"name", u.name}, {"description", u.description}, {"parameters", params}};
   json th = json::array();

@@ -44,9 +44,9 @@ void check_morris(const SensitivityConfig& cfg, const tuning::UncertaintySpec& s
         "--levels", "levels",
         std::to_string(cfg.levels) + " is not allowed; allowed: an even number in [2, 1000]");
   for (std::size_t i = 0; i < spec.dimension(); ++i) {
-    const tuning::DistKind k = spec.dists[i].kind();
+    const tuning::DistKind k = spec.params[i].dist.kind();
     if (k == tuning::DistKind::kNormal || k == tuning::DistKind::kLognormal)
-      throw InputError(spec.file, spec.keys[i] + "." + tuning::kDistNames.name(k),
+      throw InputError(spec.file, spec.params[i].key + "." + tuning::kDistNames.name(k),
                        spec.binding[i].name +
                            " has an unbounded distribution, but the Morris "
                            "grid reaches the unit points 0 and 1 (its far "
@@ -214,10 +214,10 @@ SensitivityOutcome run_screening(const SensitivityConfig& cfg, const SensInputs&
   json factors = json::array();
   for (std::size_t i = 0; i < d; ++i)
     factors.push_back({{"name", spec.binding[i].name},
-                       {"distribution", tuning::kDistNames.name(spec.dists[i].kind())},
-                       {"parameters", spec.dists[i].parameters()},
-                       {"probabilities", spec.dists[i].probabilities()},
-                       {"relative", static_cast<bool>(spec.relative[i])}});
+                       {"distribution", tuning::kDistNames.name(spec.params[i].dist.kind())},
+                       {"parameters", spec.params[i].dist.parameters()},
+                       {"probabilities", spec.params[i].dist.probabilities()},
+                       {"relative", spec.params[i].relative}});
   fp["factors"] = factors;
   fp["seed"] = cfg.seed;
   if (morris) {

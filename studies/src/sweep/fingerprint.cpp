@@ -46,8 +46,8 @@ json retune_json(const RetuneSettings& rs, const SweepInputs& in) {
       json dists = json::array();
       for (std::size_t i = 0; i < d->spec.dimension(); ++i)
         dists.push_back({{"name", d->spec.binding[i].name},
-                         {"distribution", d->spec.dists[i].describe()},
-                         {"relative", static_cast<bool>(d->spec.relative[i])}});
+                         {"distribution", d->spec.params[i].dist.describe()},
+                         {"relative", d->spec.params[i].relative}});
       j["space"]["draws"] = {{"uncertainty", d->spec.file},
                              {"count", d->count},
                              {"sampling", tuning::kSampleMethodNames.name(d->sampling)},

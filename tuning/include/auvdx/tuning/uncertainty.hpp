@@ -113,15 +113,14 @@ struct UncertainParam {
 struct UncertaintySpec {
   std::string file;  ///< source in messages
   std::string name, description;
-  Binding binding;                  ///< one parameter per entry, in order
-  std::vector<Distribution> dists;  ///< dists[i] for binding[i]
-  std::vector<bool> relative;       ///< relative[i]: the draw multiplies the nominal
-  std::vector<std::string> keys;    ///< keys[i]: where entry i was written
+  /// The entries in order; each one's key is where it was written (its name when given none).
+  std::vector<UncertainParam> params;
+  Binding binding;  ///< the entries' parameters resolved once: binding[i] is params[i]
 
-  std::size_t dimension() const { return dists.size(); }
+  std::size_t dimension() const { return params.size(); }
   /// Checks every relative entry against the nominal run: the nominal times the sampled range
   /// must lie in the parameter's allowed range, and a non-fixed relative entry needs a
-  /// non-zero nominal. InputError(file, keys[i], …).
+  /// non-zero nominal. InputError(file, params[i].key, …).
   void check_nominal(const RunSpec& nominal) const;
   /// The parameter values at one unit point (dimension() coordinates in [0, 1)): absolute
   /// entries give the distribution's quantile, relative ones the nominal times it. Each value
