@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <variant>
 
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/loader.hpp"
@@ -105,6 +106,54 @@ TEST(RobustTuning, CostIsTheAggregateOfThePerDrawCosts) {
   const SearchSpace other =
       parse_space(robust_text(kCoefficients, 5, "cvar:0.8", "seed: 2\n"), "robust.yaml");
   EXPECT_NE(per_draw_costs(cases[0], other, start_point(cases, other)), first);
+}
+
+TEST(RobustTuning, OneAggregateFieldHoldsEitherFormOfTheFile) {
+  const SearchSpace plain = parse_space(kFree, "plain.yaml");
+  ASSERT_TRUE(std::holds_alternative<Aggregate>(plain.aggregate));
+  EXPECT_EQ(std::get<Aggregate>(plain.aggregate), Aggregate::kMean);
+  EXPECT_EQ(plain.robust(), nullptr);
+  const SearchSpace worst = parse_space(std::string(kFree) + "aggregate: worst\n", "worst.yaml");
+  ASSERT_TRUE(std::holds_alternative<Aggregate>(worst.aggregate));
+  EXPECT_EQ(std::get<Aggregate>(worst.aggregate), Aggregate::kWorst);
+  EXPECT_EQ(worst.aggregate_spelling(), "worst");
+  const SearchSpace cv = parse_space(robust_text(kCoefficients, 4, "cvar:0.9"), "robust.yaml");
+  ASSERT_NE(cv.robust(), nullptr);
+  EXPECT_EQ(cv.robust()->kind, RobustAggregate::kCvar);
+  EXPECT_EQ(cv.robust()->parameter, 0.9);
+  EXPECT_EQ(cv.aggregate_spelling(), "cvar:0.9");
+  const SearchSpace ms = parse_space(robust_text(kCoefficients, 4, "mean+2*std"), "robust.yaml");
+  ASSERT_NE(ms.robust(), nullptr);
+  EXPECT_EQ(ms.robust()->kind, RobustAggregate::kMeanPlusKStd);
+  EXPECT_EQ(aggregate_spelling(ms.aggregate), "mean+2*std");
+  // Each spelling reads back as itself.
+  for (const std::string a : {"mean", "worst", "quantile:0.25", "cvar:0.5", "mean+1.5*std"}) {
+    EXPECT_EQ(aggregate_spelling(parse_case_aggregate(a, "f", "aggregate")), a);
+  }
+  try {
+    parse_case_aggregate("median", "s.yaml", "aggregate");
+    FAIL() << "median accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "s.yaml");
+    EXPECT_EQ(e.key(), "aggregate");
+    EXPECT_EQ(e.problem().rfind("'median' is not an aggregate; allowed: mean, worst, ", 0), 0u)
+        << e.problem();
+  }
+  // A robust aggregate without draws is refused when the file is read.
+  try {
+    parse_space(std::string(kFree) + "aggregate: cvar:0.9\n", "nodraws.yaml");
+    FAIL() << "cvar without draws accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "aggregate");
+    EXPECT_EQ(e.problem().rfind("'cvar:0.9' aggregates sampled draws", 0), 0u) << e.problem();
+  }
+  // Least squares takes the mean only, in either form.
+  SearchSpace sp = parse_space(kFree, "plain.yaml");
+  EXPECT_NO_THROW(check_least_squares(sp));
+  sp.aggregate = Aggregate::kWorst;
+  EXPECT_THROW(check_least_squares(sp), InputError);
+  sp.aggregate = parse_robust_aggregate("cvar:0", "f", "aggregate");
+  EXPECT_THROW(check_least_squares(sp), InputError);
 }
 
 TEST(RobustTuning, SeveralCasesAggregateOverDrawsTimesCases) {

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <utility>
+#include <variant>
 
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/gains.hpp"
@@ -23,19 +25,24 @@ const char* const kAggregatesAllowed =
     "allowed: mean, worst, and over sampled draws quantile:Q or cvar:Q with Q in [0, 1], "
     "mean+K*std with K >= 0 (e.g. mean+2*std)";
 
-/// aggregate: mean | worst | quantile:Q | cvar:Q | mean+K*std.
-void read_aggregate(YamlReader& r, SearchSpace& s) {
-  const std::string& file = r.file();
-  const std::string a = r.string("aggregate", std::string("mean"));
-  if (a == "mean" || a == "worst") {
-    s.aggregate = kAggregateNames.parse(a, file, "aggregate");
-  } else if (a.starts_with("quantile:") || a.starts_with("cvar:") || a.starts_with("mean+")) {
-    s.robust = parse_robust_aggregate(a, file, "aggregate");
-  } else {
-    throw InputError(file, "aggregate",
-                     "'" + a + "' is not an aggregate; " + std::string(kAggregatesAllowed));
+}  // namespace
+
+CaseAggregate parse_case_aggregate(const std::string& text, const std::string& source,
+                                   const std::string& key) {
+  if (text == "mean" || text == "worst") return kAggregateNames.parse(text, source, key);
+  if (text.starts_with("quantile:") || text.starts_with("cvar:") || text.starts_with("mean+")) {
+    return parse_robust_aggregate(text, source, key);
   }
+  throw InputError(source, key,
+                   "'" + text + "' is not an aggregate; " + std::string(kAggregatesAllowed));
 }
+
+std::string aggregate_spelling(const CaseAggregate& a) {
+  if (const RobustAggregate* r = std::get_if<RobustAggregate>(&a)) return r->spelling();
+  return kAggregateNames.name(std::get<Aggregate>(a));
+}
+
+namespace {
 
 /// An integer-valued number in [lo, hi] (key optional when `def` is given).
 double read_integer(YamlReader& r, const std::string& key, double lo, double hi,
@@ -123,10 +130,10 @@ SearchSpace parse(YamlReader& r) {
     rd("divergence_penalty", s.weights.divergence_penalty);
     w->finish();
   }
-  read_aggregate(r, s);
+  s.aggregate = parse_case_aggregate(r.string("aggregate", std::string("mean")), file, "aggregate");
   read_draws(r, s);
-  if (s.robust && !s.draws) {
-    r.fail("aggregate", "'" + s.robust->spelling() +
+  if (s.robust() && !s.draws) {
+    r.fail("aggregate", "'" + s.aggregate_spelling() +
                             "' aggregates sampled draws, and the space has none; allowed without "
                             "draws: mean, worst (add uncertainty: FILE and draws: K for "
                             "quantile:Q, cvar:Q, mean+K*std)");
@@ -190,19 +197,17 @@ SearchSpace make_space(std::vector<ParamSpec> free, const std::string& source) {
   return SearchSpace(source, std::move(free), std::move(binding));
 }
 
-std::string SearchSpace::aggregate_spelling() const {
-  return robust ? robust->spelling() : std::string(kAggregateNames.name(aggregate));
-}
-
 double SearchSpace::aggregate_costs(std::span<const double> costs) const {
   AUVDX_ASSERT(!costs.empty(), "aggregate of no costs");
-  if (robust) return robust->apply(costs);
+  if (const RobustAggregate* r = robust()) return r->apply(costs);
   double sum = 0, worst = -INFINITY;
   for (double c : costs) {
     sum += c;
     worst = std::max(worst, c);
   }
-  return aggregate == Aggregate::kWorst ? worst : sum / static_cast<double>(costs.size());
+  return std::get<Aggregate>(aggregate) == Aggregate::kWorst
+             ? worst
+             : sum / static_cast<double>(costs.size());
 }
 
 namespace {
@@ -266,7 +271,8 @@ std::vector<RunSpec> sampled_cases(const std::vector<RunSpec>& cases, const Sear
 }
 
 void check_least_squares(const SearchSpace& space) {
-  if (space.aggregate == Aggregate::kMean && !space.robust) return;
+  const Aggregate* a = std::get_if<Aggregate>(&space.aggregate);
+  if (a && *a == Aggregate::kMean) return;
   throw InputError(space.file, "aggregate",
                    "'" + space.aggregate_spelling() +
                        "' is not a sum of squares; allowed with --method ceres: mean (over the "

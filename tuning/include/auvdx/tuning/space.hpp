@@ -24,9 +24,9 @@
 /// seed. quantile:Q, cvar:Q and mean+K*std need draws.
 #include <cstdint>
 #include <memory>
-#include <optional>
 #include <span>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "auvdx/core/binding.hpp"
@@ -74,6 +74,17 @@ enum class Aggregate { kMean, kWorst };
 inline constexpr EnumNames<Aggregate, 2> kAggregateNames{
     {{{Aggregate::kMean, "mean"}, {Aggregate::kWorst, "worst"}}}};
 
+/// How the costs of one evaluation (the cases, times any draws) combine into one: the mean or
+/// the worst of them, or a robust aggregate (quantile:Q, cvar:Q, mean+K*std; needs draws).
+using CaseAggregate = std::variant<Aggregate, RobustAggregate>;
+/// Parses "mean", "worst", "quantile:Q", "cvar:Q" or "mean+K*std"; InputError(source, key,
+/// "'…' is not an aggregate; allowed: …") otherwise (a robust spelling with a bad Q or K:
+/// parse_robust_aggregate's message).
+CaseAggregate parse_case_aggregate(const std::string& text, const std::string& source,
+                                   const std::string& key);
+/// "mean", "worst" or the robust aggregate's spelling (e.g. "cvar:0.9").
+std::string aggregate_spelling(const CaseAggregate& a);
+
 /// A search space. Its identity — the file it came from, the free parameters and their
 /// binding — is fixed when it is built by make_space, load_space or parse_space: `free` and
 /// `binding` are set together from one list and are const, so they cannot get out of step
@@ -84,15 +95,15 @@ struct SearchSpace {
   const std::vector<ParamSpec> free;
   const Binding binding;  ///< the free parameters, resolved once (same order as `free`)
   CostWeights weights;
-  Aggregate aggregate = Aggregate::kMean;  ///< over the scenario cases (× draws)
-  /// quantile:Q, cvar:Q or mean+K*std over the K × cases costs; when set it replaces
-  /// `aggregate` (which is then kMean). Needs draws.
-  std::optional<RobustAggregate> robust;
+  /// Over the scenario cases (× draws); a robust one needs draws.
+  CaseAggregate aggregate = Aggregate::kMean;
   /// The sampled draws (null: each case is run once, as given). Set by set_draws.
   std::shared_ptr<const SampledDraws> draws;
 
   /// "mean", "worst" or the robust aggregate's spelling (e.g. "cvar:0.9").
-  std::string aggregate_spelling() const;
+  std::string aggregate_spelling() const { return tuning::aggregate_spelling(aggregate); }
+  /// The robust aggregate, or null for mean and worst.
+  const RobustAggregate* robust() const { return std::get_if<RobustAggregate>(&aggregate); }
   /// The aggregate of the costs of one evaluation (one per run of sampled_cases): mean,
   /// worst (max) or the robust aggregate, in the order given (deterministic).
   double aggregate_costs(std::span<const double> costs) const;
