@@ -202,7 +202,7 @@ TEST(RobustTuning, SameSeedSameBytesForOneAndTwoThreads) {
   const SearchSpace sp = parse_space(
       robust_text(kCoefficients, 4, "cvar:0.75", "sampling: sobol\nseed: 3\n"), "robust.yaml");
   TuneOptions o;
-  o.method = "nlopt:LN_BOBYQA";
+  o.method = parse_tune_method("nlopt:LN_BOBYQA");
   o.budget = 8;
   o.show_progress = false;
   o.jobs = 1;
@@ -229,7 +229,7 @@ TEST(RobustTuning, AShortRobustTuneLowersTheRobustCost) {
   cases[0] = cases[0].with_controller(c);
   const SearchSpace sp = parse_space(robust_text(kCoefficients, 4, "cvar:0.75"), "robust.yaml");
   TuneOptions o;
-  o.method = "nlopt:LN_BOBYQA";
+  o.method = parse_tune_method("nlopt:LN_BOBYQA");
   o.budget = 20;
   o.show_progress = false;
   const TuneResult r = tune(cases, sp, o);
@@ -292,7 +292,7 @@ TEST(RobustTuning, BadRobustSpacesAreRefusedNamingTheFileAndKey) {
   // Ceres is least squares: only the mean over cases and draws.
   const std::vector<RunSpec> cases{complex_case(10.0)};
   TuneOptions o;
-  o.method = "ceres";
+  o.method = parse_tune_method("ceres");
   o.budget = 2;
   o.show_progress = false;
   for (const char* agg : {"cvar:0.9", "worst", "mean+2*std"}) {

@@ -130,7 +130,7 @@ TEST_P(TuningMethods, LowersTheCostFromAPoorStartOnQvLinear) {
   const std::vector<RunSpec> cases{s};
   const SearchSpace sp = small_space();
   TuneOptions o;
-  o.method = GetParam().method;
+  o.method = parse_tune_method(GetParam().method);
   o.budget = GetParam().budget;
   o.jobs = 1;
   const TuneResult r = tune(cases, sp, o);
@@ -168,7 +168,7 @@ TEST_P(TuningMethods, StopRequestKeepsTheBestPointSoFar) {
   const SearchSpace sp = small_space();
   std::atomic<bool> stop{false};
   TuneOptions o;
-  o.method = GetParam().method;
+  o.method = parse_tune_method(GetParam().method);
   o.budget = 1000;
   o.jobs = 1;
   o.stop = StopToken(&stop);
@@ -194,7 +194,7 @@ TuneResult tune_with(const std::string& method, int jobs) {
   RunSpec a = setup_for("qv-linear.yaml", 30), b = setup_for("cl-linear.yaml", 30);
   make_poor(a);
   TuneOptions o;
-  o.method = method;
+  o.method = parse_tune_method(method);
   o.budget = 60;
   o.seed = 42;
   o.starts = 3;
@@ -214,7 +214,7 @@ TEST(TuningDeterminism, SameSeedSameResultForOneAndTwoThreads) {
   // A different seed moves the random starts.
   RunSpec a = setup_for("qv-linear.yaml", 30);
   TuneOptions o;
-  o.method = "nlopt:LN_BOBYQA";
+  o.method = parse_tune_method("nlopt:LN_BOBYQA");
   o.budget = 4;
   o.starts = 2;
   o.jobs = 1;
@@ -232,7 +232,7 @@ TEST(TuningDeterminism, ConcurrentCallsWithOneJobMatchSerial) {
   const std::vector<RunSpec> cases{s};
   const SearchSpace sp = small_space();
   TuneOptions o;
-  o.method = "nlopt:GN_CRS2_LM";
+  o.method = parse_tune_method("nlopt:GN_CRS2_LM");
   o.budget = 40;
   o.jobs = 1;
   o.seed = 5;
@@ -343,9 +343,8 @@ TEST(TuningOptions, UnknownMethodOrAlgorithmFailsWithClearMessage) {
   o.jobs = 1;
   for (const std::string m :
        {"nlopt:LN_BOBYQUA", "nlopt:GN_MLSL_LDS+LN_FOO", "simplex", "nlopt:GN_MLSL_LDS"}) {
-    o.method = m;
     try {
-      tune(cases, small_space(), o);
+      o.method = parse_tune_method(m);
       FAIL() << "accepted method " << m;
     } catch (const InputError& e) {
       const std::string msg = e.what();
@@ -358,7 +357,7 @@ TEST(TuningOptions, UnknownMethodOrAlgorithmFailsWithClearMessage) {
   }
   // CG bounds beyond the hull of the vehicle.
   const SearchSpace wide = parse_space("free: [{name: z_g, lo: 0, hi: 0.9}]", "wide.yaml");
-  o.method = "heuristic";
+  o.method = parse_tune_method("heuristic");
   try {
     tune(cases, wide, o);
     FAIL() << "accepted z_g beyond h/2";
@@ -366,6 +365,70 @@ TEST(TuningOptions, UnknownMethodOrAlgorithmFailsWithClearMessage) {
     EXPECT_EQ(e.file(), "wide.yaml");
     EXPECT_NE(std::string(e.what()).find("h/2"), std::string::npos) << e.what();
   }
+}
+
+TEST(TuningOptions, MethodSpellingsRoundTripThroughTheOneNameTable) {
+  for (const auto& [kind, name] : kTuneMethodNames.entries) {
+    EXPECT_EQ(kTuneMethodNames.parse(name, "f", "k"), kind) << name;
+    EXPECT_STREQ(kTuneMethodNames.name(kind), name);
+  }
+  EXPECT_EQ(kTuneMethodNames.names(), (std::vector<std::string>{"nlopt", "ceres", "heuristic"}));
+  EXPECT_EQ(TuneOptions{}.method.spelling(), "nlopt:LN_BOBYQA");
+  for (const std::string m : {"nlopt:LN_BOBYQA", "nlopt:LN_SBPLX", "nlopt:GN_MLSL_LDS+LN_BOBYQA",
+                              "nlopt:AUGLAG+LN_COBYLA", "ceres", "heuristic"}) {
+    EXPECT_EQ(parse_tune_method(m).spelling(), m);
+  }
+  const TuneMethod g = parse_tune_method("nlopt:GN_MLSL_LDS+LN_SBPLX");
+  EXPECT_EQ(g.kind, TuneMethodKind::kNlopt);
+  EXPECT_EQ(g.algorithm, "GN_MLSL_LDS");
+  EXPECT_EQ(g.local, "LN_SBPLX");
+  EXPECT_EQ(parse_tune_method("heuristic").kind, TuneMethodKind::kHeuristic);
+  EXPECT_EQ(parse_tune_method("ceres").kind, TuneMethodKind::kCeres);
+  try {
+    parse_tune_method("simplex");
+    FAIL() << "accepted simplex";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "--method");
+    EXPECT_EQ(e.key(), "method");
+    EXPECT_EQ(e.problem(),
+              "'simplex' is not a method; allowed: nlopt:ALG[+LOCAL], ceres, heuristic");
+  }
+  // The names are those of kTuneMethodNames exactly: no prefix or case folding.
+  for (const std::string bad : {"Ceres", "heuristic ", "nlopt", "nlopt:", "ceres:LN_BOBYQA"}) {
+    EXPECT_THROW(parse_tune_method(bad), InputError) << bad;
+  }
+  // A method built in code is checked by tune() with the same rules.
+  const std::vector<RunSpec> cases{setup_for("qv-linear.yaml", 5)};
+  TuneOptions o;
+  o.jobs = 1;
+  o.budget = 2;
+  o.method.algorithm = "LN_FOO";
+  try {
+    tune(cases, small_space(), o);
+    FAIL() << "tune accepted LN_FOO";
+  } catch (const InputError& e) {
+    EXPECT_NE(e.problem().find("unknown NLopt algorithm 'LN_FOO' in 'nlopt:LN_FOO'"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(TuningOptions, StopReasonsRoundTripAndNameTheBudgetEnd) {
+  EXPECT_EQ(kStopReasonNames.names(),
+            (std::vector<std::string>{"interrupted", "wall-time budget reached",
+                                      "evaluation budget reached"}));
+  for (const auto& [reason, name] : kStopReasonNames.entries) {
+    EXPECT_EQ(kStopReasonNames.parse(name, "f", "k"), reason) << name;
+  }
+  RunSpec s = setup_for("qv-linear.yaml", 10);
+  make_poor(s);
+  TuneOptions o;
+  o.jobs = 1;
+  o.budget = 3;
+  o.method = parse_tune_method("nlopt:LN_BOBYQA");
+  EXPECT_EQ(tune({s}, small_space(), o).termination, "evaluation budget reached");
+  o.method = parse_tune_method("heuristic");
+  EXPECT_EQ(tune({s}, small_space(), o).termination, "evaluation budget reached after 1 pass(es)");
 }
 
 TEST(TuningCost, WorstCaseAggregateIsTheMaximumOverCases) {
@@ -378,7 +441,7 @@ TEST(TuningCost, WorstCaseAggregateIsTheMaximumOverCases) {
   sp.aggregate = Aggregate::kWorst;
   EXPECT_DOUBLE_EQ(cost(cases, sp, x), std::max(c[0].cost, c[1].cost));
   TuneOptions o;
-  o.method = "ceres";
+  o.method = parse_tune_method("ceres");
   EXPECT_THROW(tune(cases, sp, o), InputError);  // not a sum of squares
 }
 

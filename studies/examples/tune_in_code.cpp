@@ -21,7 +21,7 @@ int main() {
         {"k_psi", 0.08, 8.0, true},
     });
     auvdx::tuning::TuneOptions opt;
-    opt.method = "nlopt:LN_BOBYQA";
+    opt.method = auvdx::tuning::parse_tune_method("nlopt:LN_BOBYQA");
     opt.budget = 30;
     opt.seed = 1;
     opt.jobs = 2;

@@ -265,8 +265,8 @@ StartResult ceres_search(Objective& obj, const std::vector<double>& x0) {
   out.ceres_start_cost = summary.initial_cost;
   out.ceres_final_cost = summary.final_cost;
   if (summary.termination_type == ceres::USER_SUCCESS || obj.exhausted()) {
-    out.termination = obj.stop_reason() + " (ceres, " + std::to_string(summary.iterations.size()) +
-                      " iterations)";
+    out.termination = std::string(kStopReasonNames.name(obj.stop_reason())) + " (ceres, " +
+                      std::to_string(summary.iterations.size()) + " iterations)";
   } else {
     out.termination = std::string("ceres ") +
                       ceres::TerminationTypeToString(summary.termination_type) + ": " +

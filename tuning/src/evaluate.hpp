@@ -211,11 +211,10 @@ class Objective {
   bool exhausted() const { return evaluations_ >= budget_ || out_of_time() || stopped(); }
   bool out_of_time() const { return max_wall_s_ > 0 && elapsed_s() >= max_wall_s_; }
   bool stopped() const { return opt_.stop.stop_requested(); }
-  /// Why an exhausted start ended: "interrupted", "wall-time budget reached" or
-  /// "evaluation budget reached".
-  std::string stop_reason() const {
-    if (stopped()) return "interrupted";
-    return out_of_time() ? "wall-time budget reached" : "evaluation budget reached";
+  /// Why an exhausted start ended (a stop request first, then the wall time, else the budget).
+  StopReason stop_reason() const {
+    if (stopped()) return StopReason::kInterrupted;
+    return out_of_time() ? StopReason::kWallTime : StopReason::kBudget;
   }
   double elapsed_s() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();

@@ -18,9 +18,9 @@ using detail::StartResult;
 
 namespace {
 
-/// Parsed method string.
+/// A method with its NLopt algorithms resolved.
 struct Method {
-  enum Kind { kNlopt, kCeres, kHeuristic } kind = kNlopt;
+  TuneMethodKind kind = TuneMethodKind::kNlopt;
   nlopt::algorithm alg = nlopt::LN_BOBYQA;
   bool has_local = false;
   nlopt::algorithm local = nlopt::LN_BOBYQA;
@@ -32,72 +32,55 @@ std::string joined_algorithms() {
   return s;
 }
 
-nlopt::algorithm parse_algorithm(const std::string& name, const std::string& method) {
+void check_algorithm(const std::string& name, const std::string& method) {
   const auto names = nlopt_algorithm_names();
   if (std::find(names.begin(), names.end(), name) == names.end()) {
     throw InputError("--method", "method",
                      "unknown NLopt algorithm '" + name + "' in '" + method +
                          "'; allowed (derivative-free): " + joined_algorithms());
   }
+}
+
+nlopt::algorithm algorithm_of(const std::string& name) {
   return static_cast<nlopt::algorithm>(nlopt_algorithm_from_string(name.c_str()));
 }
 
-Method parse_method(const std::string& m) {
-  Method out;
-  if (m == "ceres") {
-    out.kind = Method::kCeres;
-  } else if (m == "heuristic") {
-    out.kind = Method::kHeuristic;
-  } else if (m.rfind("nlopt:", 0) == 0) {
-    std::string rest = m.substr(6);
-    const auto plus = rest.find('+');
-    if (plus != std::string::npos) {
-      out.has_local = true;
-      out.local = parse_algorithm(rest.substr(plus + 1), m);
-      rest = rest.substr(0, plus);
-    }
-    out.alg = parse_algorithm(rest, m);
-    const std::string n = rest;
-    const bool needs_local = n.find("MLSL") != std::string::npos || n.rfind("AUGLAG", 0) == 0;
-    if (needs_local && !out.has_local) {
-      throw InputError("--method", "method",
-                       "'" + n + "' needs a local optimiser; allowed: nlopt:" + n +
-                           "+LN_BOBYQA (or another LN_* algorithm)");
-    }
-    if (out.has_local && !needs_local) {
-      throw InputError("--method", "method",
-                       "'" + n +
-                           "' takes no local optimiser; allowed: +LOCAL only with "
-                           "GN_MLSL, GN_MLSL_LDS, G_MLSL, G_MLSL_LDS, AUGLAG");
-    }
-  } else {
-    throw InputError("--method", "method",
-                     "'" + m + "' is not a method; allowed: nlopt:ALG[+LOCAL], ceres, heuristic");
+/// The methods as allowed in messages: "nlopt:ALG[+LOCAL], ceres, heuristic".
+std::string method_spellings() {
+  std::vector<std::string> v;
+  for (const auto& [k, n] : kTuneMethodNames.entries) {
+    v.push_back(std::string(n) + (k == TuneMethodKind::kNlopt ? ":ALG[+LOCAL]" : ""));
   }
+  return join(v);
+}
+
+/// A method as given in code, checked by the rules of its spelling and resolved.
+Method resolve_method(const TuneMethod& given) {
+  const TuneMethod m = parse_tune_method(given.spelling());
+  Method out;
+  out.kind = m.kind;
+  if (m.kind != TuneMethodKind::kNlopt) return out;
+  out.alg = algorithm_of(m.algorithm);
+  out.has_local = !m.local.empty();
+  if (out.has_local) out.local = algorithm_of(m.local);
   return out;
 }
 
+/// The termination text of an NLopt result; the budgets are spelled as StopReason.
 std::string nlopt_result_name(nlopt::result r) {
-  switch (r) {
-    case nlopt::SUCCESS:
-      return "success";
-    case nlopt::STOPVAL_REACHED:
-      return "stopval reached";
-    case nlopt::FTOL_REACHED:
-      return "ftol reached (relative cost change < 1e-7)";
-    case nlopt::XTOL_REACHED:
-      return "xtol reached (step < 1e-5 of the box)";
-    case nlopt::MAXEVAL_REACHED:
-      return "evaluation budget reached";
-    case nlopt::MAXTIME_REACHED:
-      return "wall-time budget reached";
-    case nlopt::ROUNDOFF_LIMITED:
-      return "roundoff limited";
-    case nlopt::FORCED_STOP:
-      return "forced stop";
-    default:
-      return "failure " + std::to_string(static_cast<int>(r));
+  static constexpr EnumNames<nlopt::result, 6> kNames{
+      {{{nlopt::SUCCESS, "success"},
+        {nlopt::STOPVAL_REACHED, "stopval reached"},
+        {nlopt::FTOL_REACHED, "ftol reached (relative cost change < 1e-7)"},
+        {nlopt::XTOL_REACHED, "xtol reached (step < 1e-5 of the box)"},
+        {nlopt::ROUNDOFF_LIMITED, "roundoff limited"},
+        {nlopt::FORCED_STOP, "forced stop"}}}};
+  if (r == nlopt::MAXEVAL_REACHED) return kStopReasonNames.name(StopReason::kBudget);
+  if (r == nlopt::MAXTIME_REACHED) return kStopReasonNames.name(StopReason::kWallTime);
+  for (const auto& [v, n] : kNames.entries) {
+    if (v == r) return n;
   }
+  return "failure " + std::to_string(static_cast<int>(r));
 }
 
 /// NLopt in the unit box u ∈ [0,1]^n of the space.
@@ -107,7 +90,7 @@ StartResult nlopt_search(Objective& obj, const Method& m, const std::vector<doub
   const unsigned n = static_cast<unsigned>(sp.size());
   StartResult out;
   if (obj.remaining() <= 0) {
-    out.termination = "evaluation budget reached";
+    out.termination = kStopReasonNames.name(StopReason::kBudget);
     return out;
   }
   nlopt::opt o(m.alg, n);
@@ -115,7 +98,7 @@ StartResult nlopt_search(Objective& obj, const Method& m, const std::vector<doub
   o.set_upper_bounds(std::vector<double>(n, 1.0));
   o.set_maxeval(static_cast<int>(std::min<long>(obj.remaining(), 1L << 30)));
   if (obj.exhausted()) {
-    out.termination = obj.stop_reason();
+    out.termination = kStopReasonNames.name(obj.stop_reason());
     return out;
   }
   o.set_ftol_rel(1e-7);
@@ -147,18 +130,23 @@ StartResult nlopt_search(Objective& obj, const Method& m, const std::vector<doub
   for (unsigned i = 0; i < n; ++i) u[i] = std::clamp(to_unit(sp[i], x0[i]), 0.0, 1.0);
   nlopt::srand(static_cast<unsigned long>(seed));  // NLopt's RNG is thread-local
   double f = 0;
+  bool on_budget = false;  // ended by the evaluation or the wall-time budget
   try {
-    out.termination = nlopt_result_name(o.optimize(u, f));
+    const nlopt::result r = o.optimize(u, f);
+    on_budget = r == nlopt::MAXEVAL_REACHED || r == nlopt::MAXTIME_REACHED;
+    out.termination = nlopt_result_name(r);
   } catch (const nlopt::forced_stop&) {
-    out.termination = obj.stop_reason();
+    const StopReason why = obj.stop_reason();
+    on_budget = why != StopReason::kInterrupted;
+    out.termination = kStopReasonNames.name(why);
   } catch (const nlopt::roundoff_limited&) {
-    out.termination = "roundoff limited";
+    out.termination = nlopt_result_name(nlopt::ROUNDOFF_LIMITED);
   } catch (const std::runtime_error& e) {
     // NLopt failure codes (e.g. an algorithm that cannot handle the setting) end this start.
     out.termination = std::string("nlopt failure: ") + e.what();
   }
-  if ((obj.out_of_time() || obj.stopped()) && out.termination.find("budget") == std::string::npos) {
-    out.termination = obj.stop_reason();
+  if ((obj.out_of_time() || obj.stopped()) && !on_budget) {
+    out.termination = kStopReasonNames.name(obj.stop_reason());
   }
   return out;
 }
@@ -226,7 +214,8 @@ StartResult heuristic_search(Objective& obj, const std::vector<double>& x0) {
       }
     }
     if (obj.exhausted()) {
-      out.termination = obj.stop_reason() + " after " + std::to_string(passes) + " pass(es)";
+      out.termination = std::string(kStopReasonNames.name(obj.stop_reason())) + " after " +
+                        std::to_string(passes) + " pass(es)";
       break;
     }
     if (f_pass - fx <= 1e-4 * std::abs(f_pass)) {
@@ -266,8 +255,48 @@ void validate_space(const std::vector<RunSpec>& cases, const SearchSpace& space)
 
 }  // namespace
 
-void check_method(const std::string& method) {
-  parse_method(method);
+std::string TuneMethod::spelling() const {
+  std::string s = kTuneMethodNames.name(kind);
+  if (kind == TuneMethodKind::kNlopt) s += ":" + algorithm + (local.empty() ? "" : "+" + local);
+  return s;
+}
+
+TuneMethod parse_tune_method(const std::string& m) {
+  TuneMethod out;
+  if (m.rfind("nlopt:", 0) == 0) {
+    std::string rest = m.substr(6);
+    const auto plus = rest.find('+');
+    if (plus != std::string::npos) {
+      out.local = rest.substr(plus + 1);
+      check_algorithm(out.local, m);
+      rest = rest.substr(0, plus);
+    }
+    check_algorithm(rest, m);
+    out.algorithm = rest;
+    const std::string& n = rest;
+    const bool has_local = plus != std::string::npos;
+    const bool needs_local = n.find("MLSL") != std::string::npos || n.rfind("AUGLAG", 0) == 0;
+    if (needs_local && !has_local) {
+      throw InputError("--method", "method",
+                       "'" + n + "' needs a local optimiser; allowed: nlopt:" + n +
+                           "+LN_BOBYQA (or another LN_* algorithm)");
+    }
+    if (has_local && !needs_local) {
+      throw InputError("--method", "method",
+                       "'" + n +
+                           "' takes no local optimiser; allowed: +LOCAL only with "
+                           "GN_MLSL, GN_MLSL_LDS, G_MLSL, G_MLSL_LDS, AUGLAG");
+    }
+    return out;
+  }
+  for (const auto& [k, n] : kTuneMethodNames.entries) {
+    if (k != TuneMethodKind::kNlopt && m == n) {
+      out.kind = k;
+      return out;
+    }
+  }
+  throw InputError("--method", "method",
+                   "'" + m + "' is not a method; allowed: " + method_spellings());
 }
 
 std::vector<std::string> nlopt_algorithm_names() {
@@ -289,7 +318,7 @@ namespace {
 void check_options(const std::vector<RunSpec>& cases, const SearchSpace& space,
                    const TuneOptions& opt, const Method& method) {
   if (cases.empty()) throw std::invalid_argument("tune: no cases");
-  if (method.kind == Method::kCeres) check_least_squares(space);
+  if (method.kind == TuneMethodKind::kCeres) check_least_squares(space);
   if (opt.budget < 1) {
     throw InputError("--budget", "budget", "must be at least 1; allowed: an integer >= 1");
   }
@@ -343,14 +372,14 @@ std::vector<StartRun> run_starts(const std::vector<RunSpec>& cases, const Search
     Objective& obj = *sr.obj;
     const std::uint64_t seed = opt.seed * 1000003ULL + k;
     switch (method.kind) {
-      case Method::kNlopt:
+      case TuneMethodKind::kNlopt:
         obj(x0[k]);  // the start point is always evaluated first
         sr.res = nlopt_search(obj, method, x0[k], seed);
         break;
-      case Method::kCeres:
+      case TuneMethodKind::kCeres:
         sr.res = detail::ceres_search(obj, x0[k]);
         break;
-      case Method::kHeuristic:
+      case TuneMethodKind::kHeuristic:
         sr.res = heuristic_search(obj, x0[k]);
         break;
     }
@@ -442,7 +471,7 @@ TuneResult merge_starts(const std::vector<StartRun>& runs, const std::vector<dou
 
 TuneResult tune(const std::vector<RunSpec>& cases, const SearchSpace& space,
                 const TuneOptions& opt) {
-  const Method method = parse_method(opt.method);
+  const Method method = resolve_method(opt.method);
   check_options(cases, space, opt, method);
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<std::vector<double>> x0 = start_points(cases, space, opt);
@@ -452,8 +481,9 @@ TuneResult tune(const std::vector<RunSpec>& cases, const SearchSpace& space,
   TuneResult r = merge_starts(runs, x0[0], opt);
   const RunSpec tuned = apply_point({cases.front()}, space, r.final_params).front();
   r.gains = tuned.controller().gains;
-  r.gains.name = "tuned (" + opt.method + ")";
-  r.gains.source = "auvdx tune --method " + opt.method + " from '" +
+  const std::string spelled = opt.method.spelling();
+  r.gains.name = "tuned (" + spelled + ")";
+  r.gains.source = "auvdx tune --method " + spelled + " from '" +
                    cases.front().controller().gains.name + "', cost " +
                    std::to_string(r.start_cost) + " -> " + std::to_string(r.final_cost);
   r.x_g_m = tuned.vehicle().x_g_m();

@@ -84,7 +84,7 @@ SweepConfig make_config(const SweepCmdOptions& o) {
   check_study_size(sweep_size(cfg), memory_limit_bytes(o.max_memory_mb, "--max-memory-mb"));
   if (!o.retune_space.empty()) {
     try {
-      tuning::check_method(o.retune_method);
+      tuning::parse_tune_method(o.retune_method);
     } catch (const InputError& e) {
       throw InputError("--retune-method", "retune-method", e.problem());
     }

@@ -22,7 +22,7 @@ namespace auvdx::studies {
 namespace {
 
 void check_flags(const TuneCommandOptions& o) {
-  tuning::check_method(o.method);
+  tuning::parse_tune_method(o.method);
   if (o.budget < 1) {
     throw InputError(
         "--budget", "budget",
@@ -113,7 +113,7 @@ void check_tune_memory(const TuneCommandOptions& o, const std::vector<RunSpec>& 
 void print_outcome(const TuneCommandOptions& o, const TuneInputs& in, const TuneOutcome& out) {
   const tuning::TuneResult& r = out.result;
   const tuning::SearchSpace& sp = *in.space;
-  std::cout << "method " << r.method << ": cost " << fmt_num(r.start_cost) << " -> "
+  std::cout << "method " << r.method.spelling() << ": cost " << fmt_num(r.start_cost) << " -> "
             << fmt_num(r.final_cost) << " in " << r.evaluations << " evaluations, "
             << fmt_num(r.wall_s) << " s (" << r.termination << ")\n";
   for (std::size_t i = 0; i < sp.free.size(); ++i) {
@@ -152,10 +152,13 @@ TuneInputs prepare_tune(const TuneCommandOptions& o) {
   TuneInputs in;
   in.options.seed = parse_seed("--seed", "seed", o.seed);
   in.space.emplace(tuning::load_space(o.space));
-  if (o.method == "ceres") tuning::check_least_squares(*in.space);  // before any output
+  const tuning::TuneMethod method = tuning::parse_tune_method(o.method);
+  if (method.kind == tuning::TuneMethodKind::kCeres) {
+    tuning::check_least_squares(*in.space);  // before any output
+  }
   in.cases = load_cases(o);
   check_tune_memory(o, in.cases);
-  in.options.method = o.method;
+  in.options.method = method;
   in.options.budget = o.budget;
   in.options.jobs = o.jobs;
   in.options.max_wall_s = o.wall_s;

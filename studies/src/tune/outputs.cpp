@@ -58,7 +58,7 @@ nlohmann::json tune_summary_json(const TuneCommandOptions& o, const TuneInputs& 
   const tuning::SearchSpace& sp = *in.space;
   const tuning::TuneResult& r = out.result;
   nlohmann::json s;
-  s["method"] = r.method;
+  s["method"] = r.method.spelling();
   s["space"] = sp.file;
   s["aggregate"] = sp.aggregate_spelling();
   if (sp.draws) {
@@ -83,7 +83,7 @@ nlohmann::json tune_summary_json(const TuneCommandOptions& o, const TuneInputs& 
   s["start_cost"] = finite_or_null(r.start_cost);
   s["final_cost"] = finite_or_null(r.final_cost);
   s["evaluations"] = r.evaluations;
-  if (o.method == "ceres") {
+  if (r.method.kind == tuning::TuneMethodKind::kCeres) {
     s["jacobian_evaluations"] = r.jacobian_evaluations;
     s["ceres_half_sq_norm_start"] = r.ceres_start_cost;
     s["ceres_half_sq_norm_best_start_final"] = r.ceres_final_cost;

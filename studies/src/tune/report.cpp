@@ -133,8 +133,8 @@ void stage_tune_report(OutputSet& set, const TuneInputs& in, const TuneOutcome& 
   const tuning::TuneResult& r = out.result;
   std::string note;
   const std::vector<Figure> figs = stage_figures(set, sp, note);
-  HtmlPage page("auvdx tune — " + r.method);
-  page.heading(1, "auvdx tune — " + r.method);
+  HtmlPage page("auvdx tune — " + r.method.spelling());
+  page.heading(1, "auvdx tune — " + r.method.spelling());
   page.paragraph("cost " + fmt_num(r.start_cost) + " → " + fmt_num(r.final_cost) + " in " +
                  std::to_string(r.evaluations) + " evaluations, " + fmt_num(r.wall_s) + " s; " +
                  r.termination + ". Space: " + sp.file + " (" + sp.aggregate_spelling() +

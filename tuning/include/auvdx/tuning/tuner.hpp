@@ -18,13 +18,45 @@
 #include "auvdx/core/engine.hpp"
 #include "auvdx/core/metrics.hpp"
 #include "auvdx/core/run.hpp"
+#include "auvdx/core/text.hpp"
 #include "auvdx/tuning/space.hpp"
 
 namespace auvdx::tuning {
 
+enum class TuneMethodKind { kNlopt, kCeres, kHeuristic };
+/// The one name table of TuneMethodKind; NLopt is spelled "nlopt:ALG[+LOCAL]".
+inline constexpr EnumNames<TuneMethodKind, 3> kTuneMethodNames{
+    {{{TuneMethodKind::kNlopt, "nlopt"},
+      {TuneMethodKind::kCeres, "ceres"},
+      {TuneMethodKind::kHeuristic, "heuristic"}}}};
+
+/// A search method, parsed once from its spelling.
+struct TuneMethod {
+  TuneMethodKind kind = TuneMethodKind::kNlopt;
+  std::string algorithm = "LN_BOBYQA";  ///< nlopt: one of nlopt_algorithm_names()
+  std::string local;                    ///< nlopt: the local optimiser after '+', or empty
+  /// "nlopt:ALG[+LOCAL]", "ceres" or "heuristic" (what parse_tune_method reads back).
+  std::string spelling() const;
+};
+
+/// Parses "nlopt:ALG[+LOCAL]", "ceres" or "heuristic". InputError("--method", "method",
+/// "…; allowed: …") on another method, an unknown NLopt algorithm (listing the derivative-free
+/// ones), a global algorithm (MLSL, AUGLAG) without a local optimiser, or a local optimiser
+/// given to any other algorithm.
+TuneMethod parse_tune_method(const std::string& text);
+
+/// Why a search start ended early, as its termination text starts: the stop token, the
+/// wall-time limit or the evaluation budget.
+enum class StopReason { kInterrupted, kWallTime, kBudget };
+/// The one name table of StopReason (the text of TuneResult::termination).
+inline constexpr EnumNames<StopReason, 3> kStopReasonNames{
+    {{{StopReason::kInterrupted, "interrupted"},
+      {StopReason::kWallTime, "wall-time budget reached"},
+      {StopReason::kBudget, "evaluation budget reached"}}}};
+
 struct TuneOptions {
-  std::string method = "nlopt:LN_BOBYQA";  ///< nlopt:ALG[+LOCAL] | ceres | heuristic
-  long budget = 200;                       ///< max cost evaluations (all starts together)
+  TuneMethod method;  ///< nlopt:LN_BOBYQA by default
+  long budget = 200;  ///< max cost evaluations (all starts together)
   std::uint64_t seed = 1;
   int jobs = 0;           ///< threads; 0 = all cores; 1 = strictly serial (no TBB)
   double max_wall_s = 0;  ///< per start; 0 = none (a wall limit makes results time-dependent)
@@ -52,7 +84,7 @@ struct TuneResult {
   std::vector<double> history_cost;                 ///< every evaluation, starts in order
   std::vector<std::vector<double>> history_params;  ///< physical units, ordered as space.free
   // Extensions.
-  std::string method;
+  TuneMethod method;
   int best_start = 0;
   std::vector<double> start_params, final_params;     ///< physical units, ordered as space.free
   long jacobian_evaluations = 0;                      ///< ceres only
@@ -60,7 +92,7 @@ struct TuneResult {
 };
 
 /// Tunes the free parameters of `space` starting from each case's gains/CG (cases[0] gives the
-/// start point). Throws InputError on an unknown method or NLopt algorithm name, a point of
+/// start point). Throws InputError on a method parse_tune_method refuses, a point of
 /// the space outside what the vehicle allows (|x_g| ≤ L/2, |z_g| ≤ h/2), or an aggregate other
 /// than mean with ceres (least squares). Safe to call concurrently (no global mutable state;
 /// NLopt's RNG is thread-local and seeded per start); with jobs = 1 it runs serially in the calling
@@ -102,9 +134,6 @@ std::vector<RunSpec> apply_point(const std::vector<RunSpec>& cases, const Search
 /// carry a constant residual with ½Σr² = P·(1 + (T − t_div)/T).
 double least_squares_cost(const std::vector<RunSpec>& cases, const SearchSpace& space,
                           const std::vector<double>& x, std::vector<double>* gradient);
-
-/// Checks a method string ("nlopt:ALG[+LOCAL]", "ceres", "heuristic"); InputError otherwise.
-void check_method(const std::string& method);
 
 /// Names of the NLopt algorithms usable here (derivative-free: GN_*, LN_*, G_MLSL*, AUGLAG…).
 std::vector<std::string> nlopt_algorithm_names();
