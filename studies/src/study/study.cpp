@@ -19,9 +19,8 @@ RunOutcome outcome_of(const RunResult& r) {
   o.status = r.status.diverged ? RunStatus::kDiverged : RunStatus::kOk;
   o.diverged_at_s = r.status.diverged ? r.status.diverged_at_s : 0.0;
   o.reason = r.status.diverged ? r.status.reason : "";
-  const auto named = r.indices.named();
-  o.indices.reserve(named.size());
-  for (const auto& kv : named) o.indices.push_back(kv.second);
+  const auto values = r.indices.values();
+  o.indices.assign(values.begin(), values.end());
   return o;
 }
 
@@ -55,7 +54,7 @@ RunOutcome decode_outcome(const std::string& text) {
   r.diverged_at_s = j.number("diverged_at_s");
   r.reason = j.text("reason");
   r.indices =
-      j.numbers("indices", r.status == RunStatus::kInfeasible ? 0 : Indices::names().size());
+      j.numbers("indices", r.status == RunStatus::kInfeasible ? 0 : kIndexCount);
   if (j.has("tuned_gains")) {
     RetuneOutcome t;
     t.gains = j.numbers("tuned_gains", kGainInfo.size());

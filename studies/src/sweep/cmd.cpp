@@ -58,7 +58,7 @@ std::vector<Axis> make_axes(const SweepCmdOptions& o) {
 
 /// The rows a sweep holds while it runs and writes: one per grid point and controller.
 StudySize sweep_size(const SweepConfig& cfg) {
-  const std::size_t n_indices = Indices::names().size(), n_axes = cfg.axes.size();
+  const std::size_t n_indices = kIndexCount, n_axes = cfg.axes.size();
   StudySize z;
   z.flag = "--xg/--zg/--param";
   z.key = "grid";
@@ -84,7 +84,7 @@ SweepConfig make_config(const SweepCmdOptions& o) {
   check_study_size(sweep_size(cfg), memory_limit_bytes(o.max_memory_mb, "--max-memory-mb"));
   if (!o.retune_space.empty()) {
     try {
-      tuning::check_method(o.retune_method);
+      tuning::parse_tune_method(o.retune_method);
     } catch (const InputError& e) {
       throw InputError("--retune-method", "retune-method", e.problem());
     }
