@@ -70,8 +70,9 @@ TEST(CliBounds, IntegersThatDoNotFitTheFlagAreRefusedByName) {
   const std::string unc = data("uncertainty/groups-6.yaml");
   expect_refused(cat(sensitivity("morris"), {"--uncertainty", unc, "--levels", "2147483648"}),
                  {"--levels", "out of range", "[0, 2147483647]"}, "levels-2-31");
-  expect_refused(cat(montecarlo("16"), {"--jobs", "4294967297"}), {"--jobs", "[0, 2147483647]"},
-                 "jobs-2-32");
+  // --jobs takes [0, kMaxJobs]: 2^32 + 1 is refused by name, never wrapped to 1.
+  expect_refused(cat(montecarlo("16"), {"--jobs", "4294967297"}),
+                 {"--jobs", "out of range", "[0, 4096]"}, "jobs-2-32");
 }
 
 TEST(CliBounds, SensitivityDesignsAboveTheMemoryLimitAreRefusedWithTheEstimate) {

@@ -160,12 +160,12 @@ TEST(VirtualCommands, ExactDerivativeMatchesFiniteDifferencesAlongARun) {
 TEST(Controllers, QvAndClAreIdenticalWithoutCgOffset) {
   for (const char* scenario : {"qv-linear.yaml", "qv-complex-1.yaml"}) {
     RunOverrides qv, cl;
-    qv.x_g_m = cl.x_g_m = 0.0;
-    qv.z_g_m = cl.z_g_m = 0.0;
     qv.controller = ControllerKind::kQV;
     cl.controller = ControllerKind::kCL;
-    const RunResult a = run(test::setup(scenario, qv), true);
-    const RunResult b = run(test::setup(scenario, cl), true);
+    const RunResult a =
+        run(test::with_params(test::setup(scenario, qv), {"x_g", "z_g"}, {0, 0}), true);
+    const RunResult b =
+        run(test::with_params(test::setup(scenario, cl), {"x_g", "z_g"}, {0, 0}), true);
     ASSERT_EQ(a.timeseries.size(), b.timeseries.size());
     for (std::size_t k = 0; k < a.timeseries.size(); ++k) {
       for (int i = 0; i < 5; ++i) {

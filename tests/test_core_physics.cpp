@@ -164,9 +164,8 @@ namespace {
 TEST(OpenLoop, SteadySurgeSpeedBalancesThrustAndDamping) {
   // CG on the z axis (x_g = 0): θ = 0 is an equilibrium; τ_u = 500 N alone gives the steady
   // speed of X_u u + X_|u|u u² = τ_u: u = (−725 + √(725² + 4·1000·500)) / 2000 m/s.
-  RunOverrides ov;
-  ov.x_g_m = 0.0;
-  const RunSpec s = test::edit_scenario(test::setup("ropos-open-loop.yaml", ov), [](Scenario& sc) {
+  const RunSpec centred = test::with_params(test::setup("ropos-open-loop.yaml"), {"x_g"}, {0.0});
+  const RunSpec s = test::edit_scenario(centred, [](Scenario& sc) {
     sc.open_loop.table = {{0.0, 500.0, 0.0, 0.0}};
     sc.duration_s = 300.0;
   });

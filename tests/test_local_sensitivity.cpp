@@ -25,9 +25,7 @@ const std::string kData = AUVDX_DATA_DIR;
 RunSpec smooth_run(const std::string& scenario, double duration_s) {
   ScenarioFile sc = load_scenario(kData + "/scenarios/" + scenario);
   sc.scenario.duration_s = duration_s;
-  RunOverrides ov;
-  ov.no_limits = true;
-  return make_run(sc, ov);
+  return Binding({"limits_enforced"}, "test").apply(make_run(sc), std::vector<double>{0.0});
 }
 
 std::vector<std::string> all_gain_names() {
@@ -122,9 +120,9 @@ TEST(LocalSensitivity, SaturationIsReported) {
   EXPECT_GT(on.all.saturated_s[0], 0.0);
   // Limits only monitored: the same commands are counted as saturated but reach the plant
   // unclamped, so the indices stay smooth and no warning is due.
-  RunOverrides ov;
-  ov.no_limits = true;
-  const LocalSensitivity off = local_sensitivity(make_run(sc, ov), Binding({"k_x"}, "test"));
+  const RunSpec unclamped =
+      Binding({"limits_enforced"}, "test").apply(make_run(sc), std::vector<double>{0.0});
+  const LocalSensitivity off = local_sensitivity(unclamped, Binding({"k_x"}, "test"));
   EXPECT_FALSE(off.saturated);
   EXPECT_GT(off.all.saturated_s[0], 0.0);
 }

@@ -16,10 +16,10 @@ namespace {
 TEST(RunDescription, SettingTheCgInCodeChangesTheRunLikeTheFileOverride) {
   const RunSpec base = test::setup("qv-linear.yaml");
   const RunSpec moved = base.with_vehicle(base.vehicle().with_cg(-0.1, 0.2, "code"));
-  RunOverrides ov;
-  ov.x_g_m = -0.1;
-  ov.z_g_m = 0.2;
-  const RunSpec from_file = test::setup("qv-linear.yaml", ov);
+  ScenarioFile sf = load_scenario(test::data("scenarios/qv-linear.yaml"));
+  sf.x_g_m = -0.1;
+  sf.z_g_m = 0.2;
+  const RunSpec from_file = make_run(sf);
   const double xz[2] = {-0.1, 0.2};
   const RunSpec bound = Binding({"x_g", "z_g"}, "code").apply(base, xz, "code");
   const RunResult a = run(base), b = run(moved), c = run(from_file), d = run(bound);
@@ -137,9 +137,7 @@ TEST(ClModel, DiagonalInertiaDropsTheCouplingsAndKeepsTheRestoringCg) {
 }
 
 TEST(ClModel, VariantsAgreeWithoutCgAndDifferWithIt) {
-  RunOverrides at_zero;
-  at_zero.x_g_m = at_zero.z_g_m = 0.0;
-  const RunSpec centred = test::setup("qv-linear.yaml", at_zero);
+  const RunSpec centred = test::with_params(test::setup("qv-linear.yaml"), {"x_g", "z_g"}, {0, 0});
   const RunResult a = run(cl_with(centred, NominalSettings::ClModel::kNoCg), true);
   const RunResult b = run(cl_with(centred, NominalSettings::ClModel::kDiagonalInertia), true);
   ASSERT_EQ(a.timeseries.size(), b.timeseries.size());
@@ -198,6 +196,31 @@ TEST(Binding, DisturbancePhaseShiftsEverySinusoidOfTheDisturbance) {
   EXPECT_NEAR(r_twice.indices.rms_e_L, r_shift.indices.rms_e_L, 1e-12);
   EXPECT_NE(r_shift.indices.rms_e_L, r_base.indices.rms_e_L);
   EXPECT_THROW(b.check_value(0, 4.0, "test"), InputError);  // outside [−π, π]
+}
+
+TEST(Binding, LimitsEnforcedIsASwitchAndTimeStepIsTheScenarioStep) {
+  const RunSpec base = test::setup("qv-complex-1.yaml");  // limits on, τ_u saturates at first
+  const Binding b({"limits_enforced", "time_step_s"}, "test");
+  EXPECT_EQ(b.values(base), (std::vector<double>{1.0, 0.05}));
+  const RunSpec off = b.apply(base, std::vector<double>{0.0, 0.025});
+  EXPECT_FALSE(off.vehicle().limits_enforced());
+  EXPECT_EQ(off.scenario().time_step_s, 0.025);
+  EXPECT_EQ(b.values(off), (std::vector<double>{0.0, 0.025}));
+  // The switch is the vehicle's limits flag, nothing else: the same run as the edit in code.
+  const RunSpec by_hand =
+      test::edit_scenario(test::without_limits(base), [](Scenario& sc) { sc.time_step_s = 0.025; });
+  EXPECT_EQ(run(off).indices.named(), run(by_hand).indices.named());
+  EXPECT_NE(run(off).indices.named(), run(base).indices.named());
+  EXPECT_THROW(b.check_value(0, 0.5, "test"), InputError);  // 0 or 1 only
+  EXPECT_NO_THROW(b.check_value(0, 1.0, "test"));
+  EXPECT_THROW(b.check_value(1, 0.0, "test"), InputError);  // a step is positive
+  EXPECT_THROW(b.check_value(1, ScenarioLimits::kMaxTimeStep_s * 2, "test"), InputError);
+  // A duration in (0, kMaxDuration_s], the bounds the scenario file enforces.
+  const Binding d({"duration_s"}, "test");
+  EXPECT_NO_THROW(d.check_value(0, 0.5, "test"));
+  EXPECT_NO_THROW(d.check_value(0, ScenarioLimits::kMaxDuration_s, "test"));
+  EXPECT_THROW(d.check_value(0, 0.0, "test"), InputError);
+  EXPECT_THROW(d.check_value(0, ScenarioLimits::kMaxDuration_s * 1.5, "test"), InputError);
 }
 
 }  // namespace

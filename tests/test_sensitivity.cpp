@@ -129,8 +129,8 @@ parameters:
   cfg.method = SensMethod::kMorris;
   cfg.scenario_file = data("scenarios/qv-linear.yaml");
   cfg.controllers = {ControllerKind::kQV};
-  cfg.no_limits = true;
-  cfg.duration_s = 30;
+  cfg.run_params.add("--no-limits", "limits_enforced", 0.0);
+  cfg.run_params.add("--duration", "duration_s", 30.0);
   cfg.uncertainty_file = unc;
   cfg.trajectories = 6;
   cfg.indices = {"RMS_e_L", "saturated_s_tau_q"};
@@ -173,7 +173,7 @@ TEST(Sensitivity, ShardsMergedAndResumedGiveTheUnshardedOutputs) {
   cfg.method = SensMethod::kSobol;
   cfg.scenario_file = data("scenarios/qv-complex-1.yaml");
   cfg.controllers = {ControllerKind::kCL};
-  cfg.duration_s = 10;
+  cfg.run_params.add("--duration", "duration_s", 10.0);
   cfg.uncertainty_file = data("uncertainty/groups-6.yaml");
   cfg.samples = 16;
   cfg.resamples = 100;
@@ -210,7 +210,7 @@ TEST(Sensitivity, LocalElasticitiesAreTheLibrarys) {
   cfg.method = SensMethod::kLocal;
   cfg.scenario_file = data("scenarios/cl-linear.yaml");
   cfg.controllers = {ControllerKind::kCL};
-  cfg.duration_s = 20;
+  cfg.run_params.add("--duration", "duration_s", 20.0);
   cfg.params = {"k_x", "lambda2", "x_g", "z_g"};
   ASSERT_TRUE(run_sensitivity(cfg, quiet(out)).complete);
   ScenarioFile sf = load_scenario(cfg.scenario_file);
@@ -249,10 +249,9 @@ TEST(Sensitivity, GridDerivativesAreTheLibrarysAndTheReportShowsThem) {
   sf.scenario.duration_s = 10;
   RunOverrides ov;
   ov.controller = ControllerKind::kCL;
-  ov.x_g_m = 0.0;
-  ov.z_g_m = 0.15;
-  const tuning::LocalSensitivity ls =
-      tuning::local_sensitivity(make_run(sf, ov), Binding({"x_g", "z_g"}, "test"));
+  const Binding cg({"x_g", "z_g"}, "test");
+  const double at[2] = {0.0, 0.15};
+  const tuning::LocalSensitivity ls = tuning::local_sensitivity(cg.apply(make_run(sf, ov), at), cg);
   const std::size_t L = ls.index_position("RMS_e_L");
   EXPECT_EQ(std::stod(row.at("x_g")), 0.0);
   EXPECT_EQ(std::stod(row.at("z_g")), 0.15);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "auvdx/core/binding.hpp"
 #include "auvdx/core/loader.hpp"
 #include "auvdx/core/metrics.hpp"
 
@@ -20,17 +21,22 @@ inline RunSpec setup(const std::string& scenario, const RunOverrides& ov = {}) {
   return load_run(data("scenarios/" + scenario), ov);
 }
 
+/// `r` with the bindable parameters `names` set to `values` through a Binding (as --set does).
+inline RunSpec with_params(const RunSpec& r, const std::vector<std::string>& names,
+                           const std::vector<double>& values) {
+  return Binding(names, "test").apply(r, values, "test");
+}
+
 /// The bundled data directory, as the prefix of a path ("/scenarios/...").
 inline const std::string kData = AUVDX_DATA_DIR;
 
 /// A bundled scenario run for `duration_s` seconds; limits = false: without actuator limits
-/// (RunOverrides::no_limits).
+/// (limits_enforced = 0, as --no-limits sets it).
 inline RunSpec setup_for(const std::string& scenario, double duration_s, bool limits = true) {
   ScenarioFile sc = load_scenario(kData + "/scenarios/" + scenario);
   sc.scenario.duration_s = duration_s;
-  RunOverrides ov;
-  ov.no_limits = !limits;
-  return make_run(sc, ov);
+  const RunSpec r = make_run(sc);
+  return limits ? r : with_params(r, {"limits_enforced"}, {0.0});
 }
 
 /// The run with its scenario edited by `f(Scenario&)` (validated again).

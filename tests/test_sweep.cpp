@@ -295,7 +295,7 @@ TEST(SweepRun, DifferentCommandOnSameDirRefused) {
   EXPECT_NE(msg.find("axes"), std::string::npos) << msg;
   EXPECT_NE(msg.find(d), std::string::npos) << msg;
   SweepConfig no_limits = cfg;
-  no_limits.no_limits = true;
+  no_limits.run_params.add("--no-limits", "limits_enforced", 0.0);
   EXPECT_NE(input_error([&] { run_sweep(no_limits, o); }).find("vehicle.limits_enforced"),
             std::string::npos);
   // --jobs and --max-points are not part of the command: the same sweep resumes.

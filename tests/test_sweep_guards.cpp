@@ -273,7 +273,7 @@ TEST(SweepReport, StatesTheActuatorLimitsTheSweepUsed) {
   const std::string html = slurp(write_report(t, ReportOptions{}));
   EXPECT_NE(html.find("|τ_u| ≤ 900 N"), std::string::npos);
   EXPECT_EQ(html.find("1400"), std::string::npos);
-  cfg.no_limits = true;
+  cfg.run_params.add("--no-limits", "limits_enforced", 0.0);
   ASSERT_TRUE(run_sweep(cfg, quiet(dn, 2)).complete);
   const std::string off = slurp(write_report(read_sweep(dn), ReportOptions{}));
   EXPECT_NE(off.find("not enforced"), std::string::npos);

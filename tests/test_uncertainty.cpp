@@ -160,6 +160,7 @@ TEST(Uncertainty, BadFilesNameFileAndKey) {
       {"name: x\n", "parameters"},
       {"colour: red\nparameters:\n  - {name: x_g, fixed: 0}\n", "colour"},
       {"parameters:\n  - {uniform: {lo: 0, hi: 1}}\n", "parameters[0].name"},
+      {"parameters:\n  - {name: limits_enforced, uniform: {lo: 0, hi: 1}}\n", "parameters[0].name"},
       {"parameters:\n  - {name: x_g}\n", "parameters[0]"},
       {"parameters:\n  - {name: x_g, fixed: 0, colour: 1}\n", "parameters[0].colour"},
       {"parameters:\n  - {name: x_g, fixed: 0, uniform: {lo: 0, hi: 1}}\n",

@@ -39,7 +39,12 @@ constexpr ScenarioParam kScenarioParams[] = {
      "offset added to the initial θ"},
     {"initial_psi_rad", ParamKind::kInitialPoseOffset, 4, -kPi, kPi, "rad",
      "offset added to the initial ψ"},
-    {"duration_s", ParamKind::kDuration, 0, 1.0, 100000.0, "s", "run duration"},
+    {"duration_s", ParamKind::kDuration, 0, 0.0, ScenarioLimits::kMaxDuration_s, "s",
+     "run duration"},
+    {"time_step_s", ParamKind::kTimeStep, 0, 0.0, ScenarioLimits::kMaxTimeStep_s, "s",
+     "integration step"},
+    {"limits_enforced", ParamKind::kLimitsEnforced, 0, 0.0, 1.0, "",
+     "1: the actuator limits are applied, 0: they are not"},
 };
 
 std::vector<std::string> scenario_names() {
@@ -151,6 +156,8 @@ Parameter resolve_parameter(const std::string& name, const std::string& source) 
       p.hi = sp.hi;
       p.unit = sp.unit;
       p.meaning = sp.meaning;
+      // A duration and a step are positive (Scenario::validate refuses 0).
+      p.lo_exclusive = sp.kind == ParamKind::kDuration || sp.kind == ParamKind::kTimeStep;
       return p;
     }
   }
@@ -200,15 +207,25 @@ std::vector<std::string> Binding::names() const {
   return out;
 }
 
+std::string Parameter::allowed_values() const {
+  if (is_switch()) return fmt_value(lo) + " (off) or " + fmt_value(hi) + " (on)";
+  return (lo_exclusive ? "(" : "[") + fmt_value(lo) + ", " + fmt_value(hi) +
+         (hi_exclusive ? ")" : "]") + (unit.empty() ? "" : " " + unit);
+}
+
 void Binding::check_value(std::size_t i, double value, const std::string& source) const {
   const Parameter& p = (*this)[i];
+  if (p.is_switch() && value != p.lo && value != p.hi) {
+    throw InputError(
+        source, p.name,
+        "value " + fmt_value(value) + " is not a switch value; allowed: " + p.allowed_values());
+  }
   const bool below = p.lo_exclusive ? !(value > p.lo) : !(value >= p.lo);
   const bool above = p.hi_exclusive ? !(value < p.hi) : !(value <= p.hi);
   if (!std::isfinite(value) || below || above) {
-    throw InputError(source, p.name,
-                     "value " + fmt_value(value) + " is outside the allowed range " +
-                         (p.lo_exclusive ? "(" : "[") + fmt_value(p.lo) + ", " + fmt_value(p.hi) +
-                         (p.hi_exclusive ? ")" : "]") + (p.unit.empty() ? "" : " " + p.unit));
+    throw InputError(
+        source, p.name,
+        "value " + fmt_value(value) + " is outside the allowed range " + p.allowed_values());
   }
 }
 
@@ -219,6 +236,7 @@ RunSpec Binding::apply(const RunSpec& base, std::span<const double> values,
   VehicleParams vp = base.vehicle().params();
   ControllerConfig cc = base.controller();
   Scenario sc = base.scenario();
+  bool limits = base.vehicle().limits_enforced();
   for (std::size_t i = 0; i < params_.size(); ++i) {
     const Parameter& p = params_[i];
     const double v = values[i];
@@ -260,6 +278,13 @@ RunSpec Binding::apply(const RunSpec& base, std::span<const double> values,
         sc.duration_s = v;
         scenario_changed = true;
         break;
+      case ParamKind::kTimeStep:
+        sc.time_step_s = v;
+        scenario_changed = true;
+        break;
+      case ParamKind::kLimitsEnforced:
+        limits = v != 0.0;
+        break;
       case ParamKind::kNominalError:
         cc.nominal.param_error[field_index(p.field)] = v;
         controller_changed = true;
@@ -268,7 +293,9 @@ RunSpec Binding::apply(const RunSpec& base, std::span<const double> values,
   }
   RunSpec r = base;
   if (vehicle_changed) {
-    r = r.with_vehicle(Vehicle(std::move(vp), source, base.vehicle().limits_enforced()));
+    r = r.with_vehicle(Vehicle(std::move(vp), source, limits));
+  } else if (limits != base.vehicle().limits_enforced()) {
+    r = r.with_vehicle(base.vehicle().with_limits_enforced(limits));
   }
   if (controller_changed) r = r.with_controller(std::move(cc), source);
   if (scenario_changed) r = r.with_scenario(std::move(sc), source);
@@ -303,6 +330,12 @@ std::vector<double> Binding::values(const RunSpec& r) const {
         break;
       case ParamKind::kDuration:
         out.push_back(r.scenario().duration_s);
+        break;
+      case ParamKind::kTimeStep:
+        out.push_back(r.scenario().time_step_s);
+        break;
+      case ParamKind::kLimitsEnforced:
+        out.push_back(r.vehicle().limits_enforced() ? 1.0 : 0.0);
         break;
       case ParamKind::kNominalError:
         out.push_back(nominal_factors(r.controller().nominal)[field_index(p.field)] - 1.0);

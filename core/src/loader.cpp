@@ -415,14 +415,12 @@ RunSpec make_run(const ScenarioFile& file, const RunOverrides& ov) {
     }
     ctrl.gains = load_gains(gfile);
   }
-  // The CG: the vehicle's, unless the scenario or a flag overrides it (the error names the
-  // overriding source).
-  if (ov.x_g_m || ov.z_g_m || file.x_g_m || file.z_g_m) {
-    const double xg = ov.x_g_m.value_or(file.x_g_m.value_or(vehicle.x_g_m()));
-    const double zg = ov.z_g_m.value_or(file.z_g_m.value_or(vehicle.z_g_m()));
-    vehicle = vehicle.with_cg(xg, zg, ov.x_g_m || ov.z_g_m ? std::string("--xg/--zg") : sc.file);
+  // The CG: the vehicle's, unless the scenario overrides it (the error names the scenario).
+  if (file.x_g_m || file.z_g_m) {
+    vehicle = vehicle.with_cg(file.x_g_m.value_or(vehicle.x_g_m()),
+                              file.z_g_m.value_or(vehicle.z_g_m()), sc.file);
   }
-  vehicle = vehicle.with_limits_enforced(file.actuator_limits && !ov.no_limits);
+  vehicle = vehicle.with_limits_enforced(file.actuator_limits);
   return RunSpec(std::move(vehicle), std::move(ctrl), sc, sc.file);
 }
 

@@ -87,10 +87,9 @@ BENCHMARK(BM_QvComplex300s_Batched)
 // study_batch_size(2) points holds whole batches of both.
 struct Sweep {
   RunSpec qv = auvdx::load_run(kData + "/scenarios/qv-complex-1.yaml",
-                               {{}, kData + "/gains/eq27-qv-complex.yaml", {}, {}, {}, false});
-  RunSpec cl = auvdx::load_run(
-      kData + "/scenarios/qv-complex-1.yaml",
-      {{}, kData + "/gains/eq28-cl.yaml", auvdx::ControllerKind::kCL, {}, {}, false});
+                               {{}, kData + "/gains/eq27-qv-complex.yaml", {}});
+  RunSpec cl = auvdx::load_run(kData + "/scenarios/qv-complex-1.yaml",
+                               {{}, kData + "/gains/eq28-cl.yaml", auvdx::ControllerKind::kCL});
   static constexpr std::size_t kSide = 41, kPoints = 2 * kSide * kSide;
   RunSpec spec(std::size_t p) const {
     const RunSpec& base = p % 2 == 0 ? qv : cl;

@@ -21,7 +21,7 @@ SweepConfig complex_grid(bool no_limits) {
   cfg.gains_files = {d + "/gains/eq27-qv-complex.yaml", d + "/gains/eq28-cl.yaml"};
   cfg.axes.push_back(make_cg_axis("x_g", "-0.3:0.3:41"));
   cfg.axes.push_back(make_cg_axis("z_g", "0:0.4:41"));
-  cfg.no_limits = no_limits;
+  if (no_limits) cfg.run_params.add("--no-limits", "limits_enforced", 0.0);
   return cfg;
 }
 

@@ -268,6 +268,12 @@ UncertaintySpec make_uncertainty(std::vector<UncertainParam> params, const std::
     } catch (const InputError& e) {
       throw InputError(source, key + ".name", "'" + u.name + "': " + e.problem());
     }
+    if (p.is_switch()) {
+      throw InputError(source, key + ".name",
+                       "'" + u.name +
+                           "' is a switch (0 or 1), not a quantity to draw; allowed: a "
+                           "continuous parameter");
+    }
     for (std::size_t k = 0; k < bound.size(); ++k) {
       if (bound[k].kind == p.kind && bound[k].index == p.index && bound[k].field == p.field) {
         throw InputError(source, key + ".name",

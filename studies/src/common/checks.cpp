@@ -46,24 +46,36 @@ std::uint64_t parse_seed(const std::string& flag, const std::string& key, const 
   return v;
 }
 
-void apply_time_flags(ScenarioFile& sf, const std::optional<double>& dt,
-                      const std::optional<double>& duration) {
-  Scenario& sc = sf.scenario;
-  if (dt) sc.time_step_s = *dt;
-  if (duration) sc.duration_s = *duration;
-  if (!(sc.time_step_s > sc.duration_s)) return;
-  const std::string step = fmt_value(sc.time_step_s), length = fmt_value(sc.duration_s);
+void check_time_settings(const Scenario& sc, const ParamSettings& settings) {
+  const ParamSetting *dt = nullptr, *duration = nullptr;
+  for (const ParamSetting& s : settings.items()) {
+    if (s.param.kind == ParamKind::kTimeStep) dt = &s;
+    if (s.param.kind == ParamKind::kDuration) duration = &s;
+  }
+  const double step_s = dt ? dt->value : sc.time_step_s;
+  const double length_s = duration ? duration->value : sc.duration_s;
+  if (!(step_s > length_s)) return;
+  // A flag is named as typed; a --set with its name.
+  const auto spelled = [](const ParamSetting& s) {
+    return s.flag == "--set" ? "--set " + s.param.name : s.flag;
+  };
+  const auto key = [](const ParamSetting& s) {
+    return s.flag == "--set" ? s.param.name : s.flag.substr(2);
+  };
+  const std::string step = fmt_value(step_s), length = fmt_value(length_s);
   if (dt && duration)
-    throw InputError("--dt", "dt",
-                     "value " + step + " s exceeds --duration " + length +
-                         " s; allowed: --dt no longer than --duration");
+    throw InputError(dt->flag, key(*dt),
+                     "value " + step + " s exceeds " + spelled(*duration) + " " + length +
+                         " s; allowed: " + spelled(*dt) + " no longer than " + spelled(*duration));
   if (dt)
-    throw InputError("--dt", "dt",
+    throw InputError(dt->flag, key(*dt),
                      "value " + step + " s exceeds the duration_s " + length + " s of " + sc.file +
-                         "; allowed: --dt in (0, " + length + "] s, or a longer --duration");
-  throw InputError("--duration", "duration",
+                         "; allowed: " + spelled(*dt) + " in (0, " + length +
+                         "] s, or a longer --duration");
+  throw InputError(duration->flag, key(*duration),
                    "value " + length + " s is shorter than the time_step_s " + step + " s of " +
-                       sc.file + "; allowed: --duration of at least " + step + " s");
+                       sc.file + "; allowed: " + spelled(*duration) + " of at least " + step +
+                       " s");
 }
 
 void require_utf8_run(const RunSpec& run, const RunSources& from) {
@@ -76,13 +88,15 @@ void require_utf8_run(const RunSpec& run, const RunSources& from) {
   require_utf8(from.gains_file, "source", g.source);
 }
 
-RunSpec make_checked_run(const ScenarioFile& file, const RunOverrides& ov) {
+RunSpec make_checked_run(const ScenarioFile& file, const RunOverrides& ov,
+                         const ParamSettings& settings) {
+  check_time_settings(file.scenario, settings);
   RunSpec run = make_run(file, ov);
   RunSources from;
   from.vehicle_file = ov.vehicle_file.empty() ? file.vehicle_file : ov.vehicle_file;
   from.gains_file = ov.gains_file.empty() ? file.gains_file : ov.gains_file;
   require_utf8_run(run, from);
-  return run;
+  return settings.apply(run);
 }
 
 }  // namespace auvdx::studies

@@ -65,7 +65,7 @@ std::vector<std::string> parse_gains(const std::vector<std::string>& args,
 std::vector<RunSpec> base_runs(const ScenarioFile& file,
                                const std::vector<ControllerKind>& controllers,
                                const std::vector<std::string>& gains_files,
-                               const RunOverrides& common) {
+                               const RunOverrides& common, const ParamSettings& settings) {
   if (controllers.empty())
     throw InputError("--controllers", "controllers", "no controller given; allowed: qv, cl");
   if (gains_files.size() > 1 && gains_files.size() != controllers.size())
@@ -79,7 +79,7 @@ std::vector<RunSpec> base_runs(const ScenarioFile& file,
     RunOverrides ov = common;
     ov.controller = controllers[c];
     if (!gains_files.empty()) ov.gains_file = gains_files[gains_files.size() == 1 ? 0 : c];
-    runs.push_back(make_checked_run(file, ov));
+    runs.push_back(make_checked_run(file, ov, settings));
   }
   return runs;
 }

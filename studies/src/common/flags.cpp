@@ -7,7 +7,9 @@
 #include <string>
 
 #include "auvdx/core/errors.hpp"
+#include "auvdx/core/scenario.hpp"
 #include "auvdx/core/text.hpp"
+#include "auvdx/studies/common/shared_options.hpp"
 
 namespace auvdx::studies {
 
@@ -86,6 +88,76 @@ void refuse_empty_values(const CLI::App& app, int argc, char** argv) {
                      "a non-empty value (see 'auvdx " +
                          (sub != nullptr ? sub->get_name() + " " : std::string()) + "--help')");
   }
+}
+
+}  // namespace auvdx::studies
+
+// The options several subcommands share (shared_options.hpp), one help text each.
+namespace auvdx::studies {
+
+namespace {
+
+const std::string kScenarioHelp = "Scenario file (YAML)";
+const std::string kGainsHelp = "Gains file (default: the scenario's)";
+
+}  // namespace
+
+CLI::Option* add_scenario_option(CLI::App* sub, std::string& file) {
+  return sub->add_option("--scenario", file, kScenarioHelp)->required()->check(CLI::ExistingFile);
+}
+
+CLI::Option* add_scenario_option(CLI::App* sub, std::vector<std::string>& files) {
+  return sub->add_option("--scenario", files, kScenarioHelp + "; repeat for several")
+      ->required()
+      ->check(CLI::ExistingFile);
+}
+
+CLI::Option* add_vehicle_option(CLI::App* sub, std::string& file) {
+  return sub->add_option("--vehicle", file, "Vehicle file (default: the scenario's)")
+      ->check(CLI::ExistingFile);
+}
+
+CLI::Option* add_gains_option(CLI::App* sub, std::string& file) {
+  return sub->add_option("--gains", file, kGainsHelp)->check(CLI::ExistingFile);
+}
+
+CLI::Option* add_gains_option(CLI::App* sub, std::vector<std::string>& per_controller) {
+  return sub->add_option("--gains", per_controller,
+                         kGainsHelp +
+                             ": FILE for every controller, or CONTROLLER=FILE once per "
+                             "controller");
+}
+
+CLI::Option* add_controllers_option(CLI::App* sub, std::string& list) {
+  return sub->add_option("--controllers", list, "Comma-separated: qv,cl (default qv,cl)");
+}
+
+CLI::Option* add_jobs_option(CLI::App* sub, int& jobs) {
+  return integer_in(
+      sub->add_option("--jobs", jobs, "Threads (0 = all cores, the default; 1 = serial)"), 0,
+      kMaxJobs);
+}
+
+CLI::Option* add_seed_option(CLI::App* sub, std::string& seed, const std::string& seeds) {
+  return sub->add_option("--seed", seed, "Seed of " + seeds + ", an integer >= 0 (default 1)");
+}
+
+CLI::Option* add_duration_option(CLI::App* sub, std::optional<double>& duration) {
+  return sub->add_option("--duration", duration,
+                         "Duration in s, in (0, " + fmt_value(ScenarioLimits::kMaxDuration_s) +
+                             "] (default: the scenario's); the same as --set duration_s=S");
+}
+
+CLI::Option* add_no_limits_option(CLI::App* sub, bool& no_limits) {
+  return sub->add_flag("--no-limits", no_limits,
+                       "Do not apply the actuator limits (the same as --set limits_enforced=0)");
+}
+
+CLI::Option* add_set_option(CLI::App* sub, std::vector<std::string>& sets) {
+  return sub->add_option("--set", sets,
+                         "NAME=VALUE: set a parameter of the run after the scenario is loaded "
+                         "(repeatable);\nNAME: a gain, x_g, z_g, W, duration_s, limits_enforced, "
+                         "a vehicle field, ... (an unknown NAME lists them all)");
 }
 
 }  // namespace auvdx::studies

@@ -34,16 +34,16 @@ const std::vector<Mergeable>& mergeable() {
       {"sweep",
        register_sweep,
        {"--scenario", "--xg", "--zg", "--param", "--controllers", "--gains", "--threshold",
-        "--no-limits", "--max-runs", "--retune", "--retune-budget", "--retune-method"}},
+        "--no-limits", "--set", "--max-runs", "--retune", "--retune-budget", "--retune-method"}},
       {"montecarlo",
        register_montecarlo,
        {"--scenario", "--vehicle", "--uncertainty", "--samples", "--controllers", "--gains",
-        "--sampling", "--seed", "--threshold", "--no-limits"}},
+        "--sampling", "--seed", "--threshold", "--no-limits", "--set"}},
       {"sensitivity",
        register_sensitivity,
        {"--method", "--scenario", "--vehicle", "--gains", "--controllers", "--index", "--duration",
-        "--no-limits", "--uncertainty", "--trajectories", "--levels", "--samples", "--sampling",
-        "--second-order", "--seed", "--bootstrap", "--params", "--grid"}}};
+        "--no-limits", "--set", "--uncertainty", "--trajectories", "--levels", "--samples",
+        "--sampling", "--second-order", "--seed", "--bootstrap", "--params", "--grid"}}};
   return studies;
 }
 

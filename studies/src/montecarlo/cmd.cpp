@@ -10,6 +10,7 @@
 #include "auvdx/studies/common/checks.hpp"
 #include "auvdx/studies/common/controllers.hpp"
 #include "auvdx/studies/common/flags.hpp"
+#include "auvdx/studies/common/shared_options.hpp"
 #include "auvdx/studies/montecarlo.hpp"
 #include "auvdx/studies/output.hpp"
 #include "auvdx/studies/simulate/memory.hpp"
@@ -22,7 +23,7 @@ namespace {
 struct MonteCarloCmdOptions {
   std::string scenario, vehicle, uncertainty, controllers = "qv,cl", sampling = "random";
   std::string seed = "1", out, shard;
-  std::vector<std::string> gains, thresholds;
+  std::vector<std::string> gains, thresholds, sets;
   long samples = 1000;
   int jobs = 0;
   long max_points = -1;
@@ -36,7 +37,8 @@ MonteCarloConfig make_config(const MonteCarloCmdOptions& o) {
   cfg.scenario_file = o.scenario;
   cfg.vehicle_file = o.vehicle;
   cfg.uncertainty_file = o.uncertainty;
-  cfg.no_limits = o.no_limits;
+  cfg.run_params.add_set_flags(o.sets);
+  if (o.no_limits) cfg.run_params.add("--no-limits", "limits_enforced", 0.0);
   cfg.controllers = parse_controllers(o.controllers);
   cfg.gains_files = parse_gains(o.gains, cfg.controllers);
   if (o.samples < 2)
@@ -59,6 +61,9 @@ int run_montecarlo_cmd(const MonteCarloCmdOptions& o, CliContext& ctx) {
   const MonteCarloConfig cfg = make_config(o);
   const ShardSpec shard = parse_shard(o.shard);
   const MonteCarloInputs in = load_montecarlo_inputs(cfg);
+  cfg.run_params.refuse_varied(in.uncertainty.binding.parameters(),
+                               "drawn from " + cfg.uncertainty_file,
+                               "--set of a parameter the uncertainty file does not draw");
   check_study_size(
       montecarlo_size(cfg.settings.samples, in.cases.size(), in.uncertainty.dimension()),
       memory_limit_bytes(o.max_memory_mb, "--max-memory-mb"));
@@ -137,28 +142,23 @@ void register_montecarlo(CLI::App& app, CliContext& ctx) {
   CLI::App* sub =
       app.add_subcommand("montecarlo", "Monte Carlo robustness over uncertain parameters");
   sub->footer(kFooter);
-  sub->add_option("--scenario", opt->scenario, "Scenario file (YAML)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  sub->add_option("--vehicle", opt->vehicle, "Vehicle file (default: the scenario's)")
-      ->check(CLI::ExistingFile);
+  add_scenario_option(sub, opt->scenario);
+  add_vehicle_option(sub, opt->vehicle);
   sub->add_option("--uncertainty", opt->uncertainty, "Uncertainty file (YAML)")
       ->required()
       ->check(CLI::ExistingFile);
   integer_flag<long>(
       sub->add_option("--samples", opt->samples, "Draws N (default 1000; sobol: a power of two)"),
       0);
-  sub->add_option("--controllers", opt->controllers, "Comma-separated: qv,cl (default qv,cl)");
-  sub->add_option("--gains", opt->gains,
-                  "Gains FILE for every controller, or CONTROLLER=FILE (once per controller); "
-                  "default: the scenario's gains");
+  add_controllers_option(sub, opt->controllers);
+  add_gains_option(sub, opt->gains);
   sub->add_option("--sampling", opt->sampling, "random | sobol (default random)");
-  sub->add_option("--seed", opt->seed, "Seed of the draws and the bootstrap (default 1)");
+  add_seed_option(sub, opt->seed, "the draws and the bootstrap");
   sub->add_option("--threshold", opt->thresholds,
                   "Failure criterion INDEX<=VALUE (repeatable), e.g. RMS_e_L<=0.5");
-  integer_flag<int>(sub->add_option("--jobs", opt->jobs, "Threads (default: all cores)"), 0)
-      ->check(CLI::Range(0, 1024));
-  sub->add_flag("--no-limits", opt->no_limits, "Do not apply the actuator limits");
+  add_jobs_option(sub, opt->jobs);
+  add_no_limits_option(sub, opt->no_limits);
+  add_set_option(sub, opt->sets);
   integer_flag<long>(sub->add_option("--max-points", opt->max_points,
                                      "Stop after N newly computed runs (for testing interruption)"),
                      0)

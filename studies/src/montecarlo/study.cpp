@@ -275,9 +275,9 @@ MonteCarloInputs load_montecarlo_inputs(const MonteCarloConfig& cfg) {
   require_utf8("--uncertainty", "uncertainty", cfg.uncertainty_file);
   const ScenarioFile sf = load_scenario(cfg.scenario_file);
   RunOverrides ov;
-  ov.no_limits = cfg.no_limits;
   ov.vehicle_file = cfg.vehicle_file;
-  const std::vector<RunSpec> base = base_runs(sf, cfg.controllers, cfg.gains_files, ov);
+  const std::vector<RunSpec> base =
+      base_runs(sf, cfg.controllers, cfg.gains_files, ov, cfg.run_params);
   std::vector<MonteCarloCase> cases;
   for (std::size_t c = 0; c < base.size(); ++c)
     cases.push_back({to_string(cfg.controllers[c]), base[c]});

@@ -12,6 +12,7 @@
 #include "auvdx/studies/commands.hpp"
 #include "auvdx/studies/common/checks.hpp"
 #include "auvdx/studies/common/flags.hpp"
+#include "auvdx/studies/common/shared_options.hpp"
 #include "auvdx/studies/output_set.hpp"
 #include "auvdx/studies/reproduce.hpp"
 
@@ -32,6 +33,7 @@ struct ReproduceCliOptions {
   std::optional<std::string> nominal_seed;
   bool anti_windup = false, replace = false;
   std::vector<double> limits;
+  std::vector<std::string> sets;
 };
 
 std::vector<std::string> case_ids(const std::string& list) {
@@ -60,6 +62,7 @@ ReproduceOptions to_options(const ReproduceCliOptions& o, const StopToken& stop)
     ro.reading.nominal_random_seed = parse_seed("--nominal-seed", "nominal-seed", *o.nominal_seed);
   }
   ro.reading.anti_windup = o.anti_windup;
+  ro.reading.params.add_set_flags(o.sets);
   if (!o.limits.empty()) {
     if (o.limits.size() != 3) {
       throw InputError("--limits", "limits",
@@ -158,9 +161,7 @@ void register_reproduce(CLI::App& app, CliContext& ctx) {
       "reproduce", "Reproduce Table 2 of the paper beside its values, with figures and a report");
   sub->footer(kFooter);
   sub->add_option("--out", opt->out, "Output directory")->capture_default_str();
-  integer_flag<int>(sub->add_option("--jobs", opt->jobs, "Worker threads (0 = all cores)"), 0)
-      ->check(CLI::Range(0, 1024))
-      ->capture_default_str();
+  add_jobs_option(sub, opt->jobs);
   sub->add_option("--cases", opt->cases,
                   "Comma-separated case ids (default: all): qv-linear, qv-complex-1, "
                   "qv-complex-2, cl-linear, cl-complex-1");
@@ -190,6 +191,7 @@ void register_reproduce(CLI::App& app, CliContext& ctx) {
          "Reading switch: actuator limits TAU_U_N,TAU_Q_NM,TAU_R_NM for the limits-on runs")
       ->delimiter(',')
       ->expected(3);
+  add_set_option(sub, opt->sets);
   add_replace_option(sub, opt->replace);
   sub->callback([opt, &ctx] { run_reproduce_cmd(*opt, ctx); });
 }

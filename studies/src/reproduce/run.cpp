@@ -17,7 +17,8 @@ namespace auvdx::studies {
 namespace fs = std::filesystem;
 
 bool ReadingOverrides::any() const {
-  return nominal_error_W || nominal_sign || bound_W || nominal_random_seed || anti_windup || limits;
+  return nominal_error_W || nominal_sign || bound_W || nominal_random_seed || anti_windup ||
+         limits || !params.empty();
 }
 
 std::string ReadingOverrides::describe() const {
@@ -34,6 +35,9 @@ std::string ReadingOverrides::describe() const {
     parts.push_back("actuator limits " + fmt_num((*limits)[0]) + " N, " + fmt_num((*limits)[1]) +
                     " N·m, " + fmt_num((*limits)[2]) + " N·m");
   }
+  for (const ParamSetting& s : params.items())
+    parts.push_back(s.param.name + " = " + fmt_num(s.value) +
+                    (s.param.unit.empty() ? "" : " " + s.param.unit));
   return join(parts, "; ");
 }
 
@@ -59,6 +63,23 @@ void ReadingOverrides::validate() const {
             "limit " + fmt_value(x) + "; allowed: three finite values in (0, 1e8] (N, N·m, N·m)");
     }
   }
+  params.refuse_varied({resolve_parameter("limits_enforced", "code")},
+                       "what reproduce varies (each case runs with the limits on and off)",
+                       "--set of another parameter");
+  if (nominal_error_W)
+    params.refuse_varied({resolve_parameter("W", "code")}, "set by --nominal-error",
+                         "--nominal-error or --set W, not both");
+  (void)run_params();  // --limits and --set of the same limit are refused before any run
+}
+
+ParamSettings ReadingOverrides::run_params() const {
+  ParamSettings all = params;
+  if (limits) {
+    all.add("--limits", "tau_u_N", (*limits)[0]);
+    all.add("--limits", "tau_q_N_m", (*limits)[1]);
+    all.add("--limits", "tau_r_N_m", (*limits)[2]);
+  }
+  return all;
 }
 
 namespace {
@@ -101,23 +122,15 @@ void apply_reading(const ReadingOverrides& ro, ScenarioFile& sf) {
 /// Two runs per case, limits on then off (built serially: file loading, validation).
 std::vector<RunSpec> build_runs(const std::vector<const PaperCase*>& selected,
                                 const ReadingOverrides& ro) {
+  const ParamSettings set = ro.run_params();
+  const Binding off({"limits_enforced"}, "reproduce");
   std::vector<RunSpec> runs;
   for (const PaperCase* c : selected) {
     ScenarioFile sf = load_scenario(c->scenario_file);
     apply_reading(ro, sf);
-    for (bool no_limits : {false, true}) {
-      RunOverrides ov;
-      ov.no_limits = no_limits;
-      RunSpec s = make_run(sf, ov);
-      if (ro.limits) {
-        VehicleParams vp = s.vehicle().params();
-        vp.tau_u_limit_N = (*ro.limits)[0];
-        vp.tau_q_limit_N_m = (*ro.limits)[1];
-        vp.tau_r_limit_N_m = (*ro.limits)[2];
-        s = s.with_vehicle(Vehicle(std::move(vp), "--limits", s.vehicle().limits_enforced()));
-      }
-      runs.push_back(std::move(s));
-    }
+    const RunSpec on = set.apply(make_run(sf));
+    runs.push_back(on);
+    runs.push_back(off.apply(on, std::vector<double>{0.0}, "reproduce"));
   }
   return runs;
 }

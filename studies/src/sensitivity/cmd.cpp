@@ -9,10 +9,12 @@
 #include "auvdx/studies/common/checks.hpp"
 #include "auvdx/studies/common/controllers.hpp"
 #include "auvdx/studies/common/flags.hpp"
+#include "auvdx/studies/common/shared_options.hpp"
 #include "auvdx/studies/output.hpp"
 #include "auvdx/studies/sensitivity.hpp"
 #include "auvdx/studies/simulate/memory.hpp"
 #include "auvdx/studies/store.hpp"
+#include "auvdx/tuning/uncertainty.hpp"
 
 namespace auvdx::studies {
 
@@ -21,7 +23,7 @@ namespace {
 struct SensCmdOptions {
   std::string method, scenario, vehicle, controllers = "qv,cl", uncertainty, sampling = "sobol",
                                          seed = "1", out, shard;
-  std::vector<std::string> gains, indices, params, grid;
+  std::vector<std::string> gains, indices, params, grid, sets;
   std::optional<double> duration, max_memory_mb;
   long trajectories = 10, samples = 256, resamples = 1000;
   int levels = 4, jobs = 0;
@@ -37,9 +39,9 @@ SensitivityConfig make_config(const SensCmdOptions& o) {
   cfg.vehicle_file = o.vehicle;
   cfg.controllers = parse_controllers(o.controllers);
   cfg.gains_files = parse_gains(o.gains, cfg.controllers);
-  cfg.no_limits = o.no_limits;
-  require_finite("--duration", "duration", o.duration, "a duration in s in (0, 1e6]");
-  cfg.duration_s = o.duration;
+  cfg.run_params.add_set_flags(o.sets);
+  cfg.run_params.add("--duration", "duration_s", o.duration);
+  if (o.no_limits) cfg.run_params.add("--no-limits", "limits_enforced", 0.0);
   if (!o.indices.empty()) {
     cfg.indices.clear();
     for (const std::string& s : o.indices)
@@ -62,6 +64,15 @@ SensitivityConfig make_config(const SensCmdOptions& o) {
   for (const std::string& g : o.grid) cfg.grid.push_back(parse_grid_axis(g, cfg.grid));
   if (cfg.method != SensMethod::kLocal && !cfg.grid.empty())
     throw InputError("--grid", "grid", "allowed with --method local only");
+  std::vector<Parameter> grid;
+  for (const Axis& a : cfg.grid) grid.push_back(a.param);
+  cfg.run_params.refuse_varied(grid, "an axis of the --grid",
+                               "--set of a parameter --grid does not vary");
+  if (!cfg.run_params.empty() && cfg.method != SensMethod::kLocal && !cfg.uncertainty_file.empty())
+    cfg.run_params.refuse_varied(
+        tuning::load_uncertainty(cfg.uncertainty_file).binding.parameters(),
+        "a factor of " + cfg.uncertainty_file,
+        "--set of a parameter the uncertainty file does not vary");
   return cfg;
 }
 
@@ -148,18 +159,15 @@ void register_sensitivity(CLI::App& app, CliContext& ctx) {
       "  auvdx sensitivity --method local --scenario data/scenarios/qv-complex-1.yaml \\\n"
       "      --grid x_g=-0.3:0.3:13 --grid z_g=0:0.4:9 --out out/dmaps");
   sub->add_option("--method", opt->method, "morris | sobol | local")->required();
-  sub->add_option("--scenario", opt->scenario, "Scenario file (YAML)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  sub->add_option("--vehicle", opt->vehicle, "Vehicle file (default: the scenario's)")
-      ->check(CLI::ExistingFile);
-  sub->add_option("--gains", opt->gains,
-                  "Gains FILE for every controller, or CONTROLLER=FILE (once per controller)");
-  sub->add_option("--controllers", opt->controllers, "Comma-separated: qv,cl (default qv,cl)");
+  add_scenario_option(sub, opt->scenario);
+  add_vehicle_option(sub, opt->vehicle);
+  add_gains_option(sub, opt->gains);
+  add_controllers_option(sub, opt->controllers);
   sub->add_option("--index", opt->indices,
                   "Index to analyse (repeatable or comma-separated; default RMS_e_L)");
-  sub->add_option("--duration", opt->duration, "Duration in s (default: the scenario's)");
-  sub->add_flag("--no-limits", opt->no_limits, "Do not apply the actuator limits");
+  add_duration_option(sub, opt->duration);
+  add_no_limits_option(sub, opt->no_limits);
+  add_set_option(sub, opt->sets);
   sub->add_option("--uncertainty", opt->uncertainty, "Uncertainty file: factors (morris, sobol)")
       ->check(CLI::ExistingFile);
   integer_flag<long>(
@@ -171,15 +179,14 @@ void register_sensitivity(CLI::App& app, CliContext& ctx) {
                      0);
   sub->add_option("--sampling", opt->sampling, "Sobol base points: sobol | random (default sobol)");
   sub->add_flag("--second-order", opt->second_order, "Sobol: also the second-order indices");
-  sub->add_option("--seed", opt->seed, "Seed of the design and the bootstrap (default 1)");
+  add_seed_option(sub, opt->seed, "the design and the bootstrap");
   integer_flag<long>(
       sub->add_option("--bootstrap", opt->resamples, "Bootstrap resamples (default 1000)"), 0);
   sub->add_option("--params", opt->params,
                   "local: parameters to differentiate (gains, x_g, z_g; default the 15 gains)");
   sub->add_option("--grid", opt->grid, "local: x_g=LO:HI:N or z_g=LO:HI:N (CG grid)");
   add_shard_option(sub, opt->shard);
-  integer_flag<int>(sub->add_option("--jobs", opt->jobs, "Threads (default: all cores)"), 0)
-      ->check(CLI::Range(0, 1024));
+  add_jobs_option(sub, opt->jobs);
   sub->add_option("--max-memory-mb", opt->max_memory_mb,
                   "Refuse a study whose design needs more memory (default: a quarter of RAM)");
   sub->add_option("--out", opt->out, "Output directory")->required();

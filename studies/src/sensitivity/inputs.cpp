@@ -91,16 +91,11 @@ SensInputs load_sens_inputs(const SensitivityConfig& cfg) {
   check_indices(cfg);
   check_method_flags(cfg);
   require_utf8("--scenario", "scenario", cfg.scenario_file);
-  ScenarioFile sf = load_scenario(cfg.scenario_file);
-  if (cfg.duration_s) {
-    check_positive("--duration", "duration", *cfg.duration_s, ScenarioLimits::kMaxDuration_s);
-    apply_time_flags(sf, std::nullopt, cfg.duration_s);
-  }
+  const ScenarioFile sf = load_scenario(cfg.scenario_file);
   SensInputs in;
   RunOverrides ov;
   ov.vehicle_file = cfg.vehicle_file;
-  ov.no_limits = cfg.no_limits;
-  in.base = base_runs(sf, cfg.controllers, cfg.gains_files, ov);
+  in.base = base_runs(sf, cfg.controllers, cfg.gains_files, ov, cfg.run_params);
   for (ControllerKind k : cfg.controllers)
     in.controller_names.emplace_back(kControllerNames.name(k));
   return in;
@@ -186,17 +181,30 @@ json fingerprint_base(const SensitivityConfig& cfg, const SensInputs& in) {
   sc.scenario_file = cfg.scenario_file;
   sc.gains_files = cfg.gains_files;
   sc.controllers = cfg.controllers;
-  sc.no_limits = cfg.no_limits;
+  // The fingerprint keeps its form for the flags it has always held: the duration as a
+  // one-value axis, --no-limits in the runs' vehicle. Any other parameter set is listed by
+  // name and value (the runs of the fingerprint are the scenario's, whose vehicle --vehicle
+  // may replace, so they could not take it).
+  std::optional<double> duration_s;
+  json set = json::array();
+  for (const ParamSetting& s : cfg.run_params.items()) {
+    if (s.param.kind == ParamKind::kDuration)
+      duration_s = s.value;
+    else if (s.param.kind == ParamKind::kLimitsEnforced)
+      sc.run_params.add(s.flag, s.param.name, s.value);
+    else
+      set.push_back({{"name", s.param.name}, {"value", s.value}});
+  }
   const Vehicle& v = in.base.front().vehicle();
   sc.axes = {make_cg_axis("x_g", fmt_exact(v.x_g_m())), make_cg_axis("z_g", fmt_exact(v.z_g_m()))};
-  if (cfg.duration_s)
-    sc.axes.push_back(parse_param_axis("duration_s=" + fmt_exact(*cfg.duration_s)));
+  if (duration_s) sc.axes.push_back(parse_param_axis("duration_s=" + fmt_exact(*duration_s)));
   json j;
   j["runs"] = json::parse(sweep_fingerprint_json(sc));
   j["vehicle_file_text"] =
       cfg.vehicle_file.empty() ? json(nullptr) : json(read_text(cfg.vehicle_file));
   j["method"] = kSensMethodNames.name(cfg.method);
   j["indices"] = cfg.indices;
+  if (!set.empty()) j["set"] = set;
   return j;
 }
 

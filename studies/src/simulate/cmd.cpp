@@ -10,6 +10,8 @@
 #include "auvdx/core/metrics.hpp"
 #include "auvdx/studies/commands.hpp"
 #include "auvdx/studies/common/checks.hpp"
+#include "auvdx/studies/common/settings.hpp"
+#include "auvdx/studies/common/shared_options.hpp"
 #include "auvdx/studies/output.hpp"
 #include "auvdx/studies/output_set.hpp"
 #include "auvdx/studies/simulate/memory.hpp"
@@ -19,27 +21,28 @@ namespace auvdx::studies {
 namespace {
 struct SimulateOptions {
   std::string scenario, vehicle, gains, controller, out;
+  std::vector<std::string> sets;
   std::optional<double> xg, zg, dt, duration, max_memory_mb;
   bool no_limits = false;
   bool anti_windup = false;
   bool replace = false;
 };
 
-void check_flags(const SimulateOptions& o) {
-  require_finite("--xg", "xg", o.xg, "a CG offset x_g in m");
-  require_finite("--zg", "zg", o.zg, "a CG offset z_g in m");
-  require_finite("--dt", "dt", o.dt, "a time step in s in (0, 10]");
-  require_finite("--duration", "duration", o.duration, "a duration in s in (0, 1e6]");
-  if (o.dt) check_positive("--dt", "dt", *o.dt, ScenarioLimits::kMaxTimeStep_s);
-  if (o.duration)
-    check_positive("--duration", "duration", *o.duration, ScenarioLimits::kMaxDuration_s);
-  require_utf8("--scenario", "scenario", o.scenario);
+/// The parameters the flags set, each checked against its range.
+ParamSettings run_params(const SimulateOptions& o) {
+  ParamSettings p;
+  p.add_set_flags(o.sets);
+  p.add("--xg", "x_g", o.xg);
+  p.add("--zg", "z_g", o.zg);
+  p.add("--dt", "time_step_s", o.dt);
+  p.add("--duration", "duration_s", o.duration);
+  if (o.no_limits) p.add("--no-limits", "limits_enforced", 0.0);
+  return p;
 }
 
 /// The run the flags describe; every string of it that reaches summary.json is UTF-8.
-RunSpec make_setup(const SimulateOptions& o) {
+RunSpec make_setup(const SimulateOptions& o, const ParamSettings& params) {
   ScenarioFile sf = load_scenario(o.scenario);
-  apply_time_flags(sf, o.dt, o.duration);
   if (o.anti_windup) sf.anti_windup = true;
   RunOverrides ov;
   ov.vehicle_file = o.vehicle;
@@ -47,19 +50,17 @@ RunSpec make_setup(const SimulateOptions& o) {
   if (!o.controller.empty()) {
     ov.controller = kControllerNames.parse(o.controller, "--controller", "controller");
   }
-  ov.x_g_m = o.xg;
-  ov.z_g_m = o.zg;
-  ov.no_limits = o.no_limits;
-  return make_checked_run(sf, ov);
+  return make_checked_run(sf, ov, params);
 }
 
 // One run is one point: spreading it over processes gains nothing. Under mpirun every process
 // checks the inputs (so a bad flag is the same error everywhere), then only the writer runs and
 // writes; the other processes lock nothing, write nothing and end with 0.
 void run_simulate(const SimulateOptions& o, const CliContext& ctx) {
-  check_flags(o);
+  const ParamSettings params = run_params(o);
+  require_utf8("--scenario", "scenario", o.scenario);
   const std::size_t limit = memory_limit_bytes(o.max_memory_mb, "--max-memory-mb");
-  const RunSpec setup = make_setup(o);
+  const RunSpec setup = make_setup(o, params);
   const MemoryEstimate need = estimate_run_memory(setup, true);
   check_memory(need.total(), need.samples, limit, "--max-memory-mb");
   if (!ctx.writer()) return;
@@ -89,24 +90,22 @@ void register_simulate(CLI::App& app, CliContext& ctx) {
       "  auvdx simulate --scenario data/scenarios/qv-complex-1.yaml --no-limits --out out/c1\n"
       "  auvdx simulate --scenario data/scenarios/qv-linear.yaml --controller cl \\\n"
       "                 --gains data/gains/eq28-cl.yaml --xg 0 --zg 0.3 --out out/cl-zg03");
-  sub->add_option("--scenario", opt->scenario, "Scenario file (YAML)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  sub->add_option("--vehicle", opt->vehicle, "Vehicle file (default: the scenario's)")
-      ->check(CLI::ExistingFile);
-  sub->add_option("--gains", opt->gains, "Gains file (default: the scenario's)")
-      ->check(CLI::ExistingFile);
+  add_scenario_option(sub, opt->scenario);
+  add_vehicle_option(sub, opt->vehicle);
+  add_gains_option(sub, opt->gains);
   sub->add_option("--controller", opt->controller, "qv | cl | open-loop (default: the scenario's)")
       ->check(CLI::IsMember(kControllerNames.names()));
-  sub->add_option("--xg", opt->xg, "CG x offset x_g in m (overrides vehicle and scenario)");
-  sub->add_option("--zg", opt->zg, "CG z offset z_g in m, positive down");
-  sub->add_option("--dt", opt->dt, "Integration step Δt in s (default: the scenario's, 0.05)")
-      ->check(CLI::Range(1e-5, 10.0));
-  sub->add_option("--duration", opt->duration, "Duration in s (default: the scenario's)")
-      ->check(CLI::Range(1e-3, 1e6));
+  sub->add_option("--xg", opt->xg,
+                  "CG x offset x_g in m (overrides vehicle and scenario); the same as --set x_g");
+  sub->add_option("--zg", opt->zg, "CG z offset z_g in m, positive down; the same as --set z_g");
+  sub->add_option("--dt", opt->dt,
+                  "Integration step Δt in s, in (0, " + fmt_value(ScenarioLimits::kMaxTimeStep_s) +
+                      "] (default: the scenario's, 0.05); the same as --set time_step_s");
+  add_duration_option(sub, opt->duration);
   sub->add_option("--max-memory-mb", opt->max_memory_mb,
                   "Refuse a run whose time series needs more memory (default: a quarter of RAM)");
-  sub->add_flag("--no-limits", opt->no_limits, "Do not apply the actuator limits");
+  add_no_limits_option(sub, opt->no_limits);
+  add_set_option(sub, opt->sets);
   sub->add_flag("--anti-windup", opt->anti_windup, "Freeze ∫ζ_e and f̂ of a saturated channel");
   sub->add_option("--out", opt->out, "Output directory")->required();
   add_replace_option(sub, opt->replace);

@@ -12,6 +12,7 @@
 #include "auvdx/studies/commands.hpp"
 #include "auvdx/studies/common/controllers.hpp"
 #include "auvdx/studies/common/flags.hpp"
+#include "auvdx/studies/common/shared_options.hpp"
 #include "auvdx/studies/output.hpp"
 #include "auvdx/studies/simulate/memory.hpp"
 #include "auvdx/studies/store.hpp"
@@ -24,7 +25,7 @@ namespace {
 
 struct SweepCmdOptions {
   std::string scenario, xg, zg, controllers = "qv,cl", threshold = "RMS_e_L=1.5", out;
-  std::vector<std::string> params, gains;
+  std::vector<std::string> params, gains, sets;
   std::string retune_space, retune_method = "nlopt:LN_BOBYQA";
   long retune_budget = 60;
   int jobs = 0;
@@ -76,10 +77,15 @@ StudySize sweep_size(const SweepConfig& cfg) {
 SweepConfig make_config(const SweepCmdOptions& o) {
   SweepConfig cfg;
   cfg.scenario_file = o.scenario;
-  cfg.no_limits = o.no_limits;
+  cfg.run_params.add_set_flags(o.sets);
+  if (o.no_limits) cfg.run_params.add("--no-limits", "limits_enforced", 0.0);
   cfg.controllers = parse_controllers(o.controllers);
   cfg.gains_files = parse_gains(o.gains, cfg.controllers);
   cfg.axes = make_axes(o);
+  std::vector<Parameter> swept;
+  for (const Axis& a : cfg.axes) swept.push_back(a.param);
+  cfg.run_params.refuse_varied(swept, "an axis of the sweep (x_g and z_g are always axes)",
+                               "--xg, --zg or --param NAME=VALUE for one value");
   cfg.threshold = parse_threshold(o.threshold);
   check_study_size(sweep_size(cfg), memory_limit_bytes(o.max_memory_mb, "--max-memory-mb"));
   if (!o.retune_space.empty()) {
@@ -158,8 +164,9 @@ std::string sweep_footer() {
       "and auvdx merge --out DIR SHARD_DIR... to write the outputs.\n\n"
       "--param names: x_g/z_g are --xg/--zg; scenario: W, disturbance_scale, initial_x_m,\n"
       "initial_y_m, initial_z_m, initial_theta_rad, initial_psi_rad (offsets added to the\n"
-      "scenario's initial pose), duration_s; vehicle fields by key or section.key, e.g.\n"
-      "X_u_Ns_per_m, damping_linear.N_r_Nms, tau_r_N_m, mass_kg.\n\n"
+      "scenario's initial pose), duration_s, time_step_s, limits_enforced (0:1:2: off and\n"
+      "on); vehicle fields by key or section.key, e.g. X_u_Ns_per_m, damping_linear.N_r_Nms,\n"
+      "tau_r_N_m, mass_kg. --set NAME=VALUE sets a parameter that is not swept.\n\n"
       "Examples:\n"
       "  auvdx sweep --scenario data/scenarios/qv-complex-1.yaml --no-limits \\\n"
       "      --xg -0.3:0.3:21 --zg 0:0.4:21 --controllers qv,cl \\\n"
@@ -198,21 +205,17 @@ void register_sweep(CLI::App& app, CliContext& ctx) {
   CLI::App* sub = app.add_subcommand(
       "sweep", "Map QV and CL performance over the CG offset (x_g, z_g) and other parameters");
   sub->footer(sweep_footer());
-  sub->add_option("--scenario", opt->scenario, "Scenario file (YAML)")
-      ->required()
-      ->check(CLI::ExistingFile);
+  add_scenario_option(sub, opt->scenario);
   sub->add_option("--xg", opt->xg, "x_g range a:b:n in m (default: the scenario's CG)");
   sub->add_option("--zg", opt->zg, "z_g range a:b:n in m, positive down (default: the scenario's)");
   sub->add_option("--param", opt->params, "NAME=a:b:n, another swept parameter (repeatable)");
-  sub->add_option("--controllers", opt->controllers, "Comma-separated: qv,cl (default qv,cl)");
-  sub->add_option("--gains", opt->gains,
-                  "Gains FILE for every controller, or CONTROLLER=FILE (once per controller); "
-                  "default: the scenario's gains");
+  add_controllers_option(sub, opt->controllers);
+  add_gains_option(sub, opt->gains);
   sub->add_option("--threshold", opt->threshold,
                   "Envelope criterion INDEX=VALUE (default RMS_e_L=1.5)");
-  integer_flag<int>(sub->add_option("--jobs", opt->jobs, "Threads (default: all cores)"), 0)
-      ->check(CLI::Range(0, 1024));
-  sub->add_flag("--no-limits", opt->no_limits, "Do not apply the actuator limits");
+  add_jobs_option(sub, opt->jobs);
+  add_no_limits_option(sub, opt->no_limits);
+  add_set_option(sub, opt->sets);
   integer_flag<long>(sub->add_option("--max-points", opt->max_points,
                                      "Stop after N newly computed runs (for testing interruption)"),
                      0)

@@ -93,6 +93,12 @@ namespace {
 
 void check_axis_values(const Axis& a, const std::string& flag) {
   for (double v : a.values) {
+    if (a.param.is_switch() && v != a.param.lo && v != a.param.hi) {
+      throw InputError(flag, a.param.name,
+                       "value " + fmt_num(v, 6) + " of range '" + a.spec +
+                           "' is not a switch value; allowed: " + fmt_num(a.param.lo, 6) +
+                           " (off) or " + fmt_num(a.param.hi, 6) + " (on), e.g. 0:1:2");
+    }
     if (v < a.param.lo || v > a.param.hi) {
       throw InputError(flag, a.param.name,
                        "value " + fmt_num(v, 6) + " of range '" + a.spec +

@@ -55,9 +55,7 @@ std::shared_ptr<const tuning::SearchSpace> load_retune_space(const RetuneSetting
 SweepInputs load_inputs(const SweepConfig& cfg) {
   SweepInputs in;
   in.scenario = load_scenario(cfg.scenario_file);
-  RunOverrides ov;
-  ov.no_limits = cfg.no_limits;
-  in.base = base_runs(in.scenario, cfg.controllers, cfg.gains_files, ov);
+  in.base = base_runs(in.scenario, cfg.controllers, cfg.gains_files, {}, cfg.run_params);
   std::vector<Parameter> params;
   for (const Axis& a : cfg.axes) params.push_back(a.param);
   in.binding = Binding(std::move(params));

@@ -111,7 +111,7 @@ json sweep_summary(const SweepConfig& cfg, const SweepInputs& in,
   json j;
   j["format"] = "auvdx-sweep-1";
   j["scenario"] = cfg.scenario_file;
-  j["no_limits"] = cfg.no_limits;
+  j["no_limits"] = cfg.run_params.value("limits_enforced") == 0.0;
   j["actuator_limits"] = limits_json(cfg, in);
   j["retune"] = cfg.retune ? json{{"space", cfg.retune->space_file},
                                   {"budget", cfg.retune->budget},

@@ -12,6 +12,8 @@
 #include "auvdx/studies/commands.hpp"
 #include "auvdx/studies/common/checks.hpp"
 #include "auvdx/studies/common/flags.hpp"
+#include "auvdx/studies/common/settings.hpp"
+#include "auvdx/studies/common/shared_options.hpp"
 #include "auvdx/studies/output.hpp"
 #include "auvdx/studies/progress.hpp"
 #include "auvdx/studies/simulate/memory.hpp"
@@ -31,10 +33,6 @@ void check_flags(const TuneCommandOptions& o) {
   require_finite("--wall", "wall", o.wall_s, "a wall-time limit in s in [0, 1e7]");
   if (o.wall_s < 0) {
     throw InputError("--wall", "wall", "value " + fmt_value(o.wall_s) + "; allowed: [0, 1e7] s");
-  }
-  if (o.duration) {
-    require_finite("--duration", "duration", o.duration, "a duration in s in (0, 1e6]");
-    check_positive("--duration", "duration", *o.duration, ScenarioLimits::kMaxDuration_s);
   }
   require_utf8("--space", "space", o.space);
   for (const std::string& f : o.scenarios) require_utf8("--scenario", "scenario", f);
@@ -79,17 +77,23 @@ MonteCarloSettings montecarlo_settings(const TuneCommandOptions& o, const tuning
   return m;
 }
 
-/// The cases: each scenario with the overrides of the command line.
-std::vector<RunSpec> load_cases(const TuneCommandOptions& o) {
+/// The parameters the flags set on every scenario, each checked against its range.
+ParamSettings run_params(const TuneCommandOptions& o) {
+  ParamSettings p;
+  p.add_set_flags(o.sets);
+  p.add("--duration", "duration_s", o.duration);
+  if (o.no_limits) p.add("--no-limits", "limits_enforced", 0.0);
+  return p;
+}
+
+/// The cases: each scenario with the files and parameters of the command line.
+std::vector<RunSpec> load_cases(const TuneCommandOptions& o, const ParamSettings& params) {
   std::vector<RunSpec> cases;
   for (const auto& f : o.scenarios) {
-    ScenarioFile sf = load_scenario(f);
-    apply_time_flags(sf, std::nullopt, o.duration);
     RunOverrides ov;
     ov.vehicle_file = o.vehicle;
     ov.gains_file = o.gains;
-    ov.no_limits = o.no_limits;
-    cases.push_back(make_checked_run(sf, ov));
+    cases.push_back(make_checked_run(load_scenario(f), ov, params));
   }
   return cases;
 }
@@ -149,11 +153,16 @@ void print_outcome(const TuneCommandOptions& o, const TuneInputs& in, const Tune
 
 TuneInputs prepare_tune(const TuneCommandOptions& o) {
   check_flags(o);
+  const ParamSettings params = run_params(o);
   TuneInputs in;
   in.options.seed = parse_seed("--seed", "seed", o.seed);
   in.space.emplace(tuning::load_space(o.space));
   if (o.method == "ceres") tuning::check_least_squares(*in.space);  // before any output
-  in.cases = load_cases(o);
+  if (in.space->draws)
+    params.refuse_varied(in.space->draws->spec.binding.parameters(),
+                         "drawn by the robust space " + in.space->file,
+                         "--set of a parameter the space does not draw");
+  in.cases = load_cases(o, params);
   check_tune_memory(o, in.cases);
   in.options.method = o.method;
   in.options.budget = o.budget;
@@ -287,16 +296,12 @@ void register_tune(CLI::App& app, CliContext& ctx) {
   CLI::App* sub =
       app.add_subcommand("tune", "Auto-tune the controller gains (and CG offset) for scenarios");
   sub->footer(kFooter);
-  sub->add_option("--scenario", opt->scenarios, "Scenario file(s) (YAML); repeat for several")
-      ->required()
-      ->check(CLI::ExistingFile);
+  add_scenario_option(sub, opt->scenarios);
   sub->add_option("--space", opt->space, "Search-space file (YAML)")
       ->required()
       ->check(CLI::ExistingFile);
-  sub->add_option("--vehicle", opt->vehicle, "Vehicle file (default: each scenario's)")
-      ->check(CLI::ExistingFile);
-  sub->add_option("--gains", opt->gains, "Start gains (default: each scenario's)")
-      ->check(CLI::ExistingFile);
+  add_vehicle_option(sub, opt->vehicle);
+  add_gains_option(sub, opt->gains);
   sub->add_option("--method", opt->method, "nlopt:ALG[+LOCAL] | ceres | heuristic")
       ->capture_default_str();
   integer_flag<long>(sub->add_option("--budget", opt->budget, "Max cost evaluations (all starts)"),
@@ -311,17 +316,13 @@ void register_tune(CLI::App& app, CliContext& ctx) {
                     0)
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
-  sub->add_option("--seed", opt->seed,
-                  "Seed (random starts, stochastic NLopt algorithms), an integer >= 0")
-      ->capture_default_str();
-  integer_flag<int>(sub->add_option("--jobs", opt->jobs, "Threads (0 = all cores, 1 = serial)"), 0)
-      ->capture_default_str()
-      ->check(CLI::Range(0, 4096));
-  sub->add_option("--duration", opt->duration, "Override every scenario's duration in s")
-      ->check(CLI::Range(1e-3, 1e6));
+  add_seed_option(sub, opt->seed, "the random starts and the stochastic NLopt algorithms");
+  add_jobs_option(sub, opt->jobs);
+  add_duration_option(sub, opt->duration);
   sub->add_option("--max-memory-mb", opt->max_memory_mb,
                   "Refuse a tuning whose runs need more memory (default: a quarter of RAM)");
-  sub->add_flag("--no-limits", opt->no_limits, "Do not apply the actuator limits");
+  add_no_limits_option(sub, opt->no_limits);
+  add_set_option(sub, opt->sets);
   integer_flag<long>(
       sub->add_option("--mc-samples", opt->mc_samples,
                       "Robust space only: Monte Carlo samples of the report of the tuned gains\n"

@@ -11,9 +11,12 @@
 ///  - any modelled vehicle field by key or section.key (e.g. mass_kg,
 ///    damping_linear.N_r_Nms, tau_r_N_m), in the vehicle file's unit;
 ///  - W (relative nominal-model error), disturbance_scale, disturbance_phase_rad (an offset
-///    added to the phase of every sinusoid of f(t)), duration_s, and the offsets
-///    initial_x_m, initial_y_m, initial_z_m, initial_theta_rad, initial_psi_rad added to
-///    the scenario's initial pose;
+///    added to the phase of every sinusoid of f(t)), duration_s in (0, 1e6] s and
+///    time_step_s in (0, 10] s (ScenarioLimits), and the offsets initial_x_m, initial_y_m,
+///    initial_z_m, initial_theta_rad, initial_psi_rad added to the scenario's initial pose;
+///  - limits_enforced: 1 when the actuator limits (the vehicle fields
+///    actuator_limits.tau_u_N, tau_q_N_m, tau_r_N_m) are applied, 0 when they are not; a
+///    switch, so only 0 or 1 (it can be set or swept, not drawn or searched);
 ///  - nominal_error.<field> for every inertial or damping vehicle field (by key or
 ///    section.key, e.g. nominal_error.added_mass.X_udot_kg, nominal_error.mass_kg): the
 ///    relative error e of that one parameter of the controller's nominal model, p̂ = (1 + e)p,
@@ -39,6 +42,8 @@ enum class ParamKind {
   kDisturbancePhase,   ///< offset added to the phase of every sinusoid of f(t), rad
   kInitialPoseOffset,  ///< offset added to one component of η(0) (index 0..4)
   kDuration,           ///< scenario duration, s
+  kTimeStep,           ///< integration step Δt, s
+  kLimitsEnforced,     ///< whether the actuator limits are applied (1) or not (0)
   kNominalError,       ///< relative error of one nominal-model parameter (field)
 };
 
@@ -53,6 +58,11 @@ struct Parameter {
   bool hi_exclusive = false;         ///< [lo, hi) or (lo, hi) (nominal-model errors)
   std::string unit;
   std::string meaning;
+  /// True for a switch, whose only values are 0 (off) and 1 (on).
+  bool is_switch() const { return kind == ParamKind::kLimitsEnforced; }
+  /// The values allowed, as messages write them: "[lo, hi] unit", "(lo, hi] unit", …, or
+  /// "0 (off) or 1 (on)" for a switch.
+  std::string allowed_values() const;
   /// True for parameters the Jet path can differentiate (gains and the CG).
   bool differentiable() const {
     return kind == ParamKind::kGain || kind == ParamKind::kCgX || kind == ParamKind::kCgZ;
@@ -82,7 +92,7 @@ class Binding {
   std::vector<std::string> names() const;
 
   /// Checks one value against its parameter's range: InputError(source, name, "value X is
-  /// outside the allowed range [lo, hi] unit").
+  /// outside the allowed range [lo, hi] unit"); a switch takes 0 or 1 only.
   void check_value(std::size_t i, double value, const std::string& source) const;
 
   /// The run with every bound parameter set to `values` (one per parameter, in order). Each

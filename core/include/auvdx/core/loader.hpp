@@ -40,17 +40,16 @@ ScenarioFile load_scenario(const std::string& path);
 ScenarioFile parse_scenario(const std::string& yaml_text, const std::string& name,
                             const std::string& base_dir);
 
-/// Command-line overrides of a scenario file's defaults (empty = the scenario's). Errors
-/// in an override name its flag.
+/// The files and the controller of a run chosen instead of a scenario file's (empty = the
+/// scenario's). Every parameter of the run (the CG, whether the limits are enforced, the
+/// duration, …) is set afterwards through a Binding (binding.hpp).
 struct RunOverrides {
   std::string vehicle_file, gains_file;
   std::optional<ControllerKind> controller;
-  std::optional<double> x_g_m, z_g_m;
-  bool no_limits = false;
 };
 
 /// Assembles the run a scenario file describes: loads its vehicle and gains files (or the
-/// overrides), sets the CG and whether the limits are enforced on the vehicle.
+/// overrides), sets the scenario's CG and whether it enforces the limits on the vehicle.
 RunSpec make_run(const ScenarioFile& file, const RunOverrides& ov = {});
 /// load_scenario + make_run.
 RunSpec load_run(const std::string& scenario_path, const RunOverrides& ov = {});

@@ -234,8 +234,8 @@ struct MonteCarloConfig {
   std::string scenario_file, vehicle_file, uncertainty_file;
   std::vector<ControllerKind> controllers{ControllerKind::kQV, ControllerKind::kCL};
   std::vector<std::string>
-      gains_files;  ///< empty: the scenario's; one for all or one per controller
-  bool no_limits = false;
+      gains_files;           ///< empty: the scenario's; one for all or one per controller
+  ParamSettings run_params;  ///< --set, --no-limits: set on the base runs before the draws
   MonteCarloSettings settings;
 };
 /// Loads the scenario (with the overrides), the gains of each controller and the uncertainty

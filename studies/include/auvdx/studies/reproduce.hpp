@@ -15,6 +15,7 @@
 #include "auvdx/core/metrics.hpp"
 #include "auvdx/core/run.hpp"
 #include "auvdx/core/simulate.hpp"
+#include "auvdx/studies/common/settings.hpp"
 #include "auvdx/studies/figures.hpp"
 #include "auvdx/studies/output_set.hpp"
 
@@ -182,11 +183,18 @@ struct ReadingOverrides {
   std::optional<std::uint64_t> nominal_random_seed;  ///< random rule p̂ = (1 + W s_i)p, seed
   bool anti_windup = false;                     ///< freeze ∫ζ_e and f̂ of a saturated channel
   std::optional<std::array<double, 3>> limits;  ///< |τ_u| N, |τ_q| N·m, |τ_r| N·m
+  /// Parameters set on every run (--set), with the limits (set through the same Binding).
+  ParamSettings params;
   bool any() const;
   /// e.g. "nominal W = 0; limits 1400 N, 1768 N·m, 1e+06 N·m"; "" when none.
   std::string describe() const;
-  /// InputError (key = the CLI option) on W outside [0, 0.95], sign not ±1, a limit ≤ 0.
+  /// InputError (key = the CLI option) on W outside [0, 0.95], sign not ±1, a limit ≤ 0; a
+  /// --set of limits_enforced (each case runs with the limits on and off) or of W with
+  /// --nominal-error.
   void validate() const;
+  /// `params` with the --limits values (the vehicle fields tau_u_N, tau_q_N_m, tau_r_N_m), each
+  /// parameter once; the limits-on run of a case is its scenario's run with these set.
+  ParamSettings run_params() const;
 };
 
 struct ReproduceOptions {

@@ -46,8 +46,8 @@ struct SensitivityConfig {
   std::string vehicle_file;              ///< "" = the scenario's
   std::vector<std::string> gains_files;  ///< "" = the scenario's; one for all or one per controller
   std::vector<ControllerKind> controllers{ControllerKind::kQV, ControllerKind::kCL};
-  bool no_limits = false;
-  std::optional<double> duration_s;
+  /// --set, --duration, --no-limits: set on the base runs before the design.
+  ParamSettings run_params;
   std::vector<std::string> indices{"RMS_e_L"};  ///< indices analysed (figures, tables)
   // morris and sobol
   std::string uncertainty_file;

@@ -30,6 +30,7 @@
 #include "auvdx/core/gains.hpp"
 #include "auvdx/core/loader.hpp"
 #include "auvdx/core/text.hpp"
+#include "auvdx/studies/common/settings.hpp"
 #include "auvdx/studies/store.hpp"
 
 namespace auvdx::tuning {
@@ -138,7 +139,7 @@ struct SweepConfig {
   std::vector<ControllerKind> controllers{ControllerKind::kQV, ControllerKind::kCL};
   std::vector<Axis> axes;  ///< x_g, z_g, then the --param axes
   Threshold threshold;
-  bool no_limits = false;
+  ParamSettings run_params;  ///< --set, --no-limits: set on the base runs before the axes
   std::optional<RetuneSettings> retune;
 };
 

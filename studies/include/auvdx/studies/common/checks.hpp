@@ -11,6 +11,7 @@
 #include "auvdx/core/loader.hpp"
 #include "auvdx/core/run.hpp"
 #include "auvdx/core/text.hpp"
+#include "auvdx/studies/common/settings.hpp"
 
 namespace auvdx::studies {
 
@@ -29,11 +30,10 @@ void require_finite(const std::string& flag, const std::string& key,
 /// refused with InputError(flag, key, …).
 std::uint64_t parse_seed(const std::string& flag, const std::string& key, const std::string& text);
 
-/// Sets the scenario's time step and duration from --dt and --duration where given; a step
-/// longer than the duration is refused naming the flags typed (InputError("--dt" or
+/// Refuses settings of time_step_s (--dt) or duration_s (--duration) that would make the
+/// step of `sc` longer than its duration, naming the flags typed (InputError("--dt" or
 /// "--duration", …) with the file's value of the other), never the file's time_step_s.
-void apply_time_flags(ScenarioFile& sf, const std::optional<double>& dt,
-                      const std::optional<double>& duration);
+void check_time_settings(const Scenario& sc, const ParamSettings& settings);
 
 /// Where the parts of a run came from, for messages about the strings they carry.
 struct RunSources {
@@ -47,7 +47,9 @@ struct RunSources {
 void require_utf8_run(const RunSpec& run, const RunSources& from);
 
 /// make_run(file, ov) with every string of the run that reaches an output checked as UTF-8
-/// (the sources named as the override flags or the scenario's files).
-RunSpec make_checked_run(const ScenarioFile& file, const RunOverrides& ov);
+/// (the sources named as the override flags or the scenario's files), then `settings`
+/// applied (check_time_settings first).
+RunSpec make_checked_run(const ScenarioFile& file, const RunOverrides& ov,
+                         const ParamSettings& settings = {});
 
 }  // namespace auvdx::studies

@@ -9,6 +9,7 @@
 #include "auvdx/core/controller.hpp"
 #include "auvdx/core/loader.hpp"
 #include "auvdx/core/run.hpp"
+#include "auvdx/studies/common/settings.hpp"
 
 namespace auvdx::studies {
 
@@ -23,13 +24,14 @@ std::vector<ControllerKind> parse_controllers(const std::string& list);
 std::vector<std::string> parse_gains(const std::vector<std::string>& args,
                                      const std::vector<ControllerKind>& controllers);
 
-/// The base run of each controller: `common` (vehicle file, limits, …) with the controller and
-/// its gains file (`gains_files` as parse_gains returns it) applied to `file`, every string that
-/// reaches an output checked as UTF-8 (make_checked_run). Refuses an empty controller list and
-/// a gains list that is neither empty, one file, nor one per controller.
+/// The base run of each controller: `common` (vehicle file) with the controller and its gains
+/// file (`gains_files` as parse_gains returns it) applied to `file`, every string that reaches
+/// an output checked as UTF-8, then the parameters `settings` sets (make_checked_run). Refuses
+/// an empty controller list and a gains list that is neither empty, one file, nor one per
+/// controller.
 std::vector<RunSpec> base_runs(const ScenarioFile& file,
                                const std::vector<ControllerKind>& controllers,
                                const std::vector<std::string>& gains_files,
-                               const RunOverrides& common);
+                               const RunOverrides& common, const ParamSettings& settings);
 
 }  // namespace auvdx::studies

@@ -31,6 +31,7 @@ struct TuneCommandOptions {
   std::optional<double> duration;
   std::optional<double> max_memory_mb;
   bool no_limits = false;
+  std::vector<std::string> sets;  ///< --set NAME=VALUE, applied to every scenario
   /// Monte Carlo samples of the report of a robust space (montecarlo/); 0: no report. Unset:
   /// kTuneMonteCarloSamples.
   std::optional<long> mc_samples;
