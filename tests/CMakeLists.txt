@@ -105,8 +105,8 @@ if(AUVDX_BUILD_CLI)
                                AUVDX_LSAN_MPI_SUPP="${CMAKE_CURRENT_SOURCE_DIR}/lsan-mpi.supp")
     add_dependencies(test_mpi auvdx)
   endif()
-  # Sizes bounded and messages that name what was typed, through the auvdx command.
-  foreach(suite test_cli_bounds test_cli_messages)
+  # Sizes bounded, messages that name what was typed, and --set, through the auvdx command.
+  foreach(suite test_cli_bounds test_cli_messages test_cli_set)
     auvdx_add_core_test(${suite} ${suite}.cpp)
     target_compile_definitions(${suite} PRIVATE AUVDX_BIN="$<TARGET_FILE:auvdx>")
     add_dependencies(${suite} auvdx)
