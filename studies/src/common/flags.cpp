@@ -155,9 +155,9 @@ CLI::Option* add_no_limits_option(CLI::App* sub, bool& no_limits) {
 
 CLI::Option* add_set_option(CLI::App* sub, std::vector<std::string>& sets) {
   return sub->add_option("--set", sets,
-                         "NAME=VALUE: set a parameter of the run after the scenario is loaded "
-                         "(repeatable);\nNAME: a gain, x_g, z_g, W, duration_s, limits_enforced, "
-                         "a vehicle field, ... (an unknown NAME lists them all)");
+                         "NAME=VALUE (repeatable): a parameter of the run, set after the "
+                         "scenario is loaded\nNAME: a gain, x_g, z_g, W, duration_s, "
+                         "limits_enforced, a vehicle field, ... (an unknown NAME lists them all)");
 }
 
 }  // namespace auvdx::studies
