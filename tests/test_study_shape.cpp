@@ -196,7 +196,7 @@ TEST(StudiesFromCode, SobolWithoutADirectoryReturnsTheCommandsEstimates) {
   SensitivityConfig cfg;
   cfg.method = SensMethod::kSobol;
   cfg.scenario_file = data("scenarios/qv-linear.yaml");
-  cfg.duration_s = 20.0;
+  cfg.run_params.add("--duration", "duration_s", 20.0);
   cfg.uncertainty_file = data("uncertainty/groups-6.yaml");
   cfg.samples = 16;
   ExecutionOptions exec;  // no store directory: nothing is read or written

@@ -71,7 +71,7 @@ namespace {
 RunOutcome retune_and_score(const RunSpec& s, const tuning::SearchSpace& space,
                             const RetuneSettings& rs) {
   tuning::TuneOptions opt;
-  opt.method = rs.method;
+  opt.method = tuning::parse_tune_method(rs.method);
   opt.budget = rs.budget;
   opt.seed = rs.seed;
   opt.jobs = 1;
