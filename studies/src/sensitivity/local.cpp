@@ -255,13 +255,6 @@ SensitivityResult run_local(const SensitivityConfig& cfg, const SensInputs& in,
 
 namespace {
 
-struct GridPoint {
-  RunStatus status = RunStatus::kOk;
-  double diverged_at_s = 0;
-  std::string reason;
-  std::vector<double> values;  ///< per index: value, ∂/∂x_g, ∂/∂z_g
-};
-
 /// The x_g and z_g axes: the given grids, the run's CG for an axis not given.
 std::vector<Axis> grid_axes(const SensitivityConfig& cfg, const SensInputs& in) {
   std::vector<Axis> axes;
@@ -280,7 +273,7 @@ std::vector<Axis> grid_axes(const SensitivityConfig& cfg, const SensInputs& in) 
 }
 
 std::string grid_csv(const SensitivityConfig& cfg, const SensInputs& in,
-                     const std::vector<Axis>& axes, const std::vector<GridPoint>& res) {
+                     const std::vector<Axis>& axes, const std::vector<DerivativePoint>& res) {
   std::string out = "point,x_g,z_g,controller,status,diverged_at_s";
   for (const std::string& ix : cfg.indices)
     (out += ',') += ix + ",d_" + ix + "_d_x_g,d_" + ix + "_d_z_g";
@@ -290,7 +283,7 @@ std::string grid_csv(const SensitivityConfig& cfg, const SensInputs& in,
   for (std::size_t row = 0; row < res.size(); ++row) {
     const std::size_t p = row / nc;
     const std::vector<std::size_t> co = point_coords(dims, p);
-    const GridPoint& g = res[row];
+    const DerivativePoint& g = res[row];
     out += std::to_string(p) + "," + fmt_exact(axes[0].values[co[0]]) + "," +
            fmt_exact(axes[1].values[co[1]]) + "," + in.controller_names[row % nc] + "," +
            to_string(g.status) + ",";
@@ -307,22 +300,19 @@ std::string grid_csv(const SensitivityConfig& cfg, const SensInputs& in,
 
 }  // namespace
 
-SensitivityResult run_local_grid(const SensitivityConfig& cfg, const SensInputs& in,
-                                 const ExecutionOptions& exec, bool replace) {
-  if (!cfg.params.empty())
-    throw InputError("--params", "params",
-                     "with --grid the derivatives are those in x_g and z_g; allowed: --params "
-                     "without --grid");
-  const std::vector<Axis> axes = grid_axes(cfg, in);
-  const Binding b({"x_g", "z_g"}, "--grid");
+namespace {
+
+/// The CG grid as a plan: point = grid point · controllers + controller, each one Jet run
+/// seeded in x_g and z_g (value, ∂/∂x_g, ∂/∂z_g of every analysed index).
+StudyPlan<DerivativePoint> grid_plan(const SensitivityConfig& cfg, const SensInputs& in,
+                                     const std::vector<Axis>& axes, const Binding& b) {
   const std::size_t nc = in.base.size();
-  const std::size_t np = grid_size(grid_dims(axes));
-  Study<GridPoint> st;
-  st.size = np * nc;
-  st.evaluate = [&](std::size_t row) {
+  StudyPlan<DerivativePoint> plan;
+  plan.study.size = grid_size(grid_dims(axes)) * nc;
+  plan.study.evaluate = [&cfg, &in, &axes, &b, nc](std::size_t row) {
     const std::vector<std::size_t> co = point_coords(grid_dims(axes), row / nc);
     const std::vector<double> xz{axes[0].values[co[0]], axes[1].values[co[1]]};
-    GridPoint g;
+    DerivativePoint g;
     std::optional<RunSpec> r;
     try {
       r = b.apply(in.base[row % nc], xz, "grid point");
@@ -341,7 +331,7 @@ SensitivityResult run_local_grid(const SensitivityConfig& cfg, const SensInputs&
     }
     return g;
   };
-  st.encode = [](const GridPoint& g) {
+  plan.study.encode = [](const DerivativePoint& g) {
     return RecordWriter()
         .text("s", to_string(g.status))
         .number("t", g.diverged_at_s)
@@ -351,25 +341,27 @@ SensitivityResult run_local_grid(const SensitivityConfig& cfg, const SensInputs&
   };
   // Every field checked (RecordReader): an infeasible point has no values, any other three
   // per index (value, d/dx_g, d/dz_g).
-  st.decode = [ni = cfg.indices.size()](const std::string& t) {
+  plan.study.decode = [ni = cfg.indices.size()](const std::string& t) {
     const RecordReader j(t);
-    GridPoint g;
+    DerivativePoint g;
     g.status = parse_run_status(j.text("s"), "store record");
     g.diverged_at_s = j.number("t");
     g.reason = j.text("r");
     g.values = j.numbers("v", g.status == RunStatus::kInfeasible ? 0 : 3 * ni);
     return g;
   };
-  std::vector<Column> cols{{"x_g", ColumnType::kReal},
-                           {"z_g", ColumnType::kReal},
-                           {"controller", ColumnType::kText},
-                           {"status", ColumnType::kText}};
+  plan.name = "sensitivity";
+  plan.label = "sensitivity grid";
+  plan.columns = {{"x_g", ColumnType::kReal},
+                  {"z_g", ColumnType::kReal},
+                  {"controller", ColumnType::kText},
+                  {"status", ColumnType::kText}};
   for (const std::string& ix : cfg.indices) {
-    cols.push_back({ix, ColumnType::kReal});
-    cols.push_back({"d_" + ix + "_d_x_g", ColumnType::kReal});
-    cols.push_back({"d_" + ix + "_d_z_g", ColumnType::kReal});
+    plan.columns.push_back({ix, ColumnType::kReal});
+    plan.columns.push_back({"d_" + ix + "_d_x_g", ColumnType::kReal});
+    plan.columns.push_back({"d_" + ix + "_d_z_g", ColumnType::kReal});
   }
-  auto values = [&](std::size_t row, const GridPoint& g) {
+  plan.values = [&cfg, &in, &axes, nc](std::size_t row, const DerivativePoint& g) {
     const std::vector<std::size_t> co = point_coords(grid_dims(axes), row / nc);
     std::vector<Value> v{axes[0].values[co[0]], axes[1].values[co[1]],
                          in.controller_names[row % nc], std::string(to_string(g.status))};
@@ -377,59 +369,46 @@ SensitivityResult run_local_grid(const SensitivityConfig& cfg, const SensInputs&
       v.push_back(k < g.values.size() ? Value(g.values[k]) : Value());
     return v;
   };
-  json fp = fingerprint_base(cfg, in);
+  plan.fingerprint = fingerprint_base(cfg, in);
   json ja = json::array();
   for (const Axis& a : axes) ja.push_back({{"name", a.param.name}, {"values", a.values}});
-  fp["grid"] = ja;
-  std::unique_ptr<OutputSet> set = open_output_set(exec, replace);
-  std::vector<std::optional<GridPoint>> stored;
-  SensitivityResult out;
-  const StudyPlan<GridPoint> plan{.study = st,
-                                  .name = "sensitivity",
-                                  .label = "sensitivity grid",
-                                  .fingerprint = fp,
-                                  .columns = cols,
-                                  .values = values,
-                                  .batch = 1,
-                                  .banner = {}};
-  if (!run_sens_plan(plan, exec, stored, out)) return out;
-  out.complete = true;
-  const std::vector<GridPoint> res = take_results(std::move(stored));
-  for (const GridPoint& g : res) out.diverged += g.status == RunStatus::kDiverged ? 1 : 0;
-  json sum = summary_base(cfg, in);
-  sum["format"] = "auvdx-derivatives-1";
-  json jaxes = json::array();
-  for (const Axis& a : axes)
-    jaxes.push_back({{"name", a.param.name}, {"unit", "m"}, {"values", a.values}});
-  sum["axes"] = jaxes;
-  const std::string sum_text = json_text(sum, "summary.json");
-  const std::string csv = grid_csv(cfg, in, axes, res);
-  const SweepTable t = parse_derivative_grid(sum_text, csv, exec.store_dir);
-  // Reading: the range of each derivative per controller.
+  plan.fingerprint["grid"] = ja;
+  return plan;
+}
+
+/// The reading: the range of each derivative per controller over the grid's ok points.
+std::vector<std::string> grid_reading(const SweepTable& t) {
+  std::vector<std::string> out;
   for (std::size_t c = 0; c < t.controllers.size(); ++c) {
     for (const std::string& col : derivative_columns(t)) {
       const std::size_t k = t.column(col);
       double lo = INFINITY, hi = -INFINITY;
-      for (std::size_t p = 0; p < np; ++p) {
+      for (std::size_t p = 0; p < t.status[c].size(); ++p) {
         const double v = t.value(c, p, k);
         if (t.status[c][p] != RunStatus::kOk || !std::isfinite(v)) continue;
         lo = std::min(lo, v);
         hi = std::max(hi, v);
       }
       if (std::isfinite(lo))
-        out.reading.push_back(upper_name(t.controllers[c]) + ": " + col + " ranges from " +
-                              fmt_num(lo) + " to " + fmt_num(hi) + " over the grid.");
+        out.push_back(upper_name(t.controllers[c]) + ": " + col + " ranges from " + fmt_num(lo) +
+                      " to " + fmt_num(hi) + " over the grid.");
     }
   }
-  if (!set) return out;
-  set->write("derivatives.csv", csv);
-  set->write("summary.json", sum_text);
+  return out;
+}
+
+/// Writes derivatives.csv, summary.json, the maps and report.html (the caller commits).
+void write_grid(OutputSet& set, const SensitivityConfig& cfg, const SensInputs& in,
+                const SweepTable& t, const std::string& csv, const std::string& sum_text,
+                const SensitivityResult& r, const std::string& dir) {
+  set.write("derivatives.csv", csv);
+  set.write("summary.json", sum_text);
   std::string notes;
   const std::vector<DerivativeMap> maps =
-      render_derivative_maps(t, set->staging_dir(), "dmap-", &notes);
+      render_derivative_maps(t, set.staging_dir(), "dmap-", &notes);
   for (const DerivativeMap& m : maps) {
-    set->add_existing(m.stem + ".svg");
-    set->add_existing(m.stem + ".png");
+    set.add_existing(m.stem + ".svg");
+    set.add_existing(m.stem + ".png");
   }
   HtmlPage pg("auvdx sensitivity: derivative maps");
   pg.heading(1, "Exact CG derivative maps");
@@ -437,7 +416,7 @@ SensitivityResult run_local_grid(const SensitivityConfig& cfg, const SensInputs&
                "). At each CG grid point the closed loop is run once in forward-mode automatic "
                "differentiation seeded in x_g and z_g, giving the index and its exact "
                "derivatives ∂/∂x_g and ∂/∂z_g (units: index per m).");
-  pg.heading(2, "Reading").list(out.reading);
+  pg.heading(2, "Reading").list(r.reading);
   pg.heading(2, "Figures");
   if (!notes.empty()) pg.paragraph(notes);
   for (const DerivativeMap& m : maps) {
@@ -449,8 +428,40 @@ SensitivityResult run_local_grid(const SensitivityConfig& cfg, const SensInputs&
       "Data: <a href=\"derivatives.csv\">derivatives.csv</a>, <a "
       "href=\"summary.json\">summary.json</a>. Show these maps beside a sweep's heat maps with "
       "<code>auvdx report SWEEP_DIR --derivatives " +
-      html_escape(exec.store_dir) + "</code>.");
-  set->write("report.html", pg.str());
+      html_escape(dir) + "</code>.");
+  set.write("report.html", pg.str());
+}
+
+}  // namespace
+
+SensitivityResult run_local_grid(const SensitivityConfig& cfg, const SensInputs& in,
+                                 const ExecutionOptions& exec, bool replace) {
+  if (!cfg.params.empty())
+    throw InputError("--params", "params",
+                     "with --grid the derivatives are those in x_g and z_g; allowed: --params "
+                     "without --grid");
+  const std::vector<Axis> axes = grid_axes(cfg, in);
+  const Binding b({"x_g", "z_g"}, "--grid");
+  std::unique_ptr<OutputSet> set = open_output_set(exec, replace);
+  std::vector<std::optional<DerivativePoint>> stored;
+  SensitivityResult out;
+  if (!run_sens_plan(grid_plan(cfg, in, axes, b), exec, stored, out)) return out;
+  out.complete = true;
+  out.grid_axes = axes;
+  out.grid = take_results(std::move(stored));
+  for (const DerivativePoint& g : out.grid) out.diverged += g.status == RunStatus::kDiverged;
+  json sum = summary_base(cfg, in);
+  sum["format"] = "auvdx-derivatives-1";
+  json jaxes = json::array();
+  for (const Axis& a : axes)
+    jaxes.push_back({{"name", a.param.name}, {"unit", "m"}, {"values", a.values}});
+  sum["axes"] = jaxes;
+  const std::string sum_text = json_text(sum, "summary.json");
+  const std::string csv = grid_csv(cfg, in, axes, out.grid);
+  const SweepTable t = parse_derivative_grid(sum_text, csv, exec.store_dir);
+  out.reading = grid_reading(t);
+  if (!set) return out;
+  write_grid(*set, cfg, in, t, csv, sum_text, out, exec.store_dir);
   set->commit();
   out.files = set->files();
   return out;

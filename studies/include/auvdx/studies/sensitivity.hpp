@@ -83,6 +83,14 @@ struct SobolResult {
   std::vector<std::pair<std::size_t, tuning::SobolIndices>> convergence;
 };
 
+/// One point of a CG grid of exact derivatives (local --grid) under one controller.
+struct DerivativePoint {
+  RunStatus status = RunStatus::kOk;
+  double diverged_at_s = 0;
+  std::string reason;
+  std::vector<double> values;  ///< per analysed index: value, ∂/∂x_g, ∂/∂z_g
+};
+
 /// What a sensitivity study computed: how the run went and, when complete, every estimate the
 /// study's files hold.
 struct SensitivityResult {
@@ -93,18 +101,22 @@ struct SensitivityResult {
   std::size_t resumed = 0;  ///< runs found in the store
   std::size_t diverged = 0;
   double wall_s = 0;
-  std::vector<std::string> files;    ///< written (empty when not the writer or stopped)
-  std::vector<std::string> reading;  ///< the plain-language reading of the report
+  std::vector<std::string> files;        ///< written (empty when not the writer or stopped)
+  std::vector<std::string> reading;      ///< the plain-language reading of the report
   std::vector<std::string> controllers;  ///< "qv", "cl" (cfg.controllers order)
   // morris and sobol
   std::vector<std::string> factors;  ///< the uncertainty file's factors
   /// The design's runs, point = design row · controllers + controller.
   std::vector<RunOutcome> points;
-  double morris_delta = 0;            ///< the Morris step (unit cube)
-  std::vector<MorrisResult> morris;   ///< per controller, then index (cfg.indices order)
-  std::vector<SobolResult> sobol;     ///< idem
+  double morris_delta = 0;           ///< the Morris step (unit cube)
+  std::vector<MorrisResult> morris;  ///< per controller, then index (cfg.indices order)
+  std::vector<SobolResult> sobol;    ///< idem
   // local without a grid
   std::vector<tuning::LocalSensitivity> local;  ///< per controller
+  // local with a grid
+  std::vector<Axis> grid_axes;  ///< x_g, z_g
+  /// point = grid point · controllers + controller (grid point in sweep.hpp's layout).
+  std::vector<DerivativePoint> grid;
 };
 
 /// Parses --grid NAME=a:b:n for x_g or z_g (each once).
