@@ -106,10 +106,13 @@ void evaluate_here(const EngineJob& job, const std::vector<std::size_t>& pts,
   sub.todo = pts;
   sub.evaluate_batch = job.evaluate_batch;
   sub.commit = commit;
-  EngineOptions so;
-  so.jobs = opt.jobs;
-  so.batch = opt.batch;
-  ThreadBackend().execute(sub, so);
+  EngineOptions here = opt;  // the same threads and batches, without the stop and the budget
+  here.stop = {};
+  here.max_points = -1;
+  here.progress = nullptr;
+  here.backend = nullptr;
+  here.select = nullptr;
+  ThreadBackend().execute(sub, here);
 }
 
 /// The points still to hand out, batch by batch (guided self-scheduling), under the stop

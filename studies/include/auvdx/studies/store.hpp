@@ -58,20 +58,16 @@
 /// run. merge never runs a recorded command: the recorded arguments are data, checked against
 /// an allow-list of the study's inputs (merge.hpp).
 ///
-/// How a study adopts it (the contract):
-///   1. Give the Study<R> an `encode`/`decode` pair (decode(encode(r)) == r, bit for bit for
-///      every number; decode throws on text it did not write, e.g. a record edited by hand,
-///      and reads through RecordReader so that no text can crash it).
-///   2. Fill a StoreSpec<R>: the DIR, the study's name, the fingerprint JSON of the RESOLVED
-///      inputs (values, not file names), the shard (parse_shard of --shard), the query
-///      columns and `values`, which maps a point and its result to one Value per column
-///      (store_spec() fills one from run options that carry the command, shard and notice).
-///   3. On the writer, hold DIR's OutputSet (lock) before calling, and list
-///      store_files() in its `kept` names.
-///   4. Call run_stored_study instead of run_study, on every process (it is collective under
-///      MPI: every rank calls it in the same order); only the writer opens the store.
-///   5. When the outcome is complete and the shard is not active, write the outputs from
-///      `stored` (writer only). A sharded run writes nothing and says so (shard_notice).
+/// How a study adopts it: it describes itself as a StudyPlan (study.hpp) — its points with an
+/// `encode`/`decode` pair (decode(encode(r)) == r, bit for bit for every number, through
+/// RecordWriter and RecordReader, so that a record edited by hand is refused and no text can
+/// crash a decoder), the fingerprint JSON of its RESOLVED inputs (values, not file names) and
+/// its query columns with `values`, which maps a point and its result to one Value per
+/// column — and runs it with run_plan and an ExecutionOptions whose store_dir is DIR. The
+/// writer holds DIR's OutputSet (lock), with store_files() in its `kept` names, while it
+/// runs; run_plan calls run_stored_study below on every process (it is collective under MPI);
+/// only the writer opens the store. When the outcome is complete and the shard is not active,
+/// the writer writes the outputs; a sharded run writes nothing and says so (shard_notice).
 #include <CLI/CLI.hpp>
 #include <cstddef>
 #include <cstdint>
@@ -275,25 +271,6 @@ struct StoredOutcome : EngineOutcome {
   /// computed again.
   std::size_t dropped = 0;
 };
-
-/// Step 2 of the contract for a study whose run options carry the store's `command`, `shard`
-/// and `notice` (sweep, montecarlo): the store of `dir` for the study named `study`, with the
-/// fingerprint of its resolved inputs and how a point reads in the runs table (`columns`,
-/// `values`). The caller may add `on_start`.
-template <class R, class RunOptions>
-StoreSpec<R> store_spec(const RunOptions& opt, std::string dir, std::string study,
-                        nlohmann::json fingerprint, std::vector<Column> columns,
-                        std::function<std::vector<Value>(std::size_t, const R&)> values) {
-  return StoreSpec<R>{.dir = std::move(dir),
-                      .study = std::move(study),
-                      .command = opt.command,
-                      .fingerprint = std::move(fingerprint),
-                      .shard = opt.shard,
-                      .columns = std::move(columns),
-                      .values = std::move(values),
-                      .notice = opt.notice,
-                      .on_start = {}};
-}
 
 /// The metadata a spec records for a study of `points` points.
 StoreMetadata make_metadata(const std::string& study, const std::vector<std::string>& command,
