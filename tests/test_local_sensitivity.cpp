@@ -14,6 +14,7 @@
 #include "auvdx/core/loader.hpp"
 #include "auvdx/core/metrics.hpp"
 #include "auvdx/tuning/local.hpp"
+#include "table2_rows.hpp"
 
 namespace {
 
@@ -156,11 +157,7 @@ TEST(LocalSensitivity, RefusesWhatItCannotDifferentiate) {
 }
 
 TEST(LocalSensitivity, SmoothIndicesAreTableTwosRowsInOrder) {
-  const std::vector<std::string> rows{
-      "MIAE_x_e", "MIAE_y_e",    "MIAE_z_e",     "MIAE_theta_e", "MIAE_psi_e", "mean_x_e",
-      "mean_y_e", "mean_z_e",    "mean_theta_e", "mean_psi_e",   "std_x_e",    "std_y_e",
-      "std_z_e",  "std_theta_e", "std_psi_e",    "MIAC_tau_u",   "MIAC_tau_q", "MIAC_tau_r",
-      "RMS_e_L",  "RMS_e_A",     "mean_K"};
+  const std::vector<std::string>& rows = auvdx::test::kTableTwoRows;
   EXPECT_EQ(smooth_index_names(), rows);
   for (const std::string& n : Indices::names()) {
     const bool listed = std::find(rows.begin(), rows.end(), n) != rows.end();

@@ -18,6 +18,7 @@
 #include "auvdx/studies/output_set.hpp"
 #include "auvdx/studies/reproduce.hpp"
 #include "reproduce_test_support.hpp"
+#include "table2_rows.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -53,11 +54,7 @@ double rel_err(double a, double b) {
 }
 
 TEST(Reproduce, TableTwoListsItsRowsInThePaperOrderWithTheirUnits) {
-  const std::vector<std::string> rows{
-      "MIAE_x_e", "MIAE_y_e",    "MIAE_z_e",     "MIAE_theta_e", "MIAE_psi_e", "mean_x_e",
-      "mean_y_e", "mean_z_e",    "mean_theta_e", "mean_psi_e",   "std_x_e",    "std_y_e",
-      "std_z_e",  "std_theta_e", "std_psi_e",    "MIAC_tau_u",   "MIAC_tau_q", "MIAC_tau_r",
-      "RMS_e_L",  "RMS_e_A",     "mean_K"};
+  const std::vector<std::string>& rows = auvdx::test::kTableTwoRows;
   EXPECT_EQ(table2_index_names(), rows);
   EXPECT_EQ(table2_index_label("MIAE_y_e"), "MIAE y_e [m]");
   EXPECT_EQ(table2_index_label("std_theta_e"), "std θ_e [rad]");
