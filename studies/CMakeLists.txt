@@ -11,10 +11,17 @@ add_library(auvdx_studies ${AUVDX_STUDY_SOURCES})
 add_library(auvdx::studies ALIAS auvdx_studies)
 target_compile_features(auvdx_studies PUBLIC cxx_std_20)
 target_include_directories(auvdx_studies PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The public headers include nlohmann/json.hpp (the store's fingerprints, summaries) and
+# CLI/CLI.hpp (the subcommands' registration: commands.hpp, common/flags.hpp,
+# common/shared_options.hpp, store.hpp), so both stay public. yaml-cpp, SQLite and MPI are
+# private to the code; as for core, the installed static archive exports them as
+# $<LINK_ONLY:...> and auvdxConfig.cmake finds them.
 target_link_libraries(auvdx_studies
   PUBLIC auvdx::core TBB::tbb nlohmann_json::nlohmann_json CLI11::CLI11
-  PRIVATE yaml-cpp SQLite::SQLite3 auvdx_warnings)
+  PRIVATE yaml-cpp SQLite::SQLite3 $<BUILD_INTERFACE:auvdx_warnings>)
+set_target_properties(auvdx_studies PROPERTIES EXPORT_NAME studies)
 if(TARGET auvdx::tuning)
   target_link_libraries(auvdx_studies PUBLIC auvdx::tuning)
 endif()

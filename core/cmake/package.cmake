@@ -1,11 +1,12 @@
 # Install rules of the auvdx package (included from the top-level CMakeLists.txt).
 #
 # Layout under the prefix:
-#   include/auvdx/auvdx.hpp            umbrella header (every installed component)
+#   include/auvdx/auvdx.hpp            umbrella header (core and tuning)
 #   include/auvdx/version.hpp          generated from the project version
 #   include/auvdx/core/*.hpp           component core
 #   include/auvdx/tuning/*.hpp         component tuning
-#   lib/libauvdx_core.a, lib/libauvdx_tuning.a
+#   include/auvdx/studies/**/*.hpp     component studies (when AUVDX_BUILD_CLI is ON)
+#   lib/libauvdx_core.a, lib/libauvdx_tuning.a, lib/libauvdx_studies.a
 #   lib/cmake/auvdx/auvdxConfig.cmake, auvdxConfigVersion.cmake,
 #   lib/cmake/auvdx/auvdx-<component>-targets*.cmake (one export set per component)
 #   bin/auvdx                          when AUVDX_BUILD_CLI is ON
@@ -33,6 +34,28 @@ if(TARGET auvdx_tuning)
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
           RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(EXPORT auvdx-tuning-targets NAMESPACE auvdx:: DESTINATION ${AUVDX_INSTALL_CMAKEDIR})
+endif()
+
+# The studies (sweep, Monte Carlo, sensitivity, tune, reproduce, the results store) as a
+# library. Whether it was built with tuning and with the MPI backend is recorded here: the
+# config file then loads tuning with it and finds MPI, which the static archive links.
+set(AUVDX_STUDIES_WITH_TUNING OFF)
+set(AUVDX_STUDIES_WITH_MPI OFF)
+if(TARGET auvdx_studies)
+  list(APPEND AUVDX_INSTALLED_COMPONENTS studies)
+  if(TARGET auvdx_tuning)
+    set(AUVDX_STUDIES_WITH_TUNING ON)
+  endif()
+  if(AUVDX_HAVE_MPI)
+    set(AUVDX_STUDIES_WITH_MPI ON)
+  endif()
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/studies/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+          FILES_MATCHING PATTERN "*.hpp")
+  install(TARGETS auvdx_studies EXPORT auvdx-studies-targets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(EXPORT auvdx-studies-targets NAMESPACE auvdx:: DESTINATION ${AUVDX_INSTALL_CMAKEDIR})
 endif()
 
 if(TARGET auvdx)
