@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(auvdx VERSION 0.2.0 LANGUAGES CXX)
+project(auvdx VERSION 0.3.0 LANGUAGES CXX)
 
 option(AUVDX_BUILD_CLI "Build the studies library and the auvdx command (needs CLI11, nlohmann-json)" ON)
 option(AUVDX_BUILD_TESTS "Build the GoogleTest suites" ON)

@@ -73,7 +73,7 @@ endif()
 configure_package_config_file(${PROJECT_SOURCE_DIR}/core/cmake/auvdxConfig.cmake.in
                               ${PROJECT_BINARY_DIR}/package/auvdxConfig.cmake
                               INSTALL_DESTINATION ${AUVDX_INSTALL_CMAKEDIR})
-# 0.2.x satisfies find_package(auvdx 0.2); 0.1 and 0.3 do not (the API is not stable yet).
+# 0.3.x satisfies find_package(auvdx 0.3); 0.2 and 0.4 do not (the API is not stable yet).
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/package/auvdxConfigVersion.cmake
                                  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/package/auvdxConfig.cmake

@@ -10,7 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-find_package(auvdx 0.2 REQUIRED COMPONENTS core tuning)
+find_package(auvdx 0.3 REQUIRED COMPONENTS core tuning)
 
 # (a) A vehicle, a controller and a scenario built in code (no files), simulated.
 add_executable(simulate_in_code simulate_in_code.cpp)

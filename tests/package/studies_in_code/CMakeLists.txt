@@ -7,7 +7,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-find_package(auvdx 0.2 REQUIRED COMPONENTS core tuning studies)
+find_package(auvdx 0.3 REQUIRED COMPONENTS core tuning studies)
 
 add_executable(studies_in_code studies_in_code.cpp)
 target_link_libraries(studies_in_code PRIVATE auvdx::studies)
