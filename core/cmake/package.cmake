@@ -13,27 +13,28 @@
 include(CMakePackageConfigHelpers)
 
 set(AUVDX_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/auvdx)
-set(AUVDX_INSTALLED_COMPONENTS core)
+set(AUVDX_INSTALLED_COMPONENTS "")
 
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-        FILES_MATCHING PATTERN "*.hpp")
-install(FILES ${PROJECT_BINARY_DIR}/generated/auvdx/version.hpp
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/auvdx)
-install(TARGETS auvdx_core EXPORT auvdx-core-targets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(EXPORT auvdx-core-targets NAMESPACE auvdx:: DESTINATION ${AUVDX_INSTALL_CMAKEDIR})
-
-if(TARGET auvdx_tuning)
-  list(APPEND AUVDX_INSTALLED_COMPONENTS tuning)
-  install(DIRECTORY ${PROJECT_SOURCE_DIR}/tuning/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-          FILES_MATCHING PATTERN "*.hpp")
-  install(TARGETS auvdx_tuning EXPORT auvdx-tuning-targets
+# One component: the headers of <folder>/include, the library auvdx_<component> and its export
+# set auvdx-<component>-targets.
+function(auvdx_install_component component)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/${component}/include/
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+  install(TARGETS auvdx_${component} EXPORT auvdx-${component}-targets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
           RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  install(EXPORT auvdx-tuning-targets NAMESPACE auvdx:: DESTINATION ${AUVDX_INSTALL_CMAKEDIR})
+  install(EXPORT auvdx-${component}-targets NAMESPACE auvdx::
+          DESTINATION ${AUVDX_INSTALL_CMAKEDIR})
+  set(AUVDX_INSTALLED_COMPONENTS ${AUVDX_INSTALLED_COMPONENTS} ${component} PARENT_SCOPE)
+endfunction()
+
+auvdx_install_component(core)
+install(FILES ${PROJECT_BINARY_DIR}/generated/auvdx/version.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/auvdx)
+
+if(TARGET auvdx_tuning)
+  auvdx_install_component(tuning)
 endif()
 
 # The studies (sweep, Monte Carlo, sensitivity, tune, reproduce, the results store) as a
@@ -42,20 +43,13 @@ endif()
 set(AUVDX_STUDIES_WITH_TUNING OFF)
 set(AUVDX_STUDIES_WITH_MPI OFF)
 if(TARGET auvdx_studies)
-  list(APPEND AUVDX_INSTALLED_COMPONENTS studies)
+  auvdx_install_component(studies)
   if(TARGET auvdx_tuning)
     set(AUVDX_STUDIES_WITH_TUNING ON)
   endif()
   if(AUVDX_HAVE_MPI)
     set(AUVDX_STUDIES_WITH_MPI ON)
   endif()
-  install(DIRECTORY ${PROJECT_SOURCE_DIR}/studies/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-          FILES_MATCHING PATTERN "*.hpp")
-  install(TARGETS auvdx_studies EXPORT auvdx-studies-targets
-          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  install(EXPORT auvdx-studies-targets NAMESPACE auvdx:: DESTINATION ${AUVDX_INSTALL_CMAKEDIR})
 endif()
 
 if(TARGET auvdx)
