@@ -63,7 +63,8 @@ add_test(NAME isa_confinement_tuning
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/isa_confinement.sh ${CMAKE_OBJDUMP}
                  $<TARGET_FILE:auvdx_tuning> $<IF:$<BOOL:${AUVDX_SANITIZE}>,narrow,wide>)
 
-# The installed package, used from outside the tree (studies/examples).
+# The installed package, used from outside the tree (studies/examples and
+# package/studies_in_code).
 add_subdirectory(package)
 
 # Suites that drive the auvdx command or link the studies library: only with the CLI.
