@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -18,9 +19,11 @@
 #include <thread>
 #include <vector>
 
+#include "auvdx/core/metrics.hpp"
 #include "auvdx/studies/figures.hpp"
 #include "auvdx/studies/gnuplot.hpp"
 #include "auvdx/studies/html.hpp"
+#include "auvdx/studies/store.hpp"
 #include "auvdx/studies/sweep_report.hpp"
 
 namespace fs = std::filesystem;
@@ -239,37 +242,38 @@ void write_sweep(const fs::path& dir, const std::vector<std::string>& names,
   }
   js << "],\"threshold\":{\"index\":\"RMS_e_L\",\"value\":1.5}}\n";
   write(dir / "summary.json", js.str());
+  // The runs, as a sweep stores them: the grid, threshold and controllers in the fingerprint,
+  // one record per row. sweep.csv is only there (the report reads the store).
+  nlohmann::json axes = nlohmann::json::array();
+  for (std::size_t k = 0; k < names.size(); ++k)
+    axes.push_back({{"name", names[k]}, {"values", values[k]}});
+  const nlohmann::json fp = {{"format", "auvdx-sweep-2"},
+                             {"axes", axes},
+                             {"threshold", {{"index", "RMS_e_L"}, {"value", 1.5}}},
+                             {"controller_order", controllers}};
   std::vector<std::size_t> dims;
   for (const auto& v : values) dims.push_back(v.size());
-  std::ostringstream csv;
-  csv.precision(17);
-  csv << "point";
-  for (const auto& n : names) csv << "," << n;
-  csv << ",controller,status,RMS_e_L,RMS_e_A,reason\n";
-  for (std::size_t p = 0; p < grid_size(dims); ++p) {
+  const std::size_t np = grid_size(dims), nc = controllers.size();
+  for (const std::string& f : store_files()) fs::remove(dir / f);
+  Store store(dir.string(), make_metadata("sweep", {"sweep"}, fp, np * nc, {}), {});
+  const std::vector<std::string> ix = auvdx::Indices::names();
+  const auto pos = [&](const char* n) { return std::find(ix.begin(), ix.end(), n) - ix.begin(); };
+  for (std::size_t p = 0; p < np; ++p) {
     const std::vector<std::size_t> c = point_coords(dims, p);
-    for (std::size_t k = 0; k < controllers.size(); ++k) {
+    for (std::size_t k = 0; k < nc; ++k) {
       double v = static_cast<double>(k);
-      csv << p;
-      for (std::size_t a = 0; a < names.size(); ++a) {
-        csv << "," << values[a][c[a]];
-        v += (a + 1) * values[a][c[a]];
+      for (std::size_t a = 0; a < names.size(); ++a) v += (a + 1) * values[a][c[a]];
+      RunOutcome r;
+      r.status = parse_run_status(status, "test");
+      if (r.status != RunStatus::kInfeasible) {
+        r.indices.assign(ix.size(), 0.0);
+        r.indices[pos("RMS_e_L")] = v;
+        r.indices[pos("RMS_e_A")] = v / 2;
       }
-      std::string ctrl = controllers[k];
-      if (ctrl.find_first_of(",\"'") != std::string::npos) {
-        std::string quoted = "\"";
-        for (char ch : ctrl) quoted += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-        ctrl = quoted + "\"";
-      }
-      csv << "," << ctrl << "," << status << ",";
-      if (status == "ok")
-        csv << v << "," << v / 2;
-      else
-        csv << ",";
-      csv << ",\n";
+      store.put(p * nc + k, {}, encode_outcome(r));
     }
   }
-  write(dir / "sweep.csv", csv.str());
+  write(dir / "sweep.csv", "point\n");
 }
 
 }  // namespace
@@ -305,14 +309,14 @@ TEST(ReportSafety, HostileAxisUnitIsDrawnAndRunsNothing) {
   }
 }
 
-// A controller name edited into a 1-D sweep's sweep.csv: refused by name, nothing drawn or run.
+// A controller name edited into a 1-D sweep's store: refused by name, nothing drawn or run.
 TEST(ReportSafety, HostileControllerNameIsRefused) {
   const fs::path root = fresh("controller"), sw = root / "sw", mark = root / "MARK";
   const std::string name = "cl' ; system 'touch " + mark.string() + "' ; x='";
   write_sweep(sw, {"x_g", "z_g"}, {"m", "m"}, {{-0.1, 0, 0.1}, {0}}, {"qv", name});
   const Outcome o = run_auvdx("report " + q(sw), root);
   EXPECT_EQ(o.code, 2) << o.err;
-  EXPECT_NE(o.err.find("sweep.csv"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("store.sqlite"), std::string::npos) << o.err;
   EXPECT_NE(o.err.find("controller"), std::string::npos) << o.err;
   EXPECT_NE(o.err.find("allowed: qv, cl"), std::string::npos) << o.err;
   EXPECT_FALSE(fs::exists(mark));

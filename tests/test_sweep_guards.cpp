@@ -1,7 +1,11 @@
 // Sweep guards: the fingerprint of resolved inputs, checksummed store records, one writer
 // per directory and whole output sets, run limits, refused flags, report targets, the report's
-// reading of sweep.csv by column name and its limits sentence.
+// reading of a finished sweep's store (typed, read-only, refusing edited or unfinished stores)
+// and its limits sentence.
 #include <gtest/gtest.h>
+
+#include <cstring>
+#include <map>
 
 #include "sweep_test_support.hpp"
 
@@ -255,37 +259,137 @@ TEST(SweepReport, StatesTheActuatorLimitsTheSweepUsed) {
   EXPECT_NE(off.find("not enforced"), std::string::npos);
 }
 
-TEST(SweepReport, ColumnsAreReadByName) {
-  const std::string d = fresh_dir("by-name");
-  ASSERT_TRUE(run_sweep(small_config(), quiet(d, 2)).complete());
-  const std::vector<std::string> before = summary_sentences(read_sweep(d), "MIAE_y_e", 0.5);
-  // Reverse the column order of every line.
-  const SweepCsv csv = parse_sweep_csv(slurp(d + "/sweep.csv"), "sweep.csv");
-  std::string out;
-  auto line = [&](std::vector<std::string> f) {
-    std::reverse(f.begin(), f.end());
-    for (std::string& x : f) x = "\"" + x + "\"";
-    out += auvdx::join(f, ",") + "\n";
-  };
-  line(csv.columns);
-  for (const auto& r : csv.rows) line(r);
-  write_text(d + "/sweep.csv", out);
-  EXPECT_EQ(summary_sentences(read_sweep(d), "MIAE_y_e", 0.5), before);
+namespace {
+
+// The files in DIR with their contents.
+std::map<std::string, std::string> files_in(const std::string& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_regular_file()) out[e.path().filename().string()] = slurp(e.path().string());
+  return out;
 }
 
-TEST(SweepReport, SweepCsvParserThrowsOnMalformedText) {
-  const std::string ok = "point,x_g,controller,status,RMS_e_L,reason\n0,0,qv,ok,1.5,\"\"\n";
-  const SweepCsv csv = parse_sweep_csv(ok, "s.csv");
-  ASSERT_EQ(csv.rows.size(), 1u);
-  EXPECT_EQ(csv.rows[0][csv.column("RMS_e_L", "s.csv")], "1.5");
-  for (const std::string& bad :
-       {std::string(), std::string("point,controller\n0,qv\n"),
-        std::string("point,controller,status\n0,qv\n"),
-        std::string("point,controller,status\n-1,qv,ok\n"),
-        std::string("point,controller,status\n0,qv,fine\n"),
-        std::string("point,point,controller,status\n0,0,qv,ok\n"),
-        std::string("point,controller,status\n99999999999999999999,qv,ok\n"),
-        std::string("\"point,controller,status\n")}) {
-    EXPECT_THROW(parse_sweep_csv(bad, "s.csv"), InputError) << bad;
+}  // namespace
+
+// The report's table is the sweep's typed result: every row's status and indices as the
+// sweep computed them, bit for bit, whatever sweep.csv holds.
+TEST(SweepReport, TheTableIsTheSweepsResultNotItsCsv) {
+  const std::string d = fresh_dir("typed");
+  const SweepConfig cfg = small_config();
+  const SweepResult res = run_sweep(cfg, quiet(d, 2));
+  ASSERT_TRUE(res.complete());
+  const SweepTable t = read_sweep(d);
+  ASSERT_EQ(t.controllers, (std::vector<std::string>{"qv", "cl"}));
+  ASSERT_EQ(t.columns, Indices::names());
+  ASSERT_EQ(t.axis_values.size(), cfg.axes.size());
+  for (std::size_t k = 0; k < cfg.axes.size(); ++k) {
+    EXPECT_EQ(t.axis_names[k], cfg.axes[k].param.name);
+    EXPECT_EQ(t.axis_values[k], cfg.axes[k].values);
   }
+  ASSERT_EQ(res.rows.size(), 18u);
+  for (std::size_t row = 0; row < res.rows.size(); ++row) {
+    const RunOutcome& r = res.rows[row];
+    EXPECT_EQ(t.status[row % 2][row / 2], r.status) << row;
+    ASSERT_EQ(t.values[row % 2][row / 2].size(), r.indices.size()) << row;
+    for (std::size_t i = 0; i < r.indices.size(); ++i)
+      EXPECT_EQ(std::memcmp(&t.values[row % 2][row / 2][i], &r.indices[i], sizeof(double)), 0)
+          << row << " " << Indices::names()[i];
+  }
+  const std::vector<std::string> before = summary_sentences(t, "MIAE_y_e", 0.5);
+  const ReportFigureScript fig = report_figure_script(t, "RMS_e_L", 1.0);
+  write_text(d + "/sweep.csv", "point,controller,status\n0,qv,diverged\n");
+  const SweepTable again = read_sweep(d);
+  EXPECT_EQ(summary_sentences(again, "MIAE_y_e", 0.5), before);
+  EXPECT_EQ(report_figure_script(again, "RMS_e_L", 1.0).data_files, fig.data_files);
+}
+
+// A sweep run from code and the same sweep run by the CLI give the same report.
+TEST(SweepReport, ASweepFromCodeAndFromTheCliGiveTheSameReport) {
+  const std::string code = fresh_dir("from-code"), cli = fresh_dir("from-cli");
+  SweepConfig cfg = small_config();
+  ASSERT_TRUE(run_sweep(cfg, quiet(code, 2)).complete());
+  ASSERT_EQ(cli_error({"sweep", "--scenario", data("scenarios/qv-linear.yaml"), "--xg",
+                       "-0.1:0.1:3", "--zg", "0:0.3:3", "--param", "duration_s=40", "--threshold",
+                       "RMS_e_L=1.0", "--jobs", "1", "--out", cli}),
+            "");
+  const SweepTable a = read_sweep(code), b = read_sweep(cli);
+  EXPECT_EQ(summary_sentences(a, "RMS_e_L", 1.0), summary_sentences(b, "RMS_e_L", 1.0));
+  const ReportFigureScript fa = report_figure_script(a, "RMS_e_L", 1.0);
+  const ReportFigureScript fb = report_figure_script(b, "RMS_e_L", 1.0);
+  EXPECT_EQ(fa.script, fb.script);
+  EXPECT_EQ(fa.data_files, fb.data_files);
+  ASSERT_FALSE(fa.data_files.empty());
+  std::string html_a = slurp(write_report(a, ReportOptions{}));
+  std::string html_b = slurp(write_report(b, ReportOptions{}));
+  for (std::size_t at; (at = html_a.find(code)) != std::string::npos;)
+    html_a.replace(at, code.size(), "DIR");
+  for (std::size_t at; (at = html_b.find(cli)) != std::string::npos;)
+    html_b.replace(at, cli.size(), "DIR");
+  EXPECT_EQ(html_a, html_b);
+}
+
+// The store is read read-only, and a store edited by hand, a sweep missing a run, a shard,
+// another study's store or a summary.json of another grid are refused, naming the file.
+TEST(SweepReport, RefusesAStoreThatIsNotAFinishedSweepNamingTheFile) {
+  const std::string d = fresh_dir("tampered");
+  ASSERT_TRUE(run_sweep(small_config(), quiet(d, 2)).complete());
+  const std::string store = d + "/store.sqlite";
+  const std::map<std::string, std::string> before = files_in(d);
+  read_sweep(d);
+  EXPECT_EQ(files_in(d), before);  // nothing written, no -wal or -shm created
+
+  std::vector<StoredRecord> records;
+  const StoreMetadata md = read_store(store, records);
+  const std::string summary = slurp(d + "/summary.json");
+  const auto refusal = [&](const StoreMetadata& m, const std::vector<StoredRecord>& r,
+                           const std::string& sum) {
+    try {
+      sweep_table(sum, m, r, d);
+    } catch (const InputError& e) {
+      return std::vector<std::string>{e.file(), e.key(), e.problem()};
+    }
+    return std::vector<std::string>{};
+  };
+  ASSERT_EQ(refusal(md, records, summary), std::vector<std::string>{});
+  StoreMetadata other = md;
+  other.study = "montecarlo";
+  EXPECT_EQ(refusal(other, records, summary)[1], "study");
+  other = md;
+  other.shard = parse_shard("1/2");
+  EXPECT_NE(refusal(other, records, summary)[2].find("auvdx merge"), std::string::npos);
+  std::string moved = summary;
+  const std::size_t at = moved.find("-0.1,");
+  ASSERT_NE(at, std::string::npos);
+  moved.replace(at, 5, "-0.2,");
+  const std::vector<std::string> grid = refusal(md, records, moved);
+  ASSERT_EQ(grid.size(), 3u);
+  EXPECT_EQ(grid[0], d + "/summary.json");
+  EXPECT_EQ(grid[1], "axes");
+
+  // A record edited with sqlite3: refused by its checksum, naming the store and the point.
+  exec_sql(store, "UPDATE runs SET record = replace(record, '}', ' }') WHERE point = 3");
+  const std::string edited = input_error([&] { read_sweep(d); });
+  EXPECT_NE(edited.find(store), std::string::npos) << edited;
+  EXPECT_NE(edited.find("point 3"), std::string::npos) << edited;
+  EXPECT_NE(edited.find("checksum"), std::string::npos) << edited;
+  // A row removed: the sweep is not finished.
+  exec_sql(store, "DELETE FROM runs WHERE point = 3");
+  const std::string missing = input_error([&] { read_sweep(d); });
+  EXPECT_NE(missing.find(store), std::string::npos) << missing;
+  EXPECT_NE(missing.find("17 of 18"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("resume"), std::string::npos) << missing;
+  // No store beside sweep.csv.
+  for (const std::string& f : store_files()) fs::remove(d + "/" + f);
+  const std::string gone = input_error([&] { read_sweep(d); });
+  EXPECT_NE(gone.find("store.sqlite"), std::string::npos) << gone;
+  EXPECT_NE(gone.find("run the sweep again"), std::string::npos) << gone;
+
+  // A shard of a sweep: it writes no outputs; the message says to merge.
+  const std::string sh = fresh_dir("shard");
+  ExecutionOptions o = quiet(sh, 1);
+  o.shard = parse_shard("1/2");
+  run_sweep(small_config(), o);
+  const std::string shard = input_error([&] { read_sweep(sh); });
+  EXPECT_NE(shard.find("shard 1/2"), std::string::npos) << shard;
+  EXPECT_NE(shard.find("auvdx merge"), std::string::npos) << shard;
 }

@@ -1,15 +1,27 @@
-// Fuzz target: `auvdx report`'s figures from a sweep directory's summary.json and sweep.csv
-// (auvdx::studies::parse_sweep, then report_figure_script, without running gnuplot). The
-// input is summary.json, a line "--- sweep.csv ---", then sweep.csv. Whatever the files hold,
-// the gnuplot script has only the command shapes the report writes: every text from the files
-// inside one single-quoted string that closes on its line, and outside strings only the
-// report's own gnuplot words and finite numbers (no `system`, backquote, @ macro, double
-// quote, comment or line break from the data); the data files hold only numbers (NaN, inf
-// included); the figure files have plain names.
+// Fuzz target: `auvdx report`'s figures from what a sweep directory holds — summary.json and
+// the store's fingerprint and records (auvdx::studies::sweep_table, then report_figure_script,
+// without running gnuplot). The input is summary.json, a line "--- store ---", the store's
+// fingerprint (JSON, one line), then one line per row (point = line number): a record as the
+// store holds it ("{…}"), or "STATUS NAME=VALUE …" encoded here by the sweep's codec
+// (encode_outcome; other indices NaN), so that the figures see any numbers; a line starting
+// with '!' is a record whose store checksum does not hold. Whatever the input, the gnuplot
+// script has only the command shapes the report writes: every text from the files inside one
+// single-quoted string that closes on its line, and outside strings only the report's own
+// gnuplot words and finite numbers (no `system`, backquote, @ macro, double quote, comment or
+// line break from the data); the data files hold only numbers (NaN, inf included); the figure
+// files have plain names. (The record decoder itself is fuzzed by fuzz_outcome and
+// fuzz_store_record.)
+#include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstdlib>
 #include <set>
+#include <sstream>
 #include <string>
+#include <vector>
 
+#include "auvdx/core/metrics.hpp"
+#include "auvdx/studies/study.hpp"
 #include "auvdx/studies/sweep_report.hpp"
 #include "fuzz_support.hpp"
 
@@ -129,15 +141,49 @@ void check_name(const std::string& name) {
     finding("file name '" + name + "' is hidden or climbs");
 }
 
+/// One row's record: as given, or "STATUS NAME=VALUE …" encoded by the sweep's codec.
+std::string record_of(const std::string& line) {
+  if (line.empty() || line.front() == '{') return line;
+  std::istringstream in(line);
+  std::string status, item;
+  in >> status;
+  auvdx::studies::RunOutcome r;
+  r.status = auvdx::studies::parse_run_status(status, "fuzz");
+  if (r.status == auvdx::studies::RunStatus::kInfeasible) return encode_outcome(r);
+  const std::vector<std::string> names = auvdx::Indices::names();
+  r.indices.assign(names.size(), NAN);
+  while (in >> item) {
+    const std::size_t eq = item.find('=');
+    const auto it = std::find(names.begin(), names.end(), item.substr(0, eq));
+    if (eq == std::string::npos || it == names.end()) continue;
+    r.indices[it - names.begin()] = std::strtod(item.c_str() + eq + 1, nullptr);
+  }
+  return encode_outcome(r);
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   return auvdx::fuzz::run(data, size, [](const std::string& t) {
-    static const std::string sep = "\n--- sweep.csv ---\n";
+    static const std::string sep = "\n--- store ---\n";
     const std::size_t at = t.find(sep);
     const std::string summary = t.substr(0, at);
-    const std::string csv = at == std::string::npos ? std::string() : t.substr(at + sep.size());
-    const auvdx::studies::SweepTable table = auvdx::studies::parse_sweep(summary, csv, "fuzz");
+    std::istringstream rest(at == std::string::npos ? std::string() : t.substr(at + sep.size()));
+    std::string fp_line, line;
+    std::getline(rest, fp_line);
+    auvdx::studies::StoreMetadata md;
+    md.study = "sweep";
+    md.fingerprint = nlohmann::json::parse(fp_line, nullptr, false);
+    std::vector<auvdx::studies::StoredRecord> records;
+    for (std::size_t p = 0; std::getline(rest, line) && p < 100000; ++p) {
+      const bool intact = line.empty() || line.front() != '!';
+      auvdx::studies::StoredRecord r{p, record_of(intact ? line : line.substr(1)), false};
+      r.intact = intact;
+      records.push_back(std::move(r));
+    }
+    md.points = records.size();
+    const auvdx::studies::SweepTable table =
+        auvdx::studies::sweep_table(summary, md, records, "fuzz");
     // The index of the sweep's threshold (as `auvdx report DIR`), then another column.
     std::vector<std::pair<std::string, std::optional<double>>> runs{
         {table.threshold.index, table.threshold.value}};

@@ -52,8 +52,9 @@ void register_report(CLI::App& app, CliContext&) {
   CLI::App* sub = app.add_subcommand(
       "report", "Render the coupling-sensitivity report of a finished sweep (HTML + figures)");
   sub->footer(
-      "Reads DIR/sweep.csv and DIR/summary.json (written by 'auvdx sweep --out DIR') and\n"
-      "writes DIR/report.html with heat maps of the index over the first two swept axes\n"
+      "Reads the runs of a finished sweep from DIR/store.sqlite (read-only) and the axes'\n"
+      "units and actuator limits from DIR/summary.json (written by 'auvdx sweep --out DIR'),\n"
+      "and writes DIR/report.html with heat maps of the index over the first two swept axes\n"
       "(x_g, z_g) for each controller and for QV − CL, diverged points as black crosses,\n"
       "infeasible CG points as grey squares and the envelope boundary as a line; a 1-D sweep\n"
       "gets line plots. The page states the actuator limits the runs used. The summary\n"

@@ -1,13 +1,11 @@
-// Reading a finished sweep back: sweep.csv by column name, summary.json, and the check that
-// both describe the same grid.
+// Reading a finished study back as a typed table: the rows are the store's records (decoded by
+// the study's codec), the grid and controllers its fingerprint's; summary.json adds the axes'
+// units and the actuator limits, and must describe the same grid.
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <sstream>
 
 #include "auvdx/core/controller.hpp"
@@ -24,45 +22,6 @@ using nlohmann::json;
 
 namespace {
 
-std::vector<std::string> parse_csv_line(const std::string& line) {
-  std::vector<std::string> f;
-  std::string cur;
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char ch = line[i];
-    if (quoted) {
-      if (ch == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        cur += '"';
-        ++i;
-      } else if (ch == '"') {
-        quoted = false;
-      } else {
-        cur += ch;
-      }
-    } else if (ch == '"') {
-      quoted = true;
-    } else if (ch == ',') {
-      f.push_back(std::move(cur));
-      cur.clear();
-    } else {
-      cur += ch;
-    }
-  }
-  f.push_back(std::move(cur));
-  return f;
-}
-
-/// A non-negative decimal integer of at most 18 digits; nullopt otherwise.
-std::optional<std::size_t> parse_index(const std::string& s) {
-  if (s.empty() || s.size() > 18) return std::nullopt;
-  std::size_t v = 0;
-  for (char c : s) {
-    if (c < '0' || c > '9') return std::nullopt;
-    v = v * 10 + static_cast<std::size_t>(c - '0');
-  }
-  return v;
-}
-
 std::string read_regular(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
@@ -74,17 +33,21 @@ std::string read_regular(const std::string& path) {
   return ss.str();
 }
 
+/// The store's metadata when DIR holds a store auvdx can read; nullopt otherwise.
+std::optional<StoreMetadata> store_in(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_regular_file(store_path(dir), ec)) return std::nullopt;
+  try {
+    return read_store_metadata(store_path(dir));
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
 /// The study whose results DIR holds ("montecarlo", "sweep", …): its store's study, else the
 /// command its manifest names; "" when neither says.
 std::string study_in(const std::string& dir) {
-  std::error_code ec;
-  if (fs::is_regular_file(store_path(dir), ec)) {
-    try {
-      return printable(read_store_metadata(store_path(dir)).study, 40);
-    } catch (const std::exception&) {
-      // Not a store auvdx can read: the manifest may still say.
-    }
-  }
+  if (const auto md = store_in(dir)) return printable(md->study, 40);
   try {
     const json m = json::parse(read_regular(dir + "/manifest.json"));
     std::string cmd = m.at("command").get<std::string>();
@@ -95,59 +58,10 @@ std::string study_in(const std::string& dir) {
   }
 }
 
-std::string line_key(std::size_t lineno) {
-  return "line " + std::to_string(lineno);
-}
-
-}  // namespace
-
-std::size_t SweepCsv::column(const std::string& name, const std::string& file) const {
-  const auto it = std::find(columns.begin(), columns.end(), name);
-  if (it == columns.end()) throw InputError(file, name, "missing column");
-  return static_cast<std::size_t>(it - columns.begin());
-}
-
-SweepCsv parse_sweep_csv(const std::string& text, const std::string& name) {
-  SweepCsv csv;
-  std::size_t start = 0, lineno = 0;
-  while (start < text.size()) {
-    std::size_t nl = text.find('\n', start);
-    if (nl == std::string::npos) nl = text.size();
-    std::string line = text.substr(start, nl - start);
-    start = nl + 1;
-    ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::vector<std::string> f = parse_csv_line(line);
-    if (lineno == 1) {
-      csv.columns = std::move(f);
-      continue;
-    }
-    if (f.size() != csv.columns.size()) {
-      throw InputError(name, line_key(lineno),
-                       "has " + std::to_string(f.size()) + " fields; allowed: " +
-                           std::to_string(csv.columns.size()) + " (one per header column)");
-    }
-    csv.rows.push_back(std::move(f));
-  }
-  if (csv.columns.empty()) throw InputError(name, "header", "empty file; allowed: a sweep.csv");
-  const std::set<std::string> unique(csv.columns.begin(), csv.columns.end());
-  if (unique.size() != csv.columns.size())
-    throw InputError(name, "header", "a column name appears twice; allowed: unique names");
-  const std::size_t c_point = csv.column("point", name), c_status = csv.column("status", name);
-  csv.column("controller", name);
-  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-    if (!parse_index(csv.rows[r][c_point]))
-      throw InputError(name, line_key(r + 2), "point is not an integer ≥ 0");
-    parse_run_status(csv.rows[r][c_status], name);
-  }
-  return csv;
-}
-
-namespace {
 constexpr double kMaxAxisValue = 1e300;
 
 /// summary.json of a sweep ("auvdx-sweep-1", with its threshold) or of a derivative grid
-/// ("auvdx-derivatives-1", none).
+/// ("auvdx-derivatives-1", none): axes, units, values, threshold and actuator limits.
 void parse_summary(const std::string& text, const std::string& name, SweepTable& t,
                    const std::string& format) {
   try {
@@ -189,149 +103,275 @@ void parse_summary(const std::string& text, const std::string& name, SweepTable&
                          e.what() + ")");
   }
 }
-}  // namespace
 
-void parse_sweep_summary(const std::string& text, const std::string& name, SweepTable& t) {
-  parse_summary(text, name, t, "auvdx-sweep-1");
-}
+/// What a report reads of a store's fingerprint: the grid's axes, the controllers in order
+/// and, when present, the threshold.
+struct StoredGrid {
+  std::vector<std::pair<std::string, std::vector<double>>> axes;
+  std::vector<std::string> controllers;
+  std::optional<Threshold> threshold;
+  std::vector<std::string> indices;  ///< a derivative grid's analysed indices
+};
 
-namespace {
-
-/// Places the rows of `csv` on the grid of `t` (controllers in order of appearance), checking
-/// one row per point and controller and each row's axis values against the summary.
-void place_rows(SweepTable& t, SweepCsv&& csv, const std::string& path) {
-  const std::size_t c_point = csv.column("point", path), c_ctrl = csv.column("controller", path);
-  const std::size_t c_status = csv.column("status", path);
-  std::vector<std::size_t> c_axis;
-  for (const std::string& a : t.axis_names) c_axis.push_back(csv.column(a, path));
-  std::map<std::string, std::size_t> ctrl_pos;
-  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-    const std::string& name = csv.rows[r][c_ctrl];
-    // A controller names files and figures: only the names auvdx writes.
-    const std::vector<std::string> known = kControllerNames.names();
-    if (std::find(known.begin(), known.end(), name) == known.end())
-      throw InputError(path, "controller",
-                       line_key(r + 2) + ": '" + printable(name) +
-                           "' is not a controller; allowed: " + join(known));
-    if (ctrl_pos.emplace(name, ctrl_pos.size()).second) t.controllers.push_back(name);
-  }
-  const std::size_t np = grid_size(t.dims()), nc = t.controllers.size();
-  if (nc == 0 || csv.rows.size() / nc != np || csv.rows.size() % nc != 0)
-    throw InputError(path, "rows",
-                     std::to_string(csv.rows.size()) + " rows; allowed: one per " +
-                         "point of summary.json and controller");
-  t.status.assign(nc, std::vector<RunStatus>(np, RunStatus::kInfeasible));
-  t.cells.assign(nc, std::vector<std::vector<std::string>>(np));
-  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-    std::vector<std::string>& f = csv.rows[r];
-    const std::size_t p = static_cast<std::size_t>(std::strtoull(f[c_point].c_str(), nullptr, 10));
-    const std::size_t c = ctrl_pos.at(f[c_ctrl]);
-    if (p >= np || !t.cells[c][p].empty())
-      throw InputError(path, "line " + std::to_string(r + 2), "point outside the grid or repeated");
-    const std::vector<std::size_t> co = point_coords(t.dims(), p);
-    for (std::size_t k = 0; k < c_axis.size(); ++k) {
-      if (std::strtod(f[c_axis[k]].c_str(), nullptr) != t.axis_values[k][co[k]])
-        throw InputError(path, t.axis_names[k],
-                         "line " + std::to_string(r + 2) + ": value does not match summary.json");
+/// The grid of a sweep's fingerprint, or of a derivative grid's (`derivatives`): its axes
+/// under "grid", the runs' controllers under "runs", its indices. InputError(path,
+/// "fingerprint", …) when the fingerprint is not of that form; controller and index names
+/// only auvdx's (they name files and figures).
+StoredGrid stored_grid(const json& fp, const std::string& path, bool derivatives) {
+  StoredGrid g;
+  try {
+    const json& runs = derivatives ? fp.at("runs") : fp;
+    if (runs.at("format").get<std::string>() != "auvdx-sweep-2") throw std::runtime_error("format");
+    for (const auto& a : fp.at(derivatives ? "grid" : "axes"))
+      g.axes.emplace_back(a.at("name").get<std::string>(),
+                          a.at("values").get<std::vector<double>>());
+    g.controllers = runs.at("controller_order").get<std::vector<std::string>>();
+    if (derivatives) {
+      if (fp.at("method").get<std::string>() != "local") throw std::runtime_error("method");
+      g.indices = fp.at("indices").get<std::vector<std::string>>();
+    } else {
+      g.threshold = Threshold{fp.at("threshold").at("index").get<std::string>(),
+                              fp.at("threshold").at("value").get<double>()};
     }
-    t.status[c][p] = parse_run_status(f[c_status], path);
-    t.cells[c][p] = std::move(f);
+  } catch (const std::exception& e) {
+    throw InputError(path, "fingerprint",
+                     std::string("not the fingerprint of ") +
+                         (derivatives ? "a derivative grid" : "a sweep") + " (" + e.what() +
+                         "); allowed: a store written by auvdx");
   }
-  t.columns = std::move(csv.columns);
+  const std::vector<std::string> known = kControllerNames.names();
+  for (std::size_t c = 0; c < g.controllers.size(); ++c) {
+    const std::string& name = g.controllers[c];
+    if (std::find(known.begin(), known.end(), name) == known.end() ||
+        std::find(g.controllers.begin(), g.controllers.begin() + c, name) !=
+            g.controllers.begin() + c)
+      throw InputError(path, "controller",
+                       "'" + printable(name) +
+                           "' is not a controller or appears twice; allowed: " + join(known));
+  }
+  if (g.controllers.empty())
+    throw InputError(path, "controller", "no controller; allowed: " + join(known));
+  const std::vector<std::string> names = Indices::names();
+  for (const std::string& ix : g.indices)
+    if (std::find(names.begin(), names.end(), ix) == names.end())
+      throw InputError(path, "indices",
+                       "'" + printable(ix) + "' is not an index; allowed: " + join(names));
+  return g;
 }
 
-}  // namespace
+/// Refuses a summary.json that does not describe the store's grid.
+void check_same_grid(const SweepTable& t, const StoredGrid& g, const std::string& sum_path) {
+  bool same = g.axes.size() == t.axis_names.size();
+  for (std::size_t k = 0; same && k < g.axes.size(); ++k)
+    same = g.axes[k].first == t.axis_names[k] && g.axes[k].second == t.axis_values[k];
+  if (!same)
+    throw InputError(sum_path, "axes",
+                     "do not match the grid of store.sqlite beside it; allowed: the summary.json "
+                     "auvdx wrote with that store");
+  if (g.threshold &&
+      (g.threshold->index != t.threshold.index || !(g.threshold->value == t.threshold.value)))
+    throw InputError(sum_path, "threshold",
+                     "does not match the sweep's in store.sqlite beside it; allowed: the "
+                     "summary.json auvdx wrote with that store");
+}
 
-std::vector<std::size_t> SweepTable::dims() const {
+/// Every record of a finished study on a grid of `rows` rows, decoded by point: InputError
+/// naming the store when its metadata say another study or a shard, a record is missing (the
+/// study is not finished), outside the grid, refused by its checksum or not decodable.
+template <class Decode>
+auto finished_rows(const StoreMetadata& md, const std::vector<StoredRecord>& records,
+                   std::size_t rows, const std::string& path, const std::string& command,
+                   Decode decode) {
+  const bool fits = rows > 0 && md.points == rows && records.size() == rows;
+  if (!fits && records.size() < md.points)
+    throw InputError(path, "points",
+                     std::to_string(records.size()) + " of " + std::to_string(md.points) +
+                         " stored: the study in this directory is not finished; run the same '" +
+                         command + "' command again to resume it");
+  if (!fits)
+    throw InputError(path, "points",
+                     std::to_string(md.points) + " points recorded, " + std::to_string(rows) +
+                         " on the grid of its fingerprint; allowed: a store written by auvdx");
+  std::vector<decltype(decode(std::string()))> out;
+  out.reserve(rows);
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const StoredRecord& r = records[i];
+    const std::string key = "point " + std::to_string(r.point);
+    if (r.point != i)
+      throw InputError(path, key,
+                       "outside the grid or repeated; allowed: a store written by auvdx");
+    if (!r.intact)
+      throw InputError(path, key,
+                       "its record does not match its checksum (edited, or copied from another "
+                       "point or study); allowed: the records auvdx wrote (the same '" +
+                           command + "' command computes such a point again)");
+    try {
+      out.push_back(decode(r.record));
+    } catch (const InputError& e) {
+      throw InputError(path, key,
+                       "its record cannot be read (" + e.key() + ": " + e.problem() +
+                           "); allowed: a store written by auvdx");
+    }
+  }
+  return out;
+}
+
+/// Refuses the store of another study or a shard (a shard holds only its share).
+void check_study(const StoreMetadata& md, const std::string& path, const std::string& study) {
+  if (md.study != study)
+    throw InputError(path, "study",
+                     "holds the results of a " + printable(md.study, 40) + " study, not " +
+                         (study == "sweep" ? "a sweep" : "a derivative grid") +
+                         "; allowed: the output directory of 'auvdx " + study + " --out DIR'");
+  if (md.shard.active())
+    throw InputError(path, "shard",
+                     "holds shard " + md.shard.text() +
+                         " of a study, which writes no outputs; allowed: a whole study (combine "
+                         "the shards with auvdx merge --out DIR SHARD_DIR...)");
+}
+
+std::vector<std::size_t> table_dims(const std::vector<std::vector<double>>& axis_values) {
   std::vector<std::size_t> d;
   for (const auto& v : axis_values) d.push_back(v.size());
   return d;
 }
 
+/// Rows of a grid of `np` points and `nc` controllers; 0 when the product overflows.
+std::size_t grid_rows(std::size_t np, std::size_t nc) {
+  return np == SIZE_MAX || nc == 0 || np > SIZE_MAX / nc ? 0 : np * nc;
+}
+
+/// Places row p · nc + c of `rows` (status, values) at (c, p) of `t`.
+template <class Row, class Values>
+void place_rows(SweepTable& t, const std::vector<Row>& rows, Values values) {
+  const std::size_t nc = t.controllers.size(), np = nc ? rows.size() / nc : 0;
+  t.status.assign(nc, std::vector<RunStatus>(np));
+  t.values.assign(nc, std::vector<std::vector<double>>(np));
+  for (std::size_t row = 0; row < rows.size(); ++row) {
+    t.status[row % nc][row / nc] = rows[row].status;
+    t.values[row % nc][row / nc] = values(rows[row]);
+  }
+}
+
+}  // namespace
+
+std::vector<std::size_t> SweepTable::dims() const {
+  return table_dims(axis_values);
+}
+
 std::size_t SweepTable::column(const std::string& name) const {
   const auto it = std::find(columns.begin(), columns.end(), name);
-  if (it == columns.end() || name == "point" || name == "controller" || name == "status" ||
-      name == "reason") {
+  if (it == columns.end())
     throw InputError("--index", name,
                      "not a column of " + dir + "/sweep.csv; allowed: " + join(Indices::names()));
-  }
   return static_cast<std::size_t>(it - columns.begin());
 }
 
 double SweepTable::value(std::size_t c, std::size_t p, std::size_t col) const {
-  const std::string& s = cells[c][p][col];
-  if (s.empty()) return NAN;
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size() ? v : NAN;
+  const std::vector<double>& v = values[c][p];
+  return col < v.size() ? v[col] : NAN;
+}
+
+SweepTable sweep_table(const std::string& summary_text, const StoreMetadata& store,
+                       const std::vector<StoredRecord>& records, const std::string& dir) {
+  const std::string path = store_path(dir), sum_path = dir + "/summary.json";
+  check_study(store, path, "sweep");
+  SweepTable t;
+  t.dir = dir;
+  parse_summary(summary_text, sum_path, t, "auvdx-sweep-1");
+  const StoredGrid g = stored_grid(store.fingerprint, path, false);
+  check_same_grid(t, g, sum_path);
+  t.controllers = g.controllers;
+  t.columns = Indices::names();
+  const std::size_t rows = grid_rows(grid_size(t.dims()), t.controllers.size());
+  place_rows(t, finished_rows(store, records, rows, path, "auvdx sweep", decode_outcome),
+             [](const RunOutcome& r) { return r.indices; });
+  return t;
 }
 
 SweepTable read_sweep(const std::string& dir) {
   require_clean_journal(dir, "", "auvdx sweep");
   const std::string sum_path = dir + "/summary.json", csv_path = dir + "/sweep.csv";
   std::error_code ec;
-  if (!fs::exists(sum_path, ec) || !fs::exists(csv_path, ec)) {
+  const bool has_store = fs::exists(fs::symlink_status(store_path(dir), ec));
+  if (!fs::exists(sum_path, ec) || !fs::exists(csv_path, ec) || !has_store) {
     const std::string study = study_in(dir);
     if (!study.empty() && study != "sweep")
       throw InputError(dir, "sweep.csv",
                        "holds the results of a " + study + " study ('auvdx " + study +
                            "'), not a sweep; allowed: the output directory of 'auvdx sweep "
                            "--out DIR'");
+    const std::optional<StoreMetadata> md = store_in(dir);
+    if (md && md->shard.active())
+      throw InputError(dir, "sweep.csv",
+                       "holds shard " + md->shard.text() +
+                           " of a sweep, which writes no outputs; allowed: the merged sweep "
+                           "(auvdx merge --out DIR SHARD_DIR...)");
+    if (!has_store && fs::exists(csv_path, ec))
+      throw InputError(dir, "store.sqlite",
+                       "no results store beside sweep.csv (a sweep of an earlier auvdx, or the "
+                       "store was removed); the report reads the runs from store.sqlite; "
+                       "allowed: the output directory of 'auvdx sweep --out DIR' (run the sweep "
+                       "again)");
     // A started sweep has its store (or, before the store, a checkpoint) but no outputs yet.
-    const bool started =
-        fs::exists(store_path(dir), ec) || fs::exists(dir + "/checkpoint.jsonl", ec);
+    const bool started = has_store || fs::exists(dir + "/checkpoint.jsonl", ec);
     throw InputError(dir, "sweep.csv",
                      started ? "the sweep in this directory is not finished; run the same "
                                "'auvdx sweep' command again to resume it"
                              : "no sweep results here (expected summary.json and sweep.csv "
                                "written by 'auvdx sweep --out DIR')");
   }
-  return parse_sweep(read_regular(sum_path), read_regular(csv_path), dir);
+  std::vector<StoredRecord> records;
+  const StoreMetadata md = read_store(store_path(dir), records);
+  return sweep_table(read_regular(sum_path), md, records, dir);
 }
 
-SweepTable parse_sweep(const std::string& summary_text, const std::string& csv_text,
-                       const std::string& dir) {
+SweepTable derivative_table(const std::vector<std::vector<double>>& xz_values,
+                            const std::vector<std::string>& controllers,
+                            const std::vector<std::string>& indices, const SweepLimits& limits,
+                            const std::vector<DerivativePoint>& grid, const std::string& dir) {
+  AUVDX_ASSERT(
+      xz_values.size() == 2 && grid.size() == grid_size(table_dims(xz_values)) * controllers.size(),
+      "derivative_table: one point per grid point and controller");
   SweepTable t;
   t.dir = dir;
-  const std::string sum_path = dir + "/summary.json", csv_path = dir + "/sweep.csv";
-  parse_sweep_summary(summary_text, sum_path, t);
-  place_rows(t, parse_sweep_csv(csv_text, csv_path), csv_path);
-  return t;
-}
-
-SweepTable parse_derivative_grid(const std::string& summary_text, const std::string& csv_text,
-                                 const std::string& dir) {
-  SweepTable t;
-  t.dir = dir;
-  const std::string sum_path = dir + "/summary.json", csv_path = dir + "/derivatives.csv";
-  parse_summary(summary_text, sum_path, t, "auvdx-derivatives-1");
-  if (t.axis_names != std::vector<std::string>{"x_g", "z_g"})
-    throw InputError(sum_path, "axes", "allowed: the axes x_g, z_g of a derivative grid");
-  place_rows(t, parse_sweep_csv(csv_text, csv_path), csv_path);
-  const std::vector<std::string> derivs = derivative_columns(t), names = Indices::names();
-  if (derivs.empty())
-    throw InputError(csv_path, "header", "no derivative column (d_INDEX_d_x_g, d_INDEX_d_z_g)");
-  for (const std::string& c : derivs) {
-    // The index names figure files and labels: only the indices auvdx computes.
-    if (std::find(names.begin(), names.end(), c.substr(2, c.size() - 8)) == names.end())
-      throw InputError(csv_path, "header",
-                       "column '" + printable(c) +
-                           "': allowed: d_INDEX_d_x_g, d_INDEX_d_z_g with "
-                           "INDEX one of " +
-                           join(names));
-  }
+  t.axis_names = {"x_g", "z_g"};
+  t.axis_units = {"m", "m"};
+  t.axis_values = xz_values;
+  t.controllers = controllers;
+  t.limits = limits;
+  for (const std::string& ix : indices)
+    t.columns.insert(t.columns.end(), {ix, "d_" + ix + "_d_x_g", "d_" + ix + "_d_z_g"});
+  place_rows(t, grid, [](const DerivativePoint& g) { return g.values; });
   return t;
 }
 
 SweepTable read_derivative_grid(const std::string& dir) {
   require_clean_journal(dir, "", "auvdx sensitivity");
   const std::string sum_path = dir + "/summary.json", csv_path = dir + "/derivatives.csv";
+  const std::string path = store_path(dir);
   std::error_code ec;
-  if (!fs::exists(sum_path, ec) || !fs::exists(csv_path, ec))
+  if (!fs::exists(sum_path, ec) || !fs::exists(csv_path, ec) ||
+      !fs::exists(fs::symlink_status(path, ec)))
     throw InputError(dir, "derivatives.csv",
-                     "no derivative grid here (expected summary.json and derivatives.csv "
-                     "written by 'auvdx sensitivity --method local --grid … --out DIR')");
-  return parse_derivative_grid(read_regular(sum_path), read_regular(csv_path), dir);
+                     "no derivative grid here (expected summary.json, derivatives.csv and "
+                     "store.sqlite written by 'auvdx sensitivity --method local --grid … --out "
+                     "DIR')");
+  std::vector<StoredRecord> records;
+  const StoreMetadata md = read_store(path, records);
+  check_study(md, path, "sensitivity");
+  SweepTable s;
+  parse_summary(read_regular(sum_path), sum_path, s, "auvdx-derivatives-1");
+  if (s.axis_names != std::vector<std::string>{"x_g", "z_g"})
+    throw InputError(sum_path, "axes", "allowed: the axes x_g, z_g of a derivative grid");
+  const StoredGrid g = stored_grid(md.fingerprint, path, true);
+  check_same_grid(s, g, sum_path);
+  const std::size_t rows = grid_rows(grid_size(s.dims()), g.controllers.size());
+  const std::size_t ni = g.indices.size();
+  const std::vector<DerivativePoint> grid =
+      finished_rows(md, records, rows, path, "auvdx sensitivity",
+                    [ni](const std::string& r) { return decode_derivative_point(r, ni); });
+  return derivative_table(s.axis_values, g.controllers, g.indices, s.limits, grid, dir);
 }
 
 std::vector<std::string> derivative_columns(const SweepTable& d) {

@@ -300,6 +300,33 @@ std::string grid_csv(const SensitivityConfig& cfg, const SensInputs& in,
 
 }  // namespace
 
+}  // namespace auvdx::studies::sens_detail
+
+namespace auvdx::studies {
+
+std::string encode_derivative_point(const DerivativePoint& g) {
+  return RecordWriter()
+      .text("s", to_string(g.status))
+      .number("t", g.diverged_at_s)
+      .text("r", g.reason)
+      .numbers("x", g.values)
+      .str();
+}
+
+DerivativePoint decode_derivative_point(const std::string& text, std::size_t indices) {
+  const RecordReader j(text);
+  DerivativePoint g;
+  g.status = parse_run_status(j.text("s"), "store record");
+  g.diverged_at_s = j.number("t");
+  g.reason = j.text("r");
+  g.values = j.numbers("x", g.status == RunStatus::kInfeasible ? 0 : 3 * indices);
+  return g;
+}
+
+}  // namespace auvdx::studies
+
+namespace auvdx::studies::sens_detail {
+
 namespace {
 
 /// The CG grid as a plan: point = grid point · controllers + controller, each one Jet run
@@ -331,24 +358,9 @@ StudyPlan<DerivativePoint> grid_plan(const SensitivityConfig& cfg, const SensInp
     }
     return g;
   };
-  plan.study.encode = [](const DerivativePoint& g) {
-    return RecordWriter()
-        .text("s", to_string(g.status))
-        .number("t", g.diverged_at_s)
-        .text("r", g.reason)
-        .numbers("v", g.values)
-        .str();
-  };
-  // Every field checked (RecordReader): an infeasible point has no values, any other three
-  // per index (value, d/dx_g, d/dz_g).
+  plan.study.encode = encode_derivative_point;
   plan.study.decode = [ni = cfg.indices.size()](const std::string& t) {
-    const RecordReader j(t);
-    DerivativePoint g;
-    g.status = parse_run_status(j.text("s"), "store record");
-    g.diverged_at_s = j.number("t");
-    g.reason = j.text("r");
-    g.values = j.numbers("v", g.status == RunStatus::kInfeasible ? 0 : 3 * ni);
-    return g;
+    return decode_derivative_point(t, ni);
   };
   plan.name = "sensitivity";
   plan.label = "sensitivity grid";
@@ -399,10 +411,10 @@ std::vector<std::string> grid_reading(const SweepTable& t) {
 
 /// Writes derivatives.csv, summary.json, the maps and report.html (the caller commits).
 void write_grid(OutputSet& set, const SensitivityConfig& cfg, const SensInputs& in,
-                const SweepTable& t, const std::string& csv, const std::string& sum_text,
-                const SensitivityResult& r, const std::string& dir) {
-  set.write("derivatives.csv", csv);
-  set.write("summary.json", sum_text);
+                const SweepTable& t, const nlohmann::json& sum, const SensitivityResult& r,
+                const std::string& dir) {
+  set.write("derivatives.csv", grid_csv(cfg, in, r.grid_axes, r.grid));
+  set.write("summary.json", json_text(sum, "summary.json"));
   std::string notes;
   const std::vector<DerivativeMap> maps =
       render_derivative_maps(t, set.staging_dir(), "dmap-", &notes);
@@ -456,12 +468,14 @@ SensitivityResult run_local_grid(const SensitivityConfig& cfg, const SensInputs&
   for (const Axis& a : axes)
     jaxes.push_back({{"name", a.param.name}, {"unit", "m"}, {"values", a.values}});
   sum["axes"] = jaxes;
-  const std::string sum_text = json_text(sum, "summary.json");
-  const std::string csv = grid_csv(cfg, in, axes, out.grid);
-  const SweepTable t = parse_derivative_grid(sum_text, csv, exec.store_dir);
+  const Vehicle& v = in.base.front().vehicle();
+  const std::array<double, 3> lim = v.actuator_limits();
+  const SweepLimits limits{true, v.limits_enforced(), lim[0], lim[1], lim[2], v.name(), {}};
+  const SweepTable t = derivative_table({axes[0].values, axes[1].values}, in.controller_names,
+                                        cfg.indices, limits, out.grid, exec.store_dir);
   out.reading = grid_reading(t);
   if (!set) return out;
-  write_grid(*set, cfg, in, t, csv, sum_text, out, exec.store_dir);
+  write_grid(*set, cfg, in, t, sum, out, exec.store_dir);
   set->commit();
   out.files = set->files();
   return out;

@@ -52,27 +52,35 @@ double number_of(const json& v, const char* key) {
   throw InputError(kRecordSource, key, "expected a number, null, \"inf\" or \"-inf\"");
 }
 
+/// A field's key: never one of the keys str() adds (a field "v" would be overwritten by the
+/// version, and every record of the study would then be refused).
+const char* checked_key(const char* key) {
+  AUVDX_ASSERT(std::string(key) != "v" && std::string(key) != "checksum",
+               "RecordWriter: \"v\" and \"checksum\" are the codec's own keys");
+  return key;
+}
+
 }  // namespace
 
 RecordWriter& RecordWriter::text(const char* key, const std::string& v) {
-  j_[key] = v;
+  j_[checked_key(key)] = v;
   return *this;
 }
 
 RecordWriter& RecordWriter::number(const char* key, double v) {
-  j_[key] = number_json(v);
+  j_[checked_key(key)] = number_json(v);
   return *this;
 }
 
 RecordWriter& RecordWriter::integer(const char* key, long long v) {
-  j_[key] = v;
+  j_[checked_key(key)] = v;
   return *this;
 }
 
 RecordWriter& RecordWriter::numbers(const char* key, const std::vector<double>& v) {
   json a = json::array();
   for (double x : v) a.push_back(number_json(x));
-  j_[key] = std::move(a);
+  j_[checked_key(key)] = std::move(a);
   return *this;
 }
 
@@ -103,8 +111,8 @@ RecordReader::RecordReader(const std::string& text) {
                      "auvdx wrote them");
   if (integer("v") != RecordWriter::kVersion)
     throw InputError(kRecordSource, "v",
-                     "record version " + std::to_string(integer("v")) + "; allowed: " +
-                         std::to_string(RecordWriter::kVersion));
+                     "record version " + std::to_string(integer("v")) +
+                         "; allowed: " + std::to_string(RecordWriter::kVersion));
 }
 
 bool RecordReader::has(const char* key) const {

@@ -712,14 +712,41 @@ void Store::erase(std::size_t point) {
   st.reset();
 }
 
-StoreMetadata read_store_metadata(const std::string& path) {
+namespace {
+
+StoreMetadata read_existing(const std::string& path, std::vector<StoredRecord>* records) {
   check_store_files(path);
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
     throw InputError(path, "", "does not exist; allowed: a store written by auvdx");
   Db db(path, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, read_only_uri(path));
   std::vector<Column> columns;
-  return read_checked(db, columns);
+  const StoreMetadata md = read_checked(db, columns);
+  if (records) {
+    const std::uint64_t basis = checksum_basis(md);
+    Stmt st(db, "SELECT point, record, checksum FROM runs ORDER BY point");
+    while (st.step()) {
+      const long long p = st.integer(0);
+      if (p < 0)
+        throw InputError(path, "point " + std::to_string(p),
+                         "is not a point of any study; allowed: a store written by auvdx");
+      StoredRecord r{static_cast<std::size_t>(p), st.text(1), false};
+      r.intact = st.text(2) == checksum_from(basis, r.point, r.record);
+      records->push_back(std::move(r));
+    }
+  }
+  return md;
+}
+
+}  // namespace
+
+StoreMetadata read_store_metadata(const std::string& path) {
+  return read_existing(path, nullptr);
+}
+
+StoreMetadata read_store(const std::string& path, std::vector<StoredRecord>& records) {
+  records.clear();
+  return read_existing(path, &records);
 }
 
 }  // namespace auvdx::studies

@@ -91,6 +91,12 @@ struct DerivativePoint {
   std::vector<double> values;  ///< per analysed index: value, ∂/∂x_g, ∂/∂z_g
 };
 
+/// The store codec of a grid point: encode through RecordWriter; decode checks every field
+/// (RecordReader): an infeasible point has no values, any other three per analysed index
+/// (`indices` of them). InputError("store record", …) otherwise.
+std::string encode_derivative_point(const DerivativePoint& g);
+DerivativePoint decode_derivative_point(const std::string& text, std::size_t indices);
+
 /// What a sensitivity study computed: how the run went and, when complete, every estimate the
 /// study's files hold.
 struct SensitivityResult {

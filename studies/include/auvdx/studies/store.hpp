@@ -193,6 +193,10 @@ class Store {
 /// Reads the metadata of an existing store read-only, after the checks of the file comment
 /// (InputError when it is not an auvdx store of this schema). Creates no file beside it.
 StoreMetadata read_store_metadata(const std::string& path);
+/// The metadata and every committed record of an existing store (by point, each with whether
+/// its checksum holds), read read-only after the checks of read_store_metadata. Creates no file
+/// beside it and writes nothing.
+StoreMetadata read_store(const std::string& path, std::vector<StoredRecord>& records);
 
 /// The metadata of the shards' stores, read read-only, once they are checked to be the shards
 /// of one study of this auvdx version with the same runs columns, not overlapping and holding
@@ -211,6 +215,7 @@ StoreMetadata merge_stores(const std::string& out_dir, const std::vector<std::st
 /// of fnv1a64 of the object's text without it), so a record edited by hand, truncated or
 /// written by another version is refused, never decoded. Every number round-trips bit for bit:
 /// a finite number as JSON's shortest exact form, NaN as null, ±infinity as "inf" / "-inf".
+/// A field may have any key but "v" and "checksum" (asserted).
 class RecordWriter {
  public:
   static constexpr int kVersion = 1;

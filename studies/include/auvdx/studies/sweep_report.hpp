@@ -9,23 +9,11 @@
 #include <utility>
 #include <vector>
 
+#include "auvdx/studies/sensitivity.hpp"
+#include "auvdx/studies/store.hpp"
 #include "auvdx/studies/sweep.hpp"
 
 namespace auvdx::studies {
-
-/// sweep.csv as text: the header and the rows of cells, each row as wide as the header.
-struct SweepCsv {
-  std::vector<std::string> columns;
-  std::vector<std::vector<std::string>> rows;
-  /// Position of a column by name; InputError(file, name, "missing column") if absent.
-  std::size_t column(const std::string& name, const std::string& file) const;
-};
-
-/// Parses sweep.csv text (`name` names it in errors): a header with unique column names
-/// including point, controller and status, then rows as wide as the header (fields may be
-/// "quoted", "" inside quotes is a quote), each with a point ≥ 0 and a known status. Throws
-/// InputError (name, key, problem) on anything else; never crashes or hangs on any input.
-SweepCsv parse_sweep_csv(const std::string& text, const std::string& name);
 
 /// The actuator limits the sweep's runs used, as summary.json records them.
 struct SweepLimits {
@@ -36,51 +24,57 @@ struct SweepLimits {
   std::vector<std::string> swept;  ///< axes that sweep one of the limits
 };
 
-/// A finished sweep read back from DIR/summary.json and DIR/sweep.csv.
+/// A finished study's results on a grid, typed: the grid, the controllers and, per controller
+/// and grid point, the run's status and its values by column. A sweep's columns are the
+/// indices (Indices::names(), the values RunOutcome::indices); a derivative grid's are, per
+/// analysed index, INDEX, d_INDEX_d_x_g, d_INDEX_d_z_g (DerivativePoint::values).
 struct SweepTable {
   std::string dir;
   std::vector<std::string> axis_names, axis_units;
   std::vector<std::vector<double>> axis_values;
-  std::vector<std::string> controllers;  ///< "qv", "cl" in sweep order
-  Threshold threshold;                   ///< the sweep's
+  std::vector<std::string> controllers;  ///< "qv", "cl" in the study's order
+  Threshold threshold;                   ///< the sweep's (unused by a derivative grid)
   SweepLimits limits;                    ///< the actuator limits its runs used
-  std::vector<std::string> columns;      ///< sweep.csv header
-  /// Per controller, per grid point: status and the row's cells (by column).
+  std::vector<std::string> columns;      ///< the names of the values
+  /// Per controller, per grid point: status and values (by column; none when infeasible).
   std::vector<std::vector<RunStatus>> status;
-  std::vector<std::vector<std::vector<std::string>>> cells;
+  std::vector<std::vector<std::vector<double>>> values;
 
   std::vector<std::size_t> dims() const;
   /// Column position of an index name; InputError listing the allowed names if unknown.
   std::size_t column(const std::string& name) const;
-  /// Value of a numeric column for (controller, point); NaN when the cell is empty.
+  /// Value of a column for (controller, point); NaN when the run has none.
   double value(std::size_t controller, std::size_t point, std::size_t column) const;
 };
 
-/// Parses summary.json text into the grid, threshold and limits of `t` (axes, units, values).
-void parse_sweep_summary(const std::string& text, const std::string& name, SweepTable& t);
+/// A finished sweep from the text of its summary.json (the axes' units, the actuator limits)
+/// and its store's metadata and records (the grid, threshold and controllers of the
+/// fingerprint, every row's outcome); `dir` names the files in errors. InputError when the
+/// store is not a finished, unsharded sweep (a record missing, refused by its checksum or not
+/// decodable, another study) or summary.json does not describe the store's grid. Never crashes
+/// or hangs on any input.
+SweepTable sweep_table(const std::string& summary_text, const StoreMetadata& store,
+                       const std::vector<StoredRecord>& records, const std::string& dir);
 
-/// A finished sweep from the texts of its summary.json and sweep.csv (`dir` names them in
-/// errors): InputError when they do not describe the same grid (read_sweep's checks).
-SweepTable parse_sweep(const std::string& summary_text, const std::string& csv_text,
-                       const std::string& dir);
-
-/// Reads DIR; InputError when DIR holds no finished sweep (says to run or resume it), or
-/// when sweep.csv does not match summary.json (columns by name, one row per point and
-/// controller, axis values of each row at its point).
+/// Reads DIR (its store read-only, and summary.json); InputError when DIR holds no finished
+/// sweep (says to run or resume it, or to merge a shard), the results of another study, or
+/// the refusals of sweep_table.
 SweepTable read_sweep(const std::string& dir);
 
 // ---- derivative maps (`auvdx sensitivity --method local --grid`) --------------------------
 
-/// The derivative grid of a `sensitivity --method local --grid` output directory, read as a
-/// table on the same grid model as a sweep: axes x_g, z_g (summary.json, format
-/// "auvdx-derivatives-1"), rows of derivatives.csv (point, x_g, z_g, controller, status, then
-/// per index INDEX, d_INDEX_d_x_g, d_INDEX_d_z_g). `threshold` is unused.
-SweepTable parse_derivative_grid(const std::string& summary_text, const std::string& csv_text,
-                                 const std::string& dir);
-/// Reads DIR/summary.json and DIR/derivatives.csv; InputError naming DIR when they are not
-/// the output of `auvdx sensitivity --method local --grid`.
+/// The derivative grid of a finished `sensitivity --method local --grid` as a table on the
+/// sweep's grid model: axes x_g, z_g in m, one row per grid point and controller (`grid`,
+/// SensitivityResult::grid's layout), columns per index of `indices`.
+SweepTable derivative_table(const std::vector<std::vector<double>>& xz_values,
+                            const std::vector<std::string>& controllers,
+                            const std::vector<std::string>& indices, const SweepLimits& limits,
+                            const std::vector<DerivativePoint>& grid, const std::string& dir);
+/// Reads DIR's store read-only (the grid, indices and controllers of its fingerprint, every
+/// point's record) and the actuator limits of DIR/summary.json; InputError naming DIR or the
+/// file when they are not the finished output of `auvdx sensitivity --method local --grid`.
 SweepTable read_derivative_grid(const std::string& dir);
-/// The derivative columns of a derivative grid ("d_RMS_e_L_d_x_g", …), in file order.
+/// The derivative columns of a derivative grid ("d_RMS_e_L_d_x_g", …), in column order.
 std::vector<std::string> derivative_columns(const SweepTable& d);
 /// Refuses derivative maps that do not belong beside a sweep's: InputError(flag, key, …) unless
 /// both vary x_g and z_g over the same values (the sweep's other axes single-valued) and list
