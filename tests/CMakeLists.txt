@@ -124,6 +124,7 @@ if(AUVDX_BUILD_CLI)
   endif()
   target_link_libraries(test_output_set PRIVATE nlohmann_json::nlohmann_json)
   auvdx_add_test(test_sensitivity test_sensitivity.cpp)
+  target_link_libraries(test_sensitivity PRIVATE SQLite::SQLite3)
   # Text from a study directory never runs as gnuplot code; figure failures fail the command.
   auvdx_add_test(test_gnuplot_safety test_gnuplot_safety.cpp)
   target_compile_definitions(test_gnuplot_safety PRIVATE AUVDX_BIN="$<TARGET_FILE:auvdx>")

@@ -4,10 +4,12 @@
 // report places derivative maps beside a sweep's only on the same grid, and bad input is
 // refused naming the flag or file and key.
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -295,6 +297,53 @@ TEST(Sensitivity, GridDerivativesAreTheLibrarysAndTheReportShowsThem) {
   EXPECT_EQ(input_error([&] { write_report(read_sweep(so.store_dir), ro); })[1], "controllers");
   ro.derivatives_dir = so.store_dir;  // a sweep is not a derivative grid
   EXPECT_EQ(input_error([&] { write_report(read_sweep(so.store_dir), ro); })[0], so.store_dir);
+}
+
+// The grid's store holds every point as computed: a second run resumes all of them, and
+// report --derivatives reads them back bit for bit (typed, from the store, not
+// derivatives.csv); an edited record is refused, naming the store and the point.
+TEST(Sensitivity, GridStoreResumesAndIsReadBackBitForBit) {
+  SensitivityConfig cfg;
+  cfg.scenario_file = data("scenarios/qv-linear.yaml");
+  cfg.run_params.add("--duration", "duration_s", 5.0);
+  cfg.indices = {"RMS_e_L", "RMS_e_A"};
+  cfg.grid = {parse_grid_axis("x_g=-0.1:0.1:3", {})};
+  cfg.grid.push_back(parse_grid_axis("z_g=0.05:0.15:2", cfg.grid));
+  const std::string out = fresh("grid-store");
+  const SensitivityResult first = run_sensitivity(cfg, quiet(out, 2));
+  ASSERT_TRUE(first.complete);
+  ASSERT_EQ(first.grid.size(), 12u);
+  const SensitivityResult again = run_sensitivity(cfg, quiet(out, 2));
+  EXPECT_EQ(again.resumed, 12u);
+  EXPECT_EQ(again.runs, 0u);
+
+  std::ofstream(out + "/derivatives.csv") << "point\n";  // the report does not read it
+  const SweepTable t = read_derivative_grid(out);
+  EXPECT_EQ(t.controllers, (std::vector<std::string>{"qv", "cl"}));
+  EXPECT_EQ(t.columns, (std::vector<std::string>{"RMS_e_L", "d_RMS_e_L_d_x_g", "d_RMS_e_L_d_z_g",
+                                                 "RMS_e_A", "d_RMS_e_A_d_x_g", "d_RMS_e_A_d_z_g"}));
+  EXPECT_EQ(derivative_columns(t),
+            (std::vector<std::string>{"d_RMS_e_L_d_x_g", "d_RMS_e_L_d_z_g", "d_RMS_e_A_d_x_g",
+                                      "d_RMS_e_A_d_z_g"}));
+  for (std::size_t row = 0; row < first.grid.size(); ++row) {
+    const DerivativePoint& g = first.grid[row];
+    EXPECT_EQ(t.status[row % 2][row / 2], g.status) << row;
+    ASSERT_EQ(t.values[row % 2][row / 2].size(), g.values.size()) << row;
+    for (std::size_t k = 0; k < g.values.size(); ++k)
+      EXPECT_EQ(std::memcmp(&t.values[row % 2][row / 2][k], &g.values[k], sizeof(double)), 0)
+          << row << " " << k;
+  }
+
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((out + "/store.sqlite").c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE runs SET record = replace(record, '}', ' }') WHERE point = 5",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  const auto e = input_error([&] { read_derivative_grid(out); });
+  EXPECT_EQ(e[0], out + "/store.sqlite");
+  EXPECT_EQ(e[1], "point 5");
+  EXPECT_NE(e[2].find("checksum"), std::string::npos) << e[2];
 }
 
 TEST(Sensitivity, BadInputNamesTheFlagAndWhatIsAllowed) {

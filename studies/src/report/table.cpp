@@ -33,21 +33,9 @@ std::string read_regular(const std::string& path) {
   return ss.str();
 }
 
-/// The store's metadata when DIR holds a store auvdx can read; nullopt otherwise.
-std::optional<StoreMetadata> store_in(const std::string& dir) {
-  std::error_code ec;
-  if (!fs::is_regular_file(store_path(dir), ec)) return std::nullopt;
-  try {
-    return read_store_metadata(store_path(dir));
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-}
-
-/// The study whose results DIR holds ("montecarlo", "sweep", …): its store's study, else the
-/// command its manifest names; "" when neither says.
-std::string study_in(const std::string& dir) {
-  if (const auto md = store_in(dir)) return printable(md->study, 40);
+/// The command whose output set DIR holds, by its manifest ("montecarlo", …); "" when it
+/// does not say.
+std::string manifest_study(const std::string& dir) {
   try {
     const json m = json::parse(read_regular(dir + "/manifest.json"));
     std::string cmd = m.at("command").get<std::string>();
@@ -210,7 +198,8 @@ auto finished_rows(const StoreMetadata& md, const std::vector<StoredRecord>& rec
     } catch (const InputError& e) {
       throw InputError(path, key,
                        "its record cannot be read (" + e.key() + ": " + e.problem() +
-                           "); allowed: a store written by auvdx");
+                           "); allowed: the records auvdx writes (the same '" + command +
+                           "' command computes such a point again)");
     }
   }
   return out;
@@ -228,12 +217,6 @@ void check_study(const StoreMetadata& md, const std::string& path, const std::st
                      "holds shard " + md.shard.text() +
                          " of a study, which writes no outputs; allowed: a whole study (combine "
                          "the shards with auvdx merge --out DIR SHARD_DIR...)");
-}
-
-std::vector<std::size_t> table_dims(const std::vector<std::vector<double>>& axis_values) {
-  std::vector<std::size_t> d;
-  for (const auto& v : axis_values) d.push_back(v.size());
-  return d;
 }
 
 /// Rows of a grid of `np` points and `nc` controllers; 0 when the product overflows.
@@ -256,7 +239,9 @@ void place_rows(SweepTable& t, const std::vector<Row>& rows, Values values) {
 }  // namespace
 
 std::vector<std::size_t> SweepTable::dims() const {
-  return table_dims(axis_values);
+  std::vector<std::size_t> d;
+  for (const auto& v : axis_values) d.push_back(v.size());
+  return d;
 }
 
 std::size_t SweepTable::column(const std::string& name) const {
@@ -295,18 +280,21 @@ SweepTable read_sweep(const std::string& dir) {
   std::error_code ec;
   const bool has_store = fs::exists(fs::symlink_status(store_path(dir), ec));
   if (!fs::exists(sum_path, ec) || !fs::exists(csv_path, ec) || !has_store) {
-    const std::string study = study_in(dir);
+    if (has_store) {  // another study's store, or a shard: say so, not "unfinished"
+      std::optional<StoreMetadata> md;
+      try {
+        md = read_store_metadata(store_path(dir));
+      } catch (const std::exception&) {
+        // Not a store auvdx can read: what is missing is said below.
+      }
+      if (md) check_study(*md, store_path(dir), "sweep");
+    }
+    const std::string study = manifest_study(dir);
     if (!study.empty() && study != "sweep")
       throw InputError(dir, "sweep.csv",
                        "holds the results of a " + study + " study ('auvdx " + study +
                            "'), not a sweep; allowed: the output directory of 'auvdx sweep "
                            "--out DIR'");
-    const std::optional<StoreMetadata> md = store_in(dir);
-    if (md && md->shard.active())
-      throw InputError(dir, "sweep.csv",
-                       "holds shard " + md->shard.text() +
-                           " of a sweep, which writes no outputs; allowed: the merged sweep "
-                           "(auvdx merge --out DIR SHARD_DIR...)");
     if (!has_store && fs::exists(csv_path, ec))
       throw InputError(dir, "store.sqlite",
                        "no results store beside sweep.csv (a sweep of an earlier auvdx, or the "
@@ -330,9 +318,6 @@ SweepTable derivative_table(const std::vector<std::vector<double>>& xz_values,
                             const std::vector<std::string>& controllers,
                             const std::vector<std::string>& indices, const SweepLimits& limits,
                             const std::vector<DerivativePoint>& grid, const std::string& dir) {
-  AUVDX_ASSERT(
-      xz_values.size() == 2 && grid.size() == grid_size(table_dims(xz_values)) * controllers.size(),
-      "derivative_table: one point per grid point and controller");
   SweepTable t;
   t.dir = dir;
   t.axis_names = {"x_g", "z_g"};
@@ -340,6 +325,8 @@ SweepTable derivative_table(const std::vector<std::vector<double>>& xz_values,
   t.axis_values = xz_values;
   t.controllers = controllers;
   t.limits = limits;
+  AUVDX_ASSERT(xz_values.size() == 2 && grid.size() == grid_size(t.dims()) * controllers.size(),
+               "derivative_table: one point per grid point and controller");
   for (const std::string& ix : indices)
     t.columns.insert(t.columns.end(), {ix, "d_" + ix + "_d_x_g", "d_" + ix + "_d_z_g"});
   place_rows(t, grid, [](const DerivativePoint& g) { return g.values; });
@@ -376,11 +363,8 @@ SweepTable read_derivative_grid(const std::string& dir) {
 
 std::vector<std::string> derivative_columns(const SweepTable& d) {
   std::vector<std::string> out;
-  for (const std::string& c : d.columns) {
-    const bool x = c.size() > 8 && c.rfind("d_", 0) == 0 && c.substr(c.size() - 6) == "_d_x_g";
-    const bool z = c.size() > 8 && c.rfind("d_", 0) == 0 && c.substr(c.size() - 6) == "_d_z_g";
-    if (x || z) out.push_back(c);
-  }
+  for (std::size_t i = 0; i < d.columns.size(); ++i)
+    if (i % 3 != 0) out.push_back(d.columns[i]);  // INDEX, d_INDEX_d_x_g, d_INDEX_d_z_g
   return out;
 }
 

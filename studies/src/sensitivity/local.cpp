@@ -13,6 +13,29 @@
 #include "auvdx/studies/sweep_report.hpp"
 #include "internal.hpp"
 
+namespace auvdx::studies {
+
+std::string encode_derivative_point(const DerivativePoint& g) {
+  return RecordWriter()
+      .text("s", to_string(g.status))
+      .number("t", g.diverged_at_s)
+      .text("r", g.reason)
+      .numbers("x", g.values)
+      .str();
+}
+
+DerivativePoint decode_derivative_point(const std::string& text, std::size_t indices) {
+  const RecordReader j(text);
+  DerivativePoint g;
+  g.status = parse_run_status(j.text("s"), "store record");
+  g.diverged_at_s = j.number("t");
+  g.reason = j.text("r");
+  g.values = j.numbers("x", g.status == RunStatus::kInfeasible ? 0 : 3 * indices);
+  return g;
+}
+
+}  // namespace auvdx::studies
+
 namespace auvdx::studies::sens_detail {
 
 using nlohmann::json;
@@ -299,33 +322,6 @@ std::string grid_csv(const SensitivityConfig& cfg, const SensInputs& in,
 }
 
 }  // namespace
-
-}  // namespace auvdx::studies::sens_detail
-
-namespace auvdx::studies {
-
-std::string encode_derivative_point(const DerivativePoint& g) {
-  return RecordWriter()
-      .text("s", to_string(g.status))
-      .number("t", g.diverged_at_s)
-      .text("r", g.reason)
-      .numbers("x", g.values)
-      .str();
-}
-
-DerivativePoint decode_derivative_point(const std::string& text, std::size_t indices) {
-  const RecordReader j(text);
-  DerivativePoint g;
-  g.status = parse_run_status(j.text("s"), "store record");
-  g.diverged_at_s = j.number("t");
-  g.reason = j.text("r");
-  g.values = j.numbers("x", g.status == RunStatus::kInfeasible ? 0 : 3 * indices);
-  return g;
-}
-
-}  // namespace auvdx::studies
-
-namespace auvdx::studies::sens_detail {
 
 namespace {
 

@@ -52,39 +52,33 @@ double number_of(const json& v, const char* key) {
   throw InputError(kRecordSource, key, "expected a number, null, \"inf\" or \"-inf\"");
 }
 
-/// A field's key: never one of the keys str() adds (a field "v" would be overwritten by the
-/// version, and every record of the study would then be refused).
-const char* checked_key(const char* key) {
-  AUVDX_ASSERT(std::string(key) != "v" && std::string(key) != "checksum",
-               "RecordWriter: \"v\" and \"checksum\" are the codec's own keys");
-  return key;
-}
-
 }  // namespace
 
 RecordWriter& RecordWriter::text(const char* key, const std::string& v) {
-  j_[checked_key(key)] = v;
+  j_[key] = v;
   return *this;
 }
 
 RecordWriter& RecordWriter::number(const char* key, double v) {
-  j_[checked_key(key)] = number_json(v);
+  j_[key] = number_json(v);
   return *this;
 }
 
 RecordWriter& RecordWriter::integer(const char* key, long long v) {
-  j_[checked_key(key)] = v;
+  j_[key] = v;
   return *this;
 }
 
 RecordWriter& RecordWriter::numbers(const char* key, const std::vector<double>& v) {
   json a = json::array();
   for (double x : v) a.push_back(number_json(x));
-  j_[checked_key(key)] = std::move(a);
+  j_[key] = std::move(a);
   return *this;
 }
 
 std::string RecordWriter::str() const {
+  // A field under one of these keys would be overwritten: every record refused on reading.
+  AUVDX_ASSERT(!j_.contains("v") && !j_.contains("checksum"), "RecordWriter: a reserved key");
   json j = j_;
   j["v"] = kVersion;
   j["checksum"] = checksum_of(j);

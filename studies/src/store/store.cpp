@@ -534,6 +534,20 @@ std::string checksum_from(std::uint64_t basis, std::size_t point, const std::str
   return hex64(fnv1a64(record, fnv1a64(std::to_string(point) + "\n", basis)));
 }
 
+/// Every committed record of `db` by point, each with whether its checksum holds.
+std::vector<StoredRecord> read_records(Db& db, std::uint64_t basis) {
+  std::vector<StoredRecord> out;
+  Stmt st(db, "SELECT point, record, checksum FROM runs ORDER BY point");
+  while (st.step()) {
+    const long long p = st.integer(0);
+    if (p < 0) continue;
+    StoredRecord r{static_cast<std::size_t>(p), st.text(1), false};
+    r.intact = st.text(2) == checksum_from(basis, r.point, r.record);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string record_checksum(const StoreMetadata& md, std::size_t point, const std::string& record) {
@@ -673,16 +687,7 @@ const std::string& Store::path() const {
 }
 
 std::vector<StoredRecord> Store::records() const {
-  std::vector<StoredRecord> out;
-  Stmt st(impl_->db, "SELECT point, record, checksum FROM runs ORDER BY point");
-  while (st.step()) {
-    const long long p = st.integer(0);
-    if (p < 0) continue;
-    StoredRecord r{static_cast<std::size_t>(p), st.text(1), false};
-    r.intact = st.text(2) == checksum_from(impl_->basis, r.point, r.record);
-    out.push_back(std::move(r));
-  }
-  return out;
+  return read_records(impl_->db, impl_->basis);
 }
 
 void Store::put(std::size_t point, const std::vector<Value>& values, const std::string& record) {
@@ -722,19 +727,7 @@ StoreMetadata read_existing(const std::string& path, std::vector<StoredRecord>* 
   Db db(path, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, read_only_uri(path));
   std::vector<Column> columns;
   const StoreMetadata md = read_checked(db, columns);
-  if (records) {
-    const std::uint64_t basis = checksum_basis(md);
-    Stmt st(db, "SELECT point, record, checksum FROM runs ORDER BY point");
-    while (st.step()) {
-      const long long p = st.integer(0);
-      if (p < 0)
-        throw InputError(path, "point " + std::to_string(p),
-                         "is not a point of any study; allowed: a store written by auvdx");
-      StoredRecord r{static_cast<std::size_t>(p), st.text(1), false};
-      r.intact = st.text(2) == checksum_from(basis, r.point, r.record);
-      records->push_back(std::move(r));
-    }
-  }
+  if (records) *records = read_records(db, checksum_basis(md));
   return md;
 }
 
@@ -745,7 +738,6 @@ StoreMetadata read_store_metadata(const std::string& path) {
 }
 
 StoreMetadata read_store(const std::string& path, std::vector<StoredRecord>& records) {
-  records.clear();
   return read_existing(path, &records);
 }
 
