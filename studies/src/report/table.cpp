@@ -92,75 +92,51 @@ void parse_summary(const std::string& text, const std::string& name, SweepTable&
   }
 }
 
-/// What a report reads of a store's fingerprint: the grid's axes, the controllers in order
-/// and, when present, the threshold.
-struct StoredGrid {
-  std::vector<std::pair<std::string, std::vector<double>>> axes;
-  std::vector<std::string> controllers;
-  std::optional<Threshold> threshold;
-  std::vector<std::string> indices;  ///< a derivative grid's analysed indices
-};
-
-/// The grid of a sweep's fingerprint, or of a derivative grid's (`derivatives`): its axes
-/// under "grid", the runs' controllers under "runs", its indices. InputError(path,
-/// "fingerprint", …) when the fingerprint is not of that form; controller and index names
-/// only auvdx's (they name files and figures).
-StoredGrid stored_grid(const json& fp, const std::string& path, bool derivatives) {
-  StoredGrid g;
+/// The controllers of a store's fingerprint (and a derivative grid's indices into `indices`),
+/// once it is checked to be a sweep's (a derivative grid's: its axes under "grid", its runs'
+/// settings under "runs") with the axes and threshold of summary.json, read into `t`.
+/// InputError naming the store or summary.json otherwise; controller and index names only
+/// auvdx's (they name files and figures).
+std::vector<std::string> stored_controllers(const json& fp, const SweepTable& t,
+                                            const std::string& path, const std::string& sum_path,
+                                            std::vector<std::string>* indices) {
+  const bool deriv = indices != nullptr;
+  std::vector<std::string> ctrl;
+  json axes = json::array(), grid, threshold;
   try {
-    const json& runs = derivatives ? fp.at("runs") : fp;
-    if (runs.at("format").get<std::string>() != "auvdx-sweep-2") throw std::runtime_error("format");
-    for (const auto& a : fp.at(derivatives ? "grid" : "axes"))
-      g.axes.emplace_back(a.at("name").get<std::string>(),
-                          a.at("values").get<std::vector<double>>());
-    g.controllers = runs.at("controller_order").get<std::vector<std::string>>();
-    if (derivatives) {
-      if (fp.at("method").get<std::string>() != "local") throw std::runtime_error("method");
-      g.indices = fp.at("indices").get<std::vector<std::string>>();
-    } else {
-      g.threshold = Threshold{fp.at("threshold").at("index").get<std::string>(),
-                              fp.at("threshold").at("value").get<double>()};
-    }
+    const json& runs = deriv ? fp.at("runs") : fp;
+    if (runs.at("format") != "auvdx-sweep-2" || (deriv && fp.at("method") != "local"))
+      throw std::runtime_error("format");
+    ctrl = runs.at("controller_order").get<std::vector<std::string>>();
+    if (deriv) *indices = fp.at("indices").get<std::vector<std::string>>();
+    grid = fp.at(deriv ? "grid" : "axes");
+    if (!deriv) threshold = fp.at("threshold");
   } catch (const std::exception& e) {
     throw InputError(path, "fingerprint",
                      std::string("not the fingerprint of ") +
-                         (derivatives ? "a derivative grid" : "a sweep") + " (" + e.what() +
+                         (deriv ? "a derivative grid" : "a sweep") + " (" + e.what() +
                          "); allowed: a store written by auvdx");
   }
-  const std::vector<std::string> known = kControllerNames.names();
-  for (std::size_t c = 0; c < g.controllers.size(); ++c) {
-    const std::string& name = g.controllers[c];
-    if (std::find(known.begin(), known.end(), name) == known.end() ||
-        std::find(g.controllers.begin(), g.controllers.begin() + c, name) !=
-            g.controllers.begin() + c)
+  for (std::size_t k = 0; k < t.axis_names.size(); ++k)
+    axes.push_back({{"name", t.axis_names[k]}, {"values", t.axis_values[k]}});
+  const std::string beside =
+      "store.sqlite beside it; allowed: the summary.json auvdx wrote with it";
+  if (grid != axes) throw InputError(sum_path, "axes", "do not match the grid of " + beside);
+  if (!deriv && threshold != json{{"index", t.threshold.index}, {"value", t.threshold.value}})
+    throw InputError(sum_path, "threshold", "does not match the sweep's in " + beside);
+  const std::vector<std::string> known = kControllerNames.names(), names = Indices::names();
+  for (std::size_t c = 0; c < ctrl.size(); ++c)
+    if (std::find(known.begin(), known.end(), ctrl[c]) == known.end() ||
+        std::find(ctrl.begin(), ctrl.begin() + c, ctrl[c]) != ctrl.begin() + c)
       throw InputError(path, "controller",
-                       "'" + printable(name) +
+                       "'" + printable(ctrl[c]) +
                            "' is not a controller or appears twice; allowed: " + join(known));
-  }
-  if (g.controllers.empty())
-    throw InputError(path, "controller", "no controller; allowed: " + join(known));
-  const std::vector<std::string> names = Indices::names();
-  for (const std::string& ix : g.indices)
+  if (ctrl.empty()) throw InputError(path, "controller", "none; allowed: " + join(known));
+  for (const std::string& ix : deriv ? *indices : std::vector<std::string>{})
     if (std::find(names.begin(), names.end(), ix) == names.end())
       throw InputError(path, "indices",
                        "'" + printable(ix) + "' is not an index; allowed: " + join(names));
-  return g;
-}
-
-/// Refuses a summary.json that does not describe the store's grid.
-void check_same_grid(const SweepTable& t, const StoredGrid& g, const std::string& sum_path) {
-  bool same = g.axes.size() == t.axis_names.size();
-  for (std::size_t k = 0; same && k < g.axes.size(); ++k)
-    same = g.axes[k].first == t.axis_names[k] && g.axes[k].second == t.axis_values[k];
-  if (!same)
-    throw InputError(sum_path, "axes",
-                     "do not match the grid of store.sqlite beside it; allowed: the summary.json "
-                     "auvdx wrote with that store");
-  if (g.threshold &&
-      (g.threshold->index != t.threshold.index || !(g.threshold->value == t.threshold.value)))
-    throw InputError(sum_path, "threshold",
-                     "does not match the sweep's in store.sqlite beside it; allowed: the "
-                     "summary.json auvdx wrote with that store");
+  return ctrl;
 }
 
 /// Every record of a finished study on a grid of `rows` rows, decoded by point: InputError
@@ -264,9 +240,7 @@ SweepTable sweep_table(const std::string& summary_text, const StoreMetadata& sto
   SweepTable t;
   t.dir = dir;
   parse_summary(summary_text, sum_path, t, "auvdx-sweep-1");
-  const StoredGrid g = stored_grid(store.fingerprint, path, false);
-  check_same_grid(t, g, sum_path);
-  t.controllers = g.controllers;
+  t.controllers = stored_controllers(store.fingerprint, t, path, sum_path, nullptr);
   t.columns = Indices::names();
   const std::size_t rows = grid_rows(grid_size(t.dims()), t.controllers.size());
   place_rows(t, finished_rows(store, records, rows, path, "auvdx sweep", decode_outcome),
@@ -351,14 +325,15 @@ SweepTable read_derivative_grid(const std::string& dir) {
   parse_summary(read_regular(sum_path), sum_path, s, "auvdx-derivatives-1");
   if (s.axis_names != std::vector<std::string>{"x_g", "z_g"})
     throw InputError(sum_path, "axes", "allowed: the axes x_g, z_g of a derivative grid");
-  const StoredGrid g = stored_grid(md.fingerprint, path, true);
-  check_same_grid(s, g, sum_path);
-  const std::size_t rows = grid_rows(grid_size(s.dims()), g.controllers.size());
-  const std::size_t ni = g.indices.size();
+  std::vector<std::string> indices;
+  const std::vector<std::string> ctrl =
+      stored_controllers(md.fingerprint, s, path, sum_path, &indices);
+  const std::size_t rows = grid_rows(grid_size(s.dims()), ctrl.size());
+  const std::size_t ni = indices.size();
   const std::vector<DerivativePoint> grid =
       finished_rows(md, records, rows, path, "auvdx sensitivity",
                     [ni](const std::string& r) { return decode_derivative_point(r, ni); });
-  return derivative_table(s.axis_values, g.controllers, g.indices, s.limits, grid, dir);
+  return derivative_table(s.axis_values, ctrl, indices, s.limits, grid, dir);
 }
 
 std::vector<std::string> derivative_columns(const SweepTable& d) {
