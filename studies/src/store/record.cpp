@@ -77,6 +77,8 @@ RecordWriter& RecordWriter::numbers(const char* key, const std::vector<double>& 
 }
 
 std::string RecordWriter::str() const {
+  // A field under one of these keys would be overwritten: every record refused on reading.
+  AUVDX_ASSERT(!j_.contains("v") && !j_.contains("checksum"), "RecordWriter: a reserved key");
   json j = j_;
   j["v"] = kVersion;
   j["checksum"] = checksum_of(j);
@@ -103,8 +105,8 @@ RecordReader::RecordReader(const std::string& text) {
                      "auvdx wrote them");
   if (integer("v") != RecordWriter::kVersion)
     throw InputError(kRecordSource, "v",
-                     "record version " + std::to_string(integer("v")) + "; allowed: " +
-                         std::to_string(RecordWriter::kVersion));
+                     "record version " + std::to_string(integer("v")) +
+                         "; allowed: " + std::to_string(RecordWriter::kVersion));
 }
 
 bool RecordReader::has(const char* key) const {
