@@ -136,6 +136,50 @@ TEST(StudyRecord, EditedForeignAndMalformedRecordsAreRefused) {
     EXPECT_THROW(decode_outcome(bad), InputError) << bad.substr(0, 30);
 }
 
+// Long series go into a record as bit patterns (RecordWriter::doubles): every value comes
+// back as it was, and only the one text the writer produces for that count is accepted.
+TEST(StudyRecord, DoublesKeepEveryBitPatternAndRefuseAnyOtherText) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<double> v = {0.1 + 0.2,
+                                 -0.0,
+                                 0.0,
+                                 inf,
+                                 -inf,
+                                 std::nan("0x5a5"),
+                                 -std::numeric_limits<double>::quiet_NaN(),
+                                 std::numeric_limits<double>::denorm_min(),
+                                 -1e308,
+                                 1.0 / 3.0};
+  for (std::size_t n = 0; n <= v.size(); ++n) {  // every length: each padding of base64
+    const std::vector<double> part(v.begin(), v.begin() + static_cast<long>(n));
+    const RecordReader j(RecordWriter().doubles("x", part).str());
+    const std::vector<double> back = j.doubles("x", n);
+    ASSERT_EQ(back.size(), n);
+    for (std::size_t i = 0; i < n; ++i) EXPECT_TRUE(same_bits(back[i], part[i])) << n << " " << i;
+    if (n > 0) {
+      EXPECT_EQ(input_error_key([&] { j.doubles("x", n - 1); }), "x");
+    }
+    EXPECT_EQ(input_error_key([&] { j.doubles("x", n + 1); }), "x");
+  }
+  // Two numbers: 16 bytes, 24 characters, the last two '='.
+  const std::string good =
+      nlohmann::json::parse(RecordWriter().doubles("x", {1.0, 2.0}).str())["x"];
+  ASSERT_EQ(good.size(), 24u);
+  EXPECT_EQ(good.substr(22), "==");
+  auto read = [](const std::string& x) {
+    return RecordReader(RecordWriter().text("x", x).str()).doubles("x", 2);
+  };
+  EXPECT_EQ(read(good), (std::vector<double>{1.0, 2.0}));
+  for (std::string bad : {good.substr(0, 22) + "A=", good.substr(0, 21) + "*==", good.substr(1),
+                          good + "AAAA", good.substr(0, 20) + "====", std::string(24, '=')}) {
+    EXPECT_EQ(input_error_key([&] { read(bad); }), "x") << bad;
+  }
+  // A bit left over in the last character (not what the writer produces) is refused too.
+  std::string extra = good;
+  extra[21] = extra[21] == 'A' ? 'B' : 'A';
+  EXPECT_EQ(input_error_key([&] { read(extra); }), "x") << extra;
+}
+
 TEST(PointStudy, BatchesGiveEachPointsOwnRunAndInfeasiblePointsSayWhy) {
   const RunSpec base = setup_for("qv-linear.yaml", 20.0);
   const std::vector<double> xg{-0.1, 0.0, 0.1, 5.0, 0.05};  // 5 m: outside the hull

@@ -218,6 +218,11 @@ class RecordWriter {
   RecordWriter& number(const char* key, double v);
   RecordWriter& integer(const char* key, long long v);
   RecordWriter& numbers(const char* key, const std::vector<double>& v);
+  /// Many numbers as one string: each number's 8-byte bit pattern (little-endian), base64.
+  /// Every value is kept as it is (NaN payloads too) in 10.7 bytes, written and read without
+  /// formatting: for long series (a run's time series), where numbers() costs more than the
+  /// run itself.
+  RecordWriter& doubles(const char* key, const std::vector<double>& v);
   /// The record's text (the fields, "v" and "checksum").
   std::string str() const;
 
@@ -225,13 +230,15 @@ class RecordWriter {
   nlohmann::json j_ = nlohmann::json::object();
 };
 
-/// Reading a record that anyone may have edited: at most 1 MiB, nesting at most 4 deep, an
-/// object of RecordWriter's version whose checksum holds; every accessor checks the field's
-/// presence, type and count and throws InputError("store record", key, …) otherwise. Never
-/// crashes or hangs on any text.
+/// Reading a record that anyone may have edited: at most `max_bytes` (1 MiB unless the study
+/// bounds its records otherwise, e.g. by the samples its runs can have), nesting at most 4
+/// deep, an object of RecordWriter's version whose checksum holds; every accessor checks the
+/// field's presence, type and count and throws InputError("store record", key, …) otherwise.
+/// Never crashes or hangs on any text.
 class RecordReader {
  public:
-  explicit RecordReader(const std::string& text);
+  static constexpr std::size_t kMaxBytes = 1 << 20;
+  explicit RecordReader(const std::string& text, std::size_t max_bytes = kMaxBytes);
   bool has(const char* key) const;
   std::string text(const char* key) const;
   /// A number (null: NaN; "inf" / "-inf": ±infinity).
@@ -241,6 +248,8 @@ class RecordReader {
   std::vector<double> numbers(const char* key, std::size_t count) const;
   /// An array of numbers whose size is one of `counts`.
   std::vector<double> numbers(const char* key, std::initializer_list<std::size_t> counts) const;
+  /// Exactly `count` numbers written by RecordWriter::doubles.
+  std::vector<double> doubles(const char* key, std::size_t count) const;
 
  private:
   const nlohmann::json& field(const char* key) const;
