@@ -289,12 +289,15 @@ TEST(MpiShards, MergeRefusesOtherStudiesOverlapsAndMissingPoints) {
   for (const char* m : {"m1", "m2", "m3"}) EXPECT_FALSE(fs::exists(tmp / m + "/store.sqlite"));
 }
 
-// Every file of `dir` (relative paths) but the manifest, whose transaction id names the process.
+// Every file of `dir` (relative paths) but the manifest, whose transaction id names the
+// process, and the store, whose rows are committed in the order the runs finish.
 std::vector<std::string> output_files(const std::string& dir) {
   std::vector<std::string> files;
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     const std::string rel = fs::relative(e.path(), dir).string();
-    if (e.is_regular_file() && rel != "manifest.json" && rel != ".auvdx.lock") files.push_back(rel);
+    if (e.is_regular_file() && rel != "manifest.json" && rel != ".auvdx.lock" &&
+        rel.rfind("store.sqlite", 0) != 0)
+      files.push_back(rel);
   }
   std::sort(files.begin(), files.end());
   return files;

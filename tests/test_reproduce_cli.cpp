@@ -1,5 +1,6 @@
 // `auvdx reproduce` as a command (no gnuplot, relative output directories and README assets,
-// bad case ids, kill -9 while rendering figures) and the input checks shared by the
+// bad case ids, an interrupted run resumed, a resume with other inputs refused, kill -9
+// while rendering figures) and the input checks shared by the
 // subcommands (UTF-8, JSON text, seeds, the memory estimate).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -134,6 +135,75 @@ TEST(ReproduceCli, BadCaseIdExitsWithCode2AndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// --- Resume -------------------------------------------------------------------------------
+
+/// Runs `args` after `auvdx reproduce --data DATA --jobs 2`; returns the exit code, stderr in
+/// `err`.
+int reproduce(const std::string& args, std::string* err = nullptr) {
+  const fs::path e = fresh_dir("stderr");
+  const std::string cmd = "AUVDX_NO_GNUPLOT=1 " + std::string(AUVDX_BIN) + " reproduce --data " +
+                          AUVDX_DATA_DIR + " --jobs 2 " + args + " > /dev/null 2> " + e.string();
+  const int st = std::system(cmd.c_str());
+  if (err) *err = read_all(e);
+  fs::remove(e);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+// An interrupted reproduce keeps its finished runs in DIR/store.sqlite; the same command again
+// computes only the missing ones and writes the files of an uninterrupted run, byte for byte.
+TEST(ReproduceCli, InterruptedAndResumedGivesTheFilesOfOneRun) {
+  const fs::path work = fresh_dir("resume");
+  const std::string cases = "--cases qv-linear,cl-linear,qv-complex-1 ";
+  ASSERT_EQ(reproduce(cases + "--out " + (work / "whole").string()), 0);
+  const fs::path out = work / "resumed";
+  std::string err;
+  EXPECT_EQ(reproduce(cases + "--max-points 2 --out " + out.string(), &err), 1);
+  EXPECT_NE(err.find("stopped after --max-points with 2 of 6 runs stored in " + out.string() +
+                     "/store.sqlite; run the same command again to resume"),
+            std::string::npos)
+      << err;
+  EXPECT_FALSE(fs::exists(out / "table2.csv"));
+  EXPECT_EQ(reproduce(cases + "--max-points 1 --out " + out.string()), 1);  // 3 of 6 now
+  const fs::path count = work / "count";
+  ASSERT_EQ(std::system(("sqlite3 " + (out / "store.sqlite").string() +
+                         " 'SELECT count(*), min(\"case\") FROM runs' > " + count.string())
+                            .c_str()),
+            0);
+  EXPECT_EQ(read_all(count), "3|cl-linear\n");
+  ASSERT_EQ(reproduce(cases + "--out " + out.string()), 0);
+  for (const char* f : {"table2.csv", "table2.md", "report.html"})
+    EXPECT_EQ(read_all(out / f), read_all(work / "whole" / f)) << f;
+  // A run over a complete store computes nothing and writes the same files again.
+  ASSERT_EQ(reproduce(cases + "--max-points 0 --out " + out.string()), 0);
+  EXPECT_EQ(read_all(out / "table2.csv"), read_all(work / "whole" / "table2.csv"));
+  fs::remove_all(work);
+}
+
+// The store holds the runs of one set of inputs: a rerun with other inputs on that DIR (a
+// reading switch, --set, other cases, --no-figures) is refused before any run, naming what
+// differs, and leaves the store and the files as they were.
+TEST(ReproduceCli, ResumeWithOtherInputsIsRefusedNamingWhatDiffers) {
+  const fs::path out = fresh_dir("mismatch");
+  const std::string dir = "--out " + out.string();
+  ASSERT_EQ(reproduce("--cases qv-linear " + dir), 0);
+  const auto before = files_of(out);
+  const std::vector<std::pair<std::string, std::string>> changes = {
+      {"--cases qv-linear --nominal-error 0", "nominal_model.error_W (was 0.2, now 0.0)"},
+      {"--cases qv-linear --set duration_s=100", "scenario.duration_s (was 200.0, now 100.0)"},
+      {"--cases qv-linear --limits 1400,1768,1e6", "vehicle"},
+      {"--cases qv-linear --no-figures", "time_series (was true, now false)"},
+      {"--cases cl-linear", "cases[0] (was \"qv-linear\", now \"cl-linear\")"},
+      {"--cases qv-linear,cl-linear", "points"}};
+  for (const auto& [args, what] : changes) {
+    std::string err;
+    EXPECT_EQ(reproduce(args + " " + dir, &err), 2) << args;
+    EXPECT_NE(err.find((out / "store.sqlite").string()), std::string::npos) << err;
+    EXPECT_NE(err.find(what), std::string::npos) << args << ": " << err;
+    EXPECT_EQ(files_of(out), before) << args;
+  }
+  fs::remove_all(out);
+}
+
 // --- Output sets -------------------------------------------------------------------------
 
 /// A gnuplot stand-in that kills the auvdx process rendering with it (kill -9 of that one
@@ -154,35 +224,41 @@ fs::path killing_gnuplot(const fs::path& dir) {
 }
 
 TEST(ReproduceCli, KilledWhileRenderingFiguresLeavesTheCompleteOldSet) {
+  ASSERT_TRUE(gnuplot_available()) << "gnuplot is required (CI installs gnuplot-nox)";
   const fs::path work = fresh_dir("killed");
   const fs::path out = work / "out";
   const std::string bin = std::string(AUVDX_BIN) + " reproduce --data " + AUVDX_DATA_DIR;
-  // The old set: one case, no figures.
-  ASSERT_EQ(std::system((bin + " --cases qv-linear --no-figures --out " + out.string() +
+  // The files of the set (the store beside it is not part of it: it keeps the runs).
+  auto set_files = [&] {
+    std::map<std::string, std::string> f = files_of(out);
+    std::erase_if(f, [](const auto& kv) { return kv.first.rfind("store.sqlite", 0) == 0; });
+    return f;
+  };
+  // The old set: one case, no figures (no gnuplot); its runs are stored.
+  ASSERT_EQ(std::system(("AUVDX_NO_GNUPLOT=1 " + bin + " --cases cl-linear --out " + out.string() +
                          " > /dev/null 2>&1")
                             .c_str()),
             0);
-  const auto old_files = files_of(out);
+  const auto old_files = set_files();
   ASSERT_TRUE(old_files.count("table2.csv") && old_files.count("report.html"));
-  // Another case with figures; the process is killed while gnuplot runs.
+  ASSERT_FALSE(fs::exists(out / "figures"));
+  // The same command with figures; the process is killed while gnuplot runs.
   const fs::path fake = killing_gnuplot(work / "bin");
   const std::string cmd = "PATH=" + fake.string() + ":$PATH " + bin + " --cases cl-linear --out " +
                           out.string() + " > /dev/null 2>&1";
   const int st = std::system(cmd.c_str());
   ASSERT_TRUE(WIFSIGNALED(st) || (WIFEXITED(st) && WEXITSTATUS(st) != 0)) << st;
   // Every file of the old set is there, unchanged, and nothing of the new one.
-  const std::map<std::string, std::string> now = files_of(out);
-  EXPECT_EQ(now, old_files);
-  // The next run clears the staging left behind and writes its complete set.
-  ASSERT_EQ(std::system((bin + " --cases cl-linear --no-figures --out " + out.string() +
-                         " > /dev/null 2>&1")
-                            .c_str()),
-            0);
+  EXPECT_EQ(set_files(), old_files);
+  // The next run clears the staging left behind and writes its complete set, figures included.
+  ASSERT_EQ(
+      std::system((bin + " --cases cl-linear --out " + out.string() + " > /dev/null 2>&1").c_str()),
+      0);
   for (const auto& e : fs::directory_iterator(out)) {
     EXPECT_NE(e.path().filename().string().rfind(".staging-", 0), 0u) << e.path();
   }
-  EXPECT_NE(read_all(out / "table2.csv").find("cl-linear"), std::string::npos);
-  EXPECT_EQ(read_all(out / "table2.csv").find("qv-linear"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "figures" / "cl-linear"));
+  EXPECT_EQ(read_all(out / "table2.csv"), old_files.at("table2.csv"));
   fs::remove_all(work);
 }
 

@@ -15,6 +15,7 @@
 #include "auvdx/studies/common/shared_options.hpp"
 #include "auvdx/studies/output_set.hpp"
 #include "auvdx/studies/reproduce.hpp"
+#include "auvdx/studies/store.hpp"
 
 namespace auvdx::studies {
 
@@ -28,6 +29,7 @@ struct ReproduceCliOptions {
   std::string cases;
   std::string readme_assets;
   int jobs = 0;
+  long max_points = -1;
   bool no_figures = false;
   std::optional<double> nominal_error, nominal_sign, bound_W;
   std::optional<std::string> nominal_seed;
@@ -49,12 +51,13 @@ std::vector<std::string> case_ids(const std::string& list) {
 }
 
 /// The library options from the flags; InputError naming the flag for a bad value.
-ReproduceOptions to_options(const ReproduceCliOptions& o, const StopToken& stop) {
+ReproduceOptions to_options(const ReproduceCliOptions& o, const CliContext& ctx) {
   ReproduceOptions ro;
   ro.data_dir = o.data.empty() ? data_dir() : o.data;
   ro.case_ids = case_ids(o.cases);
-  ro.exec.jobs = o.jobs;
-  ro.exec.stop = stop;
+  ro.exec = ctx.execution(o.jobs, o.out);
+  ro.exec.max_points = o.max_points;
+  ro.exec.show_progress = ctx.writer();
   ro.reading.nominal_error_W = o.nominal_error;
   ro.reading.nominal_sign = o.nominal_sign;
   ro.reading.bound_W = o.bound_W;
@@ -102,7 +105,7 @@ void readme_assets(const ReproduceCliOptions& o, const Reproduction& r, OutputSe
 
 // Under mpirun every process plans and runs the study (collective); only the writer locks,
 // writes and prints.
-void run_reproduce_cmd(const ReproduceCliOptions& o, const CliContext& ctx) {
+int run_reproduce_cmd(const ReproduceCliOptions& o, const CliContext& ctx) {
   std::error_code ec;
   if (!o.readme_assets.empty() &&
       fs::weakly_canonical(o.readme_assets, ec) == fs::weakly_canonical(o.out, ec)) {
@@ -110,9 +113,7 @@ void run_reproduce_cmd(const ReproduceCliOptions& o, const CliContext& ctx) {
         "--readme-assets", "readme-assets",
         "'" + o.readme_assets + "' is the --out directory; allowed: another directory");
   }
-  ReproduceOptions ro = to_options(o, ctx.stop);
-  ro.exec.backend = ctx.backend;
-  ro.exec.show_progress = ctx.writer();
+  const ReproduceOptions ro = to_options(o, ctx);
   ReproductionPlan plan;
   plan_reproduction(ro, plan);
   std::optional<OutputSet> assets, set;
@@ -123,14 +124,23 @@ void run_reproduce_cmd(const ReproduceCliOptions& o, const CliContext& ctx) {
                    o.replace);
     for (const std::string& name : readme_asset_names()) assets->claim(name);
   }
-  if (ctx.writer())
-    set.emplace(o.out, "auvdx reproduce", std::vector<std::string>{}, "", o.replace);
+  if (ctx.writer()) set.emplace(o.out, "auvdx reproduce", store_files(), "", o.replace);
   Reproduction r = run_reproduction(plan, ro);
-  if (!ctx.writer()) return;
+  const StoredOutcome& out = r.outcome;
+  if (!out.complete) {
+    if (ctx.writer())
+      std::cerr << "auvdx reproduce: stopped "
+                << (out.stopped ? "by a signal" : "after --max-points") << " with "
+                << (out.resumed + out.computed) << " of " << out.total << " runs stored in "
+                << store_path(o.out) << "; run the same command again to resume\n";
+    return 1;
+  }
+  if (!ctx.writer()) return 0;
   stage_reproduction(r, *set, !o.no_figures, o.jobs);
   set->commit();
   report_written(o, r);
   if (assets) readme_assets(o, r, *assets);
+  return 0;
 }
 
 const char* const kFooter =
@@ -140,6 +150,11 @@ const char* const kFooter =
     "DIR/table2.md, DIR/figures/CASE/*.svg|png (like the paper's Figures 2-7, limits on solid,\n"
     "off dashed) and DIR/report.html with a verdict per case computed from the numbers.\n"
     "The files of DIR are replaced as one set (an interrupted run leaves the previous set).\n"
+    "Resumable: each finished run (its indices and time series) is committed to\n"
+    "DIR/store.sqlite; after Ctrl-C (or a kill, or --max-points) run the same command again:\n"
+    "only the missing runs are computed, and the files are those of an uninterrupted run.\n"
+    "Other inputs on the same DIR (cases, scenarios, gains, reading switches, --set,\n"
+    "--limits, --no-figures) are refused, naming what differs; use another --out DIR.\n"
     "Without gnuplot the tables and the HTML are still written (without figures).\n"
     "MPI: under mpirun every rank runs cases and rank 0 writes (the bytes of one process).\n\n"
     "Examples:\n"
@@ -192,8 +207,12 @@ void register_reproduce(CLI::App& app, CliContext& ctx) {
       ->delimiter(',')
       ->expected(3);
   add_set_option(sub, opt->sets);
+  integer_flag<long>(sub->add_option("--max-points", opt->max_points,
+                                     "Stop after N newly computed runs (for testing interruption)"),
+                     0)
+      ->check(CLI::Range(0L, 1000000000L));
   add_replace_option(sub, opt->replace);
-  sub->callback([opt, &ctx] { run_reproduce_cmd(*opt, ctx); });
+  sub->callback([opt, &ctx] { ctx.exit_code = run_reproduce_cmd(*opt, ctx); });
 }
 
 }  // namespace auvdx::studies

@@ -1,140 +1,179 @@
-// A run's result as bytes and back, bit for bit (every double by its bit pattern), so the
-// reproduction's runs can be evaluated in other processes (MPI ranks) and committed in the
-// writer with the numbers a single process computes.
-#include <bit>
-#include <cstdint>
+// A reproduce run's result as one store record (RecordWriter / RecordReader, store.hpp): the
+// store's records and the text MPI ranks send are the same, and decode(encode(r)) is r bit
+// for bit, the time series included.
+//
+// Why the series are RecordWriter::doubles (base64 bit patterns) and not numbers(): a run of
+// the bundled cases has 6001 samples of 45 numbers. As JSON numbers that is 5.6 MB a run
+// (beyond any sensible record bound) and `auvdx reproduce` took 3.2 s instead of 1.3 s; as
+// bit patterns it is 2.9 MB, and encoding or decoding a run takes about twice the run itself
+// (20 ms against 10 ms), which is what storing 22 MB of series costs. The old binary codec
+// would have been a second codec for untrusted store data, outside the checksummed, bounded
+// reader; storing only the columns the figures draw would decode a run that is not the run.
+#include <algorithm>
+#include <cmath>
 
-#include "auvdx/core/engine.hpp"
 #include "auvdx/core/errors.hpp"
 #include "auvdx/studies/reproduce.hpp"
+#include "auvdx/studies/store.hpp"
 
 namespace auvdx::studies {
 
 namespace {
 
-using engine_detail::get_bytes;
-using engine_detail::get_u64;
-using engine_detail::put_bytes;
-using engine_detail::put_u64;
+constexpr const char* kSource = "store record";
 
-struct Writer {
-  std::string out;
-  void d(double x) { put_u64(out, std::bit_cast<std::uint64_t>(x)); }
-  void i(long x) { put_u64(out, static_cast<std::uint64_t>(x)); }
-  void b(bool x) { put_u64(out, x ? 1 : 0); }
-  template <std::size_t N>
-  void arr(const std::array<double, N>& a) {
-    for (double x : a) d(x);
-  }
-  template <class M>
-  void mat(const M& m) {
-    for (Eigen::Index k = 0; k < m.size(); ++k) d(m(k));
-  }
-};
+/// Every number of a sample, by key and width, in one order for the writer and the reader.
+template <class S, class F>
+void for_each_field(S& s, F&& f) {
+  f("t", &s.t, 1);
+  f("eta", s.eta.data(), 5);
+  f("nu", s.nu.data(), 5);
+  f("zeta", s.zeta.data(), 5);
+  f("error", s.error.data(), 5);
+  f("mu", s.mu.data(), 3);
+  f("tau_cmd", s.tau_cmd.data(), 3);
+  f("tau", s.tau.data(), 3);
+  f("S", s.S.data(), 3);
+  f("f_hat", s.f_hat.data(), 3);
+  f("int_e", s.int_e.data(), 3);
+  f("kinetic_energy", &s.kinetic_energy, 1);
+  f("p_d", s.p_d.data(), 3);
+  f("theta_d", &s.theta_d, 1);
+  f("psi_d", &s.psi_d, 1);
+}
 
-struct Reader {
-  const std::string& in;
-  std::size_t pos = 0;
-  double d() { return std::bit_cast<double>(get_u64(in, pos)); }
-  long i() { return static_cast<long>(get_u64(in, pos)); }
-  bool b() {
-    const std::uint64_t v = get_u64(in, pos);
-    AUVDX_ASSERT(v <= 1, "decode_run_result: a flag is not 0 or 1");
-    return v == 1;
-  }
-  template <std::size_t N>
-  void arr(std::array<double, N>& a) {
-    for (double& x : a) x = d();
-  }
-  template <class M>
-  void mat(M& m) {
-    for (Eigen::Index k = 0; k < m.size(); ++k) m(k) = d();
-  }
-};
+template <std::size_t N>
+std::vector<double> vec(const std::array<double, N>& a) {
+  return {a.begin(), a.end()};
+}
+
+template <std::size_t N>
+void arr(const RecordReader& j, const char* key, std::array<double, N>& a) {
+  const std::vector<double> v = j.numbers(key, N);
+  std::copy(v.begin(), v.end(), a.begin());
+}
+
+/// "0"/"1" per flag.
+std::string flags_text(const std::vector<bool>& f) {
+  std::string s;
+  for (bool b : f) s += b ? '1' : '0';
+  return s;
+}
+
+std::vector<bool> flags_of(const RecordReader& j, const char* key, std::size_t count) {
+  const std::string s = j.text(key);
+  if (s.size() != count || s.find_first_not_of("01") != std::string::npos)
+    throw InputError(kSource, key,
+                     std::to_string(s.size()) + " characters; allowed: " + std::to_string(count) +
+                         " flags, each 0 or 1");
+  std::vector<bool> f;
+  for (char c : s) f.push_back(c == '1');
+  return f;
+}
 
 }  // namespace
 
 std::string encode_run_result(const RunResult& r) {
-  Writer w;
-  w.b(r.status.diverged);
-  w.d(r.status.diverged_at_s);
-  put_bytes(w.out, r.status.reason);
-  w.i(r.status.steps);
-  w.d(r.status.end_time_s);
+  RecordWriter w;
   const Indices& x = r.indices;
-  w.arr(x.miae);
-  w.arr(x.mean);
-  w.arr(x.std);
-  w.arr(x.peak);
+  std::vector<bool> settles;
+  std::vector<double> settling;
   for (const std::optional<double>& s : x.settling_s) {
-    w.b(s.has_value());
-    w.d(s.value_or(0.0));
+    settles.push_back(s.has_value());
+    settling.push_back(s.value_or(0.0));
   }
-  w.arr(x.miac);
-  w.arr(x.saturated_s);
-  w.d(x.rms_e_L);
-  w.d(x.rms_e_A);
-  w.d(x.mean_K);
-  w.i(x.samples);
-  put_u64(w.out, r.timeseries.size());
+  w.text("diverged", flags_text({r.status.diverged}))
+      .number("diverged_at_s", r.status.diverged_at_s)
+      .text("reason", r.status.reason)
+      .integer("steps", r.status.steps)
+      .number("end_time_s", r.status.end_time_s)
+      .numbers("miae", vec(x.miae))
+      .numbers("mean", vec(x.mean))
+      .numbers("std", vec(x.std))
+      .numbers("peak", vec(x.peak))
+      .text("settles", flags_text(settles))
+      .numbers("settling_s", settling)
+      .numbers("miac", vec(x.miac))
+      .numbers("saturated_s", vec(x.saturated_s))
+      .number("rms_e_L", x.rms_e_L)
+      .number("rms_e_A", x.rms_e_A)
+      .number("mean_K", x.mean_K)
+      .integer("samples", x.samples)
+      .integer("series", static_cast<long long>(r.timeseries.size()));
+  std::vector<std::pair<const char*, std::vector<double>>> columns;
+  Sample<double> probe{};
+  for_each_field(probe, [&](const char* key, double*, int) { columns.push_back({key, {}}); });
+  std::vector<bool> saturated;
   for (const Sample<double>& s : r.timeseries) {
-    w.d(s.t);
-    w.mat(s.eta);
-    w.mat(s.nu);
-    w.mat(s.zeta);
-    w.arr(s.error);
-    for (const auto* a : {&s.mu, &s.tau_cmd, &s.tau, &s.S, &s.f_hat, &s.int_e}) w.arr(*a);
-    for (bool m : s.saturated) w.b(m);
-    w.d(s.kinetic_energy);
-    w.mat(s.p_d);
-    w.d(s.theta_d);
-    w.d(s.psi_d);
+    auto column = columns.begin();
+    for_each_field(s, [&](const char*, const double* p, int width) {
+      column->second.insert(column->second.end(), p, p + width);
+      ++column;
+    });
+    saturated.insert(saturated.end(), s.saturated.begin(), s.saturated.end());
   }
-  return std::move(w.out);
+  for (const auto& [key, values] : columns) w.doubles(key, values);
+  w.text("saturated", flags_text(saturated));
+  return w.str();
 }
 
-RunResult decode_run_result(const std::string& bytes) {
-  Reader rd{bytes};
+RunResult decode_run_result(const std::string& text, std::size_t max_bytes) {
+  const RecordReader j(text, max_bytes);
   RunResult r;
-  r.status.diverged = rd.b();
-  r.status.diverged_at_s = rd.d();
-  r.status.reason = get_bytes(bytes, rd.pos);
-  r.status.steps = rd.i();
-  r.status.end_time_s = rd.d();
+  r.status.diverged = flags_of(j, "diverged", 1)[0];
+  r.status.diverged_at_s = j.number("diverged_at_s");
+  r.status.reason = j.text("reason");
+  r.status.steps = static_cast<long>(j.integer("steps"));
+  r.status.end_time_s = j.number("end_time_s");
   Indices& x = r.indices;
-  rd.arr(x.miae);
-  rd.arr(x.mean);
-  rd.arr(x.std);
-  rd.arr(x.peak);
-  for (std::optional<double>& s : x.settling_s) {
-    const bool has = rd.b();
-    const double v = rd.d();
-    if (has) s = v;
+  arr(j, "miae", x.miae);
+  arr(j, "mean", x.mean);
+  arr(j, "std", x.std);
+  arr(j, "peak", x.peak);
+  const std::vector<bool> settles = flags_of(j, "settles", 5);
+  const std::vector<double> settling = j.numbers("settling_s", 5);
+  for (std::size_t i = 0; i < 5; ++i)
+    if (settles[i]) x.settling_s[i] = settling[i];
+  arr(j, "miac", x.miac);
+  arr(j, "saturated_s", x.saturated_s);
+  x.rms_e_L = j.number("rms_e_L");
+  x.rms_e_A = j.number("rms_e_A");
+  x.mean_K = j.number("mean_K");
+  x.samples = static_cast<long>(j.integer("samples"));
+  const long long n = j.integer("series");
+  // Each sample takes more than one byte of the record: a count beyond its size is refused
+  // before anything is allocated.
+  if (n < 0 || static_cast<unsigned long long>(n) > text.size())
+    throw InputError(kSource, "series",
+                     std::to_string(n) +
+                         " samples; allowed: 0 to the "
+                         "samples the record holds");
+  const auto count = static_cast<std::size_t>(n);
+  r.timeseries.resize(count);
+  std::vector<std::vector<double>> columns;
+  Sample<double> probe{};
+  for_each_field(probe, [&](const char* key, double*, int width) {
+    columns.push_back(j.doubles(key, count * static_cast<std::size_t>(width)));
+  });
+  for (std::size_t k = 0; k < count; ++k) {
+    auto column = columns.begin();
+    for_each_field(r.timeseries[k], [&](const char*, double* p, int width) {
+      std::copy_n(column->begin() + static_cast<std::ptrdiff_t>(k * width), width, p);
+      ++column;
+    });
   }
-  rd.arr(x.miac);
-  rd.arr(x.saturated_s);
-  x.rms_e_L = rd.d();
-  x.rms_e_A = rd.d();
-  x.mean_K = rd.d();
-  x.samples = rd.i();
-  const std::uint64_t n = get_u64(bytes, rd.pos);
-  AUVDX_ASSERT(n <= (bytes.size() - rd.pos) / 8, "decode_run_result: truncated time series");
-  r.timeseries.resize(n);
-  for (Sample<double>& s : r.timeseries) {
-    s.t = rd.d();
-    rd.mat(s.eta);
-    rd.mat(s.nu);
-    rd.mat(s.zeta);
-    rd.arr(s.error);
-    for (auto* a : {&s.mu, &s.tau_cmd, &s.tau, &s.S, &s.f_hat, &s.int_e}) rd.arr(*a);
-    for (bool& m : s.saturated) m = rd.b();
-    s.kinetic_energy = rd.d();
-    rd.mat(s.p_d);
-    s.theta_d = rd.d();
-    s.psi_d = rd.d();
-  }
-  AUVDX_ASSERT(rd.pos == bytes.size(), "decode_run_result: bytes left over");
+  const std::vector<bool> saturated = flags_of(j, "saturated", 3 * count);
+  for (std::size_t k = 0; k < count; ++k)
+    for (std::size_t i = 0; i < 3; ++i) r.timeseries[k].saturated[i] = saturated[3 * k + i];
   return r;
+}
+
+std::size_t run_record_bytes(const RunSpec& spec) {
+  // A sample holds 45 numbers (11 bytes each in base64, RecordWriter::doubles) and 3 flags;
+  // the indices, the reason and the keys fit in the fixed part.
+  constexpr std::size_t kFixed = 1 << 16, kPerSample = 45 * 11 + 3;
+  return kFixed +
+         kPerSample * static_cast<std::size_t>(std::max(0L, spec.scenario().sample_count()));
 }
 
 }  // namespace auvdx::studies

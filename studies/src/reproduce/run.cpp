@@ -8,6 +8,7 @@
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/loader.hpp"
 #include "auvdx/core/text.hpp"
+#include "auvdx/studies/common/run_json.hpp"
 #include "auvdx/studies/output.hpp"
 #include "auvdx/studies/progress.hpp"
 #include "auvdx/studies/reproduce.hpp"
@@ -135,23 +136,64 @@ std::vector<RunSpec> build_runs(const std::vector<const PaperCase*>& selected,
   return runs;
 }
 
-/// Every run as one point of a study on the engine (results by index).
-std::vector<RunResult> run_all(const std::vector<RunSpec>& runs, const ReproduceOptions& o) {
-  StudyPlan<RunResult> plan;
-  plan.study.size = runs.size();
-  plan.study.evaluate = [&](std::size_t i) { return run(runs[i], o.keep_series); };
-  plan.study.encode = encode_run_result;
-  plan.study.decode = decode_run_result;
-  plan.name = "reproduce";
-  plan.label = "reproduce: runs";
-  std::vector<std::optional<RunResult>> stored;
-  AUVDX_ASSERT(o.exec.store_dir.empty(), "run_all: a reproduction has no store");
-  const StoredOutcome eout = run_plan(plan, o.exec, stored);
-  if (!eout.complete) throw std::runtime_error("reproduce interrupted; nothing was written");
-  return take_results(std::move(stored));
+/// The store's query columns: the run's case and limits, its status and every index.
+std::vector<Column> store_columns() {
+  std::vector<Column> cols = {{"case", ColumnType::kText},
+                              {"limits", ColumnType::kText},
+                              {"status", ColumnType::kText},
+                              {"diverged_at_s", ColumnType::kReal},
+                              {"reason", ColumnType::kText}};
+  for (const std::string& n : Indices::names()) cols.push_back({n, ColumnType::kReal});
+  return cols;
+}
+
+/// Every run as one point of a study on the engine (results by index), resumed from and
+/// committed to the store when o.exec has one. The records carry the time series for the
+/// figures, through the one record codec (encode_run_result).
+StoredOutcome run_all(const ReproductionPlan& plan, const ReproduceOptions& o,
+                      std::vector<std::optional<RunResult>>& stored) {
+  const std::vector<RunSpec>& runs = plan.runs;
+  std::size_t max_bytes = 0;
+  for (const RunSpec& r : runs) max_bytes = std::max(max_bytes, run_record_bytes(r));
+  StudyPlan<RunResult> sp;
+  sp.study.size = runs.size();
+  sp.study.evaluate = [&](std::size_t i) { return run(runs[i], o.keep_series); };
+  sp.study.encode = encode_run_result;
+  sp.study.decode = [max_bytes](const std::string& t) { return decode_run_result(t, max_bytes); };
+  sp.name = "reproduce";
+  sp.label = "reproduce: runs";
+  sp.fingerprint = reproduce_fingerprint(plan.cases, runs, o.keep_series);
+  sp.columns = store_columns();
+  sp.values = [&plan](std::size_t p, const RunResult& r) {
+    const RunOutcome out = outcome_of(r);
+    std::vector<Value> v = {plan.cases[p / 2]->id, std::string(p % 2 == 0 ? "on" : "off"),
+                            std::string(to_string(out.status)), out.diverged_at_s, out.reason};
+    v.insert(v.end(), out.indices.begin(), out.indices.end());
+    return v;
+  };
+  return run_plan(sp, o.exec, stored);
 }
 
 }  // namespace
+
+nlohmann::json reproduce_fingerprint(const std::vector<const PaperCase*>& cases,
+                                     const std::vector<RunSpec>& runs, bool keep_series) {
+  AUVDX_ASSERT(runs.size() == 2 * cases.size(), "two runs per case");
+  nlohmann::json ids = nlohmann::json::array(), by_run = nlohmann::json::object();
+  for (std::size_t p = 0; p < runs.size(); ++p) {
+    const RunSpec& r = runs[p];
+    if (p % 2 == 0) ids.push_back(cases[p / 2]->id);
+    by_run[cases[p / 2]->id + (p % 2 == 0 ? " limits on" : " limits off")] = {
+        {"controller_kind", to_string(r.controller().kind)},
+        {"scenario", scenario_json(r.scenario())},
+        {"vehicle", vehicle_json(r.vehicle())},
+        {"controller", controller_json(r.controller())}};
+  }
+  return {{"format", "auvdx-reproduce-1"},
+          {"cases", ids},
+          {"runs", by_run},
+          {"time_series", keep_series}};
+}
 
 void plan_reproduction(const ReproduceOptions& o, ReproductionPlan& plan) {
   o.reading.validate();
@@ -165,7 +207,10 @@ Reproduction run_reproduction(const ReproductionPlan& plan, const ReproduceOptio
   Reproduction r;
   r.paper = plan.paper;
   r.reading = plan.reading;
-  std::vector<RunResult> results = run_all(plan.runs, o);
+  std::vector<std::optional<RunResult>> stored;
+  r.outcome = run_all(plan, o, stored);
+  if (!r.outcome.complete) return r;
+  std::vector<RunResult> results = take_results(std::move(stored));
   for (std::size_t k = 0; k < plan.cases.size(); ++k) {
     CaseResult c;
     c.id = plan.cases[k]->id;

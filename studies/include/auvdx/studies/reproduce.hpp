@@ -153,6 +153,7 @@ struct Reproduction {
   std::vector<Claim> claims;
   std::map<std::string, std::vector<FigureFile>> figures;  ///< case id → figures written
   std::string figures_note;                                ///< why figures are missing, if they are
+  StoredOutcome outcome;  ///< runs stored, computed; incomplete: stopped, `cases` empty
 };
 
 /// table2.csv: header `case,limits,index,paper,auvdx,ratio`, one row per ComparisonRow.
@@ -203,19 +204,29 @@ struct ReproduceOptions {
   std::string data_dir;               ///< contains paper/table2.yaml
   std::vector<std::string> case_ids;  ///< empty: every case of the table
   bool keep_series = true;            ///< keep time series (for figures)
-  /// How the runs are evaluated (no store: a reproduction is ten runs; a requested stop ends
-  /// it before anything is written). With a backend over several processes (MPI)
-  /// run_reproduction is collective and every process gets every result; only the writer
-  /// process may write them.
+  /// How the runs are evaluated: with a store_dir each finished run is committed to
+  /// DIR/store.sqlite and a rerun evaluates only the missing ones. With a backend over several
+  /// processes (MPI) run_reproduction is collective and every process gets every result; only
+  /// the writer process may write them.
   ExecutionOptions exec;
 };
 
-/// A run's result as bytes (every double by its bit pattern, the time series included) and
-/// back: decode_run_result(encode_run_result(r)) equals r bit for bit. Moves the runs of a
-/// reproduction between processes.
+/// A run's result as one store record (RecordWriter, store.hpp), the time series included:
+/// decode_run_result(encode_run_result(r)) equals r bit for bit. The same text is committed
+/// to DIR/store.sqlite and sent between MPI processes.
 std::string encode_run_result(const RunResult& r);
-/// Asserts on bytes that encode_run_result did not produce (truncated, left over).
-RunResult decode_run_result(const std::string& bytes);
+/// Reads what encode_run_result wrote, refusing (InputError("store record", key, …)) a record
+/// longer than `max_bytes`, edited, of another version or with a field of the wrong type or
+/// count. Never crashes on any text.
+RunResult decode_run_result(const std::string& text, std::size_t max_bytes);
+/// The longest record encode_run_result writes for a run of `spec` (its time series kept).
+std::size_t run_record_bytes(const RunSpec& spec);
+
+/// The fingerprint of a reproduction's runs (store.hpp): per run, in point order, its case,
+/// scenario, vehicle and controller as resolved (scenario files, reading switches, --set and
+/// --limits applied), and whether the time series are kept.
+nlohmann::json reproduce_fingerprint(const std::vector<const PaperCase*>& cases,
+                                     const std::vector<RunSpec>& runs, bool keep_series);
 
 /// The checked inputs of a reproduction: the paper's table, the selected cases and their
 /// runs (two per case: limits on, then limits off), built before anything runs or is written.
@@ -234,7 +245,8 @@ struct ReproductionPlan {
 void plan_reproduction(const ReproduceOptions& o, ReproductionPlan& plan);
 
 /// Runs every run of the plan as one study on the engine; results are stored by index, so
-/// the output is identical for any thread count. Throws when stopped (nothing to write).
+/// the output is identical for any thread count. When stopped (a signal, max_points) before
+/// every run is done, returns only the outcome (nothing to write).
 Reproduction run_reproduction(const ReproductionPlan& plan, const ReproduceOptions& o);
 /// plan_reproduction + run_reproduction.
 Reproduction run_reproduction(const ReproduceOptions& o);
