@@ -2,7 +2,8 @@
 // way every decoder reads it (auvdx::studies::RecordReader, store.hpp): every accessor with
 // the counts the decoders ask for (the CG-grid points: s, t, r and v of three values per
 // index; the local derivatives: arrays of d and d·ni values) and the result record of every
-// other study (decode_outcome). The first input byte picks d and the number of indices; the
+// other study (decode_outcome) and of reproduce's runs (decode_run_result, time series as
+// RecordWriter::doubles). The first input byte picks d and the number of indices; the
 // rest is the record. Only InputError may leave a reader, and what a reader accepts has the
 // sizes it asked for.
 #include <cstdint>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "auvdx/core/metrics.hpp"
+#include "auvdx/studies/reproduce.hpp"
 #include "auvdx/studies/store.hpp"
 #include "auvdx/studies/study.hpp"
 #include "fuzz_support.hpp"
@@ -35,6 +37,7 @@ void read_as_decoders_do(const std::string& record, std::size_t d, std::size_t n
   }
   expect_size(j.numbers("v", ni), ni, "v");
   expect_size(j.numbers("v", 3 * ni), 3 * ni, "v (grid)");
+  expect_size(j.doubles("w", ni), ni, "w");
   (void)j.integer("row");
 }
 
@@ -49,6 +52,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auvdx::fuzz::run(data, size, [&](const std::string&) {
     const st::RunOutcome r = st::decode_outcome(record);
     if (r.status != st::RunStatus::kInfeasible) expect_size(r.indices, n_indices, "indices");
+  });
+  auvdx::fuzz::run(data, size, [&](const std::string&) {
+    const auvdx::RunResult r = st::decode_run_result(record, st::RecordReader::kMaxBytes);
+    if (r.timeseries.size() > record.size()) auvdx::fuzz::finding("series: more than the record");
   });
   return 0;
 }

@@ -160,6 +160,7 @@ const char* const kFooter =
     "Examples:\n"
     "  auvdx reproduce\n"
     "  auvdx reproduce --out out/repro --jobs 2\n"
+    "  auvdx reproduce --out out/repro --max-points 4   (stops; the same command resumes)\n"
     "  auvdx reproduce --cases qv-linear,cl-linear --no-figures\n"
     "  auvdx reproduce --readme-assets studies/results\n"
     "  auvdx reproduce --nominal-error 0 --no-figures --out out/repro-w0\n"

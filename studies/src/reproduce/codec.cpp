@@ -3,12 +3,13 @@
 // for bit, the time series included.
 //
 // Why the series are RecordWriter::doubles (base64 bit patterns) and not numbers(): a run of
-// the bundled cases has 6001 samples of 45 numbers. As JSON numbers that is 5.6 MB a run
-// (beyond any sensible record bound) and `auvdx reproduce` took 3.2 s instead of 1.3 s; as
-// bit patterns it is 2.9 MB, and encoding or decoding a run takes about twice the run itself
-// (20 ms against 10 ms), which is what storing 22 MB of series costs. The old binary codec
-// would have been a second codec for untrusted store data, outside the checksummed, bounded
-// reader; storing only the columns the figures draw would decode a run that is not the run.
+// the bundled cases has 6001 samples of 45 numbers, 2.9 MB as bit patterns. As JSON numbers
+// the store grew from 25 MB to 45 MB, a record was beyond any sensible bound, and writing
+// and reading took 3 and 2.3 times as long as with bit patterns, which already take longer
+// than the run (storing 22 MB of series costs more than the ten runs; the figures, rendered
+// by gnuplot, still take most of the command's time). The old binary codec would have been a
+// second codec for untrusted store data, outside the checksummed, bounded reader; storing
+// only the columns the figures draw would decode a run that is not the run.
 #include <algorithm>
 #include <cmath>
 
