@@ -43,15 +43,18 @@ void for_each_field(S& s, F&& f) {
   f("psi_d", &s.psi_d, 1);
 }
 
-template <std::size_t N>
-std::vector<double> vec(const std::array<double, N>& a) {
-  return {a.begin(), a.end()};
-}
-
-template <std::size_t N>
-void arr(const RecordReader& j, const char* key, std::array<double, N>& a) {
-  const std::vector<double> v = j.numbers(key, N);
-  std::copy(v.begin(), v.end(), a.begin());
+/// Every number of the indices but the settling times (which may be absent), likewise.
+template <class X, class F>
+void for_each_index(X& x, F&& f) {
+  f("miae", x.miae.data(), 5);
+  f("mean", x.mean.data(), 5);
+  f("std", x.std.data(), 5);
+  f("peak", x.peak.data(), 5);
+  f("miac", x.miac.data(), 3);
+  f("saturated_s", x.saturated_s.data(), 3);
+  f("rms_e_L", &x.rms_e_L, 1);
+  f("rms_e_A", &x.rms_e_A, 1);
+  f("mean_K", &x.mean_K, 1);
 }
 
 /// "0"/"1" per flag.
@@ -88,19 +91,13 @@ std::string encode_run_result(const RunResult& r) {
       .text("reason", r.status.reason)
       .integer("steps", r.status.steps)
       .number("end_time_s", r.status.end_time_s)
-      .numbers("miae", vec(x.miae))
-      .numbers("mean", vec(x.mean))
-      .numbers("std", vec(x.std))
-      .numbers("peak", vec(x.peak))
       .text("settles", flags_text(settles))
       .numbers("settling_s", settling)
-      .numbers("miac", vec(x.miac))
-      .numbers("saturated_s", vec(x.saturated_s))
-      .number("rms_e_L", x.rms_e_L)
-      .number("rms_e_A", x.rms_e_A)
-      .number("mean_K", x.mean_K)
       .integer("samples", x.samples)
       .integer("series", static_cast<long long>(r.timeseries.size()));
+  for_each_index(x, [&](const char* key, const double* p, int width) {
+    w.numbers(key, std::vector<double>(p, p + width));
+  });
   std::vector<std::pair<const char*, std::vector<double>>> columns;
   Sample<double> probe{};
   for_each_field(probe, [&](const char* key, double*, int) { columns.push_back({key, {}}); });
@@ -127,28 +124,21 @@ RunResult decode_run_result(const std::string& text, std::size_t max_bytes) {
   r.status.steps = static_cast<long>(j.integer("steps"));
   r.status.end_time_s = j.number("end_time_s");
   Indices& x = r.indices;
-  arr(j, "miae", x.miae);
-  arr(j, "mean", x.mean);
-  arr(j, "std", x.std);
-  arr(j, "peak", x.peak);
+  for_each_index(x, [&](const char* key, double* p, int width) {
+    const std::vector<double> v = j.numbers(key, static_cast<std::size_t>(width));
+    std::copy(v.begin(), v.end(), p);
+  });
   const std::vector<bool> settles = flags_of(j, "settles", 5);
   const std::vector<double> settling = j.numbers("settling_s", 5);
   for (std::size_t i = 0; i < 5; ++i)
     if (settles[i]) x.settling_s[i] = settling[i];
-  arr(j, "miac", x.miac);
-  arr(j, "saturated_s", x.saturated_s);
-  x.rms_e_L = j.number("rms_e_L");
-  x.rms_e_A = j.number("rms_e_A");
-  x.mean_K = j.number("mean_K");
   x.samples = static_cast<long>(j.integer("samples"));
   const long long n = j.integer("series");
   // Each sample takes more than one byte of the record: a count beyond its size is refused
   // before anything is allocated.
   if (n < 0 || static_cast<unsigned long long>(n) > text.size())
     throw InputError(kSource, "series",
-                     std::to_string(n) +
-                         " samples; allowed: 0 to the "
-                         "samples the record holds");
+                     std::to_string(n) + " samples; allowed: at most one per byte of the record");
   const auto count = static_cast<std::size_t>(n);
   r.timeseries.resize(count);
   std::vector<std::vector<double>> columns;
