@@ -9,6 +9,7 @@ add_library(auvdx_core
   src/trajectory.cpp
   src/disturbance.cpp
   src/metrics.cpp
+  src/requirement.cpp
   src/run.cpp
   src/binding.cpp
   src/engine.cpp

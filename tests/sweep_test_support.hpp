@@ -95,7 +95,7 @@ inline SweepConfig small_config() {
   cfg.axes.push_back(make_cg_axis("x_g", "-0.1:0.1:3"));
   cfg.axes.push_back(make_cg_axis("z_g", "0:0.3:3"));
   cfg.axes.push_back(parse_param_axis("duration_s=40"));
-  cfg.threshold = parse_threshold("RMS_e_L=1.0");
+  cfg.requirements = parse_requirements({"RMS_e_L<=1.0"}, "code", "requirements");
   return cfg;
 }
 

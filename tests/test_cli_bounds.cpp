@@ -114,6 +114,7 @@ TEST(CliBounds, EmptyFlagValuesAreRefusedNotReadAsNotGiven) {
   expect_refused(cat(sweep, {"--xg", ""}), {"--xg", "is empty", "allowed: x_g range"}, "xg");
   expect_refused(cat(sweep, {"--zg="}), {"--zg", "is empty"}, "zg-eq");
   expect_refused(cat(sweep, {"--threshold", ""}), {"--threshold", "is empty"}, "threshold");
+  expect_refused(cat(sweep, {"--require", ""}), {"--require", "is empty"}, "require");
   expect_refused(cat(sweep, {"--jobs", ""}), {"--jobs", "is empty"}, "jobs");
   expect_refused({"simulate", "--scenario", data("scenarios/qv-linear.yaml"), "--xg", ""},
                  {"--xg", "is empty", "allowed: CG x offset x_g in m"}, "simulate-xg");

@@ -288,7 +288,7 @@ TEST(ReportSafety, HostileAxisUnitIsDrawnAndRunsNothing) {
   EXPECT_NE(svg.find("touch " + mark.string()), std::string::npos) << "label not drawn";
   // And the script gnuplot reads has that text only inside one quoted string.
   const SweepTable t = read_sweep(sw.string());
-  const ReportFigureScript s = report_figure_script(t, "RMS_e_L", 1.5);
+  const ReportFigureScript s = report_figure_script(t, "RMS_e_L", t.requirements);
   std::istringstream lines(s.script);
   for (std::string line; std::getline(lines, line);) {
     bool in = false;
@@ -362,7 +362,7 @@ void expect_no_gnuplot_text(const std::string& err) {
 }  // namespace
 
 // A sweep whose every run is infeasible: empty figures with a note, no gnuplot text on the
-// terminal (with and without a threshold line to draw).
+// terminal (with and without a requirement line to draw).
 TEST(ReportSafety, NothingToDrawGivesNoRawGnuplotOutput) {
   if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not installed";
   const fs::path root = fresh("empty");

@@ -178,7 +178,7 @@ TEST(MonteCarlo, FailureProbabilityCountsDivergedAndExceededRuns) {
   MonteCarloSettings s;
   s.samples = 60;
   s.seed = 3;
-  s.thresholds = {parse_failure_threshold("peak_x_e<=10")};
+  s.requirements = parse_requirements({"peak_x_e<=10"}, "code", "requirements");
   const MonteCarloResult r = run_montecarlo(in, s, quiet(2));
   std::size_t pass = 0, exceed = 0, diverge = 0;
   for (std::size_t k = 0; k < s.samples; ++k) {
@@ -294,9 +294,6 @@ TEST(MonteCarlo, InputsAreChecked) {
   EXPECT_NE(sobol.find("1024"), std::string::npos) << sobol;
   s.samples = 1024;
   EXPECT_EQ(err([&] { check_montecarlo_settings(s, u); }), "no error");
-  EXPECT_NE(err([] { parse_failure_threshold("RMS_e_X<=1"); }).find("--threshold | RMS_e_X"),
-            std::string::npos);
-  EXPECT_EQ(parse_failure_threshold("RMS_e_L<=0.5").value, 0.5);
   // Duplicate and unsafe labels.
   const auto cases = qv_cl(5);
   EXPECT_NE(err([&] {
@@ -346,6 +343,8 @@ TEST(MonteCarloCli, BadInputExitsWith2NamingTheFlagAndWritesNothing) {
       {"--sampling halton", "--sampling"},
       {"--seed -1", "--seed"},
       {"--threshold 'RMS_e_L<=abc'", "--threshold"},
+      {"--require 'RMS_e_L<=abc'", "--require"},
+      {"--require 'RMS_e_L=1'", "old --threshold spelling"},
       {"--gains xx=foo.yaml", "--gains"},
   };
   for (const auto& c : cases) {

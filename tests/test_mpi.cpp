@@ -65,14 +65,14 @@ std::vector<std::string> mpirun(int np) {
 // A sweep of `rows` = 3 x zn x 2 runs on the linear trajectory (duration_s seconds each).
 std::vector<std::string> sweep_args(const std::string& out, int zn = 4,
                                     const std::string& duration = "40") {
-  return {AUVDX_BIN,     "sweep",
-          "--scenario",  data("scenarios/qv-linear.yaml"),
-          "--xg",        "-0.1:0.1:3",
-          "--zg",        "0:0.3:" + std::to_string(zn),
-          "--param",     "duration_s=" + duration,
-          "--threshold", "RMS_e_L=1.0",
-          "--jobs",      "1",
-          "--out",       out};
+  return {AUVDX_BIN,    "sweep",
+          "--scenario", data("scenarios/qv-linear.yaml"),
+          "--xg",       "-0.1:0.1:3",
+          "--zg",       "0:0.3:" + std::to_string(zn),
+          "--param",    "duration_s=" + duration,
+          "--require",  "RMS_e_L<=1.0",
+          "--jobs",     "1",
+          "--out",      out};
 }
 
 const char* const kOutputs[] = {"sweep.csv", "summary.json", "envelope-qv.csv", "envelope-cl.csv"};
@@ -264,11 +264,11 @@ TEST(MpiShards, MergeRefusesOtherStudiesOverlapsAndMissingPoints) {
     ASSERT_EQ(run_shell(cat(sweep_args(d), {"--shard", std::to_string(k) + "/3"})).exit_code, 0);
     shards.push_back(d);
   }
-  // Shard 2 of another threshold: a different fingerprint.
+  // Shard 2 of another requirement: a different fingerprint.
   const std::string other = tmp / "other";
   std::vector<std::string> args = cat(sweep_args(other), {"--shard", "2/3"});
   for (std::string& a : args)
-    if (a == "RMS_e_L=1.0") a = "RMS_e_L=2.0";
+    if (a == "RMS_e_L<=1.0") a = "RMS_e_L<=2.0";
   ASSERT_EQ(run_shell(args).exit_code, 0);
   auto merge = [&](const std::string& out, const std::vector<std::string>& dirs) {
     return run_shell(cat({AUVDX_BIN, "merge", "--out", tmp / out}, dirs));
@@ -276,7 +276,9 @@ TEST(MpiShards, MergeRefusesOtherStudiesOverlapsAndMissingPoints) {
   const Proc differ = merge("m1", {shards[0], other, shards[2]});
   EXPECT_EQ(differ.exit_code, 2);
   EXPECT_NE(differ.output.find(other), std::string::npos) << differ.output;
-  EXPECT_NE(differ.output.find("fingerprint.threshold.value (was 1.0, now 2.0)"), std::string::npos)
+  EXPECT_NE(
+      differ.output.find("fingerprint.requirements[0] (was \"RMS_e_L<=1\", now \"RMS_e_L<=2\")"),
+      std::string::npos)
       << differ.output;
   const Proc overlap = merge("m2", {shards[0], shards[1], shards[2], shards[1]});
   EXPECT_EQ(overlap.exit_code, 2);

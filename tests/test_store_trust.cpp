@@ -164,17 +164,17 @@ TEST(MergeTrust, ARecordedCommandIsNeverRun) {
                       {"samples.csv", "summary.json", "report.html"});
 }
 
-TEST(MergeTrust, ShardsOfOtherThresholdsAreRefusedInEitherOrder) {
+TEST(MergeTrust, ShardsOfOtherRequirementsAreRefusedInEitherOrder) {
   TempDir tmp;
   const MonteCarlo mc = monte_carlo(tmp);
   const std::vector<std::string> dirs =
-      shards(tmp, mc, "s", {{"--threshold", "RMS_e_L<=0.5"}, {"--threshold", "RMS_e_L<=5"}});
+      shards(tmp, mc, "s", {{"--require", "RMS_e_L<=0.5"}, {"--require", "RMS_e_L<=5"}});
   for (const auto& order : {dirs, std::vector<std::string>{dirs[1], dirs[0]}}) {
     const std::string out = tmp / "m";
     const Proc p = run(merge(out, order));
     EXPECT_EQ(p.exit_code, 2) << p.output;
-    EXPECT_TRUE(has(p, "--threshold 'RMS_e_L<=5'")) << p.output;
-    EXPECT_TRUE(has(p, "--threshold 'RMS_e_L<=0.5'")) << p.output;
+    EXPECT_TRUE(has(p, "--require 'RMS_e_L<=5'")) << p.output;
+    EXPECT_TRUE(has(p, "--require 'RMS_e_L<=0.5'")) << p.output;
     EXPECT_TRUE(has(p, order[1])) << p.output;
     EXPECT_FALSE(fs::exists(out));
   }

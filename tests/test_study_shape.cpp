@@ -239,7 +239,7 @@ TEST(StudiesFromCode, SweepAndMonteCarloWithoutADirectoryReturnTheirNumbers) {
   cfg.scenario_file = data("scenarios/qv-linear.yaml");
   cfg.axes = {make_cg_axis("x_g", "-0.1:0.1:3"), make_cg_axis("z_g", "0:0.3:2"),
               parse_param_axis("duration_s=20")};
-  cfg.threshold = parse_threshold("RMS_e_L=1.0");
+  cfg.requirements = parse_requirements({"RMS_e_L<=1.0"}, "code", "requirements");
   ExecutionOptions exec;
   exec.show_progress = false;
   const SweepResult sw = run_sweep(cfg, exec);

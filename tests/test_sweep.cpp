@@ -69,12 +69,6 @@ TEST(SweepParams, BadNamesAndValuesFailClearly) {
   const std::string range = input_error([] { parse_param_axis("tau_r_N_m=0:100:3"); });
   EXPECT_NE(range.find("outside the allowed range"), std::string::npos) << range;
   EXPECT_NE(input_error([] { parse_param_axis("W=0:1.5:4"); }).find("outside"), std::string::npos);
-  EXPECT_NE(input_error([] { parse_threshold("RMS_e_X=1"); }).find("RMS_e_L"), std::string::npos);
-  EXPECT_NE(input_error([] { parse_threshold("RMS_e_L=abc"); }).find("not a finite number"),
-            std::string::npos);
-  const Threshold t = parse_threshold("MIAE_y_e=0.25");
-  EXPECT_EQ(t.index, "MIAE_y_e");
-  EXPECT_EQ(t.value, 0.25);
 }
 
 TEST(SweepGrid, LastAxisFastest) {
@@ -86,7 +80,7 @@ TEST(SweepGrid, LastAxisFastest) {
   for (std::size_t p = 0; p < 24; ++p) EXPECT_EQ(point_index(dims, point_coords(dims, p)), p);
 }
 
-// Hand-checkable 4 × 5 grid (rows = x_g index, columns = z_g index); 1 = meets the threshold:
+// Hand-checkable 4 × 5 grid (rows = x_g index, columns = z_g index); 1 = meets the requirements:
 //   x0: 0 1 1 1 0        boundary:  0 1 0 1 0
 //   x1: 0 1 1 1 1                   0 1 0 0 1
 //   x2: 0 1 1 1 1                   0 1 1 0 0
@@ -113,15 +107,25 @@ TEST(SweepEnvelope, HandCheckedGrid) {
   }
 }
 
-TEST(SweepEnvelope, OneDimensionalAndThreshold) {
+TEST(SweepEnvelope, OneDimensionalAndRequirements) {
   const Envelope e = compute_envelope({5}, {1, 1, 0, 1, 1});
   EXPECT_EQ(e.boundary, (std::vector<char>{0, 1, 0, 1, 0}));
   RunOutcome ok;
-  ok.indices = {0.5};
-  EXPECT_TRUE(meets_threshold(ok, 0, Threshold{"x", 0.5}));
-  EXPECT_FALSE(meets_threshold(ok, 0, Threshold{"x", 0.49}));
-  ok.status = RunStatus::kDiverged;  // a diverged run never meets it, whatever its index
-  EXPECT_FALSE(meets_threshold(ok, 0, Threshold{"x", 10.0}));
+  ok.indices.assign(kIndexCount, 0.0);
+  ok.indices[index_position(IndexId::kRmsEL)] = 0.5;
+  const auto req = [](const char* t) { return parse_requirements({t}, "--require", "require"); };
+  EXPECT_TRUE(meets(ok, req("RMS_e_L<=0.5")));
+  EXPECT_FALSE(meets(ok, req("RMS_e_L<=0.49")));
+  EXPECT_FALSE(meets(ok, req("RMS_e_L<0.5")));
+  EXPECT_FALSE(fails(ok, req("RMS_e_L<=0.5")));
+  EXPECT_TRUE(fails(ok, req("RMS_e_L>0.5")));
+  ok.status = RunStatus::kDiverged;  // a diverged run never meets them, whatever its index
+  EXPECT_FALSE(meets(ok, req("RMS_e_L<=10")));
+  EXPECT_TRUE(fails(ok, req("RMS_e_L<=10")));
+  EXPECT_TRUE(fails(ok, Requirements{})) << "diverging fails even with no requirement";
+  ok.status = RunStatus::kInfeasible;  // nothing ran: neither
+  EXPECT_FALSE(meets(ok, req("RMS_e_L<=10")));
+  EXPECT_FALSE(fails(ok, req("RMS_e_L<=10")));
 }
 
 TEST(SweepRun, OneAndTwoThreadsBitIdenticalAndEnvelopeMatchesCsv) {
@@ -317,7 +321,7 @@ TEST(SweepRun, CgOutsideTheHullIsAnInfeasiblePoint) {
   EXPECT_EQ(out.status, RunStatus::kInfeasible);
   EXPECT_TRUE(out.indices.empty());
   EXPECT_NE(out.reason.find("x_g"), std::string::npos) << out.reason;
-  EXPECT_FALSE(meets_threshold(out, 0, Threshold{"RMS_e_L", 1e9}));
+  EXPECT_FALSE(meets(out, parse_requirements({"RMS_e_L<=1e9"}, "x", "y")));
 }
 
 TEST(SweepReport, SentencesFiguresAndUnfinishedDir) {
@@ -326,18 +330,19 @@ TEST(SweepReport, SentencesFiguresAndUnfinishedDir) {
   ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete());
   const SweepTable t = read_sweep(d);
   ASSERT_EQ(t.controllers, (std::vector<std::string>{"qv", "cl"}));
-  EXPECT_EQ(t.threshold.index, "RMS_e_L");
+  EXPECT_EQ(t.requirements.text(), "RMS_e_L<=1");
   const auto sum = nlohmann::json::parse(slurp(d + "/summary.json"));
   const long n_qv = sum["controllers"]["qv"]["envelope_points"].get<long>();
-  const std::vector<std::string> s = summary_sentences(t, "RMS_e_L", 1.0);
+  const std::vector<std::string> s = summary_sentences(t, "RMS_e_L", t.requirements);
   ASSERT_FALSE(s.empty());
   char pct[16];
   std::snprintf(pct, sizeof pct, "%.0f %%", 100.0 * n_qv / 9.0);
-  EXPECT_EQ(s[0], "QV meets RMS_e_L ≤ 1.000 on " + std::string(pct) + " of the grid (" +
+  EXPECT_EQ(s[0], "QV meets RMS ‖e_L‖ ≤ 1 m on " + std::string(pct) + " of the grid (" +
                       std::to_string(n_qv) + " of 9 points).");
-  // A tighter threshold than any value: nobody meets it.
-  EXPECT_NE(summary_sentences(t, "RMS_e_L", 0.0)[0].find("0 %"), std::string::npos);
-  EXPECT_NE(input_error([&] { summary_sentences(t, "RMS_e_X", 1.0); }).find("RMS_e_L"),
+  // A tighter requirement than any value: nobody meets it.
+  const Requirements none = parse_requirements({"RMS_e_L<=0"}, "x", "y");
+  EXPECT_NE(summary_sentences(t, "RMS_e_L", none)[0].find("0 %"), std::string::npos);
+  EXPECT_NE(input_error([&] { summary_sentences(t, "RMS_e_X", none); }).find("RMS_e_L"),
             std::string::npos);
 
   ReportOptions ro;

@@ -80,7 +80,7 @@ TEST(SweepFingerprint, EditingScenarioGainsBetweenRunAndResumeIsRefused) {
   EXPECT_TRUE(run_sweep(cfg, o).complete());
 }
 
-TEST(SweepFingerprint, CoversVehicleScenarioAxesThresholdAndNotFlags) {
+TEST(SweepFingerprint, CoversVehicleScenarioAxesRequirementsAndNotFlags) {
   const std::string in = fresh_dir("fp2-inputs");
   SweepConfig cfg = small_config();
   fs::create_directories(in);
@@ -91,7 +91,7 @@ TEST(SweepFingerprint, CoversVehicleScenarioAxesThresholdAndNotFlags) {
   EXPECT_EQ(fp["controllers"]["qv"]["gains"]["k_x"].get<double>(), 0.2);
   EXPECT_EQ(fp["scenario"]["duration_s"].get<double>(), 200.0);
   EXPECT_EQ(fp["axes"][1]["values"].size(), 3u);
-  EXPECT_EQ(fp["threshold"]["value"].get<double>(), 1.0);
+  EXPECT_EQ(fp["requirements"], nlohmann::json::array({"RMS_e_L<=1"}));
   EXPECT_EQ(sweep_fingerprint_json(cfg).find(in), std::string::npos);  // no file names
   edit_file(in + "/vehicle.yaml", "tau_u_N: 1400", "tau_u_N: 900");
   const auto fp2 = nlohmann::json::parse(sweep_fingerprint_json(cfg));
@@ -177,6 +177,7 @@ TEST(SweepOutputs, GridAboveTheRunLimitNeedsMaxRuns) {
 }
 
 // Findings: --gains qv=A --gains qv=B kept the last; NaN passed --threshold of report.
+// Requirements and their deprecated spelling refuse non-finite values in both commands.
 TEST(SweepCli, RepeatedGainsAndNonFiniteNumbersRefused) {
   const std::string d = fresh_dir("cli");
   const std::string sc = data("scenarios/qv-linear.yaml");
@@ -189,6 +190,12 @@ TEST(SweepCli, RepeatedGainsAndNonFiniteNumbersRefused) {
     const std::string m = cli_error(
         {"sweep", "--scenario", sc, "--xg", "0", "--zg", "0", "--threshold", thr, "--out", d});
     EXPECT_NE(m.find("not a finite number"), std::string::npos) << m;
+  }
+  for (const char* req : {"RMS_e_L<=nan", "RMS_e_L>-inf"}) {
+    const std::string m = cli_error(
+        {"sweep", "--scenario", sc, "--xg", "0", "--zg", "0", "--require", req, "--out", d});
+    EXPECT_NE(m.find("not a finite number"), std::string::npos) << m;
+    EXPECT_NE(m.find("--require"), std::string::npos) << m;
   }
   EXPECT_NE(cli_error({"sweep", "--scenario", sc, "--xg", "nan", "--out", d}).find("--xg"),
             std::string::npos);
@@ -258,7 +265,8 @@ TEST(SweepReport, StatesTheActuatorLimitsTheSweepUsed) {
 TEST(SweepReport, ColumnsAreReadByName) {
   const std::string d = fresh_dir("by-name");
   ASSERT_TRUE(run_sweep(small_config(), quiet(d, 2)).complete());
-  const std::vector<std::string> before = summary_sentences(read_sweep(d), "MIAE_y_e", 0.5);
+  const std::vector<std::string> before =
+      summary_sentences(read_sweep(d), "MIAE_y_e", parse_requirements({"MIAE_y_e<=0.5"}, "x", "y"));
   // Reverse the column order of every line.
   const SweepCsv csv = parse_sweep_csv(slurp(d + "/sweep.csv"), "sweep.csv");
   std::string out;
@@ -270,7 +278,9 @@ TEST(SweepReport, ColumnsAreReadByName) {
   line(csv.columns);
   for (const auto& r : csv.rows) line(r);
   write_text(d + "/sweep.csv", out);
-  EXPECT_EQ(summary_sentences(read_sweep(d), "MIAE_y_e", 0.5), before);
+  EXPECT_EQ(
+      summary_sentences(read_sweep(d), "MIAE_y_e", parse_requirements({"MIAE_y_e<=0.5"}, "x", "y")),
+      before);
 }
 
 TEST(SweepReport, SweepCsvParserThrowsOnMalformedText) {

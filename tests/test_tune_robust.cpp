@@ -31,7 +31,7 @@ TEST(TuningCli, RobustSpaceWritesTheMonteCarloReportOfTheTunedGains) {
   std::filesystem::remove_all(out);
   run_cli({"--scenario", kData + "/scenarios/qv-complex-1.yaml", "--space",
            kData + "/spaces/gains-qv-robust-cvar.yaml", "--method", "nlopt:LN_BOBYQA", "--budget",
-           "3", "--duration", "20", "--jobs", "2", "--mc-samples", "8", "--threshold",
+           "3", "--duration", "20", "--jobs", "2", "--mc-samples", "8", "--require",
            "RMS_e_L<=0.001", "--out", out});
   std::ifstream js(out + "/summary.json");
   const nlohmann::json s = nlohmann::json::parse(js);
@@ -45,10 +45,10 @@ TEST(TuningCli, RobustSpaceWritesTheMonteCarloReportOfTheTunedGains) {
   for (const char* f : {"samples.csv", "summary.json", "report.html"}) {
     EXPECT_TRUE(std::filesystem::exists(out + "/montecarlo/" + f)) << f;
   }
-  // The threshold reaches the report: no run keeps RMS‖e_L‖ below 1 mm.
+  // The requirement reaches the report: no run keeps RMS‖e_L‖ below 1 mm.
   std::ifstream mj(out + "/montecarlo/summary.json");
   const nlohmann::json m = nlohmann::json::parse(mj);
-  EXPECT_EQ(m["cases"]["tuned"]["runs"]["above_threshold"], 8) << m["cases"]["tuned"]["runs"];
+  EXPECT_EQ(m["cases"]["tuned"]["runs"]["broke_requirement"], 8) << m["cases"]["tuned"]["runs"];
   std::ifstream ms(out + "/montecarlo/samples.csv");
   std::string line;
   int rows = 0;

@@ -298,6 +298,8 @@ ScenarioFile read_scenario(Reader& r, const std::string& base_dir) {
   read_scenario_disturbance(r, base_dir, sc);
   read_nominal(r, file.nominal);
   file.actuator_limits = r.boolean("actuator_limits", true);
+  file.requirements =
+      parse_requirements(r.strings("requirements"), r.file(), r.key_path("requirements"));
   file.anti_windup = r.boolean("anti_windup", false);
   read_divergence(r, sc.divergence);
   read_open_loop(r, sc.open_loop);

@@ -384,6 +384,23 @@ std::vector<double> YamlReader::numbers(const std::string& key, std::size_t min_
   });
 }
 
+std::vector<std::string> YamlReader::strings(const std::string& key) {
+  return guarded(*this, key, [&]() -> std::vector<std::string> {
+    read_.insert(key);
+    const YAML::Node n = node_->n[key];
+    if (!n) return {};
+    if (!n.IsSequence()) fail(key, "expected a list of strings, got " + type_name(n));
+    std::vector<std::string> v;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string at = "element " + std::to_string(i);
+      if (!n[i].IsScalar()) fail(key, at + ": expected a string, got " + type_name(n[i]));
+      if (!valid_utf8(n[i].Scalar())) fail(key, at + " is not valid UTF-8; allowed: text in UTF-8");
+      v.push_back(n[i].Scalar());
+    }
+    return v;
+  });
+}
+
 std::optional<YamlReader> YamlReader::child(const std::string& key, bool optional) {
   return guarded(*this, key, [&]() -> std::optional<YamlReader> {
     read_.insert(key);

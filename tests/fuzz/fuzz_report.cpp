@@ -138,19 +138,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::string summary = t.substr(0, at);
     const std::string csv = at == std::string::npos ? std::string() : t.substr(at + sep.size());
     const auvdx::studies::SweepTable table = auvdx::studies::parse_sweep(summary, csv, "fuzz");
-    // The index of the sweep's threshold (as `auvdx report DIR`), then another column.
-    std::vector<std::pair<std::string, std::optional<double>>> runs{
-        {table.threshold.index, table.threshold.value}};
+    // The index of the sweep's first requirement with its requirements (as `auvdx report
+    // DIR`), then other columns with none.
+    const auvdx::Requirements none;
+    std::vector<std::pair<std::string, const auvdx::Requirements*>> runs;
+    const std::string first =
+        table.requirements.empty() ? "" : auvdx::index_info(table.requirements.all[0].index).name;
+    if (!first.empty()) runs.emplace_back(first, &table.requirements);
     for (const std::string& c : table.columns)
-      if (c != table.threshold.index && c.rfind("RMS", 0) == 0) runs.emplace_back(c, std::nullopt);
-    for (const auto& [index, thr] : runs) {
+      if (c != first && c.rfind("RMS", 0) == 0) runs.emplace_back(c, &none);
+    for (const auto& [index, req] : runs) {
       try {
         table.column(index);
       } catch (const auvdx::InputError&) {
         continue;  // not a column: the report refuses it before drawing
       }
       const auvdx::studies::ReportFigureScript s =
-          auvdx::studies::report_figure_script(table, index, thr);
+          auvdx::studies::report_figure_script(table, index, *req);
       check_script(s.script);
       for (const auto& [name, content] : s.data_files) {
         check_name(name);

@@ -20,6 +20,7 @@
 #include "auvdx/core/integrator.hpp"
 #include "auvdx/core/loader.hpp"
 #include "auvdx/core/metrics.hpp"
+#include "auvdx/core/requirement.hpp"
 #include "auvdx/core/run.hpp"
 #include "auvdx/core/scalar.hpp"
 #include "auvdx/core/scenario.hpp"

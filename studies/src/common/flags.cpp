@@ -160,4 +160,15 @@ CLI::Option* add_set_option(CLI::App* sub, std::vector<std::string>& sets) {
                          "limits_enforced, a vehicle field, ... (an unknown NAME lists them all)");
 }
 
+void add_require_options(CLI::App* sub, RequireFlags& flags, const std::string& use) {
+  sub->add_option("--require", flags.require,
+                  "'INDEX<=VALUE' (repeatable; also <, >=, >; all must hold; a diverged run "
+                  "never meets them):\n" +
+                      use)
+      ->type_name("REQ");
+  sub->add_option("--threshold", flags.threshold,
+                  "Deprecated: 'INDEX=VALUE' or 'INDEX<=VALUE' is --require 'INDEX<=VALUE'")
+      ->type_name("INDEX<=VALUE");
+}
+
 }  // namespace auvdx::studies

@@ -92,4 +92,16 @@ void ParamSettings::refuse_varied(const std::vector<Parameter>& params, const st
                            allowed);
 }
 
+Requirements resolve_requirements(const RequireFlags& flags, const Requirements& from_file,
+                                  std::ostream& notice) {
+  if (flags.require.empty() && flags.threshold.empty()) return from_file;
+  Requirements out = parse_requirements(flags.require, "--require", "require");
+  for (const std::string& t : flags.threshold) {
+    const DeprecatedThreshold d = parse_deprecated_threshold(t, "--threshold");
+    notice << "auvdx: " << d.message << "\n";
+    out.add(d.requirement, "--threshold", "threshold");
+  }
+  return out;
+}
+
 }  // namespace auvdx::studies

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "auvdx/core/errors.hpp"
+#include "auvdx/core/loader.hpp"
 #include "auvdx/studies/commands.hpp"
 #include "auvdx/studies/common/checks.hpp"
 #include "auvdx/studies/common/controllers.hpp"
@@ -23,7 +24,8 @@ namespace {
 struct MonteCarloCmdOptions {
   std::string scenario, vehicle, uncertainty, controllers = "qv,cl", sampling = "random";
   std::string seed = "1", out, shard;
-  std::vector<std::string> gains, thresholds, sets;
+  std::vector<std::string> gains, sets;
+  RequireFlags require;
   long samples = 1000;
   int jobs = 0;
   long max_points = -1;
@@ -47,13 +49,8 @@ MonteCarloConfig make_config(const MonteCarloCmdOptions& o) {
   cfg.settings.samples = static_cast<std::size_t>(o.samples);
   cfg.settings.sampling = tuning::kSampleMethodNames.parse(o.sampling, "--sampling", "sampling");
   cfg.settings.seed = parse_seed("--seed", "seed", o.seed);
-  for (const std::string& t : o.thresholds) {
-    const Threshold th = parse_failure_threshold(t);
-    for (const Threshold& prev : cfg.settings.thresholds)
-      if (prev.index == th.index)
-        throw InputError("--threshold", th.index, "index given twice; allowed: each once");
-    cfg.settings.thresholds.push_back(th);
-  }
+  cfg.settings.requirements =
+      resolve_requirements(o.require, load_scenario(o.scenario).requirements, std::cerr);
   return cfg;
 }
 
@@ -102,9 +99,10 @@ const char* kFooter =
     "of two, refused otherwise) become N draws of the uncertain parameters of FILE (format:\n"
     "tuning/uncertainty.hpp, e.g. data/uncertainty/*.yaml); every controller runs the SAME\n"
     "draws (common random numbers). Runs go through the study engine in parallel; the results\n"
-    "are identical for any --jobs. A run fails when it diverges or an index exceeds a\n"
-    "--threshold INDEX<=VALUE (repeatable; any one exceeded fails); a draw whose vehicle\n"
-    "cannot exist is 'infeasible' and left out of the estimates.\n"
+    "are identical for any --jobs. A run fails when it diverges or breaks a requirement\n"
+    "(--require 'INDEX<=VALUE', repeatable, also <, >=, >; else the scenario's\n"
+    "'requirements:'); a draw whose vehicle cannot exist is 'infeasible' and left out of the\n"
+    "estimates.\n"
     "Writes, as one set: DIR/samples.csv (one row per draw and controller: sample, case, each\n"
     "parameter's value, status, diverged_at_s, failed, every index, reason), DIR/summary.json\n"
     "(per controller: P(failure) with its Wilson 95 % interval; per index the 5/25/50/75/95 %\n"
@@ -115,9 +113,9 @@ const char* kFooter =
     "influential parameters (DIR/figures/).\n"
     "Resumable: every finished run is committed to DIR/store.sqlite; after Ctrl-C (or a kill)\n"
     "run the same command again. Other inputs on the same DIR are refused, naming what\n"
-    "differs (a resume may change --threshold: it changes the outputs, not the runs). --shard\n"
+    "differs (a resume may change --require: it changes the outputs, not the runs). --shard\n"
     "K/N runs every N-th point into its own DIR; `auvdx merge --out DIR SHARD_DIR...` joins\n"
-    "them (shards of other --threshold values are refused) and writes the outputs, byte for\n"
+    "them (shards of other --require values are refused) and writes the outputs, byte for\n"
     "byte those of one run. Draws whose runs would need more\n"
     "memory than --max-memory-mb (default a quarter of RAM) are refused with the estimate.\n"
     "MPI: under mpirun every rank runs draws and rank 0 writes (the bytes of one process).\n\n"
@@ -128,7 +126,7 @@ const char* kFooter =
     "      --out out/mc-complex\n"
     "  auvdx montecarlo --scenario data/scenarios/qv-linear.yaml --controllers qv \\\n"
     "      --uncertainty data/uncertainty/operating-conditions.yaml --sampling sobol \\\n"
-    "      --samples 512 --threshold 'RMS_e_L<=1.1' --threshold 'RMS_e_A<=0.19' --out out/mc-ops";
+    "      --samples 512 --require 'RMS_e_L<=1.1' --require 'RMS_e_A<=0.19' --out out/mc-ops";
 
 }  // namespace
 
@@ -149,8 +147,8 @@ void register_montecarlo(CLI::App& app, CliContext& ctx) {
   add_gains_option(sub, opt->gains);
   sub->add_option("--sampling", opt->sampling, "random | sobol (default random)");
   add_seed_option(sub, opt->seed, "the draws and the bootstrap");
-  sub->add_option("--threshold", opt->thresholds,
-                  "Failure criterion INDEX<=VALUE (repeatable), e.g. RMS_e_L<=0.5");
+  add_require_options(sub, opt->require,
+                      "a run that breaks one fails (default: the scenario's 'requirements:')");
   add_jobs_option(sub, opt->jobs);
   add_no_limits_option(sub, opt->no_limits);
   add_set_option(sub, opt->sets);

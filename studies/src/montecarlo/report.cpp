@@ -288,8 +288,10 @@ std::string pct_est(const Estimate& e) {
 HtmlPage::Table failure_table(const ReportData& d) {
   HtmlPage::Table t;
   t.numeric = true;
-  t.header = {"case",     "gains",           "feasible draws", "ok",
-              "diverged", "above threshold", "infeasible",     "P(failure) [interval]"};
+  t.header = {"case",           "gains",
+              "feasible draws", "ok",
+              "diverged",       "broke requirement",
+              "infeasible",     "P(failure) [interval]"};
   for (std::size_t c = 0; c < d.in.cases.size(); ++c) {
     const CaseSummary& s = d.sum.cases[c];
     const ControllerConfig& cc = d.in.cases[c].nominal.controller();

@@ -86,14 +86,6 @@ StudySize montecarlo_size(std::size_t samples, std::size_t cases, std::size_t di
   return z;
 }
 
-Threshold parse_failure_threshold(const std::string& arg) {
-  const std::size_t le = arg.find("<=");
-  if (le == std::string::npos) return parse_threshold(arg);
-  std::string eq = arg;
-  eq.erase(le, 1);  // INDEX<=VALUE → INDEX=VALUE, the sweep's parser and messages
-  return parse_threshold(eq);
-}
-
 tuning::PointSet montecarlo_unit_points(const MonteCarloSettings& s,
                                         const tuning::UncertaintySpec& u) {
   return tuning::unit_samples(s.sampling, s.samples, u.dimension(), s.seed);
@@ -114,7 +106,7 @@ json case_fingerprint(const MonteCarloCase& c) {
           {"controller_settings", controller_json(r.controller())}};
 }
 
-/// The query columns of the store: those of samples.csv but `failed` (thresholds do not
+/// The query columns of the store: those of samples.csv but `failed` (requirements do not
 /// change stored results: a resume may ask for other ones).
 std::vector<Column> store_columns(const MonteCarloInputs& in) {
   std::vector<Column> cols{{"sample", ColumnType::kInteger}, {"case", ColumnType::kText}};

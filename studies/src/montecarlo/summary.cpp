@@ -78,7 +78,7 @@ CaseSummary summarize_case(const MonteCarloInputs& in, const MonteCarloSettings&
     out.ok += row->status == RunStatus::kOk ? 1 : 0;
     out.diverged += row->status == RunStatus::kDiverged ? 1 : 0;
     out.infeasible += row->status == RunStatus::kInfeasible ? 1 : 0;
-    const bool failed = montecarlo_failed(*row, s.thresholds);
+    const bool failed = fails(*row, s.requirements);
     out.failed += failed ? 1 : 0;
     out.exceeded += failed && row->status == RunStatus::kOk ? 1 : 0;
   }
@@ -107,8 +107,8 @@ PairedSummary summarize_pair(const MonteCarloInputs& in, const MonteCarloSetting
   for (std::size_t k = 0; k < ra.size(); ++k) {
     if (ra[k]->status == RunStatus::kInfeasible || rb[k]->status == RunStatus::kInfeasible)
       continue;
-    const bool fa = montecarlo_failed(*ra[k], s.thresholds);
-    const bool fb = montecarlo_failed(*rb[k], s.thresholds);
+    const bool fa = fails(*ra[k], s.requirements);
+    const bool fb = fails(*rb[k], s.requirements);
     out.only_a_failed += fa && !fb ? 1 : 0;
     out.only_b_failed += fb && !fa ? 1 : 0;
     if (ra[k]->status == RunStatus::kOk && rb[k]->status == RunStatus::kOk) both.push_back(k);
@@ -152,7 +152,7 @@ std::vector<PrefixEstimate> settling(const MonteCarloInputs& in, const MonteCarl
         const RunOutcome& row = *rows[c][k];
         if (row.status == RunStatus::kInfeasible) continue;
         ++feasible;
-        failed += montecarlo_failed(row, s.thresholds) ? 1 : 0;
+        failed += fails(row, s.requirements) ? 1 : 0;
         if (row.status != RunStatus::kOk) continue;
         for (std::size_t i = 0; i < key_pos.size(); ++i) ok[i].push_back(row.indices[key_pos[i]]);
       }
@@ -190,7 +190,7 @@ json case_json(const MonteCarloCase& mc, const CaseSummary& c,
   j["runs"] = {{"ok", c.ok},
                {"diverged", c.diverged},
                {"infeasible", c.infeasible},
-               {"above_threshold", c.exceeded},
+               {"broke_requirement", c.exceeded},
                {"failed", c.failed}};
   j["p_failure"] = estimate_json(c.p_failure);
   json ix = json::object();
@@ -247,14 +247,6 @@ const std::vector<std::string>& montecarlo_key_indices() {
   return k;
 }
 
-bool montecarlo_failed(const RunOutcome& r, const std::vector<Threshold>& thresholds) {
-  if (r.status == RunStatus::kInfeasible) return false;
-  if (r.status == RunStatus::kDiverged) return true;
-  for (const Threshold& t : thresholds)
-    if (!(r.indices[index_pos(t.index)] <= t.value)) return true;
-  return false;
-}
-
 namespace montecarlo_detail {
 
 std::vector<std::vector<double>> parameter_values(const MonteCarloInputs& in,
@@ -268,7 +260,7 @@ std::vector<std::vector<double>> parameter_values(const MonteCarloInputs& in,
 
 std::string failure_definition(const MonteCarloSettings& s) {
   std::string out = "diverges";
-  for (const Threshold& t : s.thresholds) out += " or has " + t.index + " > " + fmt_value(t.value);
+  for (const Requirement& q : s.requirements.all) out += " or has " + q.broken_text();
   return out;
 }
 
@@ -306,7 +298,7 @@ std::string montecarlo_samples_csv(const MonteCarloInputs& in, const MonteCarloS
       for (double v : values[c][smp]) (out += ',') += fmt_exact(v);
       ((out += ',') += to_string(row.status)) += ',';
       if (row.status == RunStatus::kDiverged) out += fmt_exact(row.diverged_at_s);
-      out += montecarlo_failed(row, s.thresholds) ? ",1" : ",0";
+      out += fails(row, s.requirements) ? ",1" : ",0";
       for (std::size_t i = 0; i < ni; ++i) {
         out += ',';
         if (i < row.indices.size()) out += fmt_exact(row.indices[i]);
@@ -334,14 +326,14 @@ json montecarlo_summary_json(const MonteCarloInputs& in, const MonteCarloSetting
                       {"relative", u.params[i].relative}});
   j["uncertainty"] = {
       {"file", u.file}, {"name", u.name}, {"description", u.description}, {"parameters", params}};
-  json th = json::array();
-  for (const Threshold& t : s.thresholds) th.push_back({{"index", t.index}, {"value", t.value}});
+  json req = json::array();
+  for (const Requirement& q : s.requirements.all) req.push_back(q.text());
   j["settings"] = {{"samples", s.samples},
                    {"sampling", tuning::kSampleMethodNames.name(s.sampling)},
                    {"seed", s.seed},
                    {"level", s.level},
                    {"bootstrap_resamples", s.resamples},
-                   {"thresholds", th},
+                   {"requirements", req},
                    {"failure", montecarlo_detail::failure_definition(s)}};
   j["statistics"] =
       "P(failure) = failed / feasible draws (Wilson interval); index estimates over the runs "
@@ -405,7 +397,7 @@ std::string montecarlo_verdict(const MonteCarloInputs& in, const MonteCarloSetti
            std::to_string(feasible) + " draws (" + lvl + " interval " + pct(1 - c.p_failure.hi) +
            " to " + pct(1 - c.p_failure.lo) + "): " + std::to_string(c.failed) + " failed (" +
            std::to_string(c.diverged) + " diverged, " + std::to_string(c.exceeded) +
-           " above a threshold)";
+           " broke a requirement)";
     if (rms.quantiles.size() == 5)
       out += "; median RMS_e_L " + fmt_num(rms.quantiles[2].value) + " m (90 % of runs in " +
              fmt_num(rms.quantiles[0].value) + " to " + fmt_num(rms.quantiles[4].value) +
@@ -413,9 +405,9 @@ std::string montecarlo_verdict(const MonteCarloInputs& in, const MonteCarloSetti
     out += ". ";
   }
   out += "A run fails when it " + failure + ". ";
-  if (s.thresholds.empty())
+  if (s.requirements.empty())
     out +=
-        "Without a --threshold, success only means no divergence, not accurate tracking: "
+        "Without a --require, success only means no divergence, not accurate tracking: "
         "read the RMS_e_L quantiles. ";
   if (sum.cases.size() >= 2) {
     const CaseSummary &a = sum.cases[0], &b = sum.cases[1];

@@ -7,6 +7,8 @@
 
 #include "auvdx/core/errors.hpp"
 #include "auvdx/studies/commands.hpp"
+#include "auvdx/studies/common/settings.hpp"
+#include "auvdx/studies/common/shared_options.hpp"
 #include "auvdx/studies/sweep_report.hpp"
 
 namespace auvdx::studies {
@@ -14,33 +16,37 @@ namespace auvdx::studies {
 namespace {
 
 struct ReportCmdOptions {
-  std::string dir, index, out, threshold, derivatives;
+  std::string dir, index, out, derivatives;
+  RequireFlags require;
   bool replace = false;
 };
 
+/// The report's --threshold took a bare VALUE for --index (or the sweep's first requirement's
+/// index): as a requirement, INDEX<=VALUE.
+RequireFlags with_threshold_index(RequireFlags f, const std::string& index) {
+  for (std::string& t : f.threshold)
+    if (t.find_first_of("<>=") == std::string::npos) t = index + "<=" + t;
+  return f;
+}
+
 void run_report(const ReportCmdOptions& o) {
-  std::optional<double> thr;
-  if (!o.threshold.empty()) {
-    thr = parse_finite(o.threshold);
-    if (!thr)
-      throw InputError("--threshold", o.index.empty() ? "threshold" : o.index,
-                       "value '" + o.threshold +
-                           "' is not a finite number; allowed: a finite "
-                           "number");
-  }
-  // Refuse a bad target before reading anything else.
-  if (!o.out.empty()) check_report_target(o.out, "--out");
-  const SweepTable t = read_sweep(o.dir);
+  // Refuse bad requirements and a bad target before reading anything else.
   ReportOptions ro;
   ro.index = o.index;
-  ro.threshold = thr;
+  if (!o.require.require.empty()) ro.requirements = resolve_requirements(o.require, {}, std::cerr);
+  if (!o.out.empty()) check_report_target(o.out, "--out");
+  const SweepTable t = read_sweep(o.dir);
+  if (!o.require.threshold.empty()) {
+    const std::string index = report_index(t, ro);
+    ro.requirements = resolve_requirements(with_threshold_index(o.require, index), {}, std::cerr);
+  }
   ro.out_html = o.out;
   ro.derivatives_dir = o.derivatives;
   ro.replace = o.replace;
-  const std::string index = o.index.empty() ? t.threshold.index : o.index;
-  if (!thr && index == t.threshold.index) thr = t.threshold.value;
+  const std::string index = report_index(t, ro);
   std::cout << limits_sentence(t.limits) << "\n";
-  for (const std::string& s : summary_sentences(t, index, thr)) std::cout << s << "\n";
+  for (const std::string& s : summary_sentences(t, index, report_requirements(t, ro)))
+    std::cout << s << "\n";
   const std::string html = write_report(t, ro);
   std::cout << "wrote " << html << "\n";
 }
@@ -58,7 +64,8 @@ void register_report(CLI::App& app, CliContext&) {
       "infeasible CG points as grey squares and the envelope boundary as a line; a 1-D sweep\n"
       "gets line plots. The page states the actuator limits the runs used. The summary\n"
       "sentences are also printed.\n"
-      "The envelope uses the sweep's --threshold unless --index/--threshold say otherwise.\n"
+      "The envelope is where the sweep's requirements hold unless --require gives others; the\n"
+      "index mapped is the first requirement's unless --index names another.\n"
       "--out must be a new file or a report auvdx wrote (never a device or another file).\n"
       "--derivatives SENS_DIR adds the exact maps of ∂index/∂x_g and ∂index/∂z_g written by\n"
       "'auvdx sensitivity --method local --grid x_g=… --grid z_g=…' on the same grid and\n"
@@ -68,7 +75,8 @@ void register_report(CLI::App& app, CliContext&) {
       "Examples:\n"
       "  auvdx report out/sweep-complex\n"
       "  auvdx report out/sweep-complex --index MIAC_tau_q\n"
-      "  auvdx report out/sweep-complex --index RMS_e_A --threshold 0.2 --out out/rms-e-a.html\n"
+      "  auvdx report out/sweep-complex --index RMS_e_A --require 'RMS_e_A<=0.2' --out "
+      "out/rms-e-a.html\n"
       "  auvdx sensitivity --method local --scenario data/scenarios/qv-complex-1.yaml \\\n"
       "      --grid x_g=-0.3:0.3:21 --grid z_g=0:0.4:21 --out out/dmaps && \\\n"
       "    auvdx report out/sweep-complex --derivatives out/dmaps");
@@ -77,10 +85,11 @@ void register_report(CLI::App& app, CliContext&) {
       ->check(CLI::ExistingDirectory);
   sub->add_option("--index", opt->index,
                   "Index to map (a sweep.csv column, e.g. RMS_e_L, MIAC_tau_q; default: the "
-                  "sweep's threshold index)");
-  sub->add_option("--threshold", opt->threshold,
-                  "Envelope threshold for --index, a finite number (default: the sweep's, for "
-                  "its index)");
+                  "first requirement's index)");
+  add_require_options(sub, opt->require, "the envelope drawn (default: the sweep's)");
+  sub->get_option("--threshold")
+      ->description("Deprecated: VALUE is --require 'INDEX<=VALUE' for --index")
+      ->type_name("VALUE");
   sub->add_option("--out", opt->out, "HTML file (default DIR/report.html; figures beside it)");
   sub->add_option("--derivatives", opt->derivatives,
                   "Output directory of 'auvdx sensitivity --method local --grid' on the same "

@@ -192,7 +192,11 @@ double write_line_data(const SweepTable& t, std::size_t ax, std::size_t c, std::
 }
 
 FigureJob line_plot(const SweepTable& t, std::size_t ax, const std::string& index, std::size_t col,
-                    std::optional<double> thr, Plan& plan) {
+                    const Requirements& req, Plan& plan) {
+  // The requirements on the plotted index, drawn as dashed lines at their values.
+  std::vector<const Requirement*> on_index;
+  for (const Requirement& r : req.all)
+    if (index == index_info(r.index).name) on_index.push_back(&r);
   std::ostringstream gp;
   gp << "set title "
      << gp_text(index + " over " + t.axis_names[ax] + " (" + limits_label(t.limits) + ")")
@@ -220,7 +224,7 @@ FigureJob line_plot(const SweepTable& t, std::size_t ax, const std::string& inde
     const auto [x0, x1] = std::minmax_element(xv.begin(), xv.end());
     gp << "set xrange [" << *x0 - 0.5 * step(xv) << ":" << *x1 + 0.5 * step(xv) << "]\n"
        << "set label 1 'no run with status ok' at graph 0.5, 0.5 center\n";
-    ymax = thr.value_or(1.0);
+    ymax = on_index.empty() ? 1.0 : on_index.front()->value;
   }
   // Only finite values count, but 1.08 × a value near the largest double overflows.
   gp << "YMARK = " << (std::isfinite(1.08 * ymax) ? 1.08 * ymax : ymax) << "\n";
@@ -228,9 +232,9 @@ FigureJob line_plot(const SweepTable& t, std::size_t ax, const std::string& inde
     const double top = ymax > 0 && std::isfinite(1.2 * ymax) ? 1.2 * ymax : ymax > 0 ? ymax : 1.0;
     gp << "set yrange [" << std::min(0.0, ymax) << ":" << top << "]\n";
   }
-  if (thr)
-    plots.push_back(fmt_exact(*thr) + " with lines dt 2 lw 2 lc rgb 'black' title " +
-                    gp_text("threshold " + fmt_num(*thr)));
+  for (const Requirement* r : on_index)
+    plots.push_back(fmt_exact(r->value) + " with lines dt 2 lw 2 lc rgb 'black' title " +
+                    gp_text("required " + r->sentence()));
   gp << "plot " << join(plots, ", \\\n     ") << "\n";
   return {"lines", gp.str(), 760, 480};
 }
@@ -282,7 +286,7 @@ struct FigureContext {
   const SweepTable& t;
   const std::string& index;
   std::size_t col;
-  std::optional<double> thr;
+  const Requirements& req;
   const std::vector<Envelope>& env;
   Plan& plan;
 };
@@ -297,17 +301,16 @@ void slice_figures(const FigureContext& x, const Slice& s, const std::string& su
     h.stem = "heatmap-" + t.controllers[c] + suffix;
     h.title = upper(t.controllers[c]) + ": " + x.index + where + lim;
     h.cb_label = x.index;
-    if (x.thr) h.env.push_back(&x.env[c]);
+    if (!x.req.empty()) h.env.push_back(&x.env[c]);
     x.plan.jobs.push_back(heat_map(t, s, h, x.plan));
     x.plan.figs.push_back(
-        {h.stem,
-         upper(t.controllers[c]) + ": " + x.index + where +
-             ". Blank cells with black crosses: diverged runs; grey squares: "
-             "infeasible CG (M not positive definite or CG outside the hull)" +
-             (x.thr ? "; red line: the envelope boundary (" + x.index + " = " + fmt_num(*x.thr) +
-                          ", the envelope is the side with the lower values)"
-                    : std::string()) +
-             "." + limits_caption(t.limits)});
+        {h.stem, upper(t.controllers[c]) + ": " + x.index + where +
+                     ". Blank cells with black crosses: diverged runs; grey squares: "
+                     "infeasible CG (M not positive definite or CG outside the hull)" +
+                     (x.req.empty() ? std::string()
+                                    : "; red line: the envelope boundary (inside it " +
+                                          x.req.sentence() + ")") +
+                     "." + limits_caption(t.limits)});
   }
   const auto qv = std::find(t.controllers.begin(), t.controllers.end(), "qv");
   const auto cl = std::find(t.controllers.begin(), t.controllers.end(), "cl");
@@ -317,15 +320,15 @@ void slice_figures(const FigureContext& x, const Slice& s, const std::string& su
   h.stem = "heatmap-qv-minus-cl" + suffix;
   h.title = "QV − CL: " + x.index + where + lim;
   h.cb_label = "QV − CL " + x.index;
-  if (x.thr) h.env = {&x.env[a], &x.env[b]};
+  if (!x.req.empty()) h.env = {&x.env[a], &x.env[b]};
   x.plan.jobs.push_back(heat_map(t, s, h, x.plan));
   x.plan.figs.push_back(
-      {h.stem,
-       "Difference QV − CL of " + x.index + where +
-           ": blue where QV is lower (better for an error or effort index), "
-           "red where CL is; crosses: either run diverged" +
-           (x.thr ? "; lines: the QV (red) and CL (orange) envelope boundaries" : std::string()) +
-           "." + limits_caption(t.limits)});
+      {h.stem, "Difference QV − CL of " + x.index + where +
+                   ": blue where QV is lower (better for an error or effort index), "
+                   "red where CL is; crosses: either run diverged" +
+                   (x.req.empty() ? std::string()
+                                  : "; lines: the QV (red) and CL (orange) envelope boundaries") +
+                   "." + limits_caption(t.limits)});
 }
 
 /// Slice number si of the axes after the first two varying ones (`rest`).
@@ -369,7 +372,7 @@ void render_plan(const Plan& plan, const std::string& workdir) {
   render_figure_batch(plan.jobs, workdir);
 }
 
-Plan plan_figures(const SweepTable& t, const std::string& index, std::optional<double> thr,
+Plan plan_figures(const SweepTable& t, const std::string& index, const Requirements& req,
                   std::string* notes) {
   const std::size_t col = t.column(index);
   const std::vector<std::size_t> dims = t.dims();
@@ -377,19 +380,18 @@ Plan plan_figures(const SweepTable& t, const std::string& index, std::optional<d
   for (std::size_t k = 0; k < dims.size(); ++k)
     if (dims[k] > 1) varying.push_back(k);
   std::vector<Envelope> env;
-  if (thr)
-    for (std::size_t c = 0; c < t.controllers.size(); ++c)
-      env.push_back(envelope_of(t, c, col, *thr));
+  for (std::size_t c = 0; !req.empty() && c < t.controllers.size(); ++c)
+    env.push_back(envelope_of(t, c, req));
   Plan plan;
   if (varying.size() == 1) {
-    plan.jobs.push_back(line_plot(t, varying[0], index, col, thr, plan));
+    plan.jobs.push_back(line_plot(t, varying[0], index, col, req, plan));
     plan.figs.push_back({"lines", index + " against " + t.axis_names[varying[0]] +
                                       " per controller; crosses above the curves mark diverged "
                                       "runs" +
-                                      (thr ? "; dashed: the threshold" : "") + "." +
+                                      (req.empty() ? "" : "; dashed: the requirements") + "." +
                                       limits_caption(t.limits)});
   } else if (varying.size() >= 2) {
-    heat_maps({t, index, col, thr, env, plan}, varying, notes);
+    heat_maps({t, index, col, req, env, plan}, varying, notes);
   }
   return plan;
 }
@@ -397,9 +399,9 @@ Plan plan_figures(const SweepTable& t, const std::string& index, std::optional<d
 }  // namespace
 
 std::vector<ReportFigure> render_figures(const SweepTable& t, const std::string& index,
-                                         std::optional<double> thr, const std::string& workdir,
+                                         const Requirements& req, const std::string& workdir,
                                          std::string* notes) {
-  const Plan plan = plan_figures(t, index, thr, notes);
+  const Plan plan = plan_figures(t, index, req, notes);
   render_plan(plan, workdir);
   return plan.figs;
 }
@@ -447,10 +449,10 @@ std::vector<DerivativeMap> render_derivative_maps(const SweepTable& d, const std
 }
 
 ReportFigureScript report_figure_script(const SweepTable& t, const std::string& index,
-                                        std::optional<double> thr) {
+                                        const Requirements& req) {
   using namespace report_detail;
   ReportFigureScript out;
-  Plan plan = plan_figures(t, index, thr, &out.notes);
+  Plan plan = plan_figures(t, index, req, &out.notes);
   out.script = figure_batch_script(plan.jobs);
   out.data_files = std::move(plan.files);
   out.figures = std::move(plan.figs);

@@ -74,24 +74,23 @@ void derivative_section(HtmlPage& pg, const DerivativeSection& d, bool plots) {
   }
 }
 
-std::string page(const SweepTable& t, const std::string& index, std::optional<double> thr,
+std::string page(const SweepTable& t, const std::string& index, const Requirements& req,
                  const std::vector<ReportFigure>& figs, bool plots, const fs::path& html_dir,
                  const DerivativeSection& deriv) {
   HtmlPage pg(kTitle);
   pg.heading(1, "Coupling-sensitivity report");
   pg.paragraph_html(
       "Sweep in <code>" + html_escape(t.dir) + "</code>, index <b>" + html_escape(index) + "</b>" +
-      (thr ? ", envelope: status ok and " + html_escape(index) + " ≤ " + html_escape(fmt_num(*thr))
-           : std::string()) +
+      (req.empty() ? std::string() : ", envelope: status ok and " + html_escape(req.sentence())) +
       ".");
   pg.paragraph(limits_sentence(t.limits));
-  pg.heading(2, "Summary").list(summary_sentences(t, index, thr));
+  pg.heading(2, "Summary").list(summary_sentences(t, index, req));
   pg.heading(2, "Grid").table(grid_table(t));
-  if (thr) {
+  if (!req.empty()) {
     pg.paragraph(
         "How to read the envelope: a grid point belongs to a controller's envelope "
         "when its run ended normally (no divergence) and " +
-        index + " ≤ " + fmt_num(*thr) +
+        req.sentence() +
         ". The boundary line separates envelope cells from neighbouring cells outside "
         "it; the edge of the swept region is not a boundary. A CG offset inside the "
         "envelope is one where that controller, with these gains and these actuator "
@@ -149,9 +148,21 @@ void check_report_target(const std::string& path, const std::string& flag) {
   }
 }
 
-std::string write_report(const SweepTable& t, const ReportOptions& opt) {
-  const std::string index = opt.index.empty() ? t.threshold.index : opt.index;
+std::string report_index(const SweepTable& t, const ReportOptions& opt) {
+  const Requirements& req = report_requirements(t, opt);
+  const std::string index =
+      !opt.index.empty() || req.empty() ? opt.index : index_info(req.all.front().index).name;
   t.column(index);
+  return index;
+}
+
+const Requirements& report_requirements(const SweepTable& t, const ReportOptions& opt) {
+  return opt.requirements ? *opt.requirements : t.requirements;
+}
+
+std::string write_report(const SweepTable& t, const ReportOptions& opt) {
+  const std::string index = report_index(t, opt);
+  const Requirements& req = report_requirements(t, opt);
   DerivativeSection deriv;
   std::optional<SweepTable> dgrid;
   if (!opt.derivatives_dir.empty()) {
@@ -159,8 +170,6 @@ std::string write_report(const SweepTable& t, const ReportOptions& opt) {
     check_derivatives_match(t, *dgrid, "--derivatives");
     deriv.dir = opt.derivatives_dir;
   }
-  std::optional<double> thr = opt.threshold;
-  if (!thr && index == t.threshold.index) thr = t.threshold.value;
   const std::string html_path = opt.out_html.empty() ? t.dir + "/report.html" : opt.out_html;
   check_report_target(html_path, opt.out_html.empty() ? "DIR" : "--out");
   const fs::path html_dir =
@@ -175,7 +184,7 @@ std::string write_report(const SweepTable& t, const ReportOptions& opt) {
   std::string notes;
   const bool plots = gnuplot_available();
   if (plots) {
-    figs = render_figures(t, index, thr, set.staging_dir(), &notes);
+    figs = render_figures(t, index, req, set.staging_dir(), &notes);
     if (!notes.empty()) std::cerr << "auvdx report: " << notes << "\n";
     if (dgrid)
       deriv.maps = render_derivative_maps(*dgrid, set.staging_dir(), "dmap-", &deriv.notes);
@@ -198,7 +207,7 @@ std::string write_report(const SweepTable& t, const ReportOptions& opt) {
     }
   }
   if (old_report) set.adopt(page_name);
-  set.write(page_name, page(t, index, thr, figs, plots, html_dir, deriv));
+  set.write(page_name, page(t, index, req, figs, plots, html_dir, deriv));
   set.commit();
   return html_path;
 }

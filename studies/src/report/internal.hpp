@@ -8,8 +8,9 @@
 
 namespace auvdx::studies::report_detail {
 
-/// Envelope of controller c for column `col` ≤ thr (the sweep's definition, sweep.hpp).
-Envelope envelope_of(const SweepTable& t, std::size_t c, std::size_t col, double thr);
+/// Envelope of controller c: status ok and every requirement met (the sweep's definition,
+/// sweep.hpp).
+Envelope envelope_of(const SweepTable& t, std::size_t c, const Requirements& req);
 
 /// "QV" for "qv".
 std::string upper(const std::string& s);
@@ -25,7 +26,7 @@ std::string limits_label(const SweepLimits& l);
 /// drawn) are appended to `notes`. Throws std::runtime_error when a figure cannot be rendered
 /// (render_figure_batch).
 std::vector<ReportFigure> render_figures(const SweepTable& t, const std::string& index,
-                                         std::optional<double> thr, const std::string& workdir,
+                                         const Requirements& req, const std::string& workdir,
                                          std::string* notes);
 
 }  // namespace auvdx::studies::report_detail

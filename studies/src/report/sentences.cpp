@@ -1,4 +1,4 @@
-// The report's computed summary: one sentence per controller and threshold, the QV − CL
+// The report's computed summary: one sentence per controller and requirement set, the QV − CL
 // comparison, and the actuator limits the runs used.
 #include <algorithm>
 #include <cmath>
@@ -12,11 +12,17 @@ namespace auvdx::studies {
 
 namespace report_detail {
 
-Envelope envelope_of(const SweepTable& t, std::size_t c, std::size_t col, double thr) {
+Envelope envelope_of(const SweepTable& t, std::size_t c, const Requirements& req) {
   const std::size_t np = grid_size(t.dims());
+  std::vector<std::size_t> cols;
+  for (const Requirement& r : req.all) cols.push_back(t.column(index_info(r.index).name));
   std::vector<char> meets(np);
-  for (std::size_t p = 0; p < np; ++p)
-    meets[p] = t.status[c][p] == RunStatus::kOk && t.value(c, p, col) <= thr;
+  for (std::size_t p = 0; p < np; ++p) {
+    bool ok = t.status[c][p] == RunStatus::kOk;
+    for (std::size_t k = 0; ok && k < cols.size(); ++k)
+      ok = req.all[k].holds(t.value(c, p, cols[k]));
+    meets[p] = ok;
+  }
   return compute_envelope(t.dims(), meets);
 }
 
@@ -136,14 +142,14 @@ std::string limits_sentence(const SweepLimits& l) {
 }
 
 std::vector<std::string> summary_sentences(const SweepTable& t, const std::string& index,
-                                           std::optional<double> thr) {
+                                           const Requirements& req) {
   const std::size_t col = t.column(index);
   const std::size_t np = grid_size(t.dims());
   std::vector<std::string> out;
   for (std::size_t c = 0; c < t.controllers.size(); ++c) {
-    if (thr) {
-      const Envelope e = envelope_of(t, c, col, *thr);
-      out.push_back(upper(t.controllers[c]) + " meets " + index + " ≤ " + fmt_num(*thr) + " on " +
+    if (!req.empty()) {
+      const Envelope e = envelope_of(t, c, req);
+      out.push_back(upper(t.controllers[c]) + " meets " + req.sentence() + " on " +
                     pct(e.fraction) + " of the grid (" + std::to_string(e.count) + " of " +
                     std::to_string(np) + " points).");
     }

@@ -146,6 +146,22 @@ SweepCsv parse_sweep_csv(const std::string& text, const std::string& name) {
 namespace {
 constexpr double kMaxAxisValue = 1e300;
 
+/// A sweep summary's requirements: "requirements" (a list of INDEX<=VALUE texts), or the one
+/// "threshold" {index, value} (INDEX ≤ VALUE) of summaries older than requirements.
+Requirements summary_requirements(const json& sum, const std::string& name) {
+  if (!sum.contains("requirements")) {
+    const json& th = sum.at("threshold");
+    Requirement r{resolve_index(th.at("index").get<std::string>(), name), Comparison::kAtMost,
+                  th.at("value").get<double>()};
+    if (!std::isfinite(r.value))
+      throw std::runtime_error("threshold value: allowed: a finite number");
+    return Requirements{{r}};
+  }
+  std::vector<std::string> texts;
+  for (const json& r : sum.at("requirements")) texts.push_back(r.get<std::string>());
+  return parse_requirements(texts, name, "requirements");
+}
+
 /// summary.json of a sweep ("auvdx-sweep-1", with its threshold) or of a derivative grid
 /// ("auvdx-derivatives-1", none).
 void parse_summary(const std::string& text, const std::string& name, SweepTable& t,
@@ -166,12 +182,7 @@ void parse_summary(const std::string& text, const std::string& name, SweepTable&
                                    ": a value beyond ±1e300; allowed: finite values");
     }
     if (t.axis_names.empty()) throw std::runtime_error("no axes");
-    if (format == "auvdx-sweep-1") {
-      t.threshold.index = sum.at("threshold").at("index").get<std::string>();
-      t.threshold.value = sum.at("threshold").at("value").get<double>();
-      if (!std::isfinite(t.threshold.value))
-        throw std::runtime_error("threshold value: allowed: a finite number");
-    }
+    if (format == "auvdx-sweep-1") t.requirements = summary_requirements(sum, name);
     if (sum.contains("actuator_limits")) {
       const json& l = sum.at("actuator_limits");
       t.limits.known = true;

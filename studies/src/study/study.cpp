@@ -24,6 +24,14 @@ RunOutcome outcome_of(const RunResult& r) {
   return o;
 }
 
+bool meets(const RunOutcome& r, const Requirements& req) {
+  return r.status == RunStatus::kOk && req.hold(r.indices);
+}
+
+bool fails(const RunOutcome& r, const Requirements& req) {
+  return r.status == RunStatus::kDiverged || (r.status == RunStatus::kOk && !req.hold(r.indices));
+}
+
 RunOutcome infeasible_outcome(const InputError& e) {
   RunOutcome o;
   o.status = RunStatus::kInfeasible;
@@ -53,8 +61,7 @@ RunOutcome decode_outcome(const std::string& text) {
   r.status = parse_run_status(j.text("status"), "store record");
   r.diverged_at_s = j.number("diverged_at_s");
   r.reason = j.text("reason");
-  r.indices =
-      j.numbers("indices", r.status == RunStatus::kInfeasible ? 0 : kIndexCount);
+  r.indices = j.numbers("indices", r.status == RunStatus::kInfeasible ? 0 : kIndexCount);
   if (j.has("tuned_gains")) {
     RetuneOutcome t;
     t.gains = j.numbers("tuned_gains", kGainInfo.size());

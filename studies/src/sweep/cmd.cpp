@@ -24,8 +24,9 @@ namespace auvdx::studies {
 namespace {
 
 struct SweepCmdOptions {
-  std::string scenario, xg, zg, controllers = "qv,cl", threshold = "RMS_e_L=1.5", out;
+  std::string scenario, xg, zg, controllers = "qv,cl", out;
   std::vector<std::string> params, gains, sets;
+  RequireFlags require;
   std::string retune_space, retune_method = "nlopt:LN_BOBYQA";
   long retune_budget = 60;
   int jobs = 0;
@@ -86,7 +87,9 @@ SweepConfig make_config(const SweepCmdOptions& o) {
   for (const Axis& a : cfg.axes) swept.push_back(a.param);
   cfg.run_params.refuse_varied(swept, "an axis of the sweep (x_g and z_g are always axes)",
                                "--xg, --zg or --param NAME=VALUE for one value");
-  cfg.threshold = parse_threshold(o.threshold);
+  const Requirements from_file = load_scenario(o.scenario).requirements;
+  cfg.requirements = resolve_requirements(
+      o.require, from_file.empty() ? default_sweep_requirements() : from_file, std::cerr);
   check_study_size(sweep_size(cfg), memory_limit_bytes(o.max_memory_mb, "--max-memory-mb"));
   if (!o.retune_space.empty()) {
     try {
@@ -138,12 +141,13 @@ std::string sweep_footer() {
       "controller, the actuator limits used) and DIR/envelope-<controller>.csv, together as\n"
       "one set. Points where M is not positive definite (or the CG lies outside the hull)\n"
       "get status 'infeasible'.\n"
-      "Envelope: points with status ok and INDEX <= VALUE (--threshold); its boundary: the\n"
-      "envelope points with a grid neighbour (one step along any axis) outside it.\n"
+      "Envelope: points with status ok that meet every requirement (--require; else the\n"
+      "scenario's 'requirements:'; else RMS_e_L<=1.5); its boundary: the envelope points with a\n"
+      "grid neighbour (one step along any axis) outside it.\n"
       "Resumable: each finished run is committed into DIR/store.sqlite (SQLite, table runs:\n"
       "point, grid_point, controller, each axis, status, every index; query it with sqlite3);\n"
       "after Ctrl-C (or a kill) run the same command again. A sweep with other inputs (gains,\n"
-      "vehicle, scenario, axes, threshold, retune settings) on the same DIR is refused, naming\n"
+      "vehicle, scenario, axes, requirements, retune settings) on the same DIR is refused, naming\n"
       "what differs; one process writes a DIR at a time. A grid above 1000000 runs needs\n"
       "--max-runs; one whose runs need more memory than --max-memory-mb (default a quarter of\n"
       "RAM) is refused with the estimate.\n"
@@ -162,7 +166,7 @@ std::string sweep_footer() {
       "      --gains qv=data/gains/eq27-qv-complex.yaml --gains cl=data/gains/eq28-cl.yaml \\\n"
       "      --out out/sweep-complex && auvdx report out/sweep-complex\n"
       "  auvdx sweep --scenario data/scenarios/qv-linear.yaml --xg 0.05 --zg 0:0.4:9 \\\n"
-      "      --param W=0:0.4:5 --threshold RMS_e_L=0.5 --out out/sweep-W\n"
+      "      --param W=0:0.4:5 --require 'RMS_e_L<=0.5' --out out/sweep-W\n"
       "  mpirun -np 4 auvdx sweep --scenario data/scenarios/qv-complex-1.yaml --no-limits \\\n"
       "      --xg -0.3:0.3:41 --zg 0:0.4:41 --jobs 1 --out out/sweep-mpi\n"
       "  for k in 1 2 3; do auvdx sweep --scenario data/scenarios/qv-linear.yaml \\\n"
@@ -200,8 +204,9 @@ void register_sweep(CLI::App& app, CliContext& ctx) {
   sub->add_option("--param", opt->params, "NAME=a:b:n, another swept parameter (repeatable)");
   add_controllers_option(sub, opt->controllers);
   add_gains_option(sub, opt->gains);
-  sub->add_option("--threshold", opt->threshold,
-                  "Envelope criterion INDEX=VALUE (default RMS_e_L=1.5)");
+  add_require_options(sub, opt->require,
+                      "the envelope is where every one holds (default: the scenario's "
+                      "'requirements:', else RMS_e_L<=1.5)");
   add_jobs_option(sub, opt->jobs);
   add_no_limits_option(sub, opt->no_limits);
   add_set_option(sub, opt->sets);

@@ -81,7 +81,8 @@ json fingerprint(const SweepConfig& cfg, const SweepInputs& in) {
   json axes = json::array();
   for (const Axis& a : cfg.axes) axes.push_back({{"name", a.param.name}, {"values", a.values}});
   j["axes"] = axes;
-  j["threshold"] = {{"index", cfg.threshold.index}, {"value", cfg.threshold.value}};
+  j["requirements"] = json::array();
+  for (const Requirement& q : cfg.requirements.all) j["requirements"].push_back(q.text());
   j["retune"] = cfg.retune ? retune_json(*cfg.retune, in) : json(nullptr);
   return j;
 }

@@ -1,4 +1,4 @@
-// Sweep grid: ranges, axes, the threshold, grid geometry and envelopes (see sweep.hpp).
+// Sweep grid: ranges, axes, the requirements, grid geometry and envelopes (see sweep.hpp).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -136,25 +136,6 @@ Axis make_cg_axis(const std::string& name, const std::string& spec) {
   return a;
 }
 
-Threshold parse_threshold(const std::string& arg) {
-  const std::size_t eq = arg.find('=');
-  if (eq == std::string::npos || eq == 0) {
-    throw InputError("--threshold", eq == 0 || arg.empty() ? "INDEX" : arg.substr(0, eq),
-                     "'" + arg + "' is not INDEX=VALUE; allowed: INDEX=VALUE (e.g. RMS_e_L=1.5)");
-  }
-  Threshold t;
-  t.index = arg.substr(0, eq);
-  resolve_index(t.index, "--threshold");
-  const std::string value = arg.substr(eq + 1);
-  const std::optional<double> v = parse_finite(value);
-  if (!v) {
-    throw InputError("--threshold", t.index,
-                     "value '" + value + "' is not a finite number; allowed: a finite number");
-  }
-  t.value = *v;
-  return t;
-}
-
 std::vector<std::size_t> grid_dims(const std::vector<Axis>& axes) {
   std::vector<std::size_t> d;
   for (const Axis& a : axes) d.push_back(a.values.size());
@@ -225,27 +206,26 @@ Envelope compute_envelope(const std::vector<std::size_t>& dims, const std::vecto
   return e;
 }
 
-bool meets_threshold(const RunOutcome& r, std::size_t index_pos, const Threshold& t) {
-  return r.status == RunStatus::kOk && index_pos < r.indices.size() &&
-         r.indices[index_pos] <= t.value;
+Requirements default_sweep_requirements() {
+  return Requirements{{Requirement{IndexId::kRmsEL, Comparison::kAtMost, 1.5}}};
+}
+
+std::string envelope_criterion(const Requirements& r) {
+  std::string out;
+  for (const Requirement& q : r.all) (out += out.empty() ? "" : " and ") += q.text(" ");
+  return out;
 }
 
 namespace sweep_detail {
 
-std::size_t threshold_index_pos(const Threshold& t) {
-  return index_position(resolve_index(t.index, "--threshold"));
-}
-
-std::vector<Envelope> sweep_envelopes(const SweepConfig& cfg, const std::vector<RunOutcome>& rows,
-                                      std::size_t index_pos) {
+std::vector<Envelope> sweep_envelopes(const SweepConfig& cfg, const std::vector<RunOutcome>& rows) {
   const std::vector<std::size_t> dims = grid_dims(cfg.axes);
   const std::size_t np = grid_size(dims), nc = cfg.controllers.size();
   std::vector<Envelope> env;
   for (std::size_t c = 0; c < nc; ++c) {
-    std::vector<char> meets(np);
-    for (std::size_t p = 0; p < np; ++p)
-      meets[p] = meets_threshold(rows[p * nc + c], index_pos, cfg.threshold);
-    env.push_back(compute_envelope(dims, meets));
+    std::vector<char> in(np);
+    for (std::size_t p = 0; p < np; ++p) in[p] = meets(rows[p * nc + c], cfg.requirements);
+    env.push_back(compute_envelope(dims, in));
   }
   return env;
 }

@@ -9,12 +9,8 @@
 
 namespace auvdx::studies::sweep_detail {
 
-/// Position of the threshold's index in Indices::names(); InputError(--threshold) if unknown.
-std::size_t threshold_index_pos(const Threshold& t);
-
 /// The per-controller envelopes of complete results (rows in grid order).
-std::vector<Envelope> sweep_envelopes(const SweepConfig& cfg, const std::vector<RunOutcome>& rows,
-                                      std::size_t index_pos);
+std::vector<Envelope> sweep_envelopes(const SweepConfig& cfg, const std::vector<RunOutcome>& rows);
 
 /// The fingerprint of the resolved inputs (sweep_fingerprint_json, sweep.hpp).
 nlohmann::json fingerprint(const SweepConfig& cfg, const SweepInputs& in);

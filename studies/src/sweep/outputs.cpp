@@ -125,9 +125,10 @@ json sweep_summary(const SweepConfig& cfg, const SweepInputs& in,
         {{"name", a.param.name}, {"range", a.spec}, {"unit", a.param.unit}, {"values", a.values}});
   j["axes"] = axes;
   j["points"] = np;
-  j["threshold"] = {{"index", cfg.threshold.index}, {"value", cfg.threshold.value}};
+  j["requirements"] = json::array();
+  for (const Requirement& q : cfg.requirements.all) j["requirements"].push_back(q.text());
   j["envelope_definition"] =
-      "points with status ok and " + cfg.threshold.index + " <= " + fmt_exact(cfg.threshold.value) +
+      "points with status ok and " + envelope_criterion(cfg.requirements) +
       "; boundary: envelope points with a grid neighbour (one step along any axis) outside it";
   json per = json::object();
   for (std::size_t c = 0; c < cfg.controllers.size(); ++c) {

@@ -24,7 +24,6 @@ void check_config(const SweepConfig& cfg) {
   if (cfg.controllers.empty())
     throw InputError("--controllers", "controllers", "no controller given; allowed: qv, cl");
   AUVDX_ASSERT(cfg.axes.size() >= 2, "run_sweep: axes start with x_g, z_g");
-  threshold_index_pos(cfg.threshold);
   const std::size_t np = grid_size(grid_dims(cfg.axes)), nc = cfg.controllers.size();
   const bool overflow = np > SIZE_MAX / nc;
   const std::size_t runs = overflow ? SIZE_MAX : np * nc;
@@ -128,7 +127,7 @@ SweepResult evaluate(const SweepConfig& cfg, const SweepInputs& in, const Execut
   out.outcome = run_plan(sweep_plan(cfg, in, exec), exec, stored);
   if (!out.complete() || out.sharded) return out;  // a shard holds only its share
   out.rows = take_results(std::move(stored));
-  out.envelopes = sweep_envelopes(cfg, out.rows, threshold_index_pos(cfg.threshold));
+  out.envelopes = sweep_envelopes(cfg, out.rows);
   return out;
 }
 

@@ -49,18 +49,20 @@ MonteCarloSettings montecarlo_settings(const TuneCommandOptions& o, const tuning
   MonteCarloSettings m;
   m.samples = 0;
   if (!sp.draws) {
-    if ((o.mc_samples && *o.mc_samples > 0) || !o.mc_thresholds.empty()) {
+    const bool req = !o.require.require.empty() || !o.require.threshold.empty();
+    if ((o.mc_samples && *o.mc_samples > 0) || req) {
       const bool samples = o.mc_samples && *o.mc_samples > 0;
-      throw InputError(samples ? "--mc-samples" : "--threshold",
-                       samples ? "mc-samples" : "threshold",
+      throw InputError(samples ? "--mc-samples" : "--require", samples ? "mc-samples" : "require",
                        "the space '" + sp.file +
                            "' has no sampled draws, so there is no Monte Carlo report; allowed: "
-                           "--mc-samples and --threshold with a space that sets uncertainty and "
+                           "--mc-samples and --require with a space that sets uncertainty and "
                            "draws");
     }
     return m;
   }
-  for (const std::string& t : o.mc_thresholds) m.thresholds.push_back(parse_failure_threshold(t));
+  m.requirements = resolve_requirements(
+      o.require, o.scenarios.empty() ? Requirements{} : load_scenario(o.scenarios[0]).requirements,
+      std::cerr);
   const long n = o.mc_samples.value_or(kTuneMonteCarloSamples);
   if (n == 0) return m;
   const tuning::SampledDraws& d = *sp.draws;
@@ -269,7 +271,7 @@ const char* const kFooter =
     "costs: mean, worst, quantile:Q, cvar:Q (mean of the worst 1 − Q share) or mean+K*std.\n"
     "Their tuning also writes DIR/montecarlo/ (samples.csv, summary.json, report.html): the\n"
     "Monte Carlo of the tuned against the start gains on --mc-samples fresh draws (seed + 1);\n"
-    "a run fails when it diverges or breaks a --threshold INDEX<=VALUE.\n"
+    "a run fails when it diverges or breaks a --require 'INDEX<=VALUE'.\n"
     "Methods: nlopt:ALG[+LOCAL] (any derivative-free NLopt algorithm, e.g. LN_BOBYQA,\n"
     "LN_SBPLX, LN_NELDERMEAD, GN_CRS2_LM, GN_ISRES, GN_DIRECT_L, GN_MLSL_LDS+LN_BOBYQA),\n"
     "ceres (Levenberg–Marquardt, exact Jacobians through ceres::Jet), heuristic (role-ranked\n"
@@ -290,7 +292,7 @@ const char* const kFooter =
     "             --method nlopt:GN_MLSL_LDS+LN_BOBYQA --starts 4 --jobs 2 --seed 7 --out out/cg\n"
     "  auvdx tune --scenario data/scenarios/qv-complex-1.yaml \\\n"
     "             --space data/spaces/gains-qv-robust-cvar.yaml --method nlopt:LN_BOBYQA \\\n"
-    "             --budget 60 --mc-samples 128 --threshold 'RMS_e_L<=5' --out out/robust";
+    "             --budget 60 --mc-samples 128 --require 'RMS_e_L<=5' --out out/robust";
 
 }  // namespace
 
@@ -331,9 +333,9 @@ void register_tune(CLI::App& app, CliContext& ctx) {
                       "Robust space only: Monte Carlo samples of the report of the tuned gains\n"
                       "in DIR/montecarlo (default 256; 0 = no report)"),
       0);
-  sub->add_option("--threshold", opt->mc_thresholds,
-                  "Robust space only: the report's failure criterion INDEX<=VALUE besides\n"
-                  "divergence (e.g. RMS_e_L<=5); repeat for several");
+  add_require_options(sub, opt->require,
+                      "robust space only: a run of the Monte Carlo report that breaks one fails "
+                      "(default: the first scenario's 'requirements:')");
   sub->add_option("--out", opt->out, "Output directory")->required();
   add_replace_option(sub, opt->replace);
   sub->callback([opt, &ctx] { ctx.exit_code = tune_command(*opt, ctx.stop, ctx.backend); });

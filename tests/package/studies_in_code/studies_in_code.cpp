@@ -18,14 +18,6 @@ namespace {
 using namespace auvdx;
 using namespace auvdx::studies;
 
-/// Position of an index in RunOutcome::indices (Indices::names() order).
-std::size_t index_position(const std::string& name) {
-  const std::vector<std::string> names = Indices::names();
-  const auto it = std::find(names.begin(), names.end(), name);
-  if (it == names.end()) throw std::runtime_error("no index " + name);
-  return static_cast<std::size_t>(it - names.begin());
-}
-
 ExecutionOptions in_memory() {
   ExecutionOptions exec;  // store_dir "": nothing is read or written
   exec.show_progress = false;
@@ -37,18 +29,19 @@ int sweep(const std::string& data) {
   cfg.scenario_file = data + "/scenarios/qv-linear.yaml";
   cfg.run_params.add("--duration", "duration_s", 20.0);
   cfg.axes = {make_cg_axis("x_g", "-0.1:0.1:3"), make_cg_axis("z_g", "0:0.3:2")};
-  cfg.threshold = parse_threshold("RMS_e_L=3.0");
+  cfg.requirements = parse_requirements({"RMS_e_L<=3.0"}, "code", "requirements");
   const SweepResult r = evaluate_sweep(cfg, in_memory());
   if (!r.complete()) return 1;
   const std::size_t points = grid_size(grid_dims(cfg.axes));
   const std::size_t nc = cfg.controllers.size();
   std::printf("sweep: %zu points, %zu controllers, %zu rows\n", points, nc, r.rows.size());
-  const std::size_t pos = index_position(cfg.threshold.index);
+  const Requirement& req = cfg.requirements.all.front();
+  const std::size_t pos = index_position(req.index);
   for (std::size_t c = 0; c < nc; ++c) {
     std::size_t meets = 0;
     for (std::size_t p = 0; p < points; ++p) {
       const RunOutcome& row = r.rows[p * nc + c];
-      meets += row.status == RunStatus::kOk && row.indices[pos] <= cfg.threshold.value ? 1 : 0;
+      meets += row.status == RunStatus::kOk && row.indices[pos] <= req.value ? 1 : 0;
     }
     std::size_t boundary = 0;
     for (const char b : r.envelopes[c].boundary) boundary += b ? 1 : 0;
@@ -57,7 +50,7 @@ int sweep(const std::string& data) {
   }
   const RunOutcome& last = r.rows.back();
   std::printf("sweep row %zu: status %s, %s = %.6f m\n", r.rows.size() - 1, to_string(last.status),
-              cfg.threshold.index.c_str(), last.indices[pos]);
+              index_info(req.index).name, last.indices[pos]);
   return 0;
 }
 
@@ -69,7 +62,7 @@ int montecarlo(const std::string& data) {
       {{"qv", nominal}}, tuning::load_uncertainty(data + "/uncertainty/coefficients-20pct.yaml"));
   MonteCarloSettings s;
   s.samples = 8;
-  s.thresholds = {parse_failure_threshold("RMS_e_L<=2.83")};
+  s.requirements = parse_requirements({"RMS_e_L<=2.83"}, "code", "requirements");
   const MonteCarloResult r = run_montecarlo(in, s, in_memory());
   if (!r.outcome.complete) return 1;
   const MonteCarloSummary sum = summarize_montecarlo(in, s, r);

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "auvdx/core/gains.hpp"
+#include "auvdx/core/requirement.hpp"
 #include "auvdx/core/run.hpp"
 
 namespace auvdx {
@@ -33,6 +34,9 @@ struct ScenarioFile {
   bool actuator_limits = true;
   bool anti_windup = false;
   std::optional<double> x_g_m, z_g_m;  ///< override the vehicle's CG
+  /// `requirements:` — what the studies of this scenario require of a run unless the command
+  /// line gives its own (requirement.hpp).
+  Requirements requirements;
 };
 
 ScenarioFile load_scenario(const std::string& path);

@@ -43,6 +43,8 @@ class YamlReader {
                      std::optional<std::string> def = {});
   bool boolean(const std::string& key, std::optional<bool> def = {});
   std::vector<double> numbers(const std::string& key, std::size_t min_size, std::size_t max_size);
+  /// A list of strings (each valid UTF-8); empty when the key is absent.
+  std::vector<std::string> strings(const std::string& key);
   /// A nested mapping; required unless `optional`.
   std::optional<YamlReader> child(const std::string& key, bool optional = false);
   /// A sequence of mappings.

@@ -11,7 +11,7 @@
 /// sample) applied. A diverged run is a result (status "diverged" with its time); a draw whose
 /// vehicle cannot exist (M not positive definite, CG outside the hull) is status "infeasible".
 ///
-/// Failure. A run fails when it diverges or exceeds any threshold (INDEX > VALUE); an
+/// Failure. A run fails when it diverges or breaks any requirement (requirement.hpp); an
 /// infeasible draw is neither a failure nor a success of the controller: it is counted apart
 /// and left out of every estimate. P(failure) = failed / feasible draws, with its Wilson 95 %
 /// interval. Index statistics (quantiles 5/25/50/75/95 %, mean, standard deviation, with their
@@ -76,8 +76,8 @@ struct MonteCarloSettings {
   std::size_t samples = 1000;  ///< N ≥ 2 (sobol: a power of two)
   tuning::SampleMethod sampling = tuning::SampleMethod::kRandom;
   std::uint64_t seed = 1;  ///< the unit points and the bootstrap resamples
-  /// Failure criteria besides divergence: a run fails when INDEX > VALUE for any of them.
-  std::vector<Threshold> thresholds;
+  /// What a run must meet besides not diverging: it fails when any is broken.
+  Requirements requirements;
   double level = 0.95;           ///< confidence level of every interval
   std::size_t resamples = 1000;  ///< bootstrap resamples of the quantile and std intervals
 };
@@ -91,10 +91,6 @@ void check_montecarlo_settings(const MonteCarloSettings& s, const tuning::Uncert
 /// and its samples.csv row), as --samples sets it; check it with check_study_size (memory.hpp)
 /// before anything is created.
 StudySize montecarlo_size(std::size_t samples, std::size_t cases, std::size_t dimension);
-
-/// Parses a failure criterion "INDEX<=VALUE" (the run passes while INDEX ≤ VALUE; the sweep's
-/// spelling INDEX=VALUE is accepted too); InputError("--threshold", …) naming the index.
-Threshold parse_failure_threshold(const std::string& arg);
 
 /// The unit points of a study: unit_samples(sampling, samples, dimension, seed).
 tuning::PointSet montecarlo_unit_points(const MonteCarloSettings& s,
@@ -116,7 +112,7 @@ Study<RunOutcome> montecarlo_study(const MonteCarloInputs& in, const tuning::Poi
 /// nominal errors), the nominal-model rule, sign, seed, bound and CL model, anti-windup,
 /// whether the limits are enforced, the step, initial state, trajectory and disturbance
 /// signals and divergence bounds; the uncertain parameters and their distributions; N, the
-/// sampling and the seed. Not the thresholds, level or resamples: they change the outputs,
+/// sampling and the seed. Not the requirements, level or resamples: they change the outputs,
 /// not the runs, so a resume may ask for others.
 nlohmann::json montecarlo_fingerprint(const MonteCarloInputs& in, const MonteCarloSettings& s);
 
@@ -125,7 +121,7 @@ nlohmann::json montecarlo_fingerprint(const MonteCarloInputs& in, const MonteCar
 std::size_t montecarlo_batch(const MonteCarloInputs& in);
 
 struct MonteCarloResult {
-  tuning::PointSet unit;                       ///< samples × dimension unit points
+  tuning::PointSet unit;                        ///< samples × dimension unit points
   std::vector<std::optional<RunOutcome>> rows;  ///< by point; all set when outcome.complete
   EngineOutcome outcome;
   std::size_t dropped = 0;  ///< stored records that did not decode (computed again)
@@ -184,9 +180,6 @@ struct MonteCarloSummary {
 /// The indices the report draws and follows as N grows: RMS_e_L, RMS_e_A, MIAC_tau_u,
 /// MIAC_tau_q, MIAC_tau_r.
 const std::vector<std::string>& montecarlo_key_indices();
-
-/// Whether a run fails (diverged, or an index above a threshold); infeasible: never.
-bool montecarlo_failed(const RunOutcome& r, const std::vector<Threshold>& thresholds);
 
 /// The statistics of a complete result (every row set).
 MonteCarloSummary summarize_montecarlo(const MonteCarloInputs& in, const MonteCarloSettings& s,

@@ -31,6 +31,7 @@
 #include "auvdx/core/engine.hpp"
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/metrics.hpp"
+#include "auvdx/core/requirement.hpp"
 #include "auvdx/core/run.hpp"
 #include "auvdx/core/text.hpp"
 #include "auvdx/studies/progress.hpp"
@@ -71,6 +72,13 @@ struct RunOutcome {
 RunOutcome outcome_of(const RunResult& r);
 /// The outcome of a point whose vehicle cannot exist: reason "KEY: PROBLEM" of the error.
 RunOutcome infeasible_outcome(const InputError& e);
+
+/// A run meets its requirements when it ended ok and every one holds. An empty set is met by
+/// every run that ended ok.
+bool meets(const RunOutcome& r, const Requirements& req);
+/// A run fails its requirements when it diverged or ended ok with one broken. An infeasible
+/// point (its vehicle cannot exist, nothing ran) neither meets nor fails them.
+bool fails(const RunOutcome& r, const Requirements& req);
 
 /// The one codec of a study record: one line of JSON, versioned ("v"), with an FNV-1a 64-bit
 /// checksum of the rest ("checksum"); every number round-trips bit for bit (a finite number

@@ -10,11 +10,11 @@
 /// axis 1 is z_g, then the --param axes in the order given. A row is (point, controller):
 /// row = p · (number of controllers) + controller position; sweep.csv is written in row order.
 ///
-/// Envelope (per controller). The set E of grid points whose run has status ok and whose
-/// chosen index is ≤ the threshold value. Its fraction is |E| / (number of grid points).
+/// Envelope (per controller). The set E of grid points whose run has status ok and meets
+/// every requirement (requirement.hpp). Its fraction is |E| / (number of grid points).
 /// Its boundary ∂E is the set of points in E that have at least one grid neighbour — one
 /// step (±1) along any axis, points outside the grid do not count — that is not in E. So the
-/// boundary marks where, inside the swept region, the threshold stops being met.
+/// boundary marks where, inside the swept region, the requirements stop being met.
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -67,14 +67,6 @@ Axis parse_param_axis(const std::string& arg);
 /// Builds the x_g or z_g axis from a range spec (name "x_g" or "z_g").
 Axis make_cg_axis(const std::string& name, const std::string& spec);
 
-/// The envelope criterion: status ok and INDEX ≤ VALUE.
-struct Threshold {
-  std::string index = "RMS_e_L";
-  double value = 1.5;
-};
-/// Parses "INDEX=VALUE"; the index must be one of Indices::names().
-Threshold parse_threshold(const std::string& arg);
-
 /// Grid geometry: sizes of each axis and point ↔ coordinates.
 std::vector<std::size_t> grid_dims(const std::vector<Axis>& axes);
 /// Number of points; SIZE_MAX when the product does not fit in std::size_t.
@@ -94,8 +86,10 @@ struct Envelope {
 /// The envelope of a mask of points meeting the criterion, on a grid of `dims`.
 Envelope compute_envelope(const std::vector<std::size_t>& dims, const std::vector<char>& meets);
 
-/// True when a row meets the threshold (status ok and index ≤ value).
-bool meets_threshold(const RunOutcome& r, std::size_t index_pos, const Threshold& t);
+/// The requirements of a sweep that sets none: RMS_e_L<=1.5.
+Requirements default_sweep_requirements();
+/// "RMS_e_L <= 1.2 and RMS_e_A < 0.2": the requirements in the envelope's definition.
+std::string envelope_criterion(const Requirements& r);
 
 /// Settings of --retune (used only when the tuning library is built in).
 struct RetuneSettings {
@@ -117,7 +111,8 @@ struct SweepConfig {
   std::vector<std::string> gains_files;  ///< "" = scenario's; one per controller (or one for all)
   std::vector<ControllerKind> controllers{ControllerKind::kQV, ControllerKind::kCL};
   std::vector<Axis> axes;  ///< x_g, z_g, then the --param axes
-  Threshold threshold;
+  /// The envelope's: RMS_e_L<=1.5 unless the command line or the scenario sets others.
+  Requirements requirements = default_sweep_requirements();
   ParamSettings run_params;  ///< --set, --no-limits: set on the base runs before the axes
   std::optional<RetuneSettings> retune;
   /// A grid of more runs is refused (InputError naming --max-runs); not part of the results.
@@ -127,9 +122,9 @@ struct SweepConfig {
 /// What a sweep computed: how the run went, and when every row is there the rows (grid
 /// order) and each controller's envelope.
 struct SweepResult {
-  StoredOutcome outcome;  ///< of the shard (counts are runs)
-  bool sharded = false;   ///< a --shard run: complete or not, no outputs written
-  std::vector<RunOutcome> rows;    ///< every row, in row order (empty unless complete)
+  StoredOutcome outcome;            ///< of the shard (counts are runs)
+  bool sharded = false;             ///< a --shard run: complete or not, no outputs written
+  std::vector<RunOutcome> rows;     ///< every row, in row order (empty unless complete)
   std::vector<Envelope> envelopes;  ///< per controller, cfg.controllers order (idem)
   double wall_s = 0;
   bool complete() const { return outcome.complete; }
@@ -187,7 +182,7 @@ std::string fmt_exact(double x);
 /// its kind, the value of every gain, the nominal-model settings and anti-windup; the vehicle
 /// (every parameter, CG, actuator limits and whether they are enforced); the scenario
 /// (trajectory, disturbance, initial state, duration, step, divergence bounds, open-loop
-/// table); every axis with its values; the threshold; the retune settings and the resolved
+/// table); every axis with its values; the requirements; the retune settings and the resolved
 /// search space. A resume whose fingerprint differs is refused, naming each differing entry
 /// (e.g. "fingerprint.controllers.cl.gains.k_x (was 0.2, now 0.3)").
 std::string sweep_fingerprint_json(const SweepConfig& cfg);

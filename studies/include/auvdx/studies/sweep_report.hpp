@@ -42,7 +42,7 @@ struct SweepTable {
   std::vector<std::string> axis_names, axis_units;
   std::vector<std::vector<double>> axis_values;
   std::vector<std::string> controllers;  ///< "qv", "cl" in sweep order
-  Threshold threshold;                   ///< the sweep's
+  Requirements requirements;             ///< the sweep's (its envelope's)
   SweepLimits limits;                    ///< the actuator limits its runs used
   std::vector<std::string> columns;      ///< sweep.csv header
   /// Per controller, per grid point: status and the row's cells (by column).
@@ -74,7 +74,7 @@ SweepTable read_sweep(const std::string& dir);
 /// The derivative grid of a `sensitivity --method local --grid` output directory, read as a
 /// table on the same grid model as a sweep: axes x_g, z_g (summary.json, format
 /// "auvdx-derivatives-1"), rows of derivatives.csv (point, x_g, z_g, controller, status, then
-/// per index INDEX, d_INDEX_d_x_g, d_INDEX_d_z_g). `threshold` is unused.
+/// per index INDEX, d_INDEX_d_x_g, d_INDEX_d_z_g). `requirements` is empty.
 SweepTable parse_derivative_grid(const std::string& summary_text, const std::string& csv_text,
                                  const std::string& dir);
 /// Reads DIR/summary.json and DIR/derivatives.csv; InputError naming DIR when they are not
@@ -108,7 +108,7 @@ struct ReportFigureScript {
   std::string notes;  ///< e.g. slices not drawn
 };
 ReportFigureScript report_figure_script(const SweepTable& t, const std::string& index,
-                                        std::optional<double> thr);
+                                        const Requirements& req);
 /// Renders one heat map per controller and derivative column of `d` into `workdir` (one
 /// gnuplot process; diverging palette centred on 0; diverged points crossed, infeasible ones
 /// grey), stems "STEM_PREFIX<controller>-<column>". Needs x_g and z_g both varying; otherwise
@@ -119,9 +119,10 @@ std::vector<DerivativeMap> render_derivative_maps(const SweepTable& d, const std
                                                   std::string* notes);
 
 struct ReportOptions {
-  std::string index;                ///< default: the sweep's threshold index
-  std::optional<double> threshold;  ///< default: the sweep's value when index is its index
-  std::string out_html;             ///< default: DIR/report.html (figures beside it)
+  std::string index;  ///< the index mapped; default: the first requirement's
+  /// The envelope drawn on the maps (--require); default: the sweep's.
+  std::optional<Requirements> requirements;
+  std::string out_html;  ///< default: DIR/report.html (figures beside it)
   /// A `sensitivity --method local --grid` output directory whose derivative maps are shown
   /// beside the heat maps (checked with check_derivatives_match); "" = none.
   std::string derivatives_dir;
@@ -132,9 +133,13 @@ struct ReportOptions {
 /// |τ_u| ≤ 1400 N, |τ_q| ≤ 1768 N·m, |τ_r| ≤ 350 N·m, enforced."
 std::string limits_sentence(const SweepLimits& l);
 
-/// One summary sentence per line, e.g. "QV meets RMS_e_L ≤ 1.5 on 78 % of the grid (…)".
+/// One summary sentence per line, e.g. "QV meets RMS ‖e_L‖ ≤ 1.5 m on 78 % of the grid (…)".
 std::vector<std::string> summary_sentences(const SweepTable& t, const std::string& index,
-                                           std::optional<double> threshold);
+                                           const Requirements& req);
+/// The index a report maps (ReportOptions::index, else the first requirement's) and the
+/// requirements of its envelope (ReportOptions::requirements, else the sweep's).
+std::string report_index(const SweepTable& t, const ReportOptions& opt);
+const Requirements& report_requirements(const SweepTable& t, const ReportOptions& opt);
 
 /// Refuses a report target that is not a new file or a report auvdx wrote: InputError(flag,
 /// "out", …) for a non-regular file (device, FIFO, directory, symbolic link) or an existing

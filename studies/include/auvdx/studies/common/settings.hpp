@@ -4,12 +4,15 @@
 /// the flags that each stand for one bindable parameter (--xg is x_g, --zg z_g, --duration
 /// duration_s, --dt time_step_s, --no-limits limits_enforced=0). Every one is checked when it
 /// is added and applied to a loaded run through one Binding, before a study's own axes or
-/// draws; the flag that set a parameter is named by every message about it.
+/// draws; the flag that set a parameter is named by every message about it. Also the
+/// requirements a command line sets (--require, and --threshold, its deprecated alias).
 #include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
 #include "auvdx/core/binding.hpp"
+#include "auvdx/core/requirement.hpp"
 #include "auvdx/core/run.hpp"
 
 namespace auvdx::studies {
@@ -55,5 +58,14 @@ class ParamSettings {
 /// The same underlying parameter, under any of its names (x_g and x_g_m, tau_u_N and
 /// actuator_limits.tau_u_N).
 bool same_parameter(const Parameter& a, const Parameter& b);
+
+/// What --require and the deprecated --threshold wrote.
+struct RequireFlags {
+  std::vector<std::string> require, threshold;
+};
+/// The requirements a command runs with: those of --require and --threshold (each --threshold
+/// prints what to write instead to `notice`), or else `from_file` when neither is given.
+Requirements resolve_requirements(const RequireFlags& flags, const Requirements& from_file,
+                                  std::ostream& notice);
 
 }  // namespace auvdx::studies

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "auvdx/studies/common/settings.hpp"
+
 namespace auvdx::studies {
 
 /// Most threads --jobs takes (0 = all cores).
@@ -37,5 +39,9 @@ CLI::Option* add_duration_option(CLI::App* sub, std::optional<double>& duration)
 CLI::Option* add_no_limits_option(CLI::App* sub, bool& no_limits);
 /// --set NAME=VALUE (repeatable): any bindable parameter (ParamSettings::add_set_flags).
 CLI::Option* add_set_option(CLI::App* sub, std::vector<std::string>& sets);
+
+/// --require 'INDEX<=VALUE' (repeatable; also <, >=, >; all must hold) and --threshold, its
+/// deprecated alias; `use` says what the command does with them (one line).
+void add_require_options(CLI::App* sub, RequireFlags& flags, const std::string& use);
 
 }  // namespace auvdx::studies

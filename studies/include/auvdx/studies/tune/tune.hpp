@@ -13,6 +13,7 @@
 
 #include "auvdx/core/engine.hpp"
 #include "auvdx/core/metrics.hpp"
+#include "auvdx/studies/common/settings.hpp"
 #include "auvdx/studies/montecarlo.hpp"
 #include "auvdx/studies/output_set.hpp"
 #include "auvdx/tuning/space.hpp"
@@ -35,9 +36,9 @@ struct TuneCommandOptions {
   /// Monte Carlo samples of the report of a robust space (montecarlo/); 0: no report. Unset:
   /// kTuneMonteCarloSamples.
   std::optional<long> mc_samples;
-  /// Failure criteria of that report besides divergence, "INDEX<=VALUE" (--threshold, as in
-  /// `auvdx montecarlo`).
-  std::vector<std::string> mc_thresholds;
+  /// What a run of that report must meet besides not diverging (--require, as in `auvdx
+  /// montecarlo`; else the first scenario's `requirements:`).
+  RequireFlags require;
   bool replace = false;  ///< --replace: another command's set in `out` may be replaced
 };
 
