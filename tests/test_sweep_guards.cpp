@@ -84,7 +84,7 @@ TEST(SweepFingerprint, EditingScenarioGainsBetweenRunAndResumeIsRefused) {
   EXPECT_TRUE(run_sweep(cfg, o).complete());
 }
 
-TEST(SweepFingerprint, CoversVehicleScenarioAxesThresholdAndNotFlags) {
+TEST(SweepFingerprint, CoversVehicleScenarioAxesRequirementsAndNotFlags) {
   const std::string in = fresh_dir("fp2-inputs");
   SweepConfig cfg = small_config();
   fs::create_directories(in);
@@ -95,7 +95,7 @@ TEST(SweepFingerprint, CoversVehicleScenarioAxesThresholdAndNotFlags) {
   EXPECT_EQ(fp["controllers"]["qv"]["gains"]["k_x"].get<double>(), 0.2);
   EXPECT_EQ(fp["scenario"]["duration_s"].get<double>(), 200.0);
   EXPECT_EQ(fp["axes"][1]["values"].size(), 3u);
-  EXPECT_EQ(fp["threshold"]["value"].get<double>(), 1.0);
+  EXPECT_EQ(fp["requirements"], nlohmann::json::array({"RMS_e_L<=1"}));
   EXPECT_EQ(sweep_fingerprint_json(cfg).find(in), std::string::npos);  // no file names
   edit_file(in + "/vehicle.yaml", "tau_u_N: 1400", "tau_u_N: 900");
   const auto fp2 = nlohmann::json::parse(sweep_fingerprint_json(cfg));
@@ -181,6 +181,7 @@ TEST(SweepOutputs, GridAboveTheRunLimitNeedsMaxRuns) {
 }
 
 // Findings: --gains qv=A --gains qv=B kept the last; NaN passed --threshold of report.
+// Requirements and their deprecated spelling refuse non-finite values in both commands.
 TEST(SweepCli, RepeatedGainsAndNonFiniteNumbersRefused) {
   const std::string d = fresh_dir("cli");
   const std::string sc = data("scenarios/qv-linear.yaml");
@@ -193,6 +194,12 @@ TEST(SweepCli, RepeatedGainsAndNonFiniteNumbersRefused) {
     const std::string m = cli_error(
         {"sweep", "--scenario", sc, "--xg", "0", "--zg", "0", "--threshold", thr, "--out", d});
     EXPECT_NE(m.find("not a finite number"), std::string::npos) << m;
+  }
+  for (const char* req : {"RMS_e_L<=nan", "RMS_e_L>-inf"}) {
+    const std::string m = cli_error(
+        {"sweep", "--scenario", sc, "--xg", "0", "--zg", "0", "--require", req, "--out", d});
+    EXPECT_NE(m.find("not a finite number"), std::string::npos) << m;
+    EXPECT_NE(m.find("--require"), std::string::npos) << m;
   }
   EXPECT_NE(cli_error({"sweep", "--scenario", sc, "--xg", "nan", "--out", d}).find("--xg"),
             std::string::npos);
@@ -295,12 +302,13 @@ TEST(SweepReport, TheTableIsTheSweepsResultNotItsCsv) {
       EXPECT_EQ(std::memcmp(&t.values[row % 2][row / 2][i], &r.indices[i], sizeof(double)), 0)
           << row << " " << Indices::names()[i];
   }
-  const std::vector<std::string> before = summary_sentences(t, "MIAE_y_e", 0.5);
-  const ReportFigureScript fig = report_figure_script(t, "RMS_e_L", 1.0);
+  const Requirements miae_y = parse_requirements({"MIAE_y_e<=0.5"}, "code", "requirements");
+  const std::vector<std::string> before = summary_sentences(t, "MIAE_y_e", miae_y);
+  const ReportFigureScript fig = report_figure_script(t, "RMS_e_L", t.requirements);
   write_text(d + "/sweep.csv", "point,controller,status\n0,qv,diverged\n");
   const SweepTable again = read_sweep(d);
-  EXPECT_EQ(summary_sentences(again, "MIAE_y_e", 0.5), before);
-  EXPECT_EQ(report_figure_script(again, "RMS_e_L", 1.0).data_files, fig.data_files);
+  EXPECT_EQ(summary_sentences(again, "MIAE_y_e", miae_y), before);
+  EXPECT_EQ(report_figure_script(again, "RMS_e_L", again.requirements).data_files, fig.data_files);
 }
 
 // A sweep run from code and the same sweep run by the CLI give the same report.
@@ -309,13 +317,13 @@ TEST(SweepReport, ASweepFromCodeAndFromTheCliGiveTheSameReport) {
   SweepConfig cfg = small_config();
   ASSERT_TRUE(run_sweep(cfg, quiet(code, 2)).complete());
   ASSERT_EQ(cli_error({"sweep", "--scenario", data("scenarios/qv-linear.yaml"), "--xg",
-                       "-0.1:0.1:3", "--zg", "0:0.3:3", "--param", "duration_s=40", "--threshold",
-                       "RMS_e_L=1.0", "--jobs", "1", "--out", cli}),
+                       "-0.1:0.1:3", "--zg", "0:0.3:3", "--param", "duration_s=40", "--require",
+                       "RMS_e_L<=1.0", "--jobs", "1", "--out", cli}),
             "");
   const SweepTable a = read_sweep(code), b = read_sweep(cli);
-  EXPECT_EQ(summary_sentences(a, "RMS_e_L", 1.0), summary_sentences(b, "RMS_e_L", 1.0));
-  const ReportFigureScript fa = report_figure_script(a, "RMS_e_L", 1.0);
-  const ReportFigureScript fb = report_figure_script(b, "RMS_e_L", 1.0);
+  EXPECT_EQ(summary_sentences(a, "RMS_e_L", a.requirements), summary_sentences(b, "RMS_e_L", b.requirements));
+  const ReportFigureScript fa = report_figure_script(a, "RMS_e_L", a.requirements);
+  const ReportFigureScript fb = report_figure_script(b, "RMS_e_L", b.requirements);
   EXPECT_EQ(fa.script, fb.script);
   EXPECT_EQ(fa.data_files, fb.data_files);
   ASSERT_FALSE(fa.data_files.empty());

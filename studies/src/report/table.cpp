@@ -48,8 +48,25 @@ std::string manifest_study(const std::string& dir) {
 
 constexpr double kMaxAxisValue = 1e300;
 
-/// summary.json of a sweep ("auvdx-sweep-1", with its threshold) or of a derivative grid
-/// ("auvdx-derivatives-1", none): axes, units, values, threshold and actuator limits.
+/// The requirements of a sweep's summary.json or fingerprint: "requirements" (a list of
+/// INDEX<=VALUE texts), or the one "threshold" {index, value} (INDEX ≤ VALUE) of sweeps older
+/// than requirements.
+Requirements summary_requirements(const json& sum, const std::string& name) {
+  if (!sum.contains("requirements")) {
+    const json& th = sum.at("threshold");
+    Requirement r{resolve_index(th.at("index").get<std::string>(), name), Comparison::kAtMost,
+                  th.at("value").get<double>()};
+    if (!std::isfinite(r.value))
+      throw std::runtime_error("threshold value: allowed: a finite number");
+    return Requirements{{r}};
+  }
+  std::vector<std::string> texts;
+  for (const json& r : sum.at("requirements")) texts.push_back(r.get<std::string>());
+  return parse_requirements(texts, name, "requirements");
+}
+
+/// summary.json of a sweep ("auvdx-sweep-1", with its requirements) or of a derivative grid
+/// ("auvdx-derivatives-1", none): axes, units, values, requirements and actuator limits.
 void parse_summary(const std::string& text, const std::string& name, SweepTable& t,
                    const std::string& format) {
   try {
@@ -68,12 +85,7 @@ void parse_summary(const std::string& text, const std::string& name, SweepTable&
                                    ": a value beyond ±1e300; allowed: finite values");
     }
     if (t.axis_names.empty()) throw std::runtime_error("no axes");
-    if (format == "auvdx-sweep-1") {
-      t.threshold.index = sum.at("threshold").at("index").get<std::string>();
-      t.threshold.value = sum.at("threshold").at("value").get<double>();
-      if (!std::isfinite(t.threshold.value))
-        throw std::runtime_error("threshold value: allowed: a finite number");
-    }
+    if (format == "auvdx-sweep-1") t.requirements = summary_requirements(sum, name);
     if (sum.contains("actuator_limits")) {
       const json& l = sum.at("actuator_limits");
       t.limits.known = true;
@@ -94,7 +106,7 @@ void parse_summary(const std::string& text, const std::string& name, SweepTable&
 
 /// The controllers of a store's fingerprint (and a derivative grid's indices into `indices`),
 /// once it is checked to be a sweep's (a derivative grid's: its axes under "grid", its runs'
-/// settings under "runs") with the axes and threshold of summary.json, read into `t`.
+/// settings under "runs") with the axes and requirements of summary.json, read into `t`.
 /// InputError naming the store or summary.json otherwise; controller and index names only
 /// auvdx's (they name files and figures).
 std::vector<std::string> stored_controllers(const json& fp, const SweepTable& t,
@@ -102,7 +114,8 @@ std::vector<std::string> stored_controllers(const json& fp, const SweepTable& t,
                                             std::vector<std::string>* indices) {
   const bool deriv = indices != nullptr;
   std::vector<std::string> ctrl;
-  json axes = json::array(), grid, threshold;
+  json axes = json::array(), grid;
+  Requirements stored;
   try {
     const json& runs = deriv ? fp.at("runs") : fp;
     if (runs.at("format") != "auvdx-sweep-2" || (deriv && fp.at("method") != "local"))
@@ -110,7 +123,7 @@ std::vector<std::string> stored_controllers(const json& fp, const SweepTable& t,
     ctrl = runs.at("controller_order").get<std::vector<std::string>>();
     if (deriv) *indices = fp.at("indices").get<std::vector<std::string>>();
     grid = fp.at(deriv ? "grid" : "axes");
-    if (!deriv) threshold = fp.at("threshold");
+    if (!deriv) stored = summary_requirements(fp, path);
   } catch (const std::exception& e) {
     throw InputError(path, "fingerprint",
                      std::string("not the fingerprint of ") +
@@ -122,8 +135,8 @@ std::vector<std::string> stored_controllers(const json& fp, const SweepTable& t,
   const std::string beside =
       "store.sqlite beside it; allowed: the summary.json auvdx wrote with it";
   if (grid != axes) throw InputError(sum_path, "axes", "do not match the grid of " + beside);
-  if (!deriv && threshold != json{{"index", t.threshold.index}, {"value", t.threshold.value}})
-    throw InputError(sum_path, "threshold", "does not match the sweep's in " + beside);
+  if (!deriv && stored.all != t.requirements.all)
+    throw InputError(sum_path, "requirements", "do not match the sweep's in " + beside);
   const std::vector<std::string> known = kControllerNames.names(), names = Indices::names();
   for (std::size_t c = 0; c < ctrl.size(); ++c)
     if (std::find(known.begin(), known.end(), ctrl[c]) == known.end() ||
