@@ -102,6 +102,8 @@ if(AUVDX_BUILD_CLI)
   target_link_libraries(test_store_trust PRIVATE SQLite::SQLite3)
   target_compile_definitions(test_store_trust PRIVATE AUVDX_BIN="$<TARGET_FILE:auvdx>")
   add_dependencies(test_store_trust auvdx)
+  auvdx_add_test(test_tune_resume test_tune_resume.cpp)
+  target_link_libraries(test_tune_resume PRIVATE SQLite::SQLite3)
   # The MPI backend and shards through the command (mpirun from openmpi-bin; .ci/setup).
   if(AUVDX_HAVE_MPI)
     auvdx_add_core_test(test_mpi test_mpi.cpp)

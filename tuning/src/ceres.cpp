@@ -205,7 +205,9 @@ class RunCost : public ceres::CostFunction {
     } else {
       residuals_double(obj_.cases(), obj_.space(), x, residuals, cc, obj_.parallel());
     }
-    obj_.record(x, aggregate(obj_.space(), cc));
+    const double c = aggregate(obj_.space(), cc);
+    obj_.simulated(x, c);
+    obj_.record(x, c);
     last_y_ = y;
     last_r_.assign(residuals, residuals + num_residuals());
     return true;

@@ -3,6 +3,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <optional>
 
 #include "auvdx/core/errors.hpp"
 #include "evaluate.hpp"
@@ -20,16 +21,41 @@ void for_each_index(std::size_t n, bool parallel, const std::function<void(std::
       [&] { tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) { f(i); }); });
 }
 
+double Objective::operator()(const std::vector<double>& x) {
+  std::optional<double> c = opt_.memo ? opt_.memo->find(x) : std::nullopt;
+  if (!c) {
+    c = aggregate(space_, case_costs(cases_, space_, x, parallel_));
+    simulated(x, *c);
+  }
+  record(x, *c);
+  return *c;
+}
+
 std::vector<double> Objective::batch(const std::vector<std::vector<double>>& xs) {
   const std::size_t n =
       std::min<std::size_t>(xs.size(), static_cast<std::size_t>(std::max<long>(remaining(), 0)));
   std::vector<double> c(n);
+  std::vector<std::size_t> todo;  // the points the memo does not hold
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::optional<double> m = opt_.memo ? opt_.memo->find(xs[i]) : std::nullopt;
+    if (m) {
+      c[i] = *m;
+    } else {
+      todo.push_back(i);
+    }
+  }
   // Points in parallel; the cases of each point serially (one level of parallelism is enough).
-  for_each_index(n, parallel_, [&](std::size_t i) {
-    c[i] = aggregate(space_, case_costs(cases_, space_, xs[i], false));
+  for_each_index(todo.size(), parallel_, [&](std::size_t k) {
+    c[todo[k]] = aggregate(space_, case_costs(cases_, space_, xs[todo[k]], false));
   });
+  for (std::size_t i : todo) simulated(xs[i], c[i]);
   for (std::size_t i = 0; i < n; ++i) record(xs[i], c[i]);
   return c;
+}
+
+void Objective::simulated(const std::vector<double>& x, double c) {
+  ++computed_;
+  if (opt_.memo) opt_.memo->add(x, c);
 }
 
 void Objective::record(const std::vector<double>& x, double c) {

@@ -196,16 +196,15 @@ class Objective {
         opt_(opt),
         t0_(std::chrono::steady_clock::now()) {}
 
-  /// Cost at x (one evaluation).
-  double operator()(const std::vector<double>& x) {
-    const double c = aggregate(space_, case_costs(cases_, space_, x, parallel_));
-    record(x, c);
-    return c;
-  }
-  /// Costs at several points, evaluated in parallel, recorded in order. Truncated to the
-  /// remaining budget.
+  /// Cost at x (one evaluation): from the memo when it holds x, else simulated.
+  double operator()(const std::vector<double>& x);
+  /// Costs at several points, those the memo does not hold simulated in parallel, recorded in
+  /// order. Truncated to the remaining budget.
   std::vector<double> batch(const std::vector<std::vector<double>>& xs);
-  /// Records an evaluation made elsewhere (ceres).
+  /// Counts a cost just simulated at x and hands it to the memo (ceres simulates itself).
+  void simulated(const std::vector<double>& x, double c);
+  /// Records an evaluation (simulated, from the memo, or made elsewhere: ceres, another
+  /// process).
   void record(const std::vector<double>& x, double c);
 
   bool exhausted() const { return evaluations_ >= budget_ || out_of_time() || stopped(); }
@@ -221,6 +220,8 @@ class Objective {
   }
   long remaining() const { return budget_ - evaluations_; }
   long evaluations() const { return evaluations_; }
+  /// Evaluations simulated by this objective (the others came from the memo).
+  long computed() const { return computed_; }
   double best_cost() const { return best_cost_; }
   const std::vector<double>& best_x() const { return best_x_; }
   bool parallel() const { return parallel_; }
@@ -239,6 +240,7 @@ class Objective {
   const TuneOptions& opt_;
   std::chrono::steady_clock::time_point t0_;
   long evaluations_ = 0;
+  long computed_ = 0;
   double best_cost_ = std::numeric_limits<double>::infinity();
   std::vector<double> best_x_;
 };

@@ -417,6 +417,8 @@ std::vector<StartRun> run_starts(const std::vector<RunSpec>& cases, const Search
       const double c = std::bit_cast<double>(get_u64(b, pos));
       std::vector<double> x(get_u64(b, pos));
       for (double& v : x) v = std::bit_cast<double>(get_u64(b, pos));
+      // The writer keeps what another process simulated, for a resumed run.
+      if (opt.memo && !opt.memo->find(x)) opt.memo->add(x, c);
       sr.obj->record(x, c);
     }
     return sr;
@@ -453,6 +455,7 @@ TuneResult merge_starts(const std::vector<StartRun>& runs, const std::vector<dou
   for (const StartRun& sr : runs) {
     const Objective& o = *sr.obj;
     r.evaluations += o.evaluations();
+    r.computed += o.computed();
     r.history_cost.insert(r.history_cost.end(), o.history_cost.begin(), o.history_cost.end());
     r.history_params.insert(r.history_params.end(), o.history_params.begin(),
                             o.history_params.end());

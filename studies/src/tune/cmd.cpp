@@ -17,6 +17,7 @@
 #include "auvdx/studies/output.hpp"
 #include "auvdx/studies/progress.hpp"
 #include "auvdx/studies/simulate/memory.hpp"
+#include "auvdx/studies/store.hpp"
 #include "auvdx/studies/tune/tune.hpp"
 
 namespace auvdx::studies {
@@ -200,7 +201,9 @@ std::vector<MonteCarloCase> tune_montecarlo_cases(const TuneInputs& in,
 TuneOutcome run_tune(const TuneInputs& in) {
   const tuning::SearchSpace& sp = *in.space;
   TuneOutcome out;
-  out.result = tuning::tune(in.cases, sp, in.options);
+  tuning::TuneOptions topt = in.options;
+  if (in.store) topt.memo = in.store;
+  out.result = tuning::tune(in.cases, sp, topt);
   const tuning::TuneResult& r = out.result;
   out.before = tuning::case_costs(in.cases, sp, r.start_params);
   out.after = tuning::case_costs(in.cases, sp, r.final_params);
@@ -217,7 +220,14 @@ TuneOutcome run_tune(const TuneInputs& in) {
     mo.stop = in.options.stop;
     mo.backend = in.options.backend;
     mo.show_progress = in.options.show_progress;
-    MonteCarloResult mr = run_montecarlo(mi, in.montecarlo, mo);
+    std::vector<std::optional<RunOutcome>> resumed;
+    if (in.store) {
+      resumed = in.store->montecarlo_rows(r.final_params, r.start_params,
+                                          in.montecarlo.samples * mi.cases.size());
+    }
+    for (const auto& row : resumed) out.mc_resumed += row ? 1 : 0;
+    MonteCarloResult mr = run_montecarlo(mi, in.montecarlo, mo, std::move(resumed));
+    if (in.store) in.store->add_montecarlo_rows(r.final_params, r.start_params, mr.rows);
     if (mr.outcome.complete) {
       out.mc_inputs.emplace(std::move(mi));
       out.mc.emplace(std::move(mr));
@@ -232,7 +242,18 @@ int tune_command(const TuneCommandOptions& o, const StopToken& stop, Backend* ba
   const bool writer = backend == nullptr || backend->writer();
   // Only the writer locks the output directory and writes; other processes compute.
   std::optional<OutputSet> set;
-  if (writer) set.emplace(o.out, "auvdx tune", std::vector<std::string>{}, "", o.replace);
+  if (writer) set.emplace(o.out, "auvdx tune", store_files(), "", o.replace);
+  // The writer resumes from and commits to DIR/store.sqlite (not ceres: tune.hpp).
+  std::unique_ptr<TuneStore> store;
+  if (writer && in.options.method.kind != tuning::TuneMethodKind::kCeres) {
+    store = std::make_unique<TuneStore>(
+        o.out, in, [](const std::string& m) { std::cerr << "auvdx " << m << "\n"; });
+    in.store = store.get();
+    if (store->resumed_costs() > 0) {
+      std::cerr << "tune: " << store->resumed_costs() << " cost evaluations stored in "
+                << store->path() << "; replaying the search, simulating only the others\n";
+    }
+  }
   Progress progress("tune " + o.method, o.budget);
   in.options.show_progress = progress.enabled();
   in.options.on_evaluation = [&progress](long, double) { progress.advance(); };
@@ -247,10 +268,24 @@ int tune_command(const TuneCommandOptions& o, const StopToken& stop, Backend* ba
   stage_tune_outputs(*set, o, in, out);
   set->commit();
   print_outcome(o, in, out);
+  if (store && (store->resumed_costs() > 0 || out.mc_resumed > 0)) {
+    std::cerr << "tune: " << out.result.evaluations << " evaluations ("
+              << out.result.evaluations - out.result.computed << " from " << store->path() << ", "
+              << out.result.computed << " simulated)";
+    if (out.mc_resumed > 0) std::cerr << "; " << out.mc_resumed << " Monte Carlo runs stored";
+    std::cerr << "\n";
+  }
   if (stop.stop_requested()) {
     std::cerr << "auvdx tune: interrupted after " << out.result.evaluations
-              << " evaluations; the best point so far is written to " << o.out
-              << " (start again from it with --gains " << o.out << "/gains.yaml)\n";
+              << " evaluations; the best point so far is written to " << o.out;
+    if (store) {
+      std::cerr << " and every finished evaluation is stored in " << store->path()
+                << ": run the same command again to resume (or start a new tuning from it with "
+                   "--gains "
+                << o.out << "/gains.yaml)\n";
+    } else {
+      std::cerr << " (start again from it with --gains " << o.out << "/gains.yaml)\n";
+    }
     return 1;
   }
   return 0;
@@ -274,7 +309,19 @@ const char* const kFooter =
     "LN_SBPLX, LN_NELDERMEAD, GN_CRS2_LM, GN_ISRES, GN_DIRECT_L, GN_MLSL_LDS+LN_BOBYQA),\n"
     "ceres (Levenberg–Marquardt, exact Jacobians through ceres::Jet), heuristic (role-ranked\n"
     "1-D log-grid search k → λ → Γ → β → φ → CG).\n"
-    "MPI: under mpirun every rank evaluates the cost's runs and rank 0 writes.\n\n"
+    "Resumable: every finished cost evaluation (and each run of the Monte Carlo report) is\n"
+    "committed to DIR/store.sqlite; after Ctrl-C (or a kill) run the same command again. The\n"
+    "searches are deterministic for a --seed, so the rerun replays the search, takes each\n"
+    "cost whose point is stored instead of simulating it, and writes the files of an\n"
+    "uninterrupted run (summary.json's wall_s aside); a rerun of a finished tuning simulates\n"
+    "no cost and no Monte Carlo run, only the report's runs before and after. Other inputs on\n"
+    "the same DIR (scenarios, vehicle, gains, --set, space, method, seed, budget, starts,\n"
+    "--wall, --mc-samples) are refused, naming what differs. ceres does not resume (its\n"
+    "evaluations need the residuals and their Jacobian, not the cost alone): it computes\n"
+    "everything again and leaves a store in DIR untouched. With --wall the search depends on\n"
+    "the time taken, so a resumed run may take another path (its stored costs still hold).\n"
+    "MPI: under mpirun every rank evaluates the cost's runs and rank 0 writes (a resume\n"
+    "skips only the stored costs of the starts rank 0 runs).\n\n"
     "Examples:\n"
     "  auvdx tune --scenario data/scenarios/qv-linear.yaml --space data/spaces/gains-qv.yaml \\\n"
     "             --method nlopt:LN_BOBYQA --budget 200 --out out/tune-bobyqa\n"

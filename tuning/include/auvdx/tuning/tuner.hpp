@@ -54,6 +54,20 @@ inline constexpr EnumNames<StopReason, 3> kStopReasonNames{
       {StopReason::kWallTime, "wall-time budget reached"},
       {StopReason::kBudget, "evaluation budget reached"}}}};
 
+/// Cost evaluations kept from an earlier run of the same tuning (a resumed `auvdx tune`): the
+/// searches are deterministic for a seed, so a rerun asks for the same points in the same
+/// order, and a cost already computed at a point is taken from here instead of simulated.
+/// Points are compared by the exact bits of their values. Both calls may come from several
+/// threads at once (the starts, the points of a batch).
+class EvaluationMemo {
+ public:
+  virtual ~EvaluationMemo() = default;
+  /// The cost computed before at x, if any.
+  virtual std::optional<double> find(const std::vector<double>& x) const = 0;
+  /// A cost just computed at x (keep it for the next run).
+  virtual void add(const std::vector<double>& x, double cost) = 0;
+};
+
 struct TuneOptions {
   TuneMethod method;  ///< nlopt:LN_BOBYQA by default
   long budget = 200;  ///< max cost evaluations (all starts together)
@@ -71,6 +85,10 @@ struct TuneOptions {
   StopToken stop;
   /// The study backend of the multi-start (null: threads in this process).
   Backend* backend = nullptr;
+  /// Costs of an earlier run to take instead of simulating, and where new ones go (null:
+  /// every cost is simulated). ceres only adds to it: its evaluations need the residuals and
+  /// their Jacobian, not the cost alone.
+  EvaluationMemo* memo = nullptr;
 };
 
 struct TuneResult {
@@ -79,6 +97,9 @@ struct TuneResult {
   std::optional<RunSpec> tuned;  ///< cases[0] with the best point applied
   double start_cost, final_cost;
   long evaluations;
+  /// Of those, the evaluations simulated in this process (the others came from
+  /// TuneOptions::memo, or were simulated by another process of the backend).
+  long computed = 0;
   double wall_s;
   std::string termination;
   std::vector<double> history_cost;                 ///< every evaluation, starts in order

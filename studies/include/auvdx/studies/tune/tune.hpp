@@ -5,16 +5,31 @@
 /// timeseries-before/after.csv, report.html and its figures; with a robust space — one with
 /// sampled draws — also the Monte Carlo report of the tuned gains against the start gains in
 /// montecarlo/, studies/montecarlo.hpp).
+///
+/// Resume: every cost evaluation is committed, as it finishes, to the results store
+/// DIR/store.sqlite (store.hpp), and so are the runs of the Monte Carlo report. The searches
+/// are deterministic for a seed (the multi-start's starts by index, a batch's points recorded
+/// in order, NLopt's generator seeded per start), so running the same command again replays
+/// the search and takes every cost whose point (by the exact bits of its values) is stored
+/// instead of simulating it: the rerun simulates only what the first run did not finish and
+/// writes the bytes of an uninterrupted run (summary.json's wall_s aside). Not for ceres (its
+/// evaluations need the residuals and their Jacobian, not the cost alone), which neither
+/// reads nor writes a store; a --wall limit makes any search depend on the time taken.
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "auvdx/core/engine.hpp"
 #include "auvdx/core/metrics.hpp"
 #include "auvdx/studies/montecarlo.hpp"
 #include "auvdx/studies/output_set.hpp"
+#include "auvdx/studies/store.hpp"
+#include "auvdx/studies/study.hpp"
 #include "auvdx/tuning/space.hpp"
 #include "auvdx/tuning/tuner.hpp"
 
@@ -45,6 +60,8 @@ struct TuneCommandOptions {
 /// draws keep their balance).
 inline constexpr long kTuneMonteCarloSamples = 256;
 
+class TuneStore;
+
 /// The loaded and checked inputs of a tuning.
 struct TuneInputs {
   std::vector<RunSpec> cases;
@@ -54,6 +71,65 @@ struct TuneInputs {
   /// are drawn with the space's sampling and seed + 1, so the report sees draws the tuning
   /// did not see.
   MonteCarloSettings montecarlo;
+  /// The results store to resume from and commit to (null: none; run_tune sets
+  /// options.memo from it).
+  TuneStore* store = nullptr;
+};
+
+/// What the results of a tuning depend on, for its store (store.hpp): per scenario case the
+/// run as every study describes it (scenario, vehicle, controller; common/run_json.hpp), the
+/// space (free parameters, weights, aggregate, draws with their distributions), the method,
+/// seed, budget, starts and wall-time limit, and the Monte Carlo report's samples, sampling
+/// and seed. Not --jobs (the results are the same for any), nor --threshold (it changes the
+/// report, not the runs).
+nlohmann::json tune_fingerprint(const TuneInputs& in);
+
+/// The results store of a tuning in DIR/store.sqlite (the store of store.hpp, study "tune";
+/// its metadata's `points` is 0: a tuning's evaluations are not known before it runs, so its
+/// records are numbered as they are committed). One record per evaluation, written by
+/// RecordWriter: kind "cost" with the point x and its cost, or kind "montecarlo" with the
+/// tuned then the start point, the Monte Carlo point and its outcome (encode_outcome). The
+/// query columns: kind, cost, sample (the Monte Carlo point), then one per free parameter (x,
+/// or the tuned point). A record that fails its checksum or does not decode is dropped and
+/// computed again. Thread-safe.
+class TuneStore : public tuning::EvaluationMemo {
+ public:
+  /// Opens or creates DIR/store.sqlite for the tuning `in` (StoreMismatch naming what differs
+  /// when DIR holds the store of other inputs); `notice` receives the sentence about dropped
+  /// records; `command` as StoreSpec::command.
+  TuneStore(const std::string& dir, const TuneInputs& in,
+            const std::function<void(const std::string&)>& notice = {},
+            std::vector<std::string> command = {});
+  ~TuneStore() override;
+
+  std::optional<double> find(const std::vector<double>& x) const override;
+  void add(const std::vector<double>& x, double cost) override;
+
+  /// The stored runs of the Monte Carlo report of `tuned` against `start`, by point (size
+  /// `points`), as run_montecarlo resumes from them.
+  std::vector<std::optional<RunOutcome>> montecarlo_rows(const std::vector<double>& tuned,
+                                                         const std::vector<double>& start,
+                                                         std::size_t points) const;
+  /// Commits the runs of `rows` not stored yet.
+  void add_montecarlo_rows(const std::vector<double>& tuned, const std::vector<double>& start,
+                           const std::vector<std::optional<RunOutcome>>& rows);
+
+  /// Cost evaluations held (stored when opened, plus those added since).
+  std::size_t costs() const;
+  /// Cost evaluations that were stored when it was opened.
+  std::size_t resumed_costs() const { return resumed_costs_; }
+  /// Records dropped when it was opened.
+  std::size_t dropped() const { return dropped_; }
+  const std::string& path() const;
+
+ private:
+  std::size_t commit(const std::vector<Value>& values, const std::string& record);
+  std::size_t n_free_;
+  mutable std::mutex mutex_;
+  std::unique_ptr<Store> store_;
+  std::unordered_map<std::string, double> costs_;           ///< by the bits of x
+  std::unordered_map<std::string, RunOutcome> montecarlo_;  ///< by the bits of both points, point
+  std::size_t next_point_ = 0, resumed_costs_ = 0, dropped_ = 0;
 };
 
 /// Checks every flag (finite numbers, the seed, the method, UTF-8 paths, --mc-samples) and
@@ -71,6 +147,8 @@ struct TuneOutcome {
   /// and complete (not interrupted).
   std::optional<MonteCarloInputs> mc_inputs;
   std::optional<MonteCarloResult> mc;
+  /// Runs of the Monte Carlo report taken from the store (TuneInputs::store).
+  std::size_t mc_resumed = 0;
 };
 
 /// The Monte Carlo cases of a tuning: for each scenario the tuned gains, then the start
