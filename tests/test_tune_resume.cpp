@@ -210,6 +210,7 @@ TEST(TuneResume, ARobustTuningResumesItsMonteCarloReportAndAFinishedOneSimulates
   const std::string whole = tmp / "whole", part = tmp / "part";
   tune_test::run_cli(robust_tuning(whole).args);
   EXPECT_EQ(rows_of_kind(whole, "montecarlo"), 16);  // 8 draws × (tuned, start)
+  EXPECT_EQ(rows_of_kind(whole, "cases"), 2);        // the start and the tuned point
   std::filesystem::copy(whole, part, std::filesystem::copy_options::recursive);
   const long costs = rows_of_kind(part, "cost");
   exec_sql(store_path(part), "DELETE FROM runs WHERE point % 2 = 0");
@@ -240,6 +241,9 @@ TEST(TuneResume, ARobustTuningResumesItsMonteCarloReportAndAFinishedOneSimulates
   EXPECT_EQ(o.mc_resumed, 16u);
   ASSERT_TRUE(o.mc.has_value());
   EXPECT_EQ(o.mc->outcome.computed, 0u);
+  EXPECT_EQ(rows_of_kind(whole, "cases"), 2);  // before and after came from the store
+  EXPECT_EQ(o.after[0].indices.rms_e_L,
+            summary_without_wall(whole)["cases"][0]["after"]["indices"]["RMS_e_L"].get<double>());
 }
 
 TEST(TuneResume, AStoreOfOtherInputsIsRefusedNamingWhatDiffersAndNothingIsWritten) {

@@ -205,8 +205,17 @@ TuneOutcome run_tune(const TuneInputs& in) {
   if (in.store) topt.memo = in.store;
   out.result = tuning::tune(in.cases, sp, topt);
   const tuning::TuneResult& r = out.result;
-  out.before = tuning::case_costs(in.cases, sp, r.start_params);
-  out.after = tuning::case_costs(in.cases, sp, r.final_params);
+  // The nominal runs of every scenario before and after (from the store when it holds them).
+  const auto costs_at = [&](const std::vector<double>& x) {
+    if (in.store) {
+      if (auto stored = in.store->find_cases(x)) return *stored;
+    }
+    std::vector<tuning::CaseCost> c = tuning::case_costs(in.cases, sp, x);
+    if (in.store) in.store->add_cases(x, c);
+    return c;
+  };
+  out.before = costs_at(r.start_params);
+  out.after = costs_at(r.final_params);
   const RunSpec b = tuning::apply_point({in.cases[0]}, sp, r.start_params).front();
   const RunSpec a = tuning::apply_point({in.cases[0]}, sp, r.final_params).front();
   out.series_before = run(b, true).timeseries;
@@ -226,8 +235,13 @@ TuneOutcome run_tune(const TuneInputs& in) {
                                           in.montecarlo.samples * mi.cases.size());
     }
     for (const auto& row : resumed) out.mc_resumed += row ? 1 : 0;
+    if (in.store) {
+      // Each run committed as it finishes (a kill loses only the runs in flight).
+      mo.on_record = [&](std::size_t p, const std::string& record) {
+        in.store->add_montecarlo_row(r.final_params, r.start_params, p, decode_outcome(record));
+      };
+    }
     MonteCarloResult mr = run_montecarlo(mi, in.montecarlo, mo, std::move(resumed));
-    if (in.store) in.store->add_montecarlo_rows(r.final_params, r.start_params, mr.rows);
     if (mr.outcome.complete) {
       out.mc_inputs.emplace(std::move(mi));
       out.mc.emplace(std::move(mr));
@@ -313,8 +327,9 @@ const char* const kFooter =
     "committed to DIR/store.sqlite; after Ctrl-C (or a kill) run the same command again. The\n"
     "searches are deterministic for a --seed, so the rerun replays the search, takes each\n"
     "cost whose point is stored instead of simulating it, and writes the files of an\n"
-    "uninterrupted run (summary.json's wall_s aside); a rerun of a finished tuning simulates\n"
-    "no cost and no Monte Carlo run, only the report's runs before and after. Other inputs on\n"
+    "uninterrupted run (the wall-clock seconds of summary.json and report.html aside); a\n"
+    "rerun of a finished tuning simulates no cost and no Monte Carlo run, only the two time\n"
+    "series of the report (the first scenario before and after). Other inputs on\n"
     "the same DIR (scenarios, vehicle, gains, --set, space, method, seed, budget, starts,\n"
     "--wall, --mc-samples) are refused, naming what differs. ceres does not resume (its\n"
     "evaluations need the residuals and their Jacobian, not the cost alone): it computes\n"

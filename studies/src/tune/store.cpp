@@ -1,6 +1,8 @@
 // The results store of `auvdx tune` (tune.hpp: TuneStore) and the fingerprint of a tuning's
 // inputs. Records go through the one codec (RecordWriter / RecordReader, store.hpp); nothing
 // read from the store is trusted before its checksum and every field are checked.
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <limits>
 
@@ -17,6 +19,48 @@ namespace {
 constexpr const char* kStudy = "tune";
 constexpr const char* kCostKind = "cost";
 constexpr const char* kMonteCarloKind = "montecarlo";
+constexpr const char* kCasesKind = "cases";
+
+/// Numbers per case of the "indices" field: MIAE, mean, std, peak, settling time (NaN: never
+/// settles) of the five errors, MIAC and saturated time of the three inputs, RMS e_L, RMS e_A,
+/// mean K, samples.
+constexpr std::size_t kCaseFields = 5 * 5 + 3 + 3 + 4;
+
+void append_indices(std::vector<double>& v, const Indices& ix) {
+  for (const auto* a : {&ix.miae, &ix.mean, &ix.std, &ix.peak})
+    v.insert(v.end(), a->begin(), a->end());
+  for (const auto& s : ix.settling_s)
+    v.push_back(s ? *s : std::numeric_limits<double>::quiet_NaN());
+  v.insert(v.end(), ix.miac.begin(), ix.miac.end());
+  v.insert(v.end(), ix.saturated_s.begin(), ix.saturated_s.end());
+  v.push_back(ix.rms_e_L);
+  v.push_back(ix.rms_e_A);
+  v.push_back(ix.mean_K);
+  v.push_back(static_cast<double>(ix.samples));
+}
+
+Indices indices_from(const double* v) {
+  Indices ix;
+  for (auto* a : {&ix.miae, &ix.mean, &ix.std, &ix.peak}) {
+    std::copy(v, v + 5, a->begin());
+    v += 5;
+  }
+  for (auto& s : ix.settling_s) {
+    if (!std::isnan(*v)) s = *v;
+    ++v;
+  }
+  std::copy(v, v + 3, ix.miac.begin());
+  v += 3;
+  std::copy(v, v + 3, ix.saturated_s.begin());
+  v += 3;
+  ix.rms_e_L = v[0];
+  ix.rms_e_A = v[1];
+  ix.mean_K = v[2];
+  if (!(v[3] >= 0 && v[3] <= 9.0e15) || v[3] != std::floor(v[3]))
+    throw InputError("store record", "indices", "a sample count that is not a count");
+  ix.samples = static_cast<long>(v[3]);
+  return ix;
+}
 
 /// The exact bits of the values, as a map key.
 std::string bits_key(const std::vector<double>& x) {
@@ -111,7 +155,7 @@ json tune_fingerprint(const TuneInputs& in) {
 TuneStore::TuneStore(const std::string& dir, const TuneInputs& in,
                      const std::function<void(const std::string&)>& notice,
                      std::vector<std::string> command)
-    : n_free_(in.space->free.size()) {
+    : n_free_(in.space->free.size()), n_cases_(in.cases.size()) {
   store_ = std::make_unique<Store>(dir,
                                    make_metadata(kStudy, command.empty() ? command_line() : command,
                                                  tune_fingerprint(in), 0, ShardSpec{}),
@@ -126,6 +170,22 @@ TuneStore::TuneStore(const std::string& dir, const TuneInputs& in,
         if (kind == kCostKind) {
           const std::vector<double> x = rr.numbers("x", n_free_);
           costs_[bits_key(x)] = rr.number("cost");
+        } else if (kind == kCasesKind) {
+          const std::vector<double> x = rr.numbers("x", n_free_);
+          const std::vector<double> cost = rr.numbers("cost", n_cases_);
+          const std::vector<double> diverged = rr.numbers("diverged", n_cases_);
+          const std::vector<double> at = rr.numbers("diverged_at_s", n_cases_);
+          const std::vector<double> ix = rr.numbers("indices", n_cases_ * kCaseFields);
+          std::vector<tuning::CaseCost> cc(n_cases_);
+          for (std::size_t c = 0; c < n_cases_; ++c) {
+            if (diverged[c] != 0 && diverged[c] != 1)
+              throw InputError("store record", "diverged", "expected 0 or 1");
+            cc[c].cost = cost[c];
+            cc[c].diverged = diverged[c] == 1;
+            cc[c].diverged_at_s = at[c];
+            cc[c].indices = indices_from(ix.data() + c * kCaseFields);
+          }
+          cases_[bits_key(x)] = std::move(cc);
         } else if (kind == kMonteCarloKind) {
           const std::vector<double> x = rr.numbers("x", 2 * n_free_);
           const long long p = rr.integer("sample");
@@ -178,6 +238,37 @@ void TuneStore::add(const std::vector<double>& x, double cost) {
   commit(store_values(kCostKind, cost, std::nullopt, x), w.str());
 }
 
+std::optional<std::vector<tuning::CaseCost>> TuneStore::find_cases(
+    const std::vector<double>& x) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = cases_.find(bits_key(x));
+  if (it == cases_.end()) return std::nullopt;
+  return it->second;
+}
+
+void TuneStore::add_cases(const std::vector<double>& x,
+                          const std::vector<tuning::CaseCost>& costs) {
+  AUVDX_ASSERT(x.size() == n_free_ && costs.size() == n_cases_,
+               "TuneStore::add_cases: one value per free parameter, one cost per case");
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (!cases_.emplace(bits_key(x), costs).second) return;
+  std::vector<double> cost, diverged, at, ix;
+  for (const tuning::CaseCost& c : costs) {
+    cost.push_back(c.cost);
+    diverged.push_back(c.diverged ? 1 : 0);
+    at.push_back(c.diverged_at_s);
+    append_indices(ix, c.indices);
+  }
+  RecordWriter w;
+  w.text("kind", kCasesKind)
+      .numbers("x", x)
+      .numbers("cost", cost)
+      .numbers("diverged", diverged)
+      .numbers("diverged_at_s", at)
+      .numbers("indices", ix);
+  commit(store_values(kCasesKind, std::nullopt, std::nullopt, x), w.str());
+}
+
 std::vector<std::optional<RunOutcome>> TuneStore::montecarlo_rows(const std::vector<double>& tuned,
                                                                   const std::vector<double>& start,
                                                                   std::size_t points) const {
@@ -190,23 +281,19 @@ std::vector<std::optional<RunOutcome>> TuneStore::montecarlo_rows(const std::vec
   return rows;
 }
 
-void TuneStore::add_montecarlo_rows(const std::vector<double>& tuned,
-                                    const std::vector<double>& start,
-                                    const std::vector<std::optional<RunOutcome>>& rows) {
+void TuneStore::add_montecarlo_row(const std::vector<double>& tuned,
+                                   const std::vector<double>& start, std::size_t point,
+                                   const RunOutcome& row) {
   AUVDX_ASSERT(tuned.size() == n_free_ && start.size() == n_free_,
-               "TuneStore::add_montecarlo_rows: one value per free parameter");
+               "TuneStore::add_montecarlo_row: one value per free parameter");
   const std::lock_guard<std::mutex> lock(mutex_);
-  const std::vector<double> both = joined(tuned, start);
-  for (std::size_t p = 0; p < rows.size(); ++p) {
-    if (!rows[p]) continue;
-    if (!montecarlo_.emplace(montecarlo_key(tuned, start, p), *rows[p]).second) continue;
-    RecordWriter w;
-    w.text("kind", kMonteCarloKind)
-        .numbers("x", both)
-        .integer("sample", static_cast<long long>(p))
-        .text("outcome", encode_outcome(*rows[p]));
-    commit(store_values(kMonteCarloKind, std::nullopt, p, tuned), w.str());
-  }
+  if (!montecarlo_.emplace(montecarlo_key(tuned, start, point), row).second) return;
+  RecordWriter w;
+  w.text("kind", kMonteCarloKind)
+      .numbers("x", joined(tuned, start))
+      .integer("sample", static_cast<long long>(point))
+      .text("outcome", encode_outcome(row));
+  commit(store_values(kMonteCarloKind, std::nullopt, point, tuned), w.str());
 }
 
 std::size_t TuneStore::costs() const {

@@ -110,6 +110,10 @@ struct ExecutionOptions {
   bool show_progress = true;  ///< Progress on stderr (when it is a terminal)
   /// Called after each newly committed point, serialised (e.g. by tests).
   std::function<void(std::size_t point)> on_point;
+  /// Called after each newly computed point with its record (the study's encoding, what a
+  /// store keeps), serialised: e.g. a tuning keeps its Monte Carlo report's runs in its own
+  /// store.
+  std::function<void(std::size_t point, const std::string& record)> on_record;
   /// True in the one process that writes outputs and stores.
   bool writer() const { return backend == nullptr || backend->writer(); }
 };
@@ -154,6 +158,7 @@ StoredOutcome run_plan(const StudyPlan<R>& plan, const ExecutionOptions& opt,
   study.on_result = [&](std::size_t p, const R& r) {
     if (progress) progress->advance();
     if (opt.on_point) opt.on_point(p);
+    if (opt.on_record) opt.on_record(p, plan.study.encode(r));
     if (plan.study.on_result) plan.study.on_result(p, r);
   };
   const EngineOptions eo = study_detail::engine_options(opt, plan.batch);

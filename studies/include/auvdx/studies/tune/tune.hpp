@@ -12,7 +12,8 @@
 /// in order, NLopt's generator seeded per start), so running the same command again replays
 /// the search and takes every cost whose point (by the exact bits of its values) is stored
 /// instead of simulating it: the rerun simulates only what the first run did not finish and
-/// writes the bytes of an uninterrupted run (summary.json's wall_s aside). Not for ceres (its
+/// writes the bytes of an uninterrupted run (summary.json's wall_s aside); a rerun of a
+/// finished tuning runs only the two time series of the report. Not for ceres (its
 /// evaluations need the residuals and their Jacobian, not the cost alone), which neither
 /// reads nor writes a store; a --wall limit makes any search depend on the time taken.
 #include <cstdint>
@@ -87,8 +88,10 @@ nlohmann::json tune_fingerprint(const TuneInputs& in);
 /// The results store of a tuning in DIR/store.sqlite (the store of store.hpp, study "tune";
 /// its metadata's `points` is 0: a tuning's evaluations are not known before it runs, so its
 /// records are numbered as they are committed). One record per evaluation, written by
-/// RecordWriter: kind "cost" with the point x and its cost, or kind "montecarlo" with the
-/// tuned then the start point, the Monte Carlo point and its outcome (encode_outcome). The
+/// RecordWriter: kind "cost" with the point x and its cost; kind "cases" with x and the cost,
+/// status and indices of each scenario's nominal run there (the start and the tuned point:
+/// summary.json's before and after); or kind "montecarlo" with the tuned then the start point,
+/// the Monte Carlo point and its outcome (encode_outcome). The
 /// query columns: kind, cost, sample (the Monte Carlo point), then one per free parameter (x,
 /// or the tuned point). A record that fails its checksum or does not decode is dropped and
 /// computed again. Thread-safe.
@@ -105,14 +108,19 @@ class TuneStore : public tuning::EvaluationMemo {
   std::optional<double> find(const std::vector<double>& x) const override;
   void add(const std::vector<double>& x, double cost) override;
 
+  /// The per-scenario costs (nominal runs, summary.json's before/after) stored for x.
+  std::optional<std::vector<tuning::CaseCost>> find_cases(const std::vector<double>& x) const;
+  /// Commits the per-scenario costs at x (unless stored already).
+  void add_cases(const std::vector<double>& x, const std::vector<tuning::CaseCost>& costs);
+
   /// The stored runs of the Monte Carlo report of `tuned` against `start`, by point (size
   /// `points`), as run_montecarlo resumes from them.
   std::vector<std::optional<RunOutcome>> montecarlo_rows(const std::vector<double>& tuned,
                                                          const std::vector<double>& start,
                                                          std::size_t points) const;
-  /// Commits the runs of `rows` not stored yet.
-  void add_montecarlo_rows(const std::vector<double>& tuned, const std::vector<double>& start,
-                           const std::vector<std::optional<RunOutcome>>& rows);
+  /// Commits the run of Monte Carlo point `point` (unless stored already).
+  void add_montecarlo_row(const std::vector<double>& tuned, const std::vector<double>& start,
+                          std::size_t point, const RunOutcome& row);
 
   /// Cost evaluations held (stored when opened, plus those added since).
   std::size_t costs() const;
@@ -124,10 +132,11 @@ class TuneStore : public tuning::EvaluationMemo {
 
  private:
   std::size_t commit(const std::vector<Value>& values, const std::string& record);
-  std::size_t n_free_;
+  std::size_t n_free_, n_cases_;
   mutable std::mutex mutex_;
   std::unique_ptr<Store> store_;
-  std::unordered_map<std::string, double> costs_;           ///< by the bits of x
+  std::unordered_map<std::string, double> costs_;                         ///< by the bits of x
+  std::unordered_map<std::string, std::vector<tuning::CaseCost>> cases_;  ///< by the bits of x
   std::unordered_map<std::string, RunOutcome> montecarlo_;  ///< by the bits of both points, point
   std::size_t next_point_ = 0, resumed_costs_ = 0, dropped_ = 0;
 };
