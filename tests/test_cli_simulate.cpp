@@ -223,13 +223,20 @@ TEST(CliTune, KilledWhileRenderingTheReportLeavesTheCompleteOldSet) {
                            " --space " + data("spaces/gains-qv.yaml") +
                            " --method nlopt:LN_BOBYQA --duration 5 --jobs 1 --out " + out.string();
   ASSERT_EQ(sh("AUVDX_NO_GNUPLOT=1 " + base + " --budget 3").code, 0);
-  const auto old_set = files_of(out);
+  // The output set; the tuning's store (its resume state) stays outside the set.
+  const auto set_of = [](const fs::path& dir) {
+    auto files = files_of(dir);
+    std::erase_if(files, [](const auto& f) { return f.first.rfind("store.sqlite", 0) == 0; });
+    return files;
+  };
+  const auto old_set = set_of(out);
   for (const char* f : {"gains.yaml", "history.csv", "summary.json", "report.html",
                         "timeseries-before.csv", "timeseries-after.csv"})
     ASSERT_TRUE(old_set.count(f)) << f;
   const Result killed = sh("PATH=" + (work / "bin").string() + ":$PATH " + base + " --budget 5");
   EXPECT_NE(killed.code, 0) << killed.out;
-  EXPECT_EQ(files_of(out), old_set);
+  EXPECT_EQ(killed.out.find("error"), std::string::npos) << killed.out;  // killed, not refused
+  EXPECT_EQ(set_of(out), old_set);
   // The next run replaces the whole set and clears what the killed one left.
   ASSERT_EQ(sh("AUVDX_NO_GNUPLOT=1 " + base + " --budget 4").code, 0);
   const std::string history = read_all(out / "history.csv");

@@ -109,6 +109,11 @@ void expect_same_outputs(const std::string& a, const std::string& b,
   EXPECT_EQ(summary_without_wall(a), summary_without_wall(b));
 }
 
+std::vector<std::string> resumed(std::vector<std::string> args) {
+  args.push_back("--resume");
+  return args;
+}
+
 const std::vector<std::string> kTuneFiles = {"gains.yaml", "history.csv", "timeseries-before.csv",
                                              "timeseries-after.csv"};
 
@@ -161,7 +166,7 @@ TEST(TuneResume, AnInterruptedTuningResumesToTheBytesOfAnUninterruptedOne) {
     EXPECT_EQ(tune_history_csv(*in.space, o.result), slurp(whole + "/history.csv"));
   }
   // The same command on the interrupted directory writes the uninterrupted run's files.
-  tune_test::run_cli(plain_tuning(cut).args);
+  tune_test::run_cli(resumed(plain_tuning(cut).args));
   expect_same_outputs(whole, cut, kTuneFiles);
 }
 
@@ -226,7 +231,7 @@ TEST(TuneResume, ARobustTuningResumesItsMonteCarloReportAndAFinishedOneSimulates
     EXPECT_EQ(o.mc_resumed, static_cast<std::size_t>(mc_kept));
     EXPECT_EQ(rows_of_kind(part, "montecarlo"), 16);
   }
-  tune_test::run_cli(robust_tuning(part).args);
+  tune_test::run_cli(resumed(robust_tuning(part).args));
   expect_same_outputs(whole, part, kTuneFiles);
   for (const char* f : {"montecarlo/samples.csv", "montecarlo/summary.json"})
     EXPECT_EQ(slurp(whole + "/" + f), slurp(part + "/" + f)) << f;
@@ -266,6 +271,7 @@ TEST(TuneResume, AStoreOfOtherInputsIsRefusedNamingWhatDiffersAndNothingIsWritte
       if (args[i] == flags[0]) args.erase(args.begin() + i, args.begin() + i + 2);
     }
     args.insert(args.end(), flags.begin(), flags.end());
+    args.push_back("--resume");
     try {
       tune_test::run_cli(args);
       ADD_FAILURE() << flags[0] << " was not refused";
@@ -277,11 +283,45 @@ TEST(TuneResume, AStoreOfOtherInputsIsRefusedNamingWhatDiffersAndNothingIsWritte
   EXPECT_EQ(slurp(out + "/gains.yaml"), gains);
   EXPECT_EQ(rows_of_kind(out, "cost"), rows);
   // --jobs does not change the results: the same tuning with other threads resumes.
-  std::vector<std::string> serial = plain_tuning(out).args;
+  std::vector<std::string> serial = resumed(plain_tuning(out).args);
   serial[11] = "1";
   ASSERT_EQ(serial[10], "--jobs");
   tune_test::run_cli(serial);
   EXPECT_EQ(slurp(out + "/gains.yaml"), gains);
+  EXPECT_EQ(rows_of_kind(out, "cost"), rows);
+  // Without --resume a tuning starts over: the store holds the new tuning's evaluations only.
+  std::vector<std::string> other = plain_tuning(out).args;
+  other[7] = "10";
+  ASSERT_EQ(other[6], "--budget");
+  tune_test::run_cli(other);
+  EXPECT_EQ(rows_of_kind(out, "cost") + rows_of_kind(out, "cases"),
+            store_test::committed_rows(store_path(out)));
+  EXPECT_LE(rows_of_kind(out, "cost"), 10);
+  EXPECT_EQ(nlohmann::json::parse(slurp(out + "/summary.json"))["evaluations"], 10);
+}
+
+TEST(TuneResume, AFileThatIsNotATuneStoreIsRefusedAndLeftAsItIs) {
+  TempDir tmp;
+  const std::string out = tmp / "out";
+  std::filesystem::create_directories(out);
+  std::ofstream(store_path(out)) << "not a database";
+  for (const bool resume : {false, true}) {
+    std::vector<std::string> args = plain_tuning(out).args;
+    if (resume) args = resumed(args);
+    EXPECT_THROW(tune_test::run_cli(args), InputError) << resume;
+    EXPECT_EQ(slurp(store_path(out)), "not a database");
+    EXPECT_FALSE(std::filesystem::exists(out + "/gains.yaml"));
+  }
+  // ceres cannot resume: refused before anything is written.
+  std::vector<std::string> ceres = resumed(plain_tuning(tmp / "ceres", "ceres").args);
+  try {
+    tune_test::run_cli(ceres);
+    ADD_FAILURE() << "ceres --resume was not refused";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "--resume");
+    EXPECT_NE(e.problem().find("ceres does not resume"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(tmp / "ceres"));
 }
 
 TEST(TuneResume, AnEditedRecordIsDroppedAndComputedAgain) {

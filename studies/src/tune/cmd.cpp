@@ -1,6 +1,7 @@
 // `auvdx tune`: the command line, the checks made before anything is written, and the
 // command's sequence (prepare, lock, tune, stage, commit).
 #include <algorithm>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -25,7 +26,12 @@ namespace auvdx::studies {
 namespace {
 
 void check_flags(const TuneCommandOptions& o) {
-  tuning::parse_tune_method(o.method);
+  if (tuning::parse_tune_method(o.method).kind == tuning::TuneMethodKind::kCeres && o.resume) {
+    throw InputError("--resume", "resume",
+                     "ceres does not resume (its evaluations need the residuals and their "
+                     "Jacobian, not the cost alone); allowed: --resume with nlopt:ALG[+LOCAL] "
+                     "or heuristic");
+  }
   if (o.budget < 1) {
     throw InputError(
         "--budget", "budget",
@@ -113,6 +119,22 @@ void check_tune_memory(const TuneCommandOptions& o, const std::vector<RunSpec>& 
   }
   need += 2 * estimate_run_memory(cases.front(), true).timeseries_bytes;
   check_memory(need, samples, limit, "--max-memory-mb");
+}
+
+/// A tuning without --resume starts over: a tune store in DIR is removed (after the checks
+/// of store.hpp: a file that is not an auvdx store, or a link, is refused and left as it is;
+/// another study's store is refused).
+void start_over(const std::string& dir) {
+  const std::string path = store_path(dir);
+  std::error_code ec;
+  if (!std::filesystem::exists(std::filesystem::symlink_status(path, ec))) return;
+  const StoreMetadata md = read_store_metadata(path);
+  if (md.study != "tune") {
+    throw InputError(
+        path, "study",
+        "holds the store of a " + md.study + " study; allowed: another --out DIR for the tuning");
+  }
+  for (const std::string& f : store_files()) std::filesystem::remove(dir + "/" + f);
 }
 
 void print_outcome(const TuneCommandOptions& o, const TuneInputs& in, const TuneOutcome& out) {
@@ -260,6 +282,7 @@ int tune_command(const TuneCommandOptions& o, const StopToken& stop, Backend* ba
   // The writer resumes from and commits to DIR/store.sqlite (not ceres: tune.hpp).
   std::unique_ptr<TuneStore> store;
   if (writer && in.options.method.kind != tuning::TuneMethodKind::kCeres) {
+    if (!o.resume) start_over(o.out);
     store = std::make_unique<TuneStore>(
         o.out, in, [](const std::string& m) { std::cerr << "auvdx " << m << "\n"; });
     in.store = store.get();
@@ -293,10 +316,11 @@ int tune_command(const TuneCommandOptions& o, const StopToken& stop, Backend* ba
     std::cerr << "auvdx tune: interrupted after " << out.result.evaluations
               << " evaluations; the best point so far is written to " << o.out;
     if (store) {
-      std::cerr << " and every finished evaluation is stored in " << store->path()
-                << ": run the same command again to resume (or start a new tuning from it with "
-                   "--gains "
-                << o.out << "/gains.yaml)\n";
+      std::cerr
+          << " and every finished evaluation is stored in " << store->path()
+          << ": run the same command with --resume to continue (or start a new tuning from it with "
+             "--gains "
+          << o.out << "/gains.yaml)\n";
     } else {
       std::cerr << " (start again from it with --gains " << o.out << "/gains.yaml)\n";
     }
@@ -324,18 +348,19 @@ const char* const kFooter =
     "ceres (Levenberg–Marquardt, exact Jacobians through ceres::Jet), heuristic (role-ranked\n"
     "1-D log-grid search k → λ → Γ → β → φ → CG).\n"
     "Resumable: every finished cost evaluation (and each run of the Monte Carlo report) is\n"
-    "committed to DIR/store.sqlite; after Ctrl-C (or a kill) run the same command again. The\n"
-    "searches are deterministic for a --seed, so the rerun replays the search, takes each\n"
-    "cost whose point is stored instead of simulating it, and writes the files of an\n"
-    "uninterrupted run (the wall-clock seconds of summary.json and report.html aside); a\n"
-    "rerun of a finished tuning simulates no cost and no Monte Carlo run, only the two time\n"
-    "series of the report (the first scenario before and after). Other inputs on\n"
-    "the same DIR (scenarios, vehicle, gains, --set, space, method, seed, budget, starts,\n"
-    "--wall, --mc-samples) are refused, naming what differs (--threshold may change: it\n"
-    "changes the report, not the runs). ceres does not resume (its\n"
-    "evaluations need the residuals and their Jacobian, not the cost alone): it computes\n"
-    "everything again and leaves a store in DIR untouched. With --wall the search depends on\n"
-    "the time taken, so a resumed run may take another path (its stored costs still hold).\n"
+    "committed to DIR/store.sqlite; after Ctrl-C (or a kill) run the same command with\n"
+    "--resume. The searches are deterministic for a --seed, so it replays the search, takes\n"
+    "each cost whose point is stored instead of simulating it, and writes the files of an\n"
+    "uninterrupted run (the wall-clock seconds of summary.json and report.html aside); on a\n"
+    "finished tuning it simulates no cost and no Monte Carlo run, only the two time series\n"
+    "of the report (the first scenario before and after). --resume with other inputs\n"
+    "(scenarios, vehicle, gains, --set, space, method, seed, budget, starts, --wall,\n"
+    "--mc-samples) is refused, naming what differs (--threshold may change: it changes the\n"
+    "report, not the runs). Without --resume a tuning starts over and replaces a tune store\n"
+    "in DIR. ceres does not resume (its evaluations need the residuals and their Jacobian,\n"
+    "not the cost alone): --resume is refused with it, and it leaves a store in DIR as it is.\n"
+    "With --wall the search depends on the time taken, so a resumed run may take another\n"
+    "path (its stored costs still hold).\n"
     "MPI: under mpirun every rank evaluates the cost's runs and rank 0 writes (a resume\n"
     "skips only the stored costs of the starts rank 0 runs).\n\n"
     "Examples:\n"
@@ -353,7 +378,8 @@ const char* const kFooter =
     "             --method nlopt:GN_MLSL_LDS+LN_BOBYQA --starts 4 --jobs 2 --seed 7 --out out/cg\n"
     "  auvdx tune --scenario data/scenarios/qv-complex-1.yaml \\\n"
     "             --space data/spaces/gains-qv-robust-cvar.yaml --method nlopt:LN_BOBYQA \\\n"
-    "             --budget 60 --mc-samples 128 --threshold 'RMS_e_L<=5' --out out/robust";
+    "             --budget 60 --mc-samples 128 --threshold 'RMS_e_L<=5' --out out/robust\n"
+    "  (after Ctrl-C, the same command with --resume continues it)";
 
 }  // namespace
 
@@ -399,6 +425,8 @@ void register_tune(CLI::App& app, CliContext& ctx) {
                   "divergence (e.g. RMS_e_L<=5); repeat for several");
   sub->add_option("--out", opt->out, "Output directory")->required();
   add_replace_option(sub, opt->replace);
+  sub->add_flag("--resume", opt->resume,
+                "Continue the tuning stored in DIR/store.sqlite (the same inputs; not ceres)");
   sub->callback([opt, &ctx] { ctx.exit_code = tune_command(*opt, ctx.stop, ctx.backend); });
 }
 

@@ -9,7 +9,8 @@
 /// Resume: every cost evaluation is committed, as it finishes, to the results store
 /// DIR/store.sqlite (store.hpp), and so are the runs of the Monte Carlo report. The searches
 /// are deterministic for a seed (the multi-start's starts by index, a batch's points recorded
-/// in order, NLopt's generator seeded per start), so running the same command again replays
+/// in order, NLopt's generator seeded per start), so running the same command with --resume
+/// replays
 /// the search and takes every cost whose point (by the exact bits of its values) is stored
 /// instead of simulating it: the rerun simulates only what the first run did not finish and
 /// writes the bytes of an uninterrupted run (summary.json's wall_s aside); a rerun of a
@@ -55,6 +56,9 @@ struct TuneCommandOptions {
   /// `auvdx montecarlo`).
   std::vector<std::string> mc_thresholds;
   bool replace = false;  ///< --replace: another command's set in `out` may be replaced
+  /// --resume: continue the tuning stored in `out` (refused when its inputs differ); without
+  /// it a tuning starts over, replacing a tune store in `out`.
+  bool resume = false;
 };
 
 /// Default samples of the Monte Carlo report of a robust tuning (a power of two, so Sobol
