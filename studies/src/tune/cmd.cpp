@@ -1,6 +1,7 @@
 // `auvdx tune`: the command line, the checks made before anything is written, and the
 // command's sequence (prepare, lock, tune, stage, commit).
 #include <algorithm>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -17,6 +18,7 @@
 #include "auvdx/studies/output.hpp"
 #include "auvdx/studies/progress.hpp"
 #include "auvdx/studies/simulate/memory.hpp"
+#include "auvdx/studies/store.hpp"
 #include "auvdx/studies/tune/tune.hpp"
 
 namespace auvdx::studies {
@@ -24,7 +26,12 @@ namespace auvdx::studies {
 namespace {
 
 void check_flags(const TuneCommandOptions& o) {
-  tuning::parse_tune_method(o.method);
+  if (tuning::parse_tune_method(o.method).kind == tuning::TuneMethodKind::kCeres && o.resume) {
+    throw InputError("--resume", "resume",
+                     "ceres does not resume (its evaluations need the residuals and their "
+                     "Jacobian, not the cost alone); allowed: --resume with nlopt:ALG[+LOCAL] "
+                     "or heuristic");
+  }
   if (o.budget < 1) {
     throw InputError(
         "--budget", "budget",
@@ -116,6 +123,22 @@ void check_tune_memory(const TuneCommandOptions& o, const std::vector<RunSpec>& 
   check_memory(need, samples, limit, "--max-memory-mb");
 }
 
+/// A tuning without --resume starts over: a tune store in DIR is removed (after the checks
+/// of store.hpp: a file that is not an auvdx store, or a link, is refused and left as it is;
+/// another study's store is refused).
+void start_over(const std::string& dir) {
+  const std::string path = store_path(dir);
+  std::error_code ec;
+  if (!std::filesystem::exists(std::filesystem::symlink_status(path, ec))) return;
+  const StoreMetadata md = read_store_metadata(path);
+  if (md.study != "tune") {
+    throw InputError(
+        path, "study",
+        "holds the store of a " + md.study + " study; allowed: another --out DIR for the tuning");
+  }
+  for (const std::string& f : store_files()) std::filesystem::remove(dir + "/" + f);
+}
+
 void print_outcome(const TuneCommandOptions& o, const TuneInputs& in, const TuneOutcome& out) {
   const tuning::TuneResult& r = out.result;
   const tuning::SearchSpace& sp = *in.space;
@@ -202,10 +225,21 @@ std::vector<MonteCarloCase> tune_montecarlo_cases(const TuneInputs& in,
 TuneOutcome run_tune(const TuneInputs& in) {
   const tuning::SearchSpace& sp = *in.space;
   TuneOutcome out;
-  out.result = tuning::tune(in.cases, sp, in.options);
+  tuning::TuneOptions topt = in.options;
+  if (in.store) topt.memo = in.store;
+  out.result = tuning::tune(in.cases, sp, topt);
   const tuning::TuneResult& r = out.result;
-  out.before = tuning::case_costs(in.cases, sp, r.start_params);
-  out.after = tuning::case_costs(in.cases, sp, r.final_params);
+  // The nominal runs of every scenario before and after (from the store when it holds them).
+  const auto costs_at = [&](const std::vector<double>& x) {
+    if (in.store) {
+      if (auto stored = in.store->find_cases(x)) return *stored;
+    }
+    std::vector<tuning::CaseCost> c = tuning::case_costs(in.cases, sp, x);
+    if (in.store) in.store->add_cases(x, c);
+    return c;
+  };
+  out.before = costs_at(r.start_params);
+  out.after = costs_at(r.final_params);
   const RunSpec b = tuning::apply_point({in.cases[0]}, sp, r.start_params).front();
   const RunSpec a = tuning::apply_point({in.cases[0]}, sp, r.final_params).front();
   out.series_before = run(b, true).timeseries;
@@ -219,7 +253,19 @@ TuneOutcome run_tune(const TuneInputs& in) {
     mo.stop = in.options.stop;
     mo.backend = in.options.backend;
     mo.show_progress = in.options.show_progress;
-    MonteCarloResult mr = run_montecarlo(mi, in.montecarlo, mo);
+    std::vector<std::optional<RunOutcome>> resumed;
+    if (in.store) {
+      resumed = in.store->montecarlo_rows(r.final_params, r.start_params,
+                                          in.montecarlo.samples * mi.cases.size());
+    }
+    for (const auto& row : resumed) out.mc_resumed += row ? 1 : 0;
+    if (in.store) {
+      // Each run committed as it finishes (a kill loses only the runs in flight).
+      mo.on_record = [&](std::size_t p, const std::string& record) {
+        in.store->add_montecarlo_row(r.final_params, r.start_params, p, decode_outcome(record));
+      };
+    }
+    MonteCarloResult mr = run_montecarlo(mi, in.montecarlo, mo, std::move(resumed));
     if (mr.outcome.complete) {
       out.mc_inputs.emplace(std::move(mi));
       out.mc.emplace(std::move(mr));
@@ -234,7 +280,19 @@ int tune_command(const TuneCommandOptions& o, const StopToken& stop, Backend* ba
   const bool writer = backend == nullptr || backend->writer();
   // Only the writer locks the output directory and writes; other processes compute.
   std::optional<OutputSet> set;
-  if (writer) set.emplace(o.out, "auvdx tune", std::vector<std::string>{}, "", o.replace);
+  if (writer) set.emplace(o.out, "auvdx tune", store_files(), "", o.replace);
+  // The writer resumes from and commits to DIR/store.sqlite (not ceres: tune.hpp).
+  std::unique_ptr<TuneStore> store;
+  if (writer && in.options.method.kind != tuning::TuneMethodKind::kCeres) {
+    if (!o.resume) start_over(o.out);
+    store = std::make_unique<TuneStore>(
+        o.out, in, [](const std::string& m) { std::cerr << "auvdx " << m << "\n"; });
+    in.store = store.get();
+    if (store->resumed_costs() > 0) {
+      std::cerr << "tune: " << store->resumed_costs() << " cost evaluations stored in "
+                << store->path() << "; replaying the search, simulating only the others\n";
+    }
+  }
   Progress progress("tune " + o.method, o.budget);
   in.options.show_progress = progress.enabled();
   in.options.on_evaluation = [&progress](long, double) { progress.advance(); };
@@ -249,10 +307,25 @@ int tune_command(const TuneCommandOptions& o, const StopToken& stop, Backend* ba
   stage_tune_outputs(*set, o, in, out);
   set->commit();
   print_outcome(o, in, out);
+  if (store && (store->resumed_costs() > 0 || out.mc_resumed > 0)) {
+    std::cerr << "tune: " << out.result.evaluations << " evaluations ("
+              << out.result.evaluations - out.result.computed << " from " << store->path() << ", "
+              << out.result.computed << " simulated)";
+    if (out.mc_resumed > 0) std::cerr << "; " << out.mc_resumed << " Monte Carlo runs stored";
+    std::cerr << "\n";
+  }
   if (stop.stop_requested()) {
     std::cerr << "auvdx tune: interrupted after " << out.result.evaluations
-              << " evaluations; the best point so far is written to " << o.out
-              << " (start again from it with --gains " << o.out << "/gains.yaml)\n";
+              << " evaluations; the best point so far is written to " << o.out;
+    if (store) {
+      std::cerr
+          << " and every finished evaluation is stored in " << store->path()
+          << ": run the same command with --resume to continue (or start a new tuning from it with "
+             "--gains "
+          << o.out << "/gains.yaml)\n";
+    } else {
+      std::cerr << " (start again from it with --gains " << o.out << "/gains.yaml)\n";
+    }
     return 1;
   }
   return 0;
@@ -276,7 +349,22 @@ const char* const kFooter =
     "LN_SBPLX, LN_NELDERMEAD, GN_CRS2_LM, GN_ISRES, GN_DIRECT_L, GN_MLSL_LDS+LN_BOBYQA),\n"
     "ceres (Levenberg–Marquardt, exact Jacobians through ceres::Jet), heuristic (role-ranked\n"
     "1-D log-grid search k → λ → Γ → β → φ → CG).\n"
-    "MPI: under mpirun every rank evaluates the cost's runs and rank 0 writes.\n\n"
+    "Resumable: every finished cost evaluation (and each run of the Monte Carlo report) is\n"
+    "committed to DIR/store.sqlite; after Ctrl-C (or a kill) run the same command with\n"
+    "--resume. The searches are deterministic for a --seed, so it replays the search, takes\n"
+    "each cost whose point is stored instead of simulating it, and writes the files of an\n"
+    "uninterrupted run (the wall-clock seconds of summary.json and report.html aside); on a\n"
+    "finished tuning it simulates no cost and no Monte Carlo run, only the two time series\n"
+    "of the report (the first scenario before and after). --resume with other inputs\n"
+    "(scenarios, vehicle, gains, --set, space, method, seed, budget, starts, --wall,\n"
+    "--mc-samples) is refused, naming what differs (--require may change: it changes the\n"
+    "report, not the runs). Without --resume a tuning starts over and replaces a tune store\n"
+    "in DIR. ceres does not resume (its evaluations need the residuals and their Jacobian,\n"
+    "not the cost alone): --resume is refused with it, and it leaves a store in DIR as it is.\n"
+    "With --wall the search depends on the time taken, so a resumed run may take another\n"
+    "path (its stored costs still hold).\n"
+    "MPI: under mpirun every rank evaluates the cost's runs and rank 0 writes (a resume\n"
+    "skips only the stored costs of the starts rank 0 runs).\n\n"
     "Examples:\n"
     "  auvdx tune --scenario data/scenarios/qv-linear.yaml --space data/spaces/gains-qv.yaml \\\n"
     "             --method nlopt:LN_BOBYQA --budget 200 --out out/tune-bobyqa\n"
@@ -292,7 +380,8 @@ const char* const kFooter =
     "             --method nlopt:GN_MLSL_LDS+LN_BOBYQA --starts 4 --jobs 2 --seed 7 --out out/cg\n"
     "  auvdx tune --scenario data/scenarios/qv-complex-1.yaml \\\n"
     "             --space data/spaces/gains-qv-robust-cvar.yaml --method nlopt:LN_BOBYQA \\\n"
-    "             --budget 60 --mc-samples 128 --require 'RMS_e_L<=5' --out out/robust";
+    "             --budget 60 --mc-samples 128 --require 'RMS_e_L<=5' --out out/robust\n"
+    "  (after Ctrl-C, the same command with --resume continues it)";
 
 }  // namespace
 
@@ -338,6 +427,8 @@ void register_tune(CLI::App& app, CliContext& ctx) {
                       "(default: the first scenario's 'requirements:')");
   sub->add_option("--out", opt->out, "Output directory")->required();
   add_replace_option(sub, opt->replace);
+  sub->add_flag("--resume", opt->resume,
+                "Continue the tuning stored in DIR/store.sqlite (the same inputs; not ceres)");
   sub->callback([opt, &ctx] { ctx.exit_code = tune_command(*opt, ctx.stop, ctx.backend); });
 }
 
