@@ -113,14 +113,16 @@ if(AUVDX_BUILD_CLI)
                                AUVDX_LSAN_MPI_SUPP="${CMAKE_CURRENT_SOURCE_DIR}/lsan-mpi.supp")
     add_dependencies(test_mpi auvdx)
   endif()
-  # Sizes bounded, messages that name what was typed, --set and --require, through the auvdx
-  # command.
-  foreach(suite test_cli_bounds test_cli_messages test_cli_set test_cli_require)
+  # Sizes bounded, messages that name what was typed, --set, --require and the envelope's
+  # intervals, through the auvdx command.
+  foreach(suite test_cli_bounds test_cli_messages test_cli_set test_cli_require
+          test_sweep_intervals)
     auvdx_add_core_test(${suite} ${suite}.cpp)
     target_compile_definitions(${suite} PRIVATE AUVDX_BIN="$<TARGET_FILE:auvdx>")
     add_dependencies(${suite} auvdx)
   endforeach()
   target_link_libraries(test_cli_require PRIVATE nlohmann_json::nlohmann_json)
+  target_link_libraries(test_sweep_intervals PRIVATE nlohmann_json::nlohmann_json)
   # Commands that do not distribute, under mpirun (skipped without mpirun).
   if(AUVDX_HAVE_MPI)
     auvdx_add_core_test(test_mpi_commands test_mpi_commands.cpp)

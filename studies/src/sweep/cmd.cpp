@@ -1,6 +1,7 @@
 // `auvdx sweep`: a grid over the CG offset (x_g, z_g) and other parameters by name, one
 // closed-loop run per point and controller, in parallel, resumable; writes sweep.csv,
 // summary.json and the per-controller envelopes.
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -32,7 +33,7 @@ struct SweepCmdOptions {
   int jobs = 0;
   long max_points = -1;
   long max_runs = static_cast<long>(kDefaultMaxRuns);
-  std::optional<double> max_memory_mb;
+  std::optional<double> max_memory_mb, boundary_tol;
   bool no_limits = false, replace = false;
   std::string shard;
 };
@@ -109,6 +110,14 @@ SweepConfig make_config(const SweepCmdOptions& o) {
 int run_sweep_cmd(const SweepCmdOptions& o, const CliContext& ctx) {
   SweepConfig cfg = make_config(o);
   cfg.max_runs = static_cast<std::size_t>(o.max_runs);
+  if (o.boundary_tol) {
+    if (!(*o.boundary_tol > 0) || !std::isfinite(*o.boundary_tol))
+      throw InputError("--boundary-tol", "boundary_tol",
+                       "value " + fmt_value(*o.boundary_tol) +
+                           " m; allowed: a finite length > 0 in m (default a tenth of the x_g "
+                           "spacing)");
+    cfg.boundary_tol_m = *o.boundary_tol;
+  }
   ExecutionOptions ro = ctx.execution(o.jobs, o.out);
   ro.shard = parse_shard(o.shard);
   ro.max_points = o.max_points;
@@ -127,8 +136,10 @@ int run_sweep_cmd(const SweepCmdOptions& o, const CliContext& ctx) {
   }
   std::cout << "sweep: " << r.total << " runs (" << r.resumed << " resumed, " << r.computed
             << " computed) in " << fmt_num(res.wall_s, 3) << " s\n";
+  for (const std::string& s : interval_sentences(cfg, res)) std::cout << s << "\n";
   std::cout << "wrote " << o.out << "/sweep.csv, " << o.out << "/summary.json, " << o.out
-            << "/envelope-*.csv; render with: auvdx report " << o.out << "\n";
+            << "/envelope-*.csv, " << o.out << "/envelope-intervals.csv; render with: auvdx report "
+            << o.out << "\n";
   return 0;
 }
 
@@ -138,8 +149,11 @@ std::string sweep_footer() {
       "Each grid point is one closed-loop run per controller, run in parallel (TBB).\n"
       "Writes DIR/sweep.csv (one row per point and controller: parameters, status, every\n"
       "index incl. saturation times), DIR/summary.json (envelope fraction and boundary per\n"
-      "controller, the actuator limits used) and DIR/envelope-<controller>.csv, together as\n"
-      "one set. Points where M is not positive definite (or the CG lies outside the hull)\n"
+      "controller, the actuator limits used, the answer in sentences), DIR/envelope-\n"
+      "<controller>.csv and DIR/envelope-intervals.csv (per controller and grid line along\n"
+      "x_g, the intervals where the requirements hold, each end bisected between the grid's\n"
+      "passing and failing points to --boundary-tol), together as one set. Points where M is not "
+      "positive definite (or the CG lies outside the hull)\n"
       "get status 'infeasible'.\n"
       "Envelope: points with status ok that meet every requirement (--require; else the\n"
       "scenario's 'requirements:'; else RMS_e_L<=1.5); its boundary: the envelope points with a\n"
@@ -207,6 +221,9 @@ void register_sweep(CLI::App& app, CliContext& ctx) {
   add_require_options(sub, opt->require,
                       "the envelope is where every one holds (default: the scenario's "
                       "'requirements:', else RMS_e_L<=1.5)");
+  sub->add_option("--boundary-tol", opt->boundary_tol,
+                  "Locate each envelope interval's ends along x_g to within this length, in m "
+                  "(bisection; default a tenth of the x_g spacing)");
   add_jobs_option(sub, opt->jobs);
   add_no_limits_option(sub, opt->no_limits);
   add_set_option(sub, opt->sets);

@@ -106,8 +106,9 @@ std::string sweep_csv(const SweepConfig& cfg, const std::vector<RunOutcome>& row
 
 namespace sweep_detail {
 
-json sweep_summary(const SweepConfig& cfg, const SweepInputs& in,
-                   const std::vector<RunOutcome>& rows, const std::vector<Envelope>& env) {
+json sweep_summary(const SweepConfig& cfg, const SweepInputs& in, const SweepResult& r) {
+  const std::vector<RunOutcome>& rows = r.rows;
+  const std::vector<Envelope>& env = r.envelopes;
   const std::size_t np = grid_size(grid_dims(cfg.axes));
   json j;
   j["format"] = "auvdx-sweep-1";
@@ -142,7 +143,45 @@ json sweep_summary(const SweepConfig& cfg, const SweepInputs& in,
     per[to_string(cfg.controllers[c])] = s;
   }
   j["controllers"] = per;
+  json margins = json::object();
+  for (const NominalMargin& m : r.margins) {
+    json e{
+        {"x_g_m", m.x_g_m}, {"z_g_m", m.z_g_m}, {"line_z_g_m", m.line_z_g_m}, {"found", m.found}};
+    if (m.found) {
+      e["inside"] = m.inside;
+      e["margin_m"] = m.margin_m;
+      e["nearer_end_is_grid_edge"] = m.at_grid_edge;
+      e["interval_m"] = {m.interval.lo.x_m, m.interval.hi.x_m};
+    }
+    margins[to_string(cfg.controllers[m.controller])] = e;
+  }
+  j["envelope_intervals"] = {{"file", "envelope-intervals.csv"},
+                             {"along", cfg.axes[0].param.name},
+                             {"tolerance_m", boundary_tolerance(cfg)},
+                             {"count", r.intervals.size()},
+                             {"nominal", margins}};
+  j["answer"] = interval_sentences(cfg, r);
   return j;
+}
+
+std::string intervals_csv(const SweepConfig& cfg, const std::vector<EnvelopeInterval>& iv) {
+  std::string out = "controller";
+  for (std::size_t k = 1; k < cfg.axes.size(); ++k) (out += ',') += cfg.axes[k].param.name;
+  const std::string x = cfg.axes[0].param.name;
+  for (const char* end : {"_lo", "_hi"})
+    for (const char* col : {"", "_end", "_uncertainty"}) ((out += ',') += x + end) += col;
+  out += '\n';
+  const auto end_text = [](const IntervalEnd& e) {
+    return fmt_exact(e.x_m) + (e.kind == IntervalEnd::kGridEdge ? ",grid-edge," : ",bisected,") +
+           fmt_exact(e.uncertainty_m);
+  };
+  for (const EnvelopeInterval& v : iv) {
+    out += to_string(cfg.controllers[v.controller]);
+    for (double o : v.others) (out += ',') += fmt_exact(o);
+    (((out += ',') += end_text(v.lo)) += ',') += end_text(v.hi);
+    out += '\n';
+  }
+  return out;
 }
 
 std::string envelope_csv(const SweepConfig& cfg, const Envelope& e) {
@@ -159,12 +198,13 @@ std::string envelope_csv(const SweepConfig& cfg, const Envelope& e) {
 }
 
 void stage_sweep_outputs(OutputSet& set, const SweepConfig& cfg, const SweepInputs& in,
-                         const std::vector<RunOutcome>& rows, const std::vector<Envelope>& env) {
-  set.write("sweep.csv", sweep_csv(cfg, rows));
+                         const SweepResult& r) {
+  set.write("sweep.csv", sweep_csv(cfg, r.rows));
   for (std::size_t c = 0; c < cfg.controllers.size(); ++c)
     set.write(std::string("envelope-") + to_string(cfg.controllers[c]) + ".csv",
-              envelope_csv(cfg, env[c]));
-  set.write("summary.json", safe_dump(sweep_summary(cfg, in, rows, env), 2) + "\n");
+              envelope_csv(cfg, r.envelopes[c]));
+  set.write("envelope-intervals.csv", intervals_csv(cfg, r.intervals));
+  set.write("summary.json", safe_dump(sweep_summary(cfg, in, r), 2) + "\n");
 }
 
 }  // namespace sweep_detail

@@ -128,6 +128,8 @@ SweepResult evaluate(const SweepConfig& cfg, const SweepInputs& in, const Execut
   if (!out.complete() || out.sharded) return out;  // a shard holds only its share
   out.rows = take_results(std::move(stored));
   out.envelopes = sweep_envelopes(cfg, out.rows);
+  out.intervals = envelope_intervals(cfg, in, out.envelopes, exec);
+  out.margins = nominal_margins(cfg, in, out.intervals);
   return out;
 }
 
@@ -157,7 +159,7 @@ SweepResult run_sweep(const SweepConfig& cfg, const ExecutionOptions& exec, bool
   }
   SweepResult out = evaluate(cfg, inputs, exec);
   if (out.complete() && !out.sharded && set) {
-    stage_sweep_outputs(*set, cfg, inputs, out.rows, out.envelopes);
+    stage_sweep_outputs(*set, cfg, inputs, out);
     set->commit();
   }
   out.wall_s = seconds_since(t0);

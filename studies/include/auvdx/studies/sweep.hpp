@@ -117,18 +117,67 @@ struct SweepConfig {
   std::optional<RetuneSettings> retune;
   /// A grid of more runs is refused (InputError naming --max-runs); not part of the results.
   std::size_t max_runs = kDefaultMaxRuns;
+  /// How closely each envelope interval's ends are located (--boundary-tol, m); unset: a
+  /// tenth of the x_g spacing. Changes the outputs, not the grid's runs.
+  std::optional<double> boundary_tol_m;
+};
+
+/// One end of an envelope interval along x_g.
+struct IntervalEnd {
+  enum Kind { kGridEdge, kBisected };
+  double x_m = 0;  ///< the outermost x_g found to meet the requirements
+  /// The width of the bracket left (the nearest x_g found to fail lies this far outside);
+  /// 0 at the grid's edge, where the envelope may go on beyond the grid.
+  double uncertainty_m = 0;
+  Kind kind = kBisected;
+};
+
+/// A maximal run of x_g along one line of the grid (one controller, one value of every other
+/// axis) where the requirements hold: between the grid's passing and failing neighbours each
+/// end is bisected (runs at the midpoint) until its bracket is no wider than the tolerance. A
+/// line with a failure between two passes has two intervals. Bisection finds one crossing per
+/// bracket: a bracket that holds several (a pocket narrower than the grid spacing) reports one.
+struct EnvelopeInterval {
+  std::size_t controller = 0;  ///< cfg.controllers position
+  std::vector<double> others;  ///< the value of each axis after x_g (z_g first)
+  IntervalEnd lo, hi;
+};
+
+/// Where the nominal CG (the scenario's, or the vehicle's) sits against the envelope of one
+/// controller, on the grid line whose z_g is nearest to its own.
+struct NominalMargin {
+  std::size_t controller = 0;
+  double x_g_m = 0, z_g_m = 0;  ///< the nominal CG
+  double line_z_g_m = 0;        ///< the z_g of the line it is measured on
+  bool found = false;           ///< the line has an interval at all
+  bool inside = false;          ///< the nominal x_g is in one
+  /// Inside: the distance to the nearer end; outside: minus the distance to the nearest
+  /// interval.
+  double margin_m = 0;
+  bool at_grid_edge = false;  ///< inside, and the nearer end is the grid's edge (a lower bound)
+  EnvelopeInterval interval;  ///< the interval it lies in, or the nearest
 };
 
 /// What a sweep computed: how the run went, and when every row is there the rows (grid
-/// order) and each controller's envelope.
+/// order), each controller's envelope and its intervals along x_g.
 struct SweepResult {
-  StoredOutcome outcome;            ///< of the shard (counts are runs)
-  bool sharded = false;             ///< a --shard run: complete or not, no outputs written
-  std::vector<RunOutcome> rows;     ///< every row, in row order (empty unless complete)
-  std::vector<Envelope> envelopes;  ///< per controller, cfg.controllers order (idem)
+  StoredOutcome outcome;                    ///< of the shard (counts are runs)
+  bool sharded = false;                     ///< a --shard run: complete or not, no outputs written
+  std::vector<RunOutcome> rows;             ///< every row, in row order (empty unless complete)
+  std::vector<Envelope> envelopes;          ///< per controller, cfg.controllers order (idem)
+  std::vector<EnvelopeInterval> intervals;  ///< by controller, then grid line (idem)
+  /// Per controller, when only x_g and z_g vary (idem).
+  std::vector<NominalMargin> margins;
   double wall_s = 0;
   bool complete() const { return outcome.complete; }
 };
+
+/// The tolerance of the interval ends: SweepConfig::boundary_tol_m, else a tenth of the x_g
+/// spacing (0 with one x_g value).
+double boundary_tolerance(const SweepConfig& cfg);
+/// The answer of a sweep in sentences, with units: per controller, the x_g interval where the
+/// requirements hold on the nominal CG's z_g line and the nominal CG's margin to its ends.
+std::vector<std::string> interval_sentences(const SweepConfig& cfg, const SweepResult& r);
 
 /// The loaded inputs of a sweep: one base setup per controller (scenario, vehicle and gains
 /// files loaded) and, with --retune, the search space (its free parameters must not include
