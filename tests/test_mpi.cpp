@@ -75,7 +75,8 @@ std::vector<std::string> sweep_args(const std::string& out, int zn = 4,
           "--out",      out};
 }
 
-const char* const kOutputs[] = {"sweep.csv", "summary.json", "envelope-qv.csv", "envelope-cl.csv"};
+const char* const kOutputs[] = {"sweep.csv", "summary.json", "envelope-qv.csv", "envelope-cl.csv",
+                                "envelope-intervals.csv"};
 
 void expect_same_outputs(const std::string& a, const std::string& b) {
   for (const char* f : kOutputs) {

@@ -159,8 +159,8 @@ TEST(SweepOutputs, SecondWriterFailsNamingThePidAndOutputsAreOneSet) {
   ASSERT_TRUE(run_sweep(cfg, quiet(d, 2)).complete());
   std::vector<std::string> set = manifest_files(d);
   std::sort(set.begin(), set.end());
-  EXPECT_EQ(set, (std::vector<std::string>{"envelope-cl.csv", "envelope-qv.csv", "summary.json",
-                                           "sweep.csv"}));
+  EXPECT_EQ(set, (std::vector<std::string>{"envelope-cl.csv", "envelope-intervals.csv",
+                                           "envelope-qv.csv", "summary.json", "sweep.csv"}));
 }
 
 // Finding: a 2-million-run grid was accepted without a word.
@@ -321,7 +321,8 @@ TEST(SweepReport, ASweepFromCodeAndFromTheCliGiveTheSameReport) {
                        "RMS_e_L<=1.0", "--jobs", "1", "--out", cli}),
             "");
   const SweepTable a = read_sweep(code), b = read_sweep(cli);
-  EXPECT_EQ(summary_sentences(a, "RMS_e_L", a.requirements), summary_sentences(b, "RMS_e_L", b.requirements));
+  EXPECT_EQ(summary_sentences(a, "RMS_e_L", a.requirements),
+            summary_sentences(b, "RMS_e_L", b.requirements));
   const ReportFigureScript fa = report_figure_script(a, "RMS_e_L", a.requirements);
   const ReportFigureScript fb = report_figure_script(b, "RMS_e_L", b.requirements);
   EXPECT_EQ(fa.script, fb.script);

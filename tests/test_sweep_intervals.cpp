@@ -127,6 +127,56 @@ TEST(SweepIntervals, EndsAgreeWithAnIndependentBisectionBySimulate) {
   fs::remove_all(d + "-sim");
 }
 
+// Numbers that mislead come with a warning: a run that ends ok with an input beyond its limit
+// for more than half of it (counted again here from sweep.csv), and a grid where no point
+// could run (with the reason).
+TEST(SweepIntervals, SaturatedRunsAndAnInfeasibleGridAreWarnedOf) {
+  const std::string d = fresh_path("saturated");
+  const CliResult r =
+      run_auvdx({"sweep", "--scenario", data("scenarios/qv-complex-1.yaml"), "--xg", "-0.3:0.3:3",
+                 "--zg", "0:0.4:2", "--set", "duration_s=60", "--controllers", "qv", "--out", d});
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto rows = csv_rows(d + "/sweep.csv");
+  std::size_t col[3], st = 0;
+  for (std::size_t k = 0; k < rows[0].size(); ++k) {
+    if (rows[0][k] == "status") st = k;
+    for (int c = 0; c < 3; ++c)
+      if (rows[0][k] == std::string("saturated_s_tau_") + "uqr"[c]) col[c] = k;
+  }
+  std::size_t ok = 0, saturated = 0;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    if (rows[k][st] != "ok") continue;
+    ++ok;
+    bool any = false;
+    for (int c = 0; c < 3; ++c) any |= std::stod(rows[k][col[c]]) > 30.0;
+    saturated += any;
+  }
+  ASSERT_GT(saturated, 0u) << "the limits-on complex case saturates";
+  const std::string w = std::to_string(saturated) + " of the " + std::to_string(ok) +
+                        " qv runs that ended ok had an input beyond its limit for more than half "
+                        "the run";
+  EXPECT_NE(r.out.find("warning: " + w), std::string::npos) << r.out;
+  const json sum = json::parse(read_all(d + "/summary.json"));
+  ASSERT_EQ(sum["warnings"].size(), 1u);
+  EXPECT_EQ(sum["warnings"][0].get<std::string>().rfind(w, 0), 0u) << sum["warnings"];
+  // One run: the status line says it.
+  const CliResult one = run_auvdx({"simulate", "--scenario", data("scenarios/qv-complex-1.yaml"),
+                                   "--set", "duration_s=60", "--out", d + "-sim"});
+  ASSERT_EQ(one.code, 0) << one.out;
+  EXPECT_NE(one.out.find("status: ok (1201 samples); warning: "), std::string::npos) << one.out;
+  EXPECT_NE(one.out.find("beyond its limit for "), std::string::npos) << one.out;
+  // A grid of CG points outside the REMUS hull: no point could run, and why.
+  const CliResult none =
+      run_auvdx({"sweep", "--scenario", data("scenarios/remus-complex.yaml"), "--xg", "0", "--zg",
+                 "0.2", "--controllers", "qv", "--out", d + "-hull"});
+  ASSERT_EQ(none.code, 0) << none.out;
+  EXPECT_NE(none.out.find("warning: no qv point could run: every one is infeasible (the first: "
+                          "centre_of_gravity.z_g_m: z_g = 0.2 m lies outside the hull"),
+            std::string::npos)
+      << none.out;
+  for (const char* x : {"", "-sim", "-hull"}) fs::remove_all(d + x);
+}
+
 TEST(SweepIntervals, BoundaryToleranceMustBePositive) {
   for (const char* bad : {"0", "-1", "nan"}) {
     const CliResult r =

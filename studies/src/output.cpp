@@ -16,6 +16,7 @@
 #include "auvdx/core/errors.hpp"
 #include "auvdx/core/text.hpp"
 #include "auvdx/studies/common/checks.hpp"
+#include "auvdx/studies/study.hpp"
 
 namespace auvdx::studies {
 
@@ -209,7 +210,10 @@ std::string run_table(const RunSpec& s, const RunResult& r) {
     os << "status: diverged at t = " << r.status.diverged_at_s << " s (" << r.status.reason
        << "); indices over the run until then\n";
   } else {
-    os << "status: ok (" << r.indices.samples << " samples)\n";
+    os << "status: ok (" << r.indices.samples << " samples)";
+    const std::string w =
+        saturation_warning(outcome_of(r), s.scenario().duration_s, s.vehicle().limits_enforced());
+    os << (w.empty() ? "" : "; warning: " + w) << "\n";
   }
   const Indices& ix = r.indices;
   os << std::left << std::setw(10) << "" << std::right;

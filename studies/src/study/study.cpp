@@ -32,6 +32,30 @@ bool fails(const RunOutcome& r, const Requirements& req) {
   return r.status == RunStatus::kDiverged || (r.status == RunStatus::kOk && !req.hold(r.indices));
 }
 
+std::vector<IndexId> saturated_over_half(const RunOutcome& r, double duration_s) {
+  std::vector<IndexId> out;
+  if (r.status != RunStatus::kOk) return out;
+  for (const IndexId id : {IndexId::kSaturatedU, IndexId::kSaturatedQ, IndexId::kSaturatedR}) {
+    const std::size_t p = index_position(id);
+    if (p < r.indices.size() && r.indices[p] > 0.5 * duration_s) out.push_back(id);
+  }
+  return out;
+}
+
+std::string saturation_warning(const RunOutcome& r, double duration_s, bool limits_enforced) {
+  std::string out;
+  for (const IndexId id : saturated_over_half(r, duration_s)) {
+    // "saturated τ_q" is the index's label; the input is its last word.
+    const std::string label = index_info(id).label;
+    (out += out.empty() ? "" : ", ") +=
+        label.substr(label.rfind(' ') + 1) + " beyond its limit for " +
+        fmt_value(r.indices[index_position(id)]) + " of " + fmt_value(duration_s) + " s";
+  }
+  if (out.empty()) return out;
+  return out + " (more than half the run): the indices are those of " +
+         (limits_enforced ? "an actuator held at its limit" : "commands no actuator could follow");
+}
+
 RunOutcome infeasible_outcome(const InputError& e) {
   RunOutcome o;
   o.status = RunStatus::kInfeasible;

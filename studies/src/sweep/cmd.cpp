@@ -137,6 +137,7 @@ int run_sweep_cmd(const SweepCmdOptions& o, const CliContext& ctx) {
   std::cout << "sweep: " << r.total << " runs (" << r.resumed << " resumed, " << r.computed
             << " computed) in " << fmt_num(res.wall_s, 3) << " s\n";
   for (const std::string& s : interval_sentences(cfg, res)) std::cout << s << "\n";
+  for (const std::string& s : res.warnings) std::cout << "warning: " << s << "\n";
   std::cout << "wrote " << o.out << "/sweep.csv, " << o.out << "/summary.json, " << o.out
             << "/envelope-*.csv, " << o.out << "/envelope-intervals.csv; render with: auvdx report "
             << o.out << "\n";

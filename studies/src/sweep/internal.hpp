@@ -24,6 +24,9 @@ std::vector<EnvelopeInterval> envelope_intervals(const SweepConfig& cfg, const S
 /// The nominal CG's margin per controller; empty unless only x_g and z_g vary (and x_g does).
 std::vector<NominalMargin> nominal_margins(const SweepConfig& cfg, const SweepInputs& in,
                                            const std::vector<EnvelopeInterval>& intervals);
+/// SweepResult::warnings of complete rows.
+std::vector<std::string> sweep_warnings(const SweepConfig& cfg, const SweepInputs& in,
+                                        const std::vector<RunOutcome>& rows);
 /// envelope-intervals.csv of complete results.
 std::string intervals_csv(const SweepConfig& cfg, const std::vector<EnvelopeInterval>& iv);
 

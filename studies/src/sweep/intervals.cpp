@@ -2,6 +2,7 @@
 // holds, each end located by bisection between the last passing and the first failing grid
 // point, and the margin of the nominal CG to the nearest end (see sweep.hpp).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -167,6 +168,45 @@ std::vector<NominalMargin> nominal_margins(const SweepConfig& cfg, const SweepIn
   return out;
 }
 
+std::vector<std::string> sweep_warnings(const SweepConfig& cfg, const SweepInputs& in,
+                                        const std::vector<RunOutcome>& rows) {
+  std::vector<std::string> out;
+  const std::size_t nc = cfg.controllers.size();
+  for (std::size_t c = 0; c < nc; ++c) {
+    const std::string name = to_string(cfg.controllers[c]);
+    std::size_t ok = 0, infeasible = 0, saturated = 0;
+    std::array<std::size_t, 3> per{};
+    const RunOutcome* first_infeasible = nullptr;
+    for (std::size_t row = c; row < rows.size(); row += nc) {
+      const RunOutcome& r = rows[row];
+      if (r.status == RunStatus::kInfeasible) {
+        ++infeasible;
+        if (!first_infeasible) first_infeasible = &r;
+      }
+      if (r.status != RunStatus::kOk) continue;
+      ++ok;
+      const std::vector<IndexId> sat =
+          saturated_over_half(r, sweep_row_setup(cfg, in, row).scenario().duration_s);
+      saturated += sat.empty() ? 0 : 1;
+      for (const IndexId id : sat) ++per[index_position(id) - index_position(IndexId::kSaturatedU)];
+    }
+    if (infeasible == rows.size() / nc && first_infeasible)
+      out.push_back("no " + name + " point could run: every one is infeasible (the first: " +
+                    first_infeasible->reason + ")");
+    if (saturated == 0) continue;
+    std::string which;
+    for (std::size_t k = 0; k < per.size(); ++k)
+      if (per[k])
+        (which += which.empty() ? "" : ", ") += std::to_string(per[k]) + " " + kTauNames[k];
+    out.push_back(std::to_string(saturated) + " of the " + std::to_string(ok) + " " + name +
+                  " runs that ended ok had an input beyond its limit for more than half the run (" +
+                  which + "): their indices are those of " +
+                  (in.base[c].vehicle().limits_enforced() ? "an actuator held at its limit"
+                                                          : "commands no actuator could follow"));
+  }
+  return out;
+}
+
 }  // namespace sweep_detail
 
 std::vector<std::string> interval_sentences(const SweepConfig& cfg, const SweepResult& r) {
@@ -177,7 +217,7 @@ std::vector<std::string> interval_sentences(const SweepConfig& cfg, const SweepR
     for (char& ch : name) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
     const std::string at = " at z_g = " + m(n.line_z_g_m);
     if (!n.found) {
-      out.push_back(name + " meets " + cfg.requirements.sentence() + " nowhere on the grid" + at +
+      out.push_back(name + " meets " + cfg.requirements.sentence() + " nowhere along x_g" + at +
                     ".");
       continue;
     }

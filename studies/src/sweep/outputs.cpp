@@ -161,6 +161,7 @@ json sweep_summary(const SweepConfig& cfg, const SweepInputs& in, const SweepRes
                              {"count", r.intervals.size()},
                              {"nominal", margins}};
   j["answer"] = interval_sentences(cfg, r);
+  j["warnings"] = r.warnings;
   return j;
 }
 

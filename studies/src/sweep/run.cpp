@@ -130,6 +130,7 @@ SweepResult evaluate(const SweepConfig& cfg, const SweepInputs& in, const Execut
   out.envelopes = sweep_envelopes(cfg, out.rows);
   out.intervals = envelope_intervals(cfg, in, out.envelopes, exec);
   out.margins = nominal_margins(cfg, in, out.intervals);
+  out.warnings = sweep_warnings(cfg, in, out.rows);
   return out;
 }
 

@@ -80,6 +80,14 @@ bool meets(const RunOutcome& r, const Requirements& req);
 /// point (its vehicle cannot exist, nothing ran) neither meets nor fails them.
 bool fails(const RunOutcome& r, const Requirements& req);
 
+/// The inputs of a run that ended ok with its command beyond the actuator's limit for more
+/// than half of its `duration_s` (saturated_s_tau_u, _q, _r): its indices are then those of
+/// an actuator held at its limit (enforced) or of commands no actuator could follow (not).
+std::vector<IndexId> saturated_over_half(const RunOutcome& r, double duration_s);
+/// The warning for those inputs, e.g. "τ_q beyond its limit for 290 of 300 s (more than half
+/// the run): the indices are those of an actuator held at its limit"; "" when there are none.
+std::string saturation_warning(const RunOutcome& r, double duration_s, bool limits_enforced);
+
 /// The one codec of a study record: one line of JSON, versioned ("v"), with an FNV-1a 64-bit
 /// checksum of the rest ("checksum"); every number round-trips bit for bit (a finite number
 /// as JSON's shortest exact form, NaN as null, ±infinity as "inf" / "-inf").

@@ -168,6 +168,9 @@ struct SweepResult {
   std::vector<EnvelopeInterval> intervals;  ///< by controller, then grid line (idem)
   /// Per controller, when only x_g and z_g vary (idem).
   std::vector<NominalMargin> margins;
+  /// Where the numbers mislead (idem): per controller, the ok runs saturated for more than
+  /// half their duration, and a grid where no point could run, with the first reason.
+  std::vector<std::string> warnings;
   double wall_s = 0;
   bool complete() const { return outcome.complete; }
 };
