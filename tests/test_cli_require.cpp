@@ -32,19 +32,6 @@ std::vector<std::string> sweep(const std::string& scenario, const std::string& o
           "--set", "duration_s=8", "--jobs", "2",    "--out",      out};
 }
 
-/// The rows of a CSV file as fields (no quoted commas in the columns read here).
-std::vector<std::vector<std::string>> csv_rows(const std::string& path) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream in(read_all(path));
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> f;
-    std::stringstream ls(line);
-    for (std::string cell; std::getline(ls, cell, ',');) f.push_back(cell);
-    rows.push_back(f);
-  }
-  return rows;
-}
-
 std::size_t column(const std::vector<std::string>& header, const std::string& name) {
   for (std::size_t k = 0; k < header.size(); ++k)
     if (header[k] == name) return k;

@@ -60,6 +60,19 @@ inline std::string read_all(const std::filesystem::path& p) {
   return ss.str();
 }
 
+/// The lines of a CSV file split at every comma (for files whose cells hold no quoted comma).
+inline std::vector<std::vector<std::string>> csv_rows(const std::filesystem::path& p) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(read_all(p));
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');) f.push_back(cell);
+    rows.push_back(f);
+  }
+  return rows;
+}
+
 /// The files of an output directory and their contents, without the lock (it holds a pid)
 /// and without the staging area an interrupted run leaves for the next one to clear.
 inline std::map<std::string, std::string> files_of(const std::filesystem::path& dir) {

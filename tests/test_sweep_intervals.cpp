@@ -37,18 +37,6 @@ bool passes(double xg, double zg, const std::string& dir) {
   return s["status"] == "ok" && s["indices"]["RMS_e_L"].get<double>() <= kLimit;
 }
 
-std::vector<std::vector<std::string>> csv_rows(const std::string& path) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream in(read_all(path));
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> f;
-    std::stringstream ls(line);
-    for (std::string cell; std::getline(ls, cell, ',');) f.push_back(cell);
-    rows.push_back(f);
-  }
-  return rows;
-}
-
 TEST(SweepIntervals, EndsAgreeWithAnIndependentBisectionBySimulate) {
   const std::string d = fresh_path("intervals");
   const std::string tol = "0.01";

@@ -11,6 +11,7 @@
 #include "internal.hpp"
 
 #if __has_include("auvdx/tuning/space.hpp")
+#include "../common/space_json.hpp"
 #include "auvdx/tuning/space.hpp"
 #define AUVDX_FP_HAS_TUNING 1
 #else
@@ -30,18 +31,7 @@ json retune_json(const RetuneSettings& rs, const SweepInputs& in) {
   json j = {{"budget", rs.budget}, {"method", rs.method}, {"seed", rs.seed}};
 #if AUVDX_FP_HAS_TUNING
   if (in.space) {
-    json free = json::array();
-    for (const tuning::ParamSpec& p : in.space->free)
-      free.push_back({{"name", p.name}, {"lo", p.lo}, {"hi", p.hi}, {"log", p.log}});
-    const tuning::CostWeights& w = in.space->weights;
-    j["space"] = {{"free", free},
-                  {"weights",
-                   {{"rms_e_L", w.rms_e_L},
-                    {"rms_e_A", w.rms_e_A},
-                    {"effort", w.effort},
-                    {"saturation", w.saturation},
-                    {"divergence_penalty", w.divergence_penalty}}},
-                  {"aggregate", in.space->aggregate_spelling()}};
+    j["space"] = space_fields_json(*in.space);
     if (const auto& d = in.space->draws) {
       json dists = json::array();
       for (std::size_t i = 0; i < d->spec.dimension(); ++i)

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 
+#include "../common/space_json.hpp"
 #include "auvdx/core/errors.hpp"
 #include "auvdx/studies/common/run_json.hpp"
 #include "auvdx/studies/tune/tune.hpp"
@@ -96,19 +97,8 @@ std::vector<Value> store_values(const std::string& kind, std::optional<double> c
 }
 
 json space_json(const tuning::SearchSpace& sp) {
-  json free = json::array();
-  for (const tuning::ParamSpec& p : sp.free)
-    free.push_back({{"name", p.name}, {"lo", p.lo}, {"hi", p.hi}, {"log", p.log}});
-  const tuning::CostWeights& w = sp.weights;
-  json j = {{"free", free},
-            {"weights",
-             {{"rms_e_L", w.rms_e_L},
-              {"rms_e_A", w.rms_e_A},
-              {"effort", w.effort},
-              {"saturation", w.saturation},
-              {"divergence_penalty", w.divergence_penalty}}},
-            {"aggregate", sp.aggregate_spelling()},
-            {"draws", nullptr}};
+  json j = space_fields_json(sp);
+  j["draws"] = nullptr;
   if (const auto& d = sp.draws) {
     json unc = json::array();
     for (std::size_t i = 0; i < d->spec.dimension(); ++i)
