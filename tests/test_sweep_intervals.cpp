@@ -111,6 +111,16 @@ TEST(SweepIntervals, EndsAgreeWithAnIndependentBisectionBySimulate) {
   EXPECT_NE(answer.find(" m at z_g = 0 m"), std::string::npos) << answer;
   EXPECT_NE(answer.find("nominal CG (x_g = 0.05 m, z_g = 0.1 m)"), std::string::npos) << answer;
   EXPECT_NE(r.out.find(answer), std::string::npos) << "printed: " << r.out;
+  // The report states the same answer at its top, before its own summary.
+  const CliResult rep = run_auvdx({"report", d});
+  ASSERT_EQ(rep.code, 0) << rep.out;
+  EXPECT_NE(rep.out.find(answer), std::string::npos) << rep.out;
+  const std::string html = read_all(d + "/report.html");
+  const std::size_t top = html.find("<h2>Answer</h2>"), rest = html.find("<h2>Summary</h2>");
+  ASSERT_NE(top, std::string::npos) << html;
+  EXPECT_LT(top, rest);
+  const std::size_t at = html.find("QV meets RMS ‖e_L‖ ≤ 4.2 m for x_g from ", top);
+  EXPECT_TRUE(at != std::string::npos && at < rest) << html.substr(top, 800);
   fs::remove_all(d);
   fs::remove_all(d + "-sim");
 }

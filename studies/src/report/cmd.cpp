@@ -45,6 +45,8 @@ void run_report(const ReportCmdOptions& o) {
   ro.replace = o.replace;
   const std::string index = report_index(t, ro);
   std::cout << limits_sentence(t.limits) << "\n";
+  for (const std::string& s : t.answer) std::cout << s << "\n";
+  for (const std::string& s : t.warnings) std::cout << "warning: " << s << "\n";
   for (const std::string& s : summary_sentences(t, index, report_requirements(t, ro)))
     std::cout << s << "\n";
   const std::string html = write_report(t, ro);

@@ -84,6 +84,14 @@ std::string page(const SweepTable& t, const std::string& index, const Requiremen
       (req.empty() ? std::string() : ", envelope: status ok and " + html_escape(req.sentence())) +
       ".");
   pg.paragraph(limits_sentence(t.limits));
+  if (!t.answer.empty() || !t.warnings.empty()) {
+    std::vector<std::string> items = t.answer;
+    for (const std::string& w : t.warnings) items.push_back("Warning: " + w);
+    pg.heading(2, "Answer")
+        .paragraph("From the sweep, for its requirements (" + t.requirements.text() +
+                   "); the intervals along x_g are in envelope-intervals.csv.")
+        .list(items);
+  }
   pg.heading(2, "Summary").list(summary_sentences(t, index, req));
   pg.heading(2, "Grid").table(grid_table(t));
   if (!req.empty()) {

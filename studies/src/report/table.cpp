@@ -65,6 +65,18 @@ Requirements summary_requirements(const json& sum, const std::string& name) {
   return parse_requirements(texts, name, "requirements");
 }
 
+/// A list of sentences of a sweep's summary.json (none when absent), each shown as text (a
+/// study directory is data: printable, at most 64 of at most 2000 bytes).
+std::vector<std::string> summary_texts(const json& sum, const char* key) {
+  std::vector<std::string> out;
+  if (!sum.contains(key)) return out;
+  const json& a = sum.at(key);
+  if (!a.is_array() || a.size() > 64)
+    throw std::runtime_error(std::string(key) + ": allowed: a list of at most 64 sentences");
+  for (const json& s : a) out.push_back(printable(s.get<std::string>(), 2000));
+  return out;
+}
+
 /// summary.json of a sweep ("auvdx-sweep-1", with its requirements) or of a derivative grid
 /// ("auvdx-derivatives-1", none): axes, units, values, requirements and actuator limits.
 void parse_summary(const std::string& text, const std::string& name, SweepTable& t,
@@ -85,7 +97,11 @@ void parse_summary(const std::string& text, const std::string& name, SweepTable&
                                    ": a value beyond ±1e300; allowed: finite values");
     }
     if (t.axis_names.empty()) throw std::runtime_error("no axes");
-    if (format == "auvdx-sweep-1") t.requirements = summary_requirements(sum, name);
+    if (format == "auvdx-sweep-1") {
+      t.requirements = summary_requirements(sum, name);
+      t.answer = summary_texts(sum, "answer");
+      t.warnings = summary_texts(sum, "warnings");
+    }
     if (sum.contains("actuator_limits")) {
       const json& l = sum.at("actuator_limits");
       t.limits.known = true;

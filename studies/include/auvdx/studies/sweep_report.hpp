@@ -35,7 +35,10 @@ struct SweepTable {
   std::vector<std::string> controllers;  ///< "qv", "cl" in the study's order
   Requirements requirements;             ///< the sweep's envelope's (none for a derivative grid)
   SweepLimits limits;                    ///< the actuator limits its runs used
-  std::vector<std::string> columns;      ///< the names of the values
+  /// The sweep's own statement of its envelope intervals and its warnings (summary.json
+  /// "answer" and "warnings"; empty for a sweep older than them).
+  std::vector<std::string> answer, warnings;
+  std::vector<std::string> columns;  ///< the names of the values
   /// Per controller, per grid point: status and values (by column; none when infeasible).
   std::vector<std::vector<RunStatus>> status;
   std::vector<std::vector<std::vector<double>>> values;
