@@ -13,16 +13,11 @@ namespace auvdx::studies {
 namespace report_detail {
 
 Envelope envelope_of(const SweepTable& t, std::size_t c, const Requirements& req) {
+  // A sweep's values are RunOutcome::indices (IndexId order), so the one test of a run applies.
   const std::size_t np = grid_size(t.dims());
-  std::vector<std::size_t> cols;
-  for (const Requirement& r : req.all) cols.push_back(t.column(index_info(r.index).name));
   std::vector<char> meets(np);
-  for (std::size_t p = 0; p < np; ++p) {
-    bool ok = t.status[c][p] == RunStatus::kOk;
-    for (std::size_t k = 0; ok && k < cols.size(); ++k)
-      ok = req.all[k].holds(t.value(c, p, cols[k]));
-    meets[p] = ok;
-  }
+  for (std::size_t p = 0; p < np; ++p)
+    meets[p] = t.status[c][p] == RunStatus::kOk && req.hold(t.values[c][p]);
   return compute_envelope(t.dims(), meets);
 }
 
